@@ -1,0 +1,50 @@
+# doorbench: `make eval` and `make test` are the only two commands a user needs.
+# Every target that needs the environment creates .venv and installs into it when missing.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+DATA   := data/default.mcap
+REC    ?= $(DATA)
+LABELS ?=
+PARAMS ?=
+NAME   ?= $(if $(filter $(DATA),$(REC)),default,$(basename $(notdir $(REC))))
+REPORT ?= reports/$(NAME)
+WORKERS ?= 2
+
+.PHONY: install eval test tune bench lint clean dataset
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+$(DATA): | $(STAMP)
+	$(BIN)/doorbench simulate --default --out $(DATA) --workers $(WORKERS)
+
+dataset: $(DATA)
+
+eval: $(STAMP) $(if $(filter $(DATA),$(REC)),$(DATA))
+	$(BIN)/doorbench eval $(REC) $(if $(LABELS),--labels $(LABELS)) $(if $(PARAMS),--params $(PARAMS)) --out $(REPORT) --workers $(WORKERS)
+
+test: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/mypy
+	$(BIN)/python -m pytest -n $(WORKERS)
+
+tune: $(STAMP) $(DATA)
+	$(BIN)/doorbench tune $(DATA) --papers-choices --out reports/tune --workers $(WORKERS)
+
+bench: $(STAMP) $(DATA)
+	$(BIN)/doorbench bench $(DATA)
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/mypy
+
+clean:
+	rm -rf $(VENV) reports/*/ .pytest_cache .mypy_cache .ruff_cache toolkit/*.egg-info

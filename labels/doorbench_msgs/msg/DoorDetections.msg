@@ -1,0 +1,3 @@
+std_msgs/Header header
+string detector                 # e.g. posada-split, posada-lsd, posada-hough
+DoorDetection[] detections

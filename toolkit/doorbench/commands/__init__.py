@@ -1,0 +1,1 @@
+"""One module per subcommand: its argument parser and a thin ``run`` that calls the library."""

@@ -1,0 +1,5 @@
+"""One exception type for bad input: its message names the file, the record and what was expected."""
+
+
+class DoorbenchError(Exception):
+    """A user-facing error; the CLI prints its message (no traceback) and exits with status 2."""

@@ -1,0 +1,135 @@
+"""Typed, frozen parameter objects loaded from and saved to YAML, rejecting unknown keys.
+
+Every stage has one frozen dataclass whose defaults are the paper's values, each with a
+comment naming the section. :func:`from_mapping` builds (nested) dataclasses from plain
+mappings with a message naming the offending key; :func:`to_mapping` is its inverse.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from doorbench.errors import DoorbenchError
+
+T = TypeVar("T")
+
+
+def _coerce(tp: Any, value: Any, key: str) -> Any:
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp) and isinstance(tp, type):
+        if not isinstance(value, Mapping):
+            raise DoorbenchError(f"parameter {key}: expected a mapping, got {value!r}")
+        return from_mapping(tp, value, key)
+    if origin in (typing.Union, types.UnionType):
+        errors = []
+        for arg in typing.get_args(tp):
+            if arg is type(None):
+                if value is None:
+                    return None
+                continue
+            try:
+                return _coerce(arg, value, key)
+            except DoorbenchError as exc:
+                errors.append(str(exc))
+        raise DoorbenchError(errors[0] if errors else f"parameter {key}: bad value {value!r}")
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, list | tuple):
+            raise DoorbenchError(f"parameter {key}: expected a list, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(args[0], v, f"{key}[{i}]") for i, v in enumerate(value))
+        if len(args) != len(value):
+            raise DoorbenchError(f"parameter {key}: expected {len(args)} values, got {value!r}")
+        return tuple(_coerce(a, v, f"{key}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True)))
+    if origin is typing.Literal:
+        if value not in typing.get_args(tp):
+            allowed = ", ".join(repr(a) for a in typing.get_args(tp))
+            raise DoorbenchError(f"parameter {key}: {value!r} is not one of {allowed}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise DoorbenchError(f"parameter {key}: expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise DoorbenchError(f"parameter {key}: expected an integer, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise DoorbenchError(f"parameter {key}: expected a number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise DoorbenchError(f"parameter {key}: expected a string, got {value!r}")
+        return value
+    return value
+
+
+def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
+    """Build dataclass ``cls`` from ``data``; unknown keys and bad values name the key."""
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    unknown = sorted(set(data) - names)
+    if unknown:
+        prefix = f"{where}." if where else ""
+        raise DoorbenchError(
+            f"unknown parameter {prefix}{unknown[0]} (known: {', '.join(sorted(names))})"
+        )
+    kwargs = {}
+    for name, value in data.items():
+        key = f"{where}.{name}" if where else name
+        kwargs[name] = _coerce(hints[name], value, key)
+    try:
+        obj = cls(**kwargs)
+    except (TypeError, ValueError) as exc:
+        raise DoorbenchError(f"parameters {where or cls.__name__}: {exc}") from exc
+    return obj
+
+
+def to_mapping(obj: Any) -> Any:
+    """Plain YAML-ready mapping of a (nested) parameter dataclass."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_mapping(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, tuple | list):
+        return [to_mapping(v) for v in obj]
+    return obj
+
+
+def load_yaml(cls: type[T], path: str | Path) -> T:
+    """Load parameters from a YAML file; errors name the file and the key."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except OSError as exc:
+        raise DoorbenchError(f"{path}: cannot read parameters ({exc.strerror})") from exc
+    except yaml.YAMLError as exc:
+        raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
+    if not isinstance(data, Mapping):
+        raise DoorbenchError(f"{path}: expected a mapping of parameters at the top level")
+    try:
+        return from_mapping(cls, data)
+    except DoorbenchError as exc:
+        raise DoorbenchError(f"{path}: {exc}") from exc
+
+
+def save_yaml(obj: Any, path: str | Path) -> None:
+    Path(path).write_text(yaml.safe_dump(to_mapping(obj), sort_keys=False))
+
+
+def replace_path(obj: T, dotted: str, value: Any) -> T:
+    """Copy of nested parameters with ``a.b.c`` set to ``value`` (validated like YAML)."""
+    head, _, rest = dotted.partition(".")
+    if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj)}:
+        raise DoorbenchError(f"unknown parameter {dotted}")
+    if rest:
+        return dataclasses.replace(obj, **{head: replace_path(getattr(obj, head), rest, value)})  # type: ignore[type-var]
+    data = to_mapping(obj)
+    data[head] = to_mapping(value)
+    return from_mapping(type(obj), data)
