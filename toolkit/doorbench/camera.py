@@ -77,7 +77,7 @@ class OmniCamera:
         return self._to_robot(xs)
 
     def ray_to_pixel(self, rays: np.ndarray) -> np.ndarray:
-        """Pixels of rays or points ``rays[..., 3]`` given in the robot frame (from the viewpoint)."""
+        """Pixels of rays or points ``rays[..., 3]`` (robot frame, from the viewpoint)."""
         v = self._to_camera(np.asarray(rays, dtype=float))
         n = np.linalg.norm(v, axis=-1)
         xs, ys, zs = v[..., 0] / n, v[..., 1] / n, v[..., 2] / n

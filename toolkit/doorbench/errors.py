@@ -1,4 +1,4 @@
-"""One exception type for bad input: its message names the file, the record and what was expected."""
+"""One exception type for bad input: the message names the file, the record, what was expected."""
 
 
 class DoorbenchError(Exception):

@@ -47,7 +47,9 @@ def _coerce(tp: Any, value: Any, key: str) -> Any:
             return tuple(_coerce(args[0], v, f"{key}[{i}]") for i, v in enumerate(value))
         if len(args) != len(value):
             raise DoorbenchError(f"parameter {key}: expected {len(args)} values, got {value!r}")
-        return tuple(_coerce(a, v, f"{key}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True)))
+        return tuple(
+            _coerce(a, v, f"{key}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True))
+        )
     if origin is typing.Literal:
         if value not in typing.get_args(tp):
             allowed = ", ".join(repr(a) for a in typing.get_args(tp))
@@ -125,11 +127,14 @@ def save_yaml(obj: Any, path: str | Path) -> None:
 
 def replace_path(obj: T, dotted: str, value: Any) -> T:
     """Copy of nested parameters with ``a.b.c`` set to ``value`` (validated like YAML)."""
-    head, _, rest = dotted.partition(".")
-    if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj)}:
-        raise DoorbenchError(f"unknown parameter {dotted}")
-    if rest:
-        return dataclasses.replace(obj, **{head: replace_path(getattr(obj, head), rest, value)})  # type: ignore[type-var]
     data = to_mapping(obj)
-    data[head] = to_mapping(value)
+    node = data
+    *parents, leaf = dotted.split(".")
+    for name in parents:
+        if not isinstance(node.get(name), dict):
+            raise DoorbenchError(f"unknown parameter {dotted}")
+        node = node[name]
+    if leaf not in node:
+        raise DoorbenchError(f"unknown parameter {dotted}")
+    node[leaf] = to_mapping(value)
     return from_mapping(type(obj), data)
