@@ -1,0 +1,52 @@
+"""``doorbench bench``: speed figures of every part, measured side by side in one run."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+
+from doorbench.benchmarks import BenchRow
+from doorbench.errors import DoorbenchError
+
+HELP = "measure speed: simulator, detector stages, evaluation, tuning"
+DESCRIPTION = """\
+Measure the speed of each part of doorbench in one run, on the given recording
+(388x388 frames of the default dataset by default), and print figures and ratios.
+The machines are shared and noisy: compare figures of one run, not across runs.
+
+example:
+  doorbench bench data/default.mcap --only detect
+"""
+
+PARTS = ("sim", "detect", "evaluate", "tune")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("recording", type=Path, help="MCAP recording to measure on")
+    p.add_argument(
+        "--only", choices=PARTS, action="append", help="measure only this part (repeatable)"
+    )
+    p.add_argument("--frames", type=int, default=200, help="frames to measure on (default 200)")
+
+
+def format_rows(rows: list[BenchRow]) -> str:
+    width = max((len(r.what) for r in rows), default=10)
+    lines = []
+    group = None
+    for r in rows:
+        if r.group != group:
+            group = r.group
+            lines.append(f"\n[{group}]")
+        note = f"  ({r.note})" if r.note else ""
+        lines.append(f"  {r.what:<{width}}  {r.value:>10.3f} {r.unit}{note}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    if not args.recording.exists():
+        raise DoorbenchError(f"{args.recording}: no such recording")
+    for part in args.only or PARTS:
+        module = importlib.import_module(f"doorbench.benchmarks.{part}")
+        print(format_rows(module.run(args.recording, frames=args.frames)), flush=True)
+    return 0
