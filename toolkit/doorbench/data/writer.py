@@ -1,0 +1,184 @@
+"""Write a recording: MCAP, ``ros2`` profile, CDR messages, ``ros2msg`` schemas.
+
+Chunks are zstd-compressed and about 1 MiB, so a damaged chunk loses about a second of
+data; CRCs are on so the reader can tell. The camera model and the dataset description go
+in metadata records ``camera`` and ``dataset`` written before any message, so even a file
+cut short keeps them. No wall-clock time goes into the file: identical input gives an
+identical file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import Any, BinaryIO
+
+import cv2
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+from doorbench import __version__
+from doorbench.camera import OmniCamera
+from doorbench.data import messages as m
+from doorbench.data.annotations import image_annotations_msg
+from doorbench.data.topics import DEFAULT_TOPICS, TOPIC_TYPES, Topics
+from doorbench.errors import DoorbenchError
+from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
+
+CHUNK_SIZE = 1 << 20
+IMAGE_FORMATS = ("jpeg", "png")
+
+
+class RecordingWriter:
+    """Context manager writing one recording: ``with RecordingWriter(path, cam, {}) as w:``."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        camera: OmniCamera,
+        description: Mapping[str, str],
+        topics: Topics = DEFAULT_TOPICS,
+        image_format: str = "jpeg",
+        jpeg_quality: int = 90,
+        chunk_size: int = CHUNK_SIZE,
+    ) -> None:
+        if image_format not in IMAGE_FORMATS:
+            raise DoorbenchError(f"image format {image_format!r}: expected one of {IMAGE_FORMATS}")
+        self.path = Path(path)
+        self.topics = topics
+        self.image_format = image_format
+        self.jpeg_quality = int(jpeg_quality)
+        self._camera = camera
+        self._description = {str(k): str(v) for k, v in description.items()}
+        self._chunk_size = chunk_size
+        self._file: BinaryIO | None = None
+        self._writer: Writer | None = None
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._sequence: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+
+    # ---- lifecycle ------------------------------------------------------------------------
+    def __enter__(self) -> RecordingWriter:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        self._writer = Writer(
+            self._file, chunk_size=self._chunk_size, compression=CompressionType.ZSTD
+        )
+        self._writer.start(profile="ros2", library=f"doorbench {__version__}")
+        self._writer.add_metadata("camera", self._camera.to_metadata())
+        self._writer.add_metadata("dataset", self._description)
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Write the summary (indexes, statistics) and close; a file never closed has none."""
+        if self._writer is not None and self._file is not None:
+            self._writer.finish()
+            self._file.close()
+        self._writer = None
+        self._file = None
+
+    # ---- low level ------------------------------------------------------------------------
+    def _channel(self, topic: str, typename: str) -> int:
+        if topic not in self._channels:
+            assert self._writer is not None, "use RecordingWriter as a context manager"
+            if typename not in self._schemas:
+                self._schemas[typename] = self._writer.register_schema(
+                    name=typename, encoding="ros2msg", data=m.schema_text(typename).encode()
+                )
+            self._channels[topic] = self._writer.register_channel(
+                topic=topic, message_encoding="cdr", schema_id=self._schemas[typename]
+            )
+        return self._channels[topic]
+
+    def write_message(self, topic: str, typename: str, stamp_ns: int, message: Any) -> None:
+        """Serialise ``message`` to CDR and log it at ``stamp_ns`` (log = publish = stamp)."""
+        if self._writer is None:
+            raise DoorbenchError(f"{self.path}: writer is not open (use it in a with block)")
+        channel = self._channel(topic, typename)
+        seq = self._sequence.get(topic, 0)
+        self._writer.add_message(
+            channel_id=channel,
+            log_time=int(stamp_ns),
+            publish_time=int(stamp_ns),
+            data=m.serialize(message, typename),
+            sequence=seq,
+        )
+        self._sequence[topic] = seq + 1
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    # ---- streams --------------------------------------------------------------------------
+    def encode_image(self, image: np.ndarray) -> bytes:
+        """PNG or JPEG bytes of a grey or BGR uint8 image."""
+        if image.dtype != np.uint8 or image.ndim not in (2, 3):
+            raise DoorbenchError(f"{self.path}: image must be a uint8 grey or BGR array")
+        ext, params = (
+            (".jpg", [cv2.IMWRITE_JPEG_QUALITY, self.jpeg_quality])
+            if self.image_format == "jpeg"
+            else (".png", [cv2.IMWRITE_PNG_COMPRESSION, 3])
+        )
+        ok, buf = cv2.imencode(ext, image, params)
+        if not ok:
+            raise DoorbenchError(
+                f"{self.path}: OpenCV could not encode a {self.image_format} image"
+            )
+        return buf.tobytes()
+
+    def write_image(self, stamp_ns: int, image: np.ndarray) -> None:
+        msg = m.compressed_image_msg(stamp_ns, self.encode_image(image), self.image_format)
+        self.write_message(self.topics.image, TOPIC_TYPES["image"], stamp_ns, msg)
+
+    def write_labels(self, stamp_ns: int, labels: FrameLabels) -> None:
+        self.write_message(
+            self.topics.labels, TOPIC_TYPES["labels"], stamp_ns, m.labels_msg(stamp_ns, labels)
+        )
+
+    def write_odom(self, odom: Odometry) -> None:
+        self.write_message(
+            self.topics.odom, TOPIC_TYPES["odom"], odom.stamp_ns, m.odometry_msg(odom)
+        )
+
+    def write_scan(self, scan: Scan) -> None:
+        self.write_message(self.topics.scan, TOPIC_TYPES["scan"], scan.stamp_ns, m.scan_msg(scan))
+
+    def write_ground_truth(self, stamp_ns: int, pose: Pose2D) -> None:
+        msg = m.pose_stamped_msg(stamp_ns, pose)
+        self.write_message(self.topics.ground_truth, TOPIC_TYPES["ground_truth"], stamp_ns, msg)
+
+    def write_areas(self, areas: WallAreas) -> None:
+        self.write_message(
+            self.topics.areas, TOPIC_TYPES["areas"], areas.stamp_ns, m.areas_msg(areas)
+        )
+
+    def write_detections(
+        self, stamp_ns: int, detections: Sequence[Detection], detector: str
+    ) -> None:
+        msg = m.detections_msg(stamp_ns, list(detections), detector)
+        self.write_message(self.topics.detections, TOPIC_TYPES["detections"], stamp_ns, msg)
+
+    def write_annotations(
+        self, stamp_ns: int, detections: Sequence[Detection], labels: FrameLabels | None = None
+    ) -> None:
+        msg = image_annotations_msg(stamp_ns, detections, labels)
+        self.write_message(self.topics.annotations, TOPIC_TYPES["annotations"], stamp_ns, msg)
+
+    def write_frame(self, frame: Frame) -> None:
+        """Image, then whatever the frame carries: labels, odometry, scan, ground truth."""
+        self.write_image(frame.stamp_ns, frame.image)
+        if frame.labels is not None:
+            self.write_labels(frame.stamp_ns, frame.labels)
+        if frame.odom is not None:
+            self.write_odom(frame.odom)
+        if frame.scan is not None:
+            self.write_scan(frame.scan)
+        if frame.ground_truth is not None:
+            self.write_ground_truth(frame.stamp_ns, frame.ground_truth)
