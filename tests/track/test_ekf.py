@@ -1,0 +1,73 @@
+"""The §3.1 EKF on a synthetic corridor approach with noisy bearings and odometry."""
+
+import math
+
+import numpy as np
+import pytest
+
+from doorbench.records import Pose2D
+from doorbench.track.ekf import DoorEkf, EkfParams
+from doorbench.track.motion import odometry_increment, relative_pose
+from doorbench.track.triangulation import triangulate_door
+
+POSTS = (np.array([3.45, 1.5]), np.array([2.55, 1.5]))  # x_D = world +x, centre (3, 1.5)
+
+
+def truth_in_door(p: Pose2D) -> np.ndarray:
+    return np.array([p.x - 3.0, p.y - 1.5, p.theta])
+
+
+def test_converges_to_true_pose():
+    rng = np.random.default_rng(7)
+    n, baseline = 160, 20
+    true = [Pose2D(0.015 * i, 0.002 * i, 0.05 * math.sin(i / 30)) for i in range(n)]
+    odom = [true[0]]
+    for a, b in zip(true, true[1:], strict=False):  # noisy odometry, integrated
+        rel = relative_pose(a, b)
+        o = odom[-1]
+        dx, dy = rel.x * (1 + rng.normal(0, 0.02)), rel.y
+        c, s = math.cos(o.theta), math.sin(o.theta)
+        odom.append(Pose2D(o.x + c * dx - s * dy, o.y + s * dx + c * dy,
+                           o.theta + rel.theta + rng.normal(0, 0.002)))
+    bearings = [
+        tuple(math.atan2(p[1] - t.y, p[0] - t.x) - t.theta + rng.normal(0, math.radians(0.3))
+              for p in POSTS)
+        for t in true
+    ]
+    params = EkfParams()
+    ekf, raw_err, errors = None, [], []
+    for i in range(baseline, n):
+        if ekf is not None:
+            ekf = ekf.predicted(odometry_increment(odom[i - 1], odom[i]))
+        tri = triangulate_door(bearings[i - baseline], bearings[i],
+                               relative_pose(odom[i - baseline], odom[i]), params.min_parallax)
+        if tri is None:
+            continue
+        raw_err.append(np.linalg.norm(np.array([tri.z.x, tri.z.y]) - truth_in_door(true[i])[:2]))
+        ekf = DoorEkf.initial(tri.z, params) if ekf is None else ekf.corrected(tri.z)
+        err = np.array([ekf.pose.x, ekf.pose.y]) - truth_in_door(true[i])[:2]
+        errors.append(np.linalg.norm(err))
+    assert ekf is not None
+    final = truth_in_door(true[-1])
+    assert [ekf.pose.x, ekf.pose.y] == pytest.approx(final[:2], abs=0.1)
+    assert ekf.pose.theta == pytest.approx(final[2], abs=math.radians(3))
+    # once settled, filtering clearly beats the raw triangulations
+    last = 3 * len(errors) // 4
+    assert np.mean(errors[last:]) < 0.7 * np.mean(raw_err[last:])
+    # the covariance shrinks from its start (the measurement noise)
+    assert np.all(np.diag(ekf.covariance) < 0.2 * np.array(params.measurement_noise))
+
+
+def test_correction_wraps_the_angle_innovation():
+    ekf = DoorEkf.initial(Pose2D(0.0, -1.0, math.pi - 0.05), EkfParams())
+    after = ekf.corrected(Pose2D(0.0, -1.0, -math.pi + 0.05))
+    # the estimate moves across +-pi by a small step, not through zero
+    assert abs(abs(after.pose.theta) - math.pi) < 0.05
+
+
+def test_gain_matches_scalar_kalman_by_hand():
+    # P = R = diag(1, 1, 0.5): K = 1/2, so the posterior is the mean and P halves.
+    ekf = DoorEkf.initial(Pose2D(0.0, 0.0, 0.0), EkfParams())
+    after = ekf.corrected(Pose2D(1.0, -2.0, 0.4))
+    assert after.mean == pytest.approx([0.5, -1.0, 0.2])
+    assert np.diag(after.covariance) == pytest.approx([0.5, 0.5, 0.25])
