@@ -1,0 +1,109 @@
+"""Parameters of Lee et al.'s Bayesian door/wall classifier: the tables and everything else.
+
+:class:`Tables` holds the conditional tables of Lee §4.2 (Tables 2-6); their values live in the
+packaged ``tables.yaml`` (data, replaceable by a user file of the same keys). :class:`BayesParams`
+holds the rest, each default with the section it comes from, or "not in the paper" with the
+reason for the value chosen.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from dataclasses import dataclass, field
+from typing import Literal
+
+import yaml
+
+from doorbench.params import from_mapping
+
+
+def _check_probability(name: str, value: float) -> None:
+    if not 0.0 <= value <= 1.0:
+        raise ValueError(f"{name} = {value} is not a probability in [0, 1]")
+
+
+@dataclass(frozen=True)
+class Tables:
+    """p(X_door | feature value) of Lee Tables 2-6; p(X_wall | .) = 1 - p(X_door | .)."""
+
+    width_mean_mm: float  # Table 2 (DW)
+    width_sd_mm: float  # Table 2
+    width_divisor: float  # Table 2: the Gaussian's peak is 1/divisor
+    frames_2: float  # Table 3 (DF)
+    frames_1: float
+    frames_0: float
+    depth_minus: float  # Table 4 (D; its title is printed as Table 5's)
+    depth_zero: float
+    depth_plus: float
+    knob_exist: float  # Table 5 (DK; printed under "The difference of depth")
+    knob_not_exist: float
+    oc_change: float  # Table 6 (OC)
+    oc_no_change: float
+
+    def __post_init__(self) -> None:
+        if self.width_sd_mm <= 0:
+            raise ValueError(f"width_sd_mm = {self.width_sd_mm} must be positive")
+        if self.width_divisor < 1:
+            raise ValueError(f"width_divisor = {self.width_divisor} must be >= 1 (peak <= 1)")
+        for name in (
+            "frames_2", "frames_1", "frames_0", "depth_minus", "depth_zero", "depth_plus",
+            "knob_exist", "knob_not_exist", "oc_change", "oc_no_change",
+        ):  # fmt: skip
+            _check_probability(name, getattr(self, name))
+
+
+def paper_tables() -> Tables:
+    """Lee's Tables 2-6 from the packaged ``tables.yaml`` (package data, read-only)."""
+    text = importlib.resources.files("doorbench.bayes").joinpath("tables.yaml").read_text()
+    return from_mapping(Tables, yaml.safe_load(text), "tables")
+
+
+@dataclass(frozen=True)
+class BayesParams:
+    """Everything the classifier needs besides the tables (Lee §2-§4)."""
+
+    tables: Tables = field(default_factory=paper_tables)  # Lee Tables 2-6
+    # --- eq. (1) and (2) ---------------------------------------------------------------
+    # "product": p(X | all) ∝ prior^(1-5) * prod_f p(X | f) (naive Bayes over the five
+    # features; the paper's last line of eq. 1 writes p(X|DW) five times). "mean": the
+    # alternative reading, an average of the five p(X | f) (linear opinion pool).
+    combination: Literal["product", "mean"] = "product"
+    door_prior: float = 0.5  # not in the paper: eq. (1)'s product is exact for a uniform prior
+    entropy_base: float = 2.0  # eq. (2) gives no base; 2 puts H in [0, 1] bits
+    entropy_threshold: float = 0.5  # §3 "if the entropy is small": no value given; bits
+    # --- features (§2) -----------------------------------------------------------------
+    frame_width_m: float = 0.05  # §2 "the doorframe is less than about 50mm"
+    frame_width_margin_m: float = 0.02  # "about": measured frames up to 70 mm; not in the paper
+    depth_tolerance_m: float = 0.03  # D: |depth| within this is "0"; not in the paper
+    oc_depth_change_m: float = 0.25  # OC "abruptly changed"; not in the paper
+    knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
+    knob_diameter_m: float = 0.06  # expected knob/rosette size; not in the paper
+    knob_min_contrast: float = 20.0  # grey levels between knob and its ring; not in the paper
+    knob_min_circularity: float = 0.5  # blob shape filter (cv2.SimpleBlobDetector)
+    knob_vote_fraction: float = 0.3  # DK "exist" if a knob is seen in this share of views
+    # --- areas (§2 "we divided the wall into individual areas by vertical lines") ---------
+    vertical_lines: Literal["detector", "truth"] = "detector"  # truth: label endpoints
+    pose_source: Literal["ground_truth", "odom"] = "ground_truth"  # stands in for GVG-SLAM
+    sector_half_width_deg: float = 60.0  # side walls: bearings within this of ±90°
+    max_range_m: float = 4.0  # scan points used for the wall line and areas
+    merge_bearing_deg: float = 0.3  # vertical lines closer than this are one line
+    edge_inset_deg: float = 0.5  # an area's interior starts this far inside its lines
+    association_distance_m: float = 0.12  # both ends this close: the same area again
+    min_observations: int = 2  # areas seen fewer times in a pass are dropped as noise
+    truth_min_iou: float = 0.5  # overlap along the wall to pair an area with its truth
+
+    def __post_init__(self) -> None:
+        _check_probability("door_prior", self.door_prior)
+        if not 0.0 < self.door_prior < 1.0:
+            raise ValueError("door_prior must be strictly between 0 and 1")
+        if self.entropy_base <= 1.0:
+            raise ValueError(f"entropy_base = {self.entropy_base} must be > 1")
+        lo, hi = self.knob_height_m
+        if not 0.0 <= lo < hi:
+            raise ValueError(
+                f"knob_height_m = {self.knob_height_m} must be (low, high), low < high"
+            )
+        _check_probability("knob_vote_fraction", self.knob_vote_fraction)
+        _check_probability("truth_min_iou", self.truth_min_iou)
+        if self.min_observations < 1:
+            raise ValueError("min_observations must be >= 1")
