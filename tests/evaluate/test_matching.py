@@ -1,0 +1,117 @@
+"""Matching of detections to labelled doors on cases computed by hand (design notes, Match)."""
+
+import math
+
+import pytest
+
+from doorbench.errors import DoorbenchError
+from doorbench.evaluate.matching import MatchParams, in_span, match_frame, pair_cost
+from doorbench.params import from_mapping
+from doorbench.records import Detection, DoorLabel
+
+DEG = math.radians(1.0)
+P = MatchParams()  # tolerance 3 degrees
+
+
+def door(id_: str, b0: float, b1: float, pattern: str = "d", visible=(True, True)) -> DoorLabel:
+    return DoorLabel(id=id_, post_bearing=(b0, b1), post_visible=visible, pattern=pattern)
+
+
+def det(b0: float, b1: float, present=(True, True), pattern: str = "d") -> Detection:
+    return Detection(pattern=pattern, post_present=present, post_bearing=(b0, b1))
+
+
+def test_cost_is_the_largest_post_error() -> None:
+    assert pair_cost(det(0.5 + 1 * DEG, 0.9 - 2 * DEG), door("A", 0.5, 0.9)) == pytest.approx(
+        2 * DEG
+    )
+
+
+def test_cost_wraps_across_pi() -> None:
+    # posts straddle the rear of the robot: 179 deg and -179 deg; the detection is 1 deg off each
+    d = det(math.radians(178.0), math.radians(-178.0))
+    lab = door("A", math.radians(179.0), math.radians(-179.0))
+    assert pair_cost(d, lab) == pytest.approx(1 * DEG)
+    m = match_frame([d], [lab], P)
+    assert len(m.true_positives) == 1 and not m.false_positives and not m.false_negatives
+
+
+def test_single_post_detection_is_compared_with_the_nearest_visible_post() -> None:
+    lab = door("A", 0.0, 0.4)
+    assert pair_cost(det(0.0, 0.4 + DEG, present=(False, True)), lab) == pytest.approx(DEG)
+    assert pair_cost(det(0.4 + DEG, 0.0, present=(True, False)), lab) == pytest.approx(DEG)
+    # a two-post detection of a door with one visible post: only the shared post counts
+    one = door("B", 0.0, 0.4, visible=(True, False))
+    assert pair_cost(det(0.0 + DEG, 1.0), one) == pytest.approx(DEG)
+
+
+def test_outside_the_tolerance_is_a_false_positive_and_a_miss() -> None:
+    m = match_frame([det(0.0, 0.5 + 3.5 * DEG)], [door("A", 0.0, 0.5)], P)
+    assert m.true_positives == () and m.false_positives == (0,) and m.false_negatives == (0,)
+    wide = MatchParams(bearing_tolerance_deg=4.0)
+    assert (
+        len(match_frame([det(0.0, 0.5 + 3.5 * DEG)], [door("A", 0.0, 0.5)], wide).true_positives)
+        == 1
+    )
+
+
+def test_assignment_tie_two_identical_detections_one_door() -> None:
+    d = det(1.0, 1.5)
+    m = match_frame([d, d], [door("A", 1.0, 1.5)], P)
+    assert len(m.true_positives) == 1 and len(m.false_positives) == 1
+    assert {m.true_positives[0].det, m.false_positives[0]} == {0, 1}
+    assert m.false_negatives == ()
+
+
+def test_assignment_tie_one_detection_between_two_doors() -> None:
+    # the detection is 1 deg from each door: it is one true positive, the other door a miss
+    m = match_frame([det(0.0, 1.0)], [door("A", -DEG, 1.0 - DEG), door("B", DEG, 1.0 + DEG)], P)
+    assert len(m.true_positives) == 1 and len(m.false_negatives) == 1 and not m.false_positives
+
+
+def test_detection_that_could_match_two_doors_frees_the_other() -> None:
+    # doors A and B 2.3 deg apart; det 0 sits exactly on B (2.3 deg from A), det 1 is 2.5 deg
+    # from B and 4.8 deg from A. Nearest-first would pair det 0-B and leave det 1 and A
+    # unmatched; the assignment must pair det 0-A and det 1-B (two true positives).
+    a, b = door("A", 0.0, 0.3), door("B", 2.3 * DEG, 0.3 + 2.3 * DEG)
+    d0 = det(2.3 * DEG, 0.3 + 2.3 * DEG)
+    d1 = det(4.8 * DEG, 0.3 + 4.8 * DEG)
+    m = match_frame([d0, d1], [a, b], P)
+    assert [(p.det, p.door) for p in m.true_positives] == [(0, 0), (1, 1)]
+    assert m.true_positives[0].error == pytest.approx(2.3 * DEG)
+    assert m.true_positives[1].error == pytest.approx(2.5 * DEG)
+    assert not m.false_positives and not m.false_negatives
+
+
+def test_detection_of_a_non_detectable_door_is_neither_hit_nor_false() -> None:
+    hidden = door("H", 2.0, 2.4, pattern="")
+    seen = door("S", -1.0, -0.5)
+    m = match_frame([det(2.0, 2.4)], [hidden, seen], P)
+    assert m.true_positives == () and m.false_positives == ()
+    assert [(p.det, p.door) for p in m.ignored] == [(0, 0)]
+    assert m.false_negatives == (1,)  # the detectable one was missed
+    # and a non-detectable door that nobody found is not a miss
+    assert match_frame([], [hidden], P).false_negatives == ()
+
+
+def test_detectable_doors_are_matched_before_non_detectable_ones() -> None:
+    # the detection is 0.5 deg from a non-detectable door and 2 deg from a detectable one
+    hidden = door("H", 0.5 * DEG, 0.4 + 0.5 * DEG, pattern="")
+    seen = door("S", 2 * DEG, 0.4 + 2 * DEG)
+    m = match_frame([det(0.0, 0.4)], [hidden, seen], P)
+    assert [(p.det, p.door) for p in m.true_positives] == [(0, 1)] and m.ignored == ()
+
+
+def test_span_wraps_and_has_a_margin() -> None:
+    span = (math.radians(170.0), math.radians(-170.0))  # 20 deg across the rear
+    assert in_span(math.pi, span, 0.0)
+    assert not in_span(0.0, span, 0.0)
+    assert in_span(math.radians(168.0), span, 3 * DEG)
+    assert not in_span(math.radians(168.0), span, 1 * DEG)
+
+
+def test_match_params_reject_bad_values_naming_the_key() -> None:
+    with pytest.raises(DoorbenchError, match="bearing_tolerance"):
+        from_mapping(MatchParams, {"bearing_tolerance_deg": -1.0})
+    with pytest.raises(DoorbenchError, match="tolerance_degs"):
+        from_mapping(MatchParams, {"tolerance_degs": 2.0})

@@ -1,0 +1,162 @@
+"""Pair one frame's detections with its labelled doors (design notes, Metrics: Match).
+
+Cost of a pair = the largest bearing error over the posts both have. Posts are paired
+order-free (a single-post detection cannot know which post of the door it saw), so the
+cost is the smallest, over injective pairings of the detection's posts with the label's
+visible posts, of the largest wrapped bearing difference. Pairs are chosen by minimum cost
+with scipy's ``linear_sum_assignment``; a pair counts only within the tolerance, and
+infeasible pairs cost more than any set of feasible ones, so the number of counted pairs is
+maximised first (a detection that could match two doors takes the one that frees the other
+for a second detection).
+
+Outcomes: a matched detection of a *detectable* door (``label.pattern != ''``) is a true
+positive; unmatched detectable doors are false negatives; unmatched detections are false
+positives. Doors that are not detectable (nothing a perfect extractor would see) are
+matched in a second round against the detections left over: such a detection is *ignored*,
+neither a true nor a false positive, because the door is really there but the label says no
+pattern is visible, so neither finding nor missing it can be held for or against the
+detector.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from doorbench.records import Detection, DoorLabel
+
+
+@dataclass(frozen=True)
+class MatchParams:
+    """How detections are matched and how results are binned (design notes, Metrics)."""
+
+    bearing_tolerance_deg: float = 3.0  # design notes, Metrics: "default 3°"
+    confidence: float = 0.95  # level of the Wilson intervals on every rate
+    distance_bins_m: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0)
+    # False negatives by cause (first rule that applies; evaluation choices, not paper values)
+    occlusion_cause: float = 0.25  # occluded fraction of the door's span from which it counts
+    far_cause_m: float = (
+        4.0  # farther than this: "distance" (Posada §3.2 first sees doors at 2-3 m)
+    )
+    contrast_cause: float = 0.15  # case/wall contrast below this: "contrast"
+    distractor_margin_deg: float = (
+        3.0  # a false door this close to a distractor's span is blamed on it
+    )
+
+    def __post_init__(self) -> None:
+        if self.bearing_tolerance_deg <= 0:
+            raise ValueError("bearing_tolerance_deg must be positive")
+        if not 0 < self.confidence < 1:
+            raise ValueError("confidence must lie in (0, 1)")
+        if (
+            list(self.distance_bins_m) != sorted(self.distance_bins_m)
+            or len(self.distance_bins_m) < 2
+        ):
+            raise ValueError("distance_bins_m must be at least two increasing edges")
+
+
+def wrap(angle: float | np.ndarray) -> float | np.ndarray:
+    """Angle wrapped into (-pi, pi]."""
+    return np.arctan2(np.sin(angle), np.cos(angle))
+
+
+def angle_error(a: float, b: float) -> float:
+    """Absolute wrapped difference of two bearings (rad)."""
+    return abs(math.atan2(math.sin(a - b), math.cos(a - b)))
+
+
+def detection_posts(det: Detection) -> list[float]:
+    return [b for b, present in zip(det.post_bearing, det.post_present, strict=True) if present]
+
+
+def label_posts(door: DoorLabel) -> list[float]:
+    """Visible posts of a door; both when none is visible (only used for ignoring)."""
+    visible = [b for b, v in zip(door.post_bearing, door.post_visible, strict=True) if v]
+    return visible or list(door.post_bearing)
+
+
+def pair_cost(det: Detection, door: DoorLabel) -> float:
+    """Largest bearing error over the posts both have, posts paired order-free (rad)."""
+    d, lab = detection_posts(det), label_posts(door)
+    if not d or not lab:
+        return math.inf
+    k = min(len(d), len(lab))
+    best = math.inf
+    for dd in itertools.permutations(d, k):
+        for ll in itertools.permutations(lab, k):
+            best = min(best, max(angle_error(a, b) for a, b in zip(dd, ll, strict=True)))
+    return best
+
+
+@dataclass(frozen=True)
+class Pair:
+    det: int  # index into the frame's detections
+    door: int  # index into the frame's doors
+    error: float  # pair cost, rad
+
+
+@dataclass(frozen=True)
+class FrameMatch:
+    """Outcome of one frame: indices into the detections and doors handed to :func:`match_frame`."""
+
+    true_positives: tuple[Pair, ...]
+    false_positives: tuple[int, ...]
+    false_negatives: tuple[int, ...]
+    ignored: tuple[Pair, ...]  # detections of doors that are not detectable
+
+
+def _assign(costs: np.ndarray, tolerance: float) -> list[tuple[int, int, float]]:
+    """Minimum-cost assignment that first maximises the number of pairs within tolerance."""
+    if costs.size == 0:
+        return []
+    feasible = costs <= tolerance
+    big = (
+        tolerance * (min(costs.shape) + 1) + 1.0
+    )  # any infeasible pair costs more than all feasible
+    rows, cols = linear_sum_assignment(np.where(feasible, costs, big))
+    return [
+        (int(r), int(c), float(costs[r, c]))
+        for r, c in zip(rows, cols, strict=True)
+        if feasible[r, c]
+    ]
+
+
+def match_frame(
+    detections: Sequence[Detection], doors: Sequence[DoorLabel], params: MatchParams
+) -> FrameMatch:
+    """Match one frame (see the module docstring for the rules)."""
+    tol = math.radians(params.bearing_tolerance_deg)
+    costs = np.array([[pair_cost(d, lab) for lab in doors] for d in detections]).reshape(
+        len(detections), len(doors)
+    )
+    real = [j for j, lab in enumerate(doors) if lab.detectable]
+    hidden = [j for j, lab in enumerate(doors) if not lab.detectable]
+    tps = [Pair(r, real[c], e) for r, c, e in _assign(costs[:, real], tol)]
+    left = [i for i in range(len(detections)) if i not in {p.det for p in tps}]
+    ignored = [Pair(left[r], hidden[c], e) for r, c, e in _assign(costs[np.ix_(left, hidden)], tol)]
+    used = {p.det for p in tps} | {p.det for p in ignored}
+    found = {p.door for p in tps}
+    return FrameMatch(
+        true_positives=tuple(sorted(tps, key=lambda p: p.det)),
+        false_positives=tuple(i for i in range(len(detections)) if i not in used),
+        false_negatives=tuple(j for j in real if j not in found),
+        ignored=tuple(sorted(ignored, key=lambda p: p.det)),
+    )
+
+
+def detection_bearing(det: Detection) -> float:
+    """Where a detection points: the circular mean of its posts (rad)."""
+    posts = detection_posts(det)
+    return float(math.atan2(sum(math.sin(b) for b in posts), sum(math.cos(b) for b in posts)))
+
+
+def in_span(bearing: float, span: tuple[float, float], margin: float) -> bool:
+    """Is ``bearing`` within ``margin`` of the CCW span from ``span[0]`` to ``span[1]``?"""
+    width = (span[1] - span[0]) % (2 * math.pi)
+    offset = (bearing - span[0]) % (2 * math.pi)
+    return offset <= width + margin or offset >= 2 * math.pi - margin

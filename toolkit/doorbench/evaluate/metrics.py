@@ -1,0 +1,226 @@
+"""Frame-by-frame metrics over the tidy match table (design notes, Metrics; Posada §4).
+
+The match table has one row per outcome: ``tp`` (a detection paired with a detectable door),
+``fp`` (a detection paired with nothing), ``fn`` (a detectable door paired with nothing) and
+``ignored`` (a detection of a door that is not detectable; counts for nothing, see
+:mod:`doorbench.evaluate.matching`). Columns used here: ``frame``, ``outcome``,
+``det_pattern``, ``label_pattern``, ``distance_m``, ``cause``.
+
+Every rate is a :class:`Rate`: value with its counts and a Wilson interval (scipy), shown
+as ``0.94 (188/200)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+from scipy.stats import binomtest
+
+from doorbench.evaluate.matching import MatchParams, angle_error, detection_bearing, in_span
+from doorbench.records import PATTERNS, Detection, DistractorLabel, DoorLabel
+
+PAPER_FALSE_POSITIVES = 0.03  # Posada §4: "False positives in single images ... 3%"
+PAPER_FALSE_NEGATIVES = 0.05  # Posada §4: "false negatives occur 5% of the time"
+
+
+@dataclass(frozen=True)
+class Rate:
+    """``k`` of ``n`` with a Wilson interval; value and interval are None when ``n == 0``."""
+
+    k: int
+    n: int
+    confidence: float = 0.95
+
+    @property
+    def value(self) -> float | None:
+        return self.k / self.n if self.n else None
+
+    @property
+    def interval(self) -> tuple[float, float] | None:
+        if not self.n:
+            return None
+        ci = binomtest(self.k, self.n).proportion_ci(self.confidence, method="wilson")
+        return float(ci.low), float(ci.high)
+
+    def complement(self) -> Rate:
+        return Rate(self.n - self.k, self.n, self.confidence)
+
+    def __str__(self) -> str:
+        return f"{self.value:.2f} ({self.k}/{self.n})" if self.n else "– (0/0)"
+
+    def with_interval(self) -> str:
+        ci = self.interval
+        return f"{self} [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else str(self)
+
+    def to_json(self) -> dict[str, Any]:
+        ci = self.interval
+        value = self.value
+        return {
+            "value": None if value is None else round(value, 6),
+            "k": self.k,
+            "n": self.n,
+            "ci": None if ci is None else [round(ci[0], 6), round(ci[1], 6)],
+        }
+
+
+# ---- causes (evaluation rules, documented in the report) ------------------------------------
+def fp_cause(
+    det: Detection,
+    distractors: Sequence[DistractorLabel],
+    doors: Sequence[DoorLabel],
+    params: MatchParams,
+) -> str:
+    """Why a false door: the class of a distractor whose span it falls on (Posada §4 blames
+    shelves, pillars, cabinets), ``door-offset`` if it lies on a door's span but beyond the
+    tolerance, else ``other`` (noise, illumination: nothing labelled explains it)."""
+    bearing = detection_bearing(det)
+    margin = math.radians(params.distractor_margin_deg)
+    for d in sorted(distractors, key=lambda d: d.distance):
+        if in_span(bearing, d.bearing, margin):
+            return d.cls
+    for door in doors:
+        if in_span(bearing, (door.post_bearing[0], door.post_bearing[1]), margin):
+            return "door-offset"
+    return "other"
+
+
+def fn_cause(door: DoorLabel, patterns_enabled: str, params: MatchParams) -> str:
+    """Why a miss, first rule that applies: ``occlusion`` (occluded fraction at least
+    ``occlusion_cause``), ``distance`` (beyond ``far_cause_m``), ``contrast`` (below
+    ``contrast_cause``), ``pattern`` (its visible pattern is not enabled, Posada §2.3 leaves
+    out i and j), else ``detector`` (a visible, near, contrasted door the detector missed)."""
+    if door.occlusion >= params.occlusion_cause:
+        return "occlusion"
+    if door.distance > params.far_cause_m:
+        return "distance"
+    if door.contrast < params.contrast_cause:
+        return "contrast"
+    if door.pattern not in patterns_enabled:
+        return "pattern"
+    return "detector"
+
+
+def bearing_error_deg(a: float, b: float) -> float:
+    return math.degrees(angle_error(a, b))
+
+
+# ---- aggregate metrics ----------------------------------------------------------------------
+def precision(m: pd.DataFrame, confidence: float = 0.95) -> Rate:
+    tp = int((m.outcome == "tp").sum())
+    return Rate(tp, tp + int((m.outcome == "fp").sum()), confidence)
+
+
+def recall(m: pd.DataFrame, confidence: float = 0.95) -> Rate:
+    tp = int((m.outcome == "tp").sum())
+    return Rate(tp, tp + int((m.outcome == "fn").sum()), confidence)
+
+
+def per_pattern(m: pd.DataFrame, patterns_enabled: str, confidence: float = 0.95) -> pd.DataFrame:
+    """Rows a–j: precision of detections of pattern p, recall of doors whose label is p."""
+    rows = []
+    for p in PATTERNS:
+        rows.append(
+            {
+                "pattern": p,
+                "enabled": p in patterns_enabled,
+                "precision": precision(m[m.det_pattern == p], confidence),
+                "recall": recall(m[m.label_pattern == p], confidence),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def confusion(m: pd.DataFrame) -> pd.DataFrame:
+    """Labelled pattern (rows) against detected pattern (columns); ``none`` collects misses
+    (column) and false doors (row)."""
+    rows = m[m.outcome.isin(["tp", "fp", "fn"])]
+    labelled = rows.label_pattern.where(rows.outcome != "fp", "none")
+    detected = rows.det_pattern.where(rows.outcome != "fn", "none")
+    keys = [*PATTERNS, "none"]
+    table = pd.crosstab(labelled, detected).reindex(index=keys, columns=keys, fill_value=0)
+    table.index.name, table.columns.name = "labelled", "detected"
+    return table.astype(int)
+
+
+def paper_rates(m: pd.DataFrame, frames: pd.DataFrame, confidence: float = 0.95) -> dict[str, Rate]:
+    """Posada §4's rates in both readings: per detection and per image.
+
+    ``frames`` lists the labelled frames (column ``frame``) and how many detectable doors each
+    has (``n_detectable``)."""
+    fp_frames = set(m.frame[m.outcome == "fp"])
+    fn_frames = set(m.frame[m.outcome == "fn"])
+    with_doors = frames[frames.n_detectable > 0]
+    return {
+        "false_positive_detections": precision(m, confidence).complement(),
+        "false_negative_doors": recall(m, confidence).complement(),
+        "images_with_false_door": Rate(len(fp_frames), len(frames), confidence),
+        "images_with_missed_door": Rate(len(fn_frames), len(with_doors), confidence),
+    }
+
+
+def causes(m: pd.DataFrame, outcome: str) -> pd.Series:
+    """Counts of ``cause`` among rows of one outcome, largest first (ties by name)."""
+    counts = m.cause[m.outcome == outcome].value_counts()
+    return counts.sort_index().sort_values(ascending=False, kind="stable")
+
+
+def by_distance(m: pd.DataFrame, bins: Sequence[float], confidence: float = 0.95) -> pd.DataFrame:
+    """Recall and mean bearing error of matched doors per distance bin (labelled doors only;
+    a false door has no distance)."""
+    doors = m[m.outcome.isin(["tp", "fn"])]
+    cut = pd.cut(doors.distance_m, bins=list(bins), right=False)
+    rows = []
+    for interval, group in doors.groupby(cut, observed=False):
+        tp = group[group.outcome == "tp"]
+        rows.append(
+            {
+                "distance_m": f"{interval.left:g}–{interval.right:g}",
+                "lo": float(interval.left),
+                "hi": float(interval.right),
+                "recall": recall(group, confidence),
+                "error_deg": float(tp.error_deg.mean()) if len(tp) else None,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def frame_metrics(
+    m: pd.DataFrame, frames: pd.DataFrame, patterns_enabled: str, params: MatchParams
+) -> dict[str, Any]:
+    """Every frame-by-frame figure, JSON-ready (rates as value, counts and interval).
+
+    ``m`` is the match table of one extractor's run; rows of the configured run
+    (``run == 'configured'``: enabled patterns only) give the headline figures, rows of the
+    all-pattern run (``run == 'all'``) the per-pattern table and the confusion table."""
+    c = params.confidence
+    conf = m[m.run == "configured"]
+    every = m[m.run == "all"]
+    table = per_pattern(every, patterns_enabled, c)
+    return {
+        "patterns_enabled": patterns_enabled,
+        "precision": precision(conf, c).to_json(),
+        "recall": recall(conf, c).to_json(),
+        "paper_rates": {k: v.to_json() for k, v in paper_rates(conf, frames, c).items()},
+        "per_pattern": {
+            r.pattern: {
+                "enabled": bool(r.enabled),
+                "precision": r.precision.to_json(),
+                "recall": r.recall.to_json(),
+            }
+            for r in table.itertuples()
+        },
+        "confusion": {
+            k: {kk: int(vv) for kk, vv in row.items()} for k, row in confusion(every).iterrows()
+        },
+        "fp_causes": {str(k): int(v) for k, v in causes(conf, "fp").items()},
+        "fn_causes": {str(k): int(v) for k, v in causes(conf, "fn").items()},
+        "by_distance": [
+            {"distance_m": r.distance_m, "recall": r.recall.to_json(), "error_deg": r.error_deg}
+            for r in by_distance(conf, params.distance_bins_m, c).itertuples()
+        ],
+        "ignored_detections": int((conf.outcome == "ignored").sum()),
+    }

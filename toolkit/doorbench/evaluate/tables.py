@@ -1,0 +1,173 @@
+"""Tidy tables of a dataset run (pandas): frames, labelled doors, detections and matches.
+
+One row per frame, per labelled door, per detection and per match outcome, with plain
+columns, so they can be saved as CSV and read back in a notebook. :func:`matches_table` is
+where the matching rules of :mod:`doorbench.evaluate.matching` and the causes of
+:mod:`doorbench.evaluate.metrics` are applied to every frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+
+from doorbench.evaluate.matching import MatchParams, match_frame
+from doorbench.evaluate.metrics import bearing_error_deg, fn_cause, fp_cause
+from doorbench.records import PATTERNS, Detection, DoorLabel, FrameLabels, Pose2D
+
+EXTRACTORS = ("split", "lsd", "hough")  # Posada §2.2: split is the paper's; LSD, Hough baselines
+
+
+@dataclass(frozen=True)
+class FrameResult:
+    """What one frame contributes: its labels, poses and every extractor's detections."""
+
+    index: int
+    stamp_ns: int
+    labels: FrameLabels | None
+    odom: Pose2D | None
+    ground_truth: Pose2D | None
+    has_scan: bool
+    flags: tuple[str, ...]
+    detections: dict[str, tuple[Detection, ...]]  # extractor -> detections (all patterns)
+    states: tuple[str, ...] = ()  # door_state of each split detection ('' if not assessed)
+
+
+DETECTION_COLUMNS = [
+    "extractor", "frame", "det", "pattern", "enabled", "post_present_0", "post_present_1",
+    "post_bearing_0", "post_bearing_1", "has_lintel", "score", "state",
+]  # fmt: skip
+MATCH_COLUMNS = [
+    "extractor", "run", "frame", "sequence", "det", "door_id", "outcome", "error_deg",
+    "det_pattern", "label_pattern", "distance_m", "cause", "label_state", "det_state",
+]  # fmt: skip
+
+
+def frames_table(frames: Sequence[FrameResult]) -> pd.DataFrame:
+    rows = []
+    for f in frames:
+        doors = f.labels.doors if f.labels else ()
+        rows.append(
+            {
+                "frame": f.index,
+                "stamp_ns": f.stamp_ns,
+                "sequence": f.labels.sequence if f.labels else "",
+                "pass_index": f.labels.pass_index if f.labels else 0,
+                "labelled": f.labels is not None,
+                "n_doors": len(doors),
+                "n_detectable": sum(d.detectable for d in doors),
+                "has_odom": f.odom is not None,
+                "has_scan": f.has_scan,
+                "has_ground_truth": f.ground_truth is not None,
+                "flags": ";".join(f.flags),
+                **{f"n_{e}": len(ds) for e, ds in f.detections.items()},
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _door_row(frame: int, d: DoorLabel) -> dict[str, Any]:
+    return {
+        "frame": frame,
+        "door_id": d.id,
+        "pattern": d.pattern,
+        "detectable": d.detectable,
+        "state": d.state,
+        "distance_m": d.distance,
+        "width_m": d.width,
+        "contrast": d.contrast,
+        "occlusion": d.occlusion,
+        "occluded_by": d.occluded_by,
+        "post_bearing_0": d.post_bearing[0],
+        "post_bearing_1": d.post_bearing[1],
+        "post_visible_0": d.post_visible[0],
+        "post_visible_1": d.post_visible[1],
+        "robot_x": d.robot_in_door.x,
+        "robot_y": d.robot_in_door.y,
+        "robot_theta": d.robot_in_door.theta,
+    }
+
+
+def labels_table(frames: Sequence[FrameResult]) -> pd.DataFrame:
+    rows = [_door_row(f.index, d) for f in frames if f.labels for d in f.labels.doors]
+    return pd.DataFrame(rows, columns=list(_door_row(0, DoorLabel("", (0.0, 0.0)))))
+
+
+def detections_table(frames: Sequence[FrameResult], enabled: str) -> pd.DataFrame:
+    rows = []
+    for f in frames:
+        for extractor, dets in f.detections.items():
+            for i, d in enumerate(dets):
+                rows.append(
+                    {
+                        "extractor": extractor,
+                        "frame": f.index,
+                        "det": i,
+                        "pattern": d.pattern,
+                        "enabled": d.pattern in enabled,
+                        "post_present_0": d.post_present[0],
+                        "post_present_1": d.post_present[1],
+                        "post_bearing_0": d.post_bearing[0],
+                        "post_bearing_1": d.post_bearing[1],
+                        "has_lintel": d.has_lintel,
+                        "score": d.score,
+                        "state": f.states[i] if extractor == "split" and f.states else "",
+                    }
+                )
+    return pd.DataFrame(rows, columns=DETECTION_COLUMNS)
+
+
+def frame_match_rows(
+    f: FrameResult, extractor: str, run: str, enabled: str, params: MatchParams
+) -> Iterator[dict[str, Any]]:
+    """Match rows of one frame for one extractor; ``run`` 'configured' keeps only detections
+    of enabled patterns, 'all' keeps a–j."""
+    if f.labels is None:
+        return
+    allowed = enabled if run == "configured" else PATTERNS
+    pick = [i for i, d in enumerate(f.detections[extractor]) if d.pattern in allowed]
+    dets = [f.detections[extractor][i] for i in pick]
+    doors = f.labels.doors
+    result = match_frame(dets, doors, params)
+    states = f.states if extractor == "split" and f.states else ("",) * len(f.detections[extractor])
+    base = {"extractor": extractor, "run": run, "frame": f.index, "sequence": f.labels.sequence}
+
+    def row(outcome: str, det: int | None, door: DoorLabel | None, error: float | None, cause: str):
+        d = dets[det] if det is not None else None
+        return {
+            **base,
+            "det": pick[det] if det is not None else -1,
+            "door_id": door.id if door else "",
+            "outcome": outcome,
+            "error_deg": None if error is None else bearing_error_deg(error, 0.0),
+            "det_pattern": d.pattern if d else "",
+            "label_pattern": door.pattern if door else "",
+            "distance_m": door.distance if door else None,
+            "cause": cause,
+            "label_state": door.state if door else "",
+            "det_state": states[pick[det]] if det is not None else "",
+        }
+
+    for p in result.true_positives:
+        yield row("tp", p.det, doors[p.door], p.error, "")
+    for p in result.ignored:
+        yield row("ignored", p.det, doors[p.door], p.error, "")
+    for i in result.false_positives:
+        yield row("fp", i, None, None, fp_cause(dets[i], f.labels.distractors, doors, params))
+    for j in result.false_negatives:
+        yield row("fn", None, doors[j], None, fn_cause(doors[j], allowed, params))
+
+
+def matches_table(frames: Sequence[FrameResult], enabled: str, params: MatchParams) -> pd.DataFrame:
+    rows = [
+        r
+        for extractor in EXTRACTORS
+        for run in ("configured", "all")
+        for f in frames
+        if extractor in f.detections
+        for r in frame_match_rows(f, extractor, run, enabled, params)
+    ]
+    return pd.DataFrame(rows, columns=MATCH_COLUMNS)
