@@ -27,11 +27,18 @@ def test_converges_to_true_pose():
         o = odom[-1]
         dx, dy = rel.x * (1 + rng.normal(0, 0.02)), rel.y
         c, s = math.cos(o.theta), math.sin(o.theta)
-        odom.append(Pose2D(o.x + c * dx - s * dy, o.y + s * dx + c * dy,
-                           o.theta + rel.theta + rng.normal(0, 0.002)))
+        odom.append(
+            Pose2D(
+                o.x + c * dx - s * dy,
+                o.y + s * dx + c * dy,
+                o.theta + rel.theta + rng.normal(0, 0.002),
+            )
+        )
     bearings = [
-        tuple(math.atan2(p[1] - t.y, p[0] - t.x) - t.theta + rng.normal(0, math.radians(0.3))
-              for p in POSTS)
+        tuple(
+            math.atan2(p[1] - t.y, p[0] - t.x) - t.theta + rng.normal(0, math.radians(0.3))
+            for p in POSTS
+        )
         for t in true
     ]
     params = EkfParams()
@@ -39,8 +46,12 @@ def test_converges_to_true_pose():
     for i in range(baseline, n):
         if ekf is not None:
             ekf = ekf.predicted(odometry_increment(odom[i - 1], odom[i]))
-        tri = triangulate_door(bearings[i - baseline], bearings[i],
-                               relative_pose(odom[i - baseline], odom[i]), params.min_parallax)
+        tri = triangulate_door(
+            bearings[i - baseline],
+            bearings[i],
+            relative_pose(odom[i - baseline], odom[i]),
+            params.min_parallax,
+        )
         if tri is None:
             continue
         raw_err.append(np.linalg.norm(np.array([tri.z.x, tri.z.y]) - truth_in_door(true[i])[:2]))

@@ -1,0 +1,91 @@
+"""Multi-frame tracking (Posada §4) on hand-built bearing sequences."""
+
+import math
+
+import numpy as np
+import pytest
+
+from doorbench.records import Detection, Pose2D
+from doorbench.track.tracker import TrackerParams, identity_switches, track_sequence
+
+POSTS = (np.array([3.45, 1.5]), np.array([2.55, 1.5]))  # door centre (3, 1.5), x_D = +x
+
+
+def bearing(pose: Pose2D, p) -> float:
+    return math.atan2(p[1] - pose.y, p[0] - pose.x) - pose.theta
+
+
+def door(pose: Pose2D, posts=POSTS) -> Detection:
+    b = tuple(bearing(pose, p) for p in posts)
+    return Detection(pattern="e", post_present=(True, True), post_bearing=b)
+
+
+def corridor(n: int, step: float = 0.05) -> list[Pose2D]:
+    return [Pose2D(step * i, 0.0, 0.0) for i in range(n)]
+
+
+def test_confirms_persistent_door_and_rejects_one_frame_false_positive():
+    poses = corridor(15)
+    ghost = Detection(pattern="e", post_present=(True, True), post_bearing=(-2.0, -1.9))
+    frames = [
+        (i, 1000 * i, p, [door(p), ghost] if i == 4 else [door(p)]) for i, p in enumerate(poses)
+    ]
+    params = TrackerParams(confirm_frames=3, max_missed=2)
+    result = track_sequence(frames, params)
+    assert [t.status for t in result.tracks] == ["confirmed", "rejected"]
+    real, false = result.tracks
+    assert real.confirmed_frame == 2  # seen in frames 0, 1, 2
+    assert real.frames == tuple(range(15))
+    assert false.frames == (4,) and false.confirmed_frame is None
+    assert result.frames[4].track_of_detection == (real.id, false.id)
+
+
+def test_keeps_identity_across_a_gap_while_turning_with_odometry():
+    # Turning on the spot at 10 deg per frame: bearings move more than the gate each frame,
+    # so only the odometry rotation increment keeps the door; frames 6-8 miss it.
+    poses = [Pose2D(0.0, 0.0, math.radians(10 * i)) for i in range(14)]
+    frames = [(i, i, p, [] if 6 <= i <= 8 else [door(p)]) for i, p in enumerate(poses)]
+    params = TrackerParams(gate_deg=4.0, max_missed=3)
+    result = track_sequence(frames, params)
+    assert len(result.tracks) == 1
+    assert result.tracks[0].frames == tuple(i for i in range(14) if not 6 <= i <= 8)
+    # without odometry the same sequence breaks into several tracks
+    blind = track_sequence([(i, s, None, d) for i, s, _, d in frames], params)
+    assert len(blind.tracks) > 1
+    assert not blind.has_odometry and all(not f.estimates for f in blind.frames)
+
+
+def test_identity_switch_after_a_long_gap():
+    poses = corridor(20)
+    frames = [(i, i, p, [] if 6 <= i <= 13 else [door(p)]) for i, p in enumerate(poses)]
+    result = track_sequence(frames, TrackerParams(max_missed=5))
+    assert len(result.tracks) == 2
+    matches = [(f.index, "door-A", tid) for f in result.frames for tid in f.track_of_detection]
+    assert identity_switches(matches) == 1
+    assert identity_switches([(0, "a", 1), (1, "a", 1), (2, "b", 2), (3, "a", 1)]) == 0
+
+
+def test_one_post_detection_joins_the_track():
+    poses = corridor(8)
+    frames = []
+    for i, p in enumerate(poses):
+        d = door(p)
+        if i == 5:  # only post 1 seen, reported in slot 0 (the detector cannot know which)
+            d = Detection(
+                pattern="h", post_present=(True, False), post_bearing=(d.post_bearing[1], 0.0)
+            )
+        frames.append((i, i, p, [d]))
+    result = track_sequence(frames)
+    assert len(result.tracks) == 1 and result.tracks[0].detection_in(5) == 0
+
+
+def test_ekf_in_the_tracker_recovers_the_exact_pose_without_noise():
+    poses = [Pose2D(0.04 * i, 0.01 * i, 0.01 * i) for i in range(60)]
+    result = track_sequence([(i, i, p, [door(p)]) for i, p in enumerate(poses)])
+    rows = result.estimate_rows()
+    assert rows and all(r["track"] == 0 for r in rows)
+    last = rows[-1]
+    p = poses[-1]
+    assert (last["x"], last["y"], last["theta"]) == pytest.approx((p.x - 3.0, p.y - 1.5, p.theta))
+    assert last["measured"]
+    assert last["var_x"] < 1.0  # shrunk from the measurement noise it started with
