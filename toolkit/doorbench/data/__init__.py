@@ -1,0 +1,8 @@
+"""MCAP in and out: topics and message definitions, the writer, the damage-surviving streaming
+reader, and external JSON Lines labels."""
+
+from doorbench.data.reader import Recording, open_recording
+from doorbench.data.topics import Topics
+from doorbench.data.writer import RecordingWriter
+
+__all__ = ["Recording", "RecordingWriter", "Topics", "open_recording"]

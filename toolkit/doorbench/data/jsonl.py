@@ -1,0 +1,222 @@
+"""External labels as JSON Lines: one record per image stamp, the fields of ``DoorLabels``.
+
+A real recording is labelled by hand or by another tool; its labels live beside it (under
+``labels/``) instead of inside it, and override the in-file ``/doors/labels`` per stamp.
+Every record is checked field by field so a mistake is reported with file, line and field
+rather than surfacing later as a wrong metric. Format: ``labels/README.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+from doorbench.data.messages import check_label_values
+from doorbench.errors import DoorbenchError
+from doorbench.records import DistractorLabel, DoorLabel, FrameLabels, Pose2D, Segment
+
+# ---- export ---------------------------------------------------------------------------------
+
+
+def _segment(s: Segment) -> list[float]:
+    return [s.u0, s.v0, s.u1, s.v1]
+
+
+def door_to_json(d: DoorLabel) -> dict[str, Any]:
+    return {
+        "id": d.id,
+        "post_bearing": list(d.post_bearing),
+        "post_segment": [_segment(s) for s in d.post_segment],
+        "post_visible": list(d.post_visible),
+        "post_double": list(d.post_double),
+        "lintel_bearing": d.lintel_bearing,
+        "lintel_segment": _segment(d.lintel_segment),
+        "lintel_visible": d.lintel_visible,
+        "lintel_double": d.lintel_double,
+        "double_door": d.double_door,
+        "pattern": d.pattern,
+        "state": d.state,
+        "open_angle": d.open_angle,
+        "distance": d.distance,
+        "width": d.width,
+        "contrast": d.contrast,
+        "occlusion": d.occlusion,
+        "occluded_by": d.occluded_by,
+        "robot_in_door": [d.robot_in_door.x, d.robot_in_door.y, d.robot_in_door.theta],
+    }
+
+
+def labels_to_json(stamp_ns: int, labels: FrameLabels) -> dict[str, Any]:
+    return {
+        "stamp_ns": int(stamp_ns),
+        "sequence": labels.sequence,
+        "pass_index": labels.pass_index,
+        "doors": [door_to_json(d) for d in labels.doors],
+        "distractors": [
+            {"id": x.id, "cls": x.cls, "bearing": list(x.bearing), "distance": x.distance}
+            for x in labels.distractors
+        ],
+    }
+
+
+def write_labels(path: str | Path, records: Iterable[tuple[int, FrameLabels]]) -> int:
+    """Write one JSON line per (stamp, labels); returns the number of lines."""
+    n = 0
+    with open(path, "w", encoding="utf-8") as f:
+        for stamp_ns, labels in records:
+            f.write(json.dumps(labels_to_json(stamp_ns, labels), sort_keys=False) + "\n")
+            n += 1
+    return n
+
+
+# ---- import ---------------------------------------------------------------------------------
+
+
+class _Fields:
+    """Typed access to one JSON object; errors name the field path."""
+
+    def __init__(self, data: Any, where: str) -> None:
+        if not isinstance(data, Mapping):
+            raise ValueError(f"{where}: expected an object, got {type(data).__name__}")
+        self.data, self.where = data, where
+
+    def check_keys(self, known: Iterable[str], required: Iterable[str]) -> None:
+        unknown = sorted(set(self.data) - set(known))
+        if unknown:
+            raise ValueError(f"{self.where}.{unknown[0]}: unknown field")
+        for key in required:
+            if key not in self.data:
+                raise ValueError(f"{self.where}.{key}: missing (required)")
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def number(self, key: str, default: float | None = None) -> float:
+        v = self.data.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise ValueError(f"{self.where}.{key}: expected a finite number, got {v!r}")
+        return float(v)
+
+    def integer(self, key: str, default: int | None = None) -> int:
+        v = self.data.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise ValueError(f"{self.where}.{key}: expected an integer, got {v!r}")
+        return v
+
+    def string(self, key: str, default: str | None = None) -> str:
+        v = self.data.get(key, default)
+        if not isinstance(v, str):
+            raise ValueError(f"{self.where}.{key}: expected a string, got {v!r}")
+        return v
+
+    def flag(self, key: str, default: bool | None = None) -> bool:
+        v = self.data.get(key, default)
+        if not isinstance(v, bool):
+            raise ValueError(f"{self.where}.{key}: expected true or false, got {v!r}")
+        return v
+
+    def items(self, key: str, default: list[Any] | None = None) -> list[Any]:
+        v = self.data.get(key, default)
+        if not isinstance(v, list):
+            raise ValueError(f"{self.where}.{key}: expected a list, got {v!r}")
+        return v
+
+    def vector(self, key: str, n: int, kind: str, default: list[Any] | None = None) -> list[Any]:
+        """A list of ``n`` numbers (kind 'number') or booleans (kind 'bool')."""
+        v = self.items(key, default)
+        ok = (
+            (lambda x: isinstance(x, bool))
+            if kind == "bool"
+            else (lambda x: isinstance(x, int | float) and not isinstance(x, bool))
+        )
+        if len(v) != n or not all(ok(x) for x in v):
+            raise ValueError(f"{self.where}.{key}: expected {n} {kind}s, got {v!r}")
+        return [x if kind == "bool" else float(x) for x in v]
+
+    def segment(self, value: Any, key: str) -> Segment:
+        holder = _Fields({key: value}, self.where)
+        return Segment(*holder.vector(key, 4, "number"))
+
+
+_DOOR_KEYS = [f.name for f in fields(DoorLabel)]
+_DOOR_DEFAULTS = DoorLabel(id="", post_bearing=(0.0, 0.0))
+
+
+def door_from_json(data: Any, where: str) -> DoorLabel:
+    f = _Fields(data, where)
+    f.check_keys(_DOOR_KEYS, ("id", "post_bearing"))
+    dd = door_to_json(_DOOR_DEFAULTS)
+    segs = f.items("post_segment", dd["post_segment"])
+    if len(segs) != 2:
+        raise ValueError(f"{where}.post_segment: expected 2 segments, got {len(segs)}")
+    door = DoorLabel(
+        id=f.string("id"),
+        post_bearing=tuple(f.vector("post_bearing", 2, "number")),  # type: ignore[arg-type]
+        post_segment=(f.segment(segs[0], "post_segment[0]"), f.segment(segs[1], "post_segment[1]")),
+        post_visible=tuple(f.vector("post_visible", 2, "bool", dd["post_visible"])),  # type: ignore[arg-type]
+        post_double=tuple(f.vector("post_double", 2, "bool", dd["post_double"])),  # type: ignore[arg-type]
+        lintel_bearing=f.number("lintel_bearing", dd["lintel_bearing"]),
+        lintel_segment=Segment(*f.vector("lintel_segment", 4, "number", dd["lintel_segment"])),
+        lintel_visible=f.flag("lintel_visible", dd["lintel_visible"]),
+        lintel_double=f.flag("lintel_double", dd["lintel_double"]),
+        double_door=f.flag("double_door", dd["double_door"]),
+        pattern=f.string("pattern", dd["pattern"]),
+        state=f.string("state", dd["state"]),
+        open_angle=f.number("open_angle", dd["open_angle"]),
+        distance=f.number("distance", dd["distance"]),
+        width=f.number("width", dd["width"]),
+        contrast=f.number("contrast", dd["contrast"]),
+        occlusion=f.number("occlusion", dd["occlusion"]),
+        occluded_by=f.string("occluded_by", dd["occluded_by"]),
+        robot_in_door=Pose2D(*f.vector("robot_in_door", 3, "number", dd["robot_in_door"])),
+    )
+    check_label_values(door.pattern, door.state, where)
+    return door
+
+
+def distractor_from_json(data: Any, where: str) -> DistractorLabel:
+    f = _Fields(data, where)
+    f.check_keys(("id", "cls", "bearing", "distance"), ("id", "cls", "bearing"))
+    b0, b1 = f.vector("bearing", 2, "number")
+    return DistractorLabel(f.string("id"), f.string("cls"), (b0, b1), f.number("distance", 0.0))
+
+
+def labels_from_json(data: Any) -> tuple[int, FrameLabels]:
+    f = _Fields(data, "record")
+    f.check_keys(("stamp_ns", "sequence", "pass_index", "doors", "distractors"), ("stamp_ns",))
+    doors = tuple(door_from_json(d, f"doors[{i}]") for i, d in enumerate(f.items("doors", [])))
+    distractors = tuple(
+        distractor_from_json(d, f"distractors[{i}]")
+        for i, d in enumerate(f.items("distractors", []))
+    )
+    labels = FrameLabels(doors, distractors, f.string("sequence", ""), f.integer("pass_index", 0))
+    return f.integer("stamp_ns"), labels
+
+
+def read_labels(path: str | Path) -> dict[int, FrameLabels]:
+    """Stamp (ns) -> labels of a JSON Lines file; DoorbenchError names file, line and field."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise DoorbenchError(f"{path}: cannot read labels ({exc.strerror})") from exc
+    except UnicodeDecodeError as exc:
+        raise DoorbenchError(f"{path}: labels are not UTF-8 text ({exc})") from exc
+    out: dict[int, FrameLabels] = {}
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            stamp, labels = labels_from_json(json.loads(line))
+        except json.JSONDecodeError as exc:
+            raise DoorbenchError(f"{path}:{number}: not valid JSON ({exc.msg})") from exc
+        except ValueError as exc:
+            raise DoorbenchError(f"{path}:{number}: {exc}") from exc
+        if stamp in out:
+            raise DoorbenchError(f"{path}:{number}: stamp_ns {stamp} appears twice")
+        out[stamp] = labels
+    return out

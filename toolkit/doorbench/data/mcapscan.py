@@ -1,0 +1,383 @@
+"""Record-by-record MCAP scan that survives damage.
+
+The mcap library trusts chunk contents unless asked and its time-ordered reader gives up
+on a damaged file. Here the file is walked record by record (opcode, uint64 length), every
+chunk is decompressed and its CRC (``uncompressed_crc``) checked, and what cannot be read
+is recorded as lost — with per-topic counts from the message indexes that follow each
+chunk, or from the summary's statistics, when they survived. The summary is used when its
+own CRC holds; otherwise the scan alone decides.
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+import zlib
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO
+
+import lz4.frame
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Channel, ChunkIndex, Metadata, Schema, Statistics
+from mcap.stream_reader import StreamReader
+
+from doorbench.data.damage import Damage, LostBlock
+from doorbench.errors import DoorbenchError
+
+MAGIC = b"\x89MCAP0\r\n"
+RECORD_HEAD = struct.Struct("<BQ")  # opcode, content length
+CHUNK_HEAD = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed crc
+MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
+FOOTER_LEN = 9 + 20
+KNOWN_OPCODES = {int(op) for op in Opcode}
+PLAIN_BLOCK_BYTES = 1 << 20  # un-chunked files are read in blocks of about this size
+
+
+@dataclass(frozen=True)
+class RawMessage:
+    channel_id: int
+    log_time: int
+    data: memoryview
+
+
+@dataclass
+class Block:
+    """An intact run of schema/channel/message records: a chunk, or un-chunked records."""
+
+    offset: int  # file offset of the chunk record (or of the first plain record)
+    length: int  # bytes of the whole record (or of the run)
+    compression: str | None  # None for plain (un-chunked) records
+    crc: int = 0
+    start_ns: int = 0
+    end_ns: int = 0
+    counts: dict[int, int] = field(default_factory=dict)  # channel id -> messages
+    spans: dict[int, tuple[int, int]] = field(default_factory=dict)  # channel -> (min, max) time
+
+
+@dataclass
+class Layout:
+    """What the scan found: metadata, schemas, channels, intact blocks, and the damage."""
+
+    path: Path
+    profile: str = ""
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    blocks: list[Block] = field(default_factory=list)
+    statistics: Statistics | None = None
+    damage: Damage = field(default_factory=lambda: Damage(path=""))
+
+
+def decompress(compression: str, data: bytes, size: int) -> bytes:
+    if compression == "":
+        return data
+    if compression == "zstd":
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+    if compression == "lz4":
+        return bytes(lz4.frame.decompress(data))
+    raise ValueError(f"unsupported chunk compression {compression!r}")
+
+
+def inner_records(buf: bytes | memoryview) -> Iterator[tuple[int, memoryview]]:
+    """(opcode, content) of each record in a chunk's records (or a plain run); ValueError
+    when a length runs past the end."""
+    view = memoryview(buf)
+    pos, end = 0, len(view)
+    while pos < end:
+        if pos + 9 > end:
+            raise ValueError("record header cut short")
+        opcode, length = RECORD_HEAD.unpack_from(view, pos)
+        if pos + 9 + length > end:
+            raise ValueError(f"record of {length} bytes runs past the end")
+        yield opcode, view[pos + 9 : pos + 9 + length]
+        pos += 9 + length
+
+
+def parse_schema(content: memoryview) -> Schema:
+    return Schema.read(ReadDataStream(io.BytesIO(content)))
+
+
+def parse_channel(content: memoryview) -> Channel:
+    return Channel.read(ReadDataStream(io.BytesIO(content)))
+
+
+def messages_of(buf: bytes | memoryview) -> Iterator[RawMessage]:
+    for opcode, content in inner_records(buf):
+        if opcode == Opcode.MESSAGE:
+            channel, _seq, log_time, _pub = MESSAGE_HEAD.unpack_from(content)
+            yield RawMessage(channel, log_time, content[MESSAGE_HEAD.size :])
+
+
+def block_bytes(f: BinaryIO, block: Block) -> bytes:
+    """The records of an intact block, decompressed; ValueError if its CRC no longer holds."""
+    f.seek(block.offset)
+    raw = f.read(block.length)
+    if block.compression is None:
+        return raw
+    compression_len = struct.unpack_from("<I", raw, 9 + CHUNK_HEAD.size)[0]
+    at = 9 + CHUNK_HEAD.size + 4 + compression_len + 8
+    _s, _e, size, crc = CHUNK_HEAD.unpack_from(raw, 9)
+    data = decompress(block.compression, raw[at:], size)
+    if crc and zlib.crc32(data) != crc:
+        raise ValueError("chunk CRC mismatch")
+    return data
+
+
+class _Scanner:
+    """One pass over the file; fills a :class:`Layout`."""
+
+    def __init__(self, path: Path, f: BinaryIO, size: int) -> None:
+        self.path, self.f, self.size = path, f, size
+        self.layout = Layout(path=path, damage=Damage(path=str(path)))
+        self.chunk_index: list[ChunkIndex] = []
+        self.index_counts: dict[int, dict[int, int]] = {}  # chunk offset -> channel -> count
+        self.data_end = size
+        self.last_chunk: int | None = None
+        self.plain: Block | None = None
+
+    # ---- summary ------------------------------------------------------------------------
+    def read_summary(self) -> None:
+        damage = self.layout.damage
+        if self.size < 8 + FOOTER_LEN + 8:
+            damage.summary = "missing"
+            return
+        self.f.seek(self.size - 8 - FOOTER_LEN)
+        tail = self.f.read(FOOTER_LEN + 8)
+        opcode, length = RECORD_HEAD.unpack_from(tail)
+        if tail[-8:] != MAGIC or opcode != Opcode.FOOTER or length != 20:
+            damage.summary = "missing"
+            return
+        summary_start, _offsets, crc = struct.unpack_from("<QQI", tail, 9)
+        self.data_end = summary_start or self.size - 8 - FOOTER_LEN
+        if summary_start == 0:
+            damage.summary = "none"
+            return
+        self.f.seek(summary_start)
+        raw = self.f.read(self.size - summary_start)
+        if crc and zlib.crc32(raw[: len(raw) - 8 - 4]) != crc:
+            damage.summary = "corrupt"
+            self.data_end = self.size
+            return
+        for record in StreamReader(io.BytesIO(raw), skip_magic=True).records:
+            if isinstance(record, Schema):
+                self.layout.schemas[record.id] = record
+            elif isinstance(record, Channel):
+                self.layout.channels[record.id] = record
+            elif isinstance(record, ChunkIndex):
+                self.chunk_index.append(record)
+            elif isinstance(record, Statistics):
+                self.layout.statistics = record
+
+    # ---- data section -------------------------------------------------------------------
+    def scan(self) -> None:
+        pos = 8
+        self.f.seek(pos)
+        while pos < self.data_end:
+            head = self.f.read(9)
+            if len(head) < 9:
+                self.lose_tail(pos, "file ends inside a record header")
+                break
+            opcode, length = RECORD_HEAD.unpack(head)
+            if opcode not in KNOWN_OPCODES or pos + 9 + length > self.size:
+                reason = (
+                    "file ends inside a record (truncated)"
+                    if opcode in KNOWN_OPCODES
+                    else f"unreadable record (opcode 0x{opcode:02x})"
+                )
+                resume = self.resync(pos)
+                self.lose_tail(pos, reason, head if opcode == Opcode.CHUNK else None, resume)
+                if resume is None:
+                    break
+                pos = resume
+                self.f.seek(pos)
+                continue
+            if opcode == Opcode.DATA_END or opcode == Opcode.FOOTER:
+                break
+            self.record(opcode, pos, length)
+            pos += 9 + length
+            self.f.seek(pos)
+        self.close_plain()
+
+    def resync(self, pos: int) -> int | None:
+        """Next chunk the summary knows after ``pos`` (none without a summary)."""
+        later = sorted(c.chunk_start_offset for c in self.chunk_index if c.chunk_start_offset > pos)
+        return later[0] if later else None
+
+    def lose_tail(
+        self, pos: int, reason: str, head: bytes | None = None, resume: int | None = None
+    ) -> None:
+        start = end = None
+        if head is not None:
+            self.f.seek(pos + 9)
+            fixed = self.f.read(CHUNK_HEAD.size)
+            if len(fixed) == CHUNK_HEAD.size:
+                start, end = CHUNK_HEAD.unpack(fixed)[:2]
+        where = f"bytes {pos}-{resume if resume is not None else self.size}"
+        self.layout.damage.lost.append(LostBlock(pos, f"{reason}, {where}", start, end))
+
+    def record(self, opcode: int, pos: int, length: int) -> None:
+        if opcode in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
+            self.plain_record(opcode, pos, length)
+            return
+        self.close_plain()
+        if opcode == Opcode.HEADER:
+            content = self.f.read(length)
+            self.layout.profile = content[4 : 4 + struct.unpack_from("<I", content)[0]].decode(
+                errors="replace"
+            )
+        elif opcode == Opcode.CHUNK:
+            self.chunk(pos, length)
+        elif opcode == Opcode.MESSAGE_INDEX and self.last_chunk is not None:
+            content = self.f.read(length)
+            channel, records_len = struct.unpack_from("<HI", content)
+            counts = self.index_counts.setdefault(self.last_chunk, {})
+            counts[channel] = records_len // 16
+        elif opcode == Opcode.METADATA:
+            record = Metadata.read(ReadDataStream(io.BytesIO(self.f.read(length))))
+            self.layout.metadata[record.name] = dict(record.metadata)
+
+    def plain_record(self, opcode: int, pos: int, length: int) -> None:
+        content = memoryview(self.f.read(length))
+        if self.plain is None:
+            self.plain = Block(pos, 0, None)
+        self.plain.length = pos + 9 + length - self.plain.offset
+        self.note(opcode, content, self.plain)
+        if self.plain.length >= PLAIN_BLOCK_BYTES:
+            self.close_plain()
+
+    def close_plain(self) -> None:
+        if self.plain is not None and self.plain.counts:
+            self.plain.start_ns = min(lo for lo, _ in self.plain.spans.values())
+            self.plain.end_ns = max(hi for _, hi in self.plain.spans.values())
+            self.layout.blocks.append(self.plain)
+        self.plain = None
+
+    def note(self, opcode: int, content: memoryview, block: Block) -> None:
+        """Learn schemas, channels and message counts/spans from one record."""
+        if opcode == Opcode.SCHEMA:
+            schema = parse_schema(content)
+            self.layout.schemas.setdefault(schema.id, schema)
+        elif opcode == Opcode.CHANNEL:
+            channel = parse_channel(content)
+            self.layout.channels.setdefault(channel.id, channel)
+        elif opcode == Opcode.MESSAGE:
+            channel_id, _seq, log_time, _pub = MESSAGE_HEAD.unpack_from(content)
+            block.counts[channel_id] = block.counts.get(channel_id, 0) + 1
+            lo, hi = block.spans.get(channel_id, (log_time, log_time))
+            block.spans[channel_id] = (min(lo, log_time), max(hi, log_time))
+
+    def chunk(self, pos: int, length: int) -> None:
+        self.last_chunk = pos
+        content = self.f.read(length)
+        start, end, size, crc = CHUNK_HEAD.unpack_from(content)
+        try:
+            clen = struct.unpack_from("<I", content, CHUNK_HEAD.size)[0]
+            compression = content[CHUNK_HEAD.size + 4 : CHUNK_HEAD.size + 4 + clen].decode()
+            at = CHUNK_HEAD.size + 4 + clen + 8
+            data = decompress(compression, content[at:], size)
+            if crc and zlib.crc32(data) != crc:
+                raise ValueError("CRC mismatch")
+            block = Block(pos, 9 + length, compression, crc, start, end)
+            for opcode, inner in inner_records(data):
+                self.note(opcode, inner, block)
+        except (ValueError, UnicodeDecodeError, zstandard.ZstdError, RuntimeError) as exc:
+            self.layout.damage.lost.append(LostBlock(pos, f"corrupt chunk ({exc})", start, end))
+            return
+        block.start_ns, block.end_ns = start, end  # the chunk header's own claim
+        self.layout.blocks.append(block)
+
+    # ---- loss accounting ----------------------------------------------------------------
+    def account(self) -> None:
+        """Per-topic losses: summary statistics minus what was recovered when the summary is
+        sound, else the message indexes that followed each lost chunk."""
+        damage, layout = self.layout.damage, self.layout
+        found = {b.offset for b in layout.blocks}
+        by_offset = {c.chunk_start_offset: c for c in self.chunk_index}
+        lost_offsets = {b.offset for b in damage.lost}
+        for offset, index in sorted(by_offset.items()):
+            if offset not in found and offset not in lost_offsets:
+                damage.lost.append(
+                    LostBlock(
+                        offset,
+                        "chunk listed in the summary not found",
+                        index.message_start_time,
+                        index.message_end_time,
+                    )
+                )
+        damage.lost.sort(key=lambda b: b.offset)
+        damage.lost = [
+            LostBlock(
+                b.offset,
+                b.reason,
+                b.start_ns if b.start_ns is not None else _index_time(by_offset, b.offset, 0),
+                b.end_ns if b.end_ns is not None else _index_time(by_offset, b.offset, 1),
+                self.topic_counts(self.index_counts.get(b.offset)),
+            )
+            for b in damage.lost
+        ]
+        if not damage.lost:
+            return
+        recovered: dict[int, int] = {}
+        for block in layout.blocks:
+            for ch, n in block.counts.items():
+                recovered[ch] = recovered.get(ch, 0) + n
+        stats = layout.statistics
+        if stats is not None and damage.summary == "present":
+            per_channel = {
+                int(ch): n - recovered.get(int(ch), 0)
+                for ch, n in stats.channel_message_counts.items()
+            }
+            damage.lost_messages = self.topic_counts(per_channel) or {}
+            damage.counts_exact = True
+        else:
+            total: dict[str, int] = {}
+            for lost in damage.lost:
+                for topic, n in (lost.counts or {}).items():
+                    total[topic] = total.get(topic, 0) + n
+            damage.lost_messages = total
+            damage.counts_exact = all(b.counts is not None for b in damage.lost)
+
+    def topic_counts(self, counts: dict[int, int] | None) -> dict[str, int] | None:
+        if counts is None:
+            return None
+        out: dict[str, int] = {}
+        for ch, n in counts.items():
+            if n <= 0:
+                continue
+            channel = self.layout.channels.get(ch)
+            topic = channel.topic if channel else f"<channel {ch}, definition lost>"
+            out[topic] = out.get(topic, 0) + n
+        return out
+
+
+def _index_time(by_offset: dict[int, ChunkIndex], offset: int, which: int) -> int | None:
+    index = by_offset.get(offset)
+    if index is None:
+        return None
+    return index.message_end_time if which else index.message_start_time
+
+
+def scan(path: str | Path) -> Layout:
+    """Scan a recording; DoorbenchError for a missing, empty or non-MCAP file."""
+    path = Path(path)
+    try:
+        f = open(path, "rb")  # noqa: SIM115 - closed below
+    except OSError as exc:
+        raise DoorbenchError(f"{path}: cannot open recording ({exc.strerror})") from exc
+    with f:
+        size = path.stat().st_size
+        if size == 0:
+            raise DoorbenchError(f"{path}: the file is empty (expected an MCAP recording)")
+        if f.read(8) != MAGIC:
+            raise DoorbenchError(
+                f"{path}: not an MCAP file (the first bytes are not the MCAP magic '\\x89MCAP0')"
+            )
+        scanner = _Scanner(path, f, size)
+        scanner.read_summary()
+        scanner.scan()
+        scanner.account()
+    return scanner.layout

@@ -1,0 +1,375 @@
+"""Streaming reader of recordings: frames with their labels and nearest side messages.
+
+``open_recording`` scans the file once (CRCs checked, damage recorded; see
+:mod:`doorbench.data.mcapscan`) and keeps only the layout: metadata, channels and one small
+entry per intact chunk. ``Recording.frames`` then decompresses chunks one at a time in
+log-time order, so memory stays flat however long the recording; ``frames(indices)`` reads
+only the chunks that hold those frames (plus neighbours within the pairing window), which
+is what a worker process needs.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from doorbench.camera import OmniCamera
+from doorbench.data import messages as m
+from doorbench.data.damage import Damage, SkippedFrame
+from doorbench.data.jsonl import read_labels
+from doorbench.data.mcapscan import Block, Layout, block_bytes, messages_of, scan
+from doorbench.data.pairing import NearestWindow
+from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
+from doorbench.errors import DoorbenchError
+from doorbench.records import Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
+
+SIDE_STREAMS = ("odom", "scan", "ground_truth")
+
+
+@dataclass
+class _Pending:
+    index: int
+    stamp_ns: int
+    log_time: int
+    fmt: str
+    data: np.ndarray
+
+
+@dataclass
+class Recording:
+    """An opened recording. Cheap to pickle: it holds the layout, not the data."""
+
+    path: Path
+    layout: Layout
+    topics: Topics = DEFAULT_TOPICS
+    tolerance_s: float = 0.05
+    max_delay_s: float = 1.0
+    external_labels: dict[int, FrameLabels] | None = None
+    camera_override: OmniCamera | None = None
+    _order: list[Block] = field(default_factory=list, repr=False)
+
+    def __post_init__(self) -> None:
+        self._order = sorted(self.layout.blocks, key=lambda b: (b.start_ns, b.offset))
+
+    # ---- what the file holds --------------------------------------------------------------
+    @property
+    def camera(self) -> OmniCamera:
+        if self.camera_override is not None:
+            return self.camera_override
+        meta = self.layout.metadata.get("camera")
+        if meta is None:
+            raise DoorbenchError(
+                f"{self.path}: no 'camera' metadata record; pass the camera model explicitly "
+                "(open_recording(..., camera=OmniCamera(...)))"
+            )
+        return OmniCamera.from_metadata(meta, f"{self.path}: camera metadata")
+
+    @property
+    def description(self) -> dict[str, str]:
+        return dict(self.layout.metadata.get("dataset", {}))
+
+    @property
+    def damage(self) -> Damage:
+        return self.layout.damage
+
+    @property
+    def skipped(self) -> list[SkippedFrame]:
+        return [self.damage.skipped[i] for i in sorted(self.damage.skipped)]
+
+    def channel_ids(self, topic: str) -> set[int]:
+        return {c.id for c in self.layout.channels.values() if c.topic == topic}
+
+    def topic_types(self) -> dict[str, str]:
+        """Topic -> schema (type) name of every channel the file defines."""
+        out = {}
+        for c in self.layout.channels.values():
+            schema = self.layout.schemas.get(c.schema_id)
+            out[c.topic] = schema.name if schema else "(no schema)"
+        return out
+
+    def topic_counts(self) -> dict[str, int]:
+        """Messages per topic in the intact chunks."""
+        counts = dict.fromkeys(self.topic_types(), 0)
+        for block in self.layout.blocks:
+            for ch, n in block.counts.items():
+                channel = self.layout.channels.get(ch)
+                if channel is not None:
+                    counts[channel.topic] = counts.get(channel.topic, 0) + n
+        return counts
+
+    def has_topic(self, topic: str) -> bool:
+        return self.topic_counts().get(topic, 0) > 0
+
+    def __len__(self) -> int:
+        return self.topic_counts().get(self.topics.image, 0)
+
+    # ---- messages -------------------------------------------------------------------------
+    def raw_messages(
+        self, channels: set[int], blocks: Sequence[Block] | None = None
+    ) -> Iterator[tuple[int, int, memoryview]]:
+        """(channel id, log time, CDR bytes) in log-time order, one chunk in memory at a time
+        (more only where chunks overlap in time)."""
+        order = self._order if blocks is None else blocks
+        heap: list[tuple[int, int, int, memoryview]] = []
+        serial, nxt = 0, 0
+        with open(self.path, "rb") as f:
+            while True:
+                while nxt < len(order) and (not heap or order[nxt].start_ns <= heap[0][0]):
+                    block = order[nxt]
+                    nxt += 1
+                    if not channels & block.counts.keys():
+                        continue
+                    try:
+                        data = block_bytes(f, block)
+                    except (OSError, ValueError) as exc:
+                        raise DoorbenchError(
+                            f"{self.path}: chunk at byte {block.offset} changed since it was "
+                            f"opened ({exc})"
+                        ) from exc
+                    for msg in messages_of(data):
+                        if msg.channel_id in channels:
+                            heapq.heappush(heap, (msg.log_time, serial, msg.channel_id, msg.data))
+                            serial += 1
+                if not heap:
+                    return
+                log_time, _s, channel, payload = heapq.heappop(heap)
+                yield channel, log_time, payload
+
+    def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
+        """(log time, deserialised message) of one topic; a record that does not parse is
+        noted in the damage report and skipped."""
+        ids = self.channel_ids(topic)
+        types = {c.id: self._typename(c.id) for c in self.layout.channels.values() if c.id in ids}
+        for index, (channel, log_time, payload) in enumerate(self.raw_messages(ids)):
+            try:
+                yield log_time, m.deserialize(payload, types[channel])
+            except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
+                self.damage.notes.append(
+                    f"{topic} record {index} (log time {log_time} ns) does not parse: {exc}"
+                )
+
+    def _typename(self, channel_id: int) -> str:
+        schema = self.layout.schemas.get(self.layout.channels[channel_id].schema_id)
+        return schema.name if schema else ""
+
+    def areas(self) -> list[WallAreas]:
+        """The wall areas of each pass (Lee §2), in log-time order."""
+        return [m.wall_areas(msg) for _t, msg in self.messages(self.topics.areas)]
+
+    def labels(self) -> Iterator[tuple[int, FrameLabels]]:
+        """(stamp, labels) of every in-file label record that parses (external ones win)."""
+        if self.external_labels is not None:
+            yield from sorted(self.external_labels.items())
+            return
+        for _t, msg in self.messages(self.topics.labels):
+            try:
+                yield m.frame_labels(msg)
+            except ValueError as exc:
+                self.damage.notes.append(f"{self.topics.labels}: label does not parse: {exc}")
+
+    # ---- frames ---------------------------------------------------------------------------
+    def frames(self, indices: Sequence[int] | None = None) -> Iterator[Frame]:
+        """Frames in log-time order (``indices``: only those image ordinals). A frame whose
+        image does not decode or whose label does not parse is skipped and recorded in
+        :attr:`skipped`; indices of the other frames do not move."""
+        if indices is None:
+            yield from self._frames(self._order, 0, None)
+            return
+        wanted = set(int(i) for i in indices)
+        for blocks, first in self._runs(wanted):
+            yield from self._frames(blocks, first, wanted)
+
+    def _runs(self, wanted: set[int]) -> list[tuple[list[Block], int]]:
+        """Consecutive chunks to read for ``wanted`` images, each with its first image index.
+
+        Needs the image chunks not to overlap in time (true of recordings written in time
+        order); otherwise everything is read and filtered.
+        """
+        images = self.channel_ids(self.topics.image)
+        counts = [sum(b.counts.get(c, 0) for c in images) for b in self._order]
+        spans = [[b.spans[c] for c in images if c in b.spans] for b in self._order]
+        bounds = [(min(s[0] for s in sp), max(s[1] for s in sp)) for sp in spans if sp]
+        if any(a[1] > b[0] for a, b in zip(bounds, bounds[1:], strict=False)):
+            return [(self._order, 0)]
+        margin = int((self.tolerance_s + self.max_delay_s) * 1e9)
+        first = np.concatenate([[0], np.cumsum(counts)]).astype(int)
+        hit = {
+            i
+            for i, n in enumerate(counts)
+            if n and any(first[i] <= w < first[i] + n for w in wanted)
+        }
+        take = sorted(
+            j
+            for j, b in enumerate(self._order)
+            if any(
+                b.end_ns >= self._order[i].start_ns - margin
+                and b.start_ns <= self._order[i].end_ns + margin
+                for i in hit
+            )
+        )
+        runs: list[tuple[list[Block], int]] = []
+        for k, j in enumerate(take):
+            if k and take[k - 1] == j - 1:
+                runs[-1][0].append(self._order[j])
+            else:
+                runs.append(([self._order[j]], int(first[j])))
+        return runs
+
+    def _frames(
+        self, blocks: Sequence[Block], first: int, wanted: set[int] | None
+    ) -> Iterator[Frame]:
+        t = self.topics
+        kinds: dict[int, str] = {}
+        for name in ("image", "labels", *SIDE_STREAMS):
+            for ch in self.channel_ids(getattr(t, name)):
+                kinds[ch] = name
+        tol = int(self.tolerance_s * 1e9)
+        delay = int(self.max_delay_s * 1e9)
+        windows: dict[str, NearestWindow[Any]] = {k: NearestWindow(tol) for k in SIDE_STREAMS}
+        present = {k for k in SIDE_STREAMS if self.has_topic(getattr(t, k))}
+        has_labels = self.external_labels is not None or self.has_topic(t.labels)
+        labels: dict[int, FrameLabels | str] = {}
+        pending: list[_Pending] = []
+        index = first - 1
+
+        def emit(p: _Pending) -> Frame | None:
+            found = {k: windows[k].nearest(p.stamp_ns) for k in SIDE_STREAMS}
+            flags = tuple(
+                f"no-{k.replace('_', '-')}-within-tolerance"
+                for k in SIDE_STREAMS
+                if k in present and found[k] is None
+            )
+            label = self.external_labels.get(p.stamp_ns) if self.external_labels else None
+            if label is None and has_labels:
+                infile = labels.get(p.stamp_ns)
+                if isinstance(infile, str):
+                    self._skip(p, t.labels, infile)
+                    return None
+                label = infile
+                if label is None:
+                    flags += ("no-labels-for-stamp",)
+            image = cv2.imdecode(p.data, cv2.IMREAD_UNCHANGED)
+            if image is None or image.dtype != np.uint8:
+                what = "does not decode" if image is None else f"is {image.dtype}, not 8-bit"
+                self._skip(p, t.image, f"{p.fmt or 'compressed'} image {what}")
+                return None
+            if image.ndim == 3 and image.shape[2] == 4:
+                image = cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
+            return Frame(
+                index=p.index,
+                stamp_ns=p.stamp_ns,
+                image=image,
+                labels=label,
+                odom=found["odom"],
+                scan=found["scan"],
+                ground_truth=found["ground_truth"],
+                flags=flags,
+            )
+
+        def ready(horizon: int | None) -> Iterator[Frame]:
+            while pending and (horizon is None or pending[0].stamp_ns + tol < horizon):
+                p = pending.pop(0)
+                if wanted is None or p.index in wanted:
+                    frame = emit(p)
+                    if frame is not None:
+                        yield frame
+            if horizon is None:
+                return
+            oldest = pending[0].stamp_ns if pending else horizon
+            for w in windows.values():
+                w.prune(oldest)
+            for stamp in [s for s in labels if s < oldest - tol]:
+                del labels[stamp]
+
+        for channel, log_time, payload in self.raw_messages(set(kinds), blocks):
+            kind = kinds[channel]
+            decoded = self._decode(kind, channel, log_time, payload)
+            if kind == "image":
+                index += 1
+                if isinstance(decoded, str):
+                    self.damage.skipped[index] = SkippedFrame(index, log_time, t.image, decoded)
+                else:
+                    stamp, fmt, data = decoded
+                    pending.append(_Pending(index, stamp, log_time, fmt, data))
+            elif kind == "labels":
+                if isinstance(decoded, str):
+                    labels[log_time] = decoded
+                else:
+                    stamp, value = decoded
+                    labels[stamp] = value
+            elif not isinstance(decoded, str):
+                windows[kind].add(decoded[0], decoded[1])
+            yield from ready(log_time - delay)
+        yield from ready(None)
+
+    def _decode(self, kind: str, channel: int, log_time: int, payload: memoryview) -> Any:
+        """Typed content of one record, or a sentence saying why it is unusable."""
+        typename = self._typename(channel)
+        topic = self.layout.channels[channel].topic
+        try:
+            msg = m.deserialize(payload, typename)
+            stamp = m.time_ns(msg.header.stamp) or log_time
+            if kind == "image":
+                return stamp, msg.format, np.asarray(msg.data, dtype=np.uint8)
+            if kind == "labels":
+                _, value = m.frame_labels(msg)
+                return stamp, value
+            if kind == "odom":
+                return stamp, Odometry(stamp, m.pose2d(msg.pose.pose))
+            if kind == "scan":
+                s: Scan = m.scan(msg)
+                return stamp, Scan(
+                    stamp, s.angle_min, s.angle_increment, s.ranges, s.range_min, s.range_max
+                )
+            pose: Pose2D = m.pose2d(msg.pose)
+            return stamp, pose
+        except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
+            return f"{self.path}: {topic} record at log time {log_time} ns does not parse ({exc})"
+
+    def _skip(self, p: _Pending, topic: str, reason: str) -> None:
+        self.damage.skipped[p.index] = SkippedFrame(p.index, p.stamp_ns, topic, reason)
+
+
+def open_recording(
+    path: str | Path,
+    labels: str | Path | None = None,
+    topics: Topics = DEFAULT_TOPICS,
+    tolerance_s: float = 0.05,
+    camera: OmniCamera | None = None,
+    max_delay_s: float = 1.0,
+) -> Recording:
+    """Scan ``path`` and return a :class:`Recording`.
+
+    ``labels``: a JSON Lines file whose records override the in-file labels per stamp.
+    ``tolerance_s``: how far in time a side message may be from its image.
+    ``max_delay_s``: how late a message may be logged after its header stamp.
+    """
+    path = Path(path)
+    layout = scan(path)
+    recording = Recording(
+        path=path,
+        layout=layout,
+        topics=topics,
+        tolerance_s=tolerance_s,
+        max_delay_s=max_delay_s,
+        external_labels=read_labels(labels) if labels is not None else None,
+        camera_override=camera,
+    )
+    types = recording.topic_types()
+    if topics.image not in types:
+        have = ", ".join(f"{k} ({v})" for k, v in sorted(types.items())) or "none"
+        raise DoorbenchError(
+            f"{path}: no image topic {topics.image!r}; the recording has: {have}. "
+            "Name the image topic of this recording (e.g. --image-topic)."
+        )
+    if types[topics.image] != IMAGE_TYPE:
+        raise DoorbenchError(
+            f"{path}: topic {topics.image} is {types[topics.image]}, expected {IMAGE_TYPE}"
+        )
+    return recording
