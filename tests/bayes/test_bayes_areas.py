@@ -21,8 +21,9 @@ def left(areas):
 def test_areas_in_front_of_the_recess() -> None:
     pose = Pose2D(0.0, 0.0, 0.0)
     corners = [(-1.5, WALL_Y), (-DOOR_HALF, WALL_Y), (DOOR_HALF, WALL_Y), (1.5, WALL_Y)]
-    areas = left(segment_areas(bearings_of(corners, pose), scan_from(pose, door_wall()), pose,
-                               BayesParams()))  # fmt: skip
+    areas = left(
+        segment_areas(bearings_of(corners, pose), scan_from(pose, door_wall()), pose, BayesParams())
+    )
     assert [a.width_m for a in areas] == pytest.approx([1.08, 0.84, 1.08], abs=WIDTH_TOL)
     assert [a.depth_m for a in areas] == pytest.approx([0.0, RECESS, 0.0], abs=DEPTH_TOL)
     assert np.sort(areas[1].ends_world[:, 0]) == pytest.approx([-DOOR_HALF, DOOR_HALF], abs=0.01)
@@ -33,17 +34,24 @@ def test_oblique_view_world_frame_and_recess_side() -> None:
     # narrow area between the wall-plane corner and the back corner; the near one is hidden
     pose = Pose2D(-1.0, 0.0, np.radians(-30))
     segs = door_wall()
-    corners = [(-1.5, WALL_Y), (-DOOR_HALF, WALL_Y), (DOOR_HALF, WALL_Y + RECESS),
-               (DOOR_HALF, WALL_Y), (2.0, WALL_Y)]  # fmt: skip
-    areas = left(segment_areas(bearings_of(corners, pose), scan_from(pose, segs), pose,
-                               BayesParams()))  # fmt: skip
+    corners = [
+        (-1.5, WALL_Y),
+        (-DOOR_HALF, WALL_Y),
+        (DOOR_HALF, WALL_Y + RECESS),
+        (DOOR_HALF, WALL_Y),
+        (2.0, WALL_Y),
+    ]
+    areas = left(
+        segment_areas(bearings_of(corners, pose), scan_from(pose, segs), pose, BayesParams())
+    )
     widths = [a.width_m for a in areas]
     assert widths == pytest.approx([1.5 - DOOR_HALF, 0.84, 0.0, 2.0 - DOOR_HALF], abs=WIDTH_TOL)
     assert areas[1].depth_m == pytest.approx(RECESS, abs=DEPTH_TOL)
     assert areas[0].depth_m == pytest.approx(0.0, abs=DEPTH_TOL)
     door_ends = areas[1].ends_world[np.argsort(areas[1].ends_world[:, 0])]
-    assert door_ends == pytest.approx(np.array([[-DOOR_HALF, WALL_Y], [DOOR_HALF, WALL_Y + RECESS]]),
-                                      abs=0.02)  # fmt: skip
+    assert door_ends == pytest.approx(
+        np.array([[-DOOR_HALF, WALL_Y], [DOOR_HALF, WALL_Y + RECESS]]), abs=0.02
+    )
 
 
 def test_same_areas_found_again_from_another_pose() -> None:
@@ -53,8 +61,11 @@ def test_same_areas_found_again_from_another_pose() -> None:
     amap = AreaMap(params)
     for x in (-0.3, 0.0, 0.3):
         pose = Pose2D(x, 0.05 * x, 0.1 * x)
-        obs = [o for o in segment_areas(bearings_of(corners, pose), scan_from(pose, segs), pose,
-                                        params) if o.side == "left"]  # fmt: skip
+        obs = [
+            o
+            for o in segment_areas(bearings_of(corners, pose), scan_from(pose, segs), pose, params)
+            if o.side == "left"
+        ]
         amap.add(obs, [False] * len(obs))
     kept = amap.kept()
     assert len(kept) == 3

@@ -21,8 +21,9 @@ KNOB = (0.32, 1.0)  # x along the wall, height: 10 cm in from the latch edge
 
 def _areas(pose: Pose2D):
     corners = [(-1.2, WALL_Y), (-DOOR_HALF, WALL_Y), (DOOR_HALF, WALL_Y), (1.5, WALL_Y)]
-    obs = segment_areas(bearings_of(corners, pose), scan_from(pose, door_wall(0.0)), pose,
-                        BayesParams())  # fmt: skip
+    obs = segment_areas(
+        bearings_of(corners, pose), scan_from(pose, door_wall(0.0)), pose, BayesParams()
+    )
     return sorted((a for a in obs if a.side == "left"), key=lambda a: a.ends_world[:, 0].min())
 
 

@@ -56,9 +56,13 @@ def test_width_far_off_gives_p_zero_and_zero_entropy() -> None:
 
 def test_maximum_entropy_is_one_bit_and_undecided() -> None:
     half = dataclasses.replace(
-        paper_tables(), width_divisor=2.0, frames_2=0.5, depth_minus=0.5, knob_exist=0.5,
+        paper_tables(),
+        width_divisor=2.0,
+        frames_2=0.5,
+        depth_minus=0.5,
+        knob_exist=0.5,
         oc_change=0.5,
-    )  # fmt: skip
+    )
     c = classify(Features(840.0, 2, "-", True, True), BayesParams(tables=half))
     assert c.p_door == pytest.approx(0.5)
     assert c.entropy == pytest.approx(1.0)
