@@ -1,0 +1,166 @@
+"""What is in a recording: topics, counts, rates, time gaps, label statistics, damage.
+
+The library half of ``doorbench inspect``: one pass over the intact chunks gathers the
+timing of every topic and the label statistics; a second, through :meth:`Recording.frames`,
+finds images that do not decode. A plain ROS 2 recording (image, scan, odometry) is
+described just as well: it is simply reported as unlabelled.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections import Counter
+from dataclasses import dataclass, field
+
+from doorbench.data.reader import Recording
+from doorbench.records import PATTERNS
+
+GAPS_SHOWN = 3
+
+
+@dataclass
+class TopicTiming:
+    topic: str
+    type: str
+    count: int = 0
+    first_ns: int | None = None
+    last_ns: int | None = None
+    gaps: list[tuple[int, int]] = field(default_factory=list)  # largest (gap_ns, at_ns)
+
+    @property
+    def duration_s(self) -> float:
+        if self.first_ns is None or self.last_ns is None:
+            return 0.0
+        return (self.last_ns - self.first_ns) / 1e9
+
+    @property
+    def rate_hz(self) -> float:
+        return (self.count - 1) / self.duration_s if self.count > 1 and self.duration_s else 0.0
+
+
+@dataclass
+class LabelStats:
+    frames: int = 0
+    doors: int = 0
+    door_ids: set[str] = field(default_factory=set)
+    patterns: Counter[str] = field(default_factory=Counter)  # '' = not detectable
+    states: Counter[str] = field(default_factory=Counter)
+    distractors: Counter[str] = field(default_factory=Counter)
+    sequences: Counter[str] = field(default_factory=Counter)
+    source: str = ""
+
+
+@dataclass
+class Inspection:
+    path: str
+    description: dict[str, str]
+    camera: str
+    topics: list[TopicTiming]
+    labels: LabelStats
+    damage: list[str]
+    damaged: bool
+    frames: int
+    frames_read: int
+
+
+def _timings(recording: Recording) -> dict[int, TopicTiming]:
+    types = recording.topic_types()
+    out = {c.id: TopicTiming(c.topic, types[c.topic]) for c in recording.layout.channels.values()}
+    previous: dict[int, int] = {}
+    for channel, log_time, _payload in recording.raw_messages(set(out)):
+        t = out[channel]
+        t.count += 1
+        t.first_ns = log_time if t.first_ns is None else min(t.first_ns, log_time)
+        t.last_ns = log_time if t.last_ns is None else max(t.last_ns, log_time)
+        if channel in previous:
+            heapq.heappush(t.gaps, (log_time - previous[channel], previous[channel]))
+            if len(t.gaps) > GAPS_SHOWN:
+                heapq.heappop(t.gaps)
+        previous[channel] = log_time
+    for t in out.values():
+        t.gaps.sort(reverse=True)
+    return out
+
+
+def label_stats(recording: Recording) -> LabelStats:
+    stats = LabelStats(
+        source="external JSON Lines"
+        if recording.external_labels is not None
+        else recording.topics.labels
+    )
+    for _stamp, labels in recording.labels():
+        stats.frames += 1
+        stats.sequences[labels.sequence] += 1
+        for door in labels.doors:
+            stats.doors += 1
+            stats.door_ids.add(door.id)
+            stats.patterns[door.pattern] += 1
+            stats.states[door.state] += 1
+        for d in labels.distractors:
+            stats.distractors[d.cls] += 1
+    return stats
+
+
+def inspect(recording: Recording, decode: bool = True) -> Inspection:
+    """Describe ``recording``; ``decode`` also decodes every frame to find bad images."""
+    timings = _timings(recording)
+    labels = label_stats(recording)
+    frames_read = sum(1 for _ in recording.frames()) if decode else 0
+    try:
+        cam = recording.camera
+        camera = (
+            f"{cam.width}x{cam.height} unified (Mei) model, xi={cam.xi:g}, radius {cam.radius:g} px"
+        )
+    except Exception as exc:  # a missing or bad camera record is reported, not fatal here
+        camera = f"none ({exc})"
+    return Inspection(
+        path=str(recording.path),
+        description=recording.description,
+        camera=camera,
+        topics=sorted(timings.values(), key=lambda t: t.topic),
+        labels=labels,
+        damage=recording.damage.lines(),
+        damaged=recording.damage.damaged,
+        frames=len(recording),
+        frames_read=frames_read,
+    )
+
+
+def _counts(counter: Counter[str], order: str | tuple[str, ...] = ()) -> str:
+    keys = [k for k in order if k in counter] + sorted(k for k in counter if k not in order)
+    return ", ".join(f"{k or 'none'}: {counter[k]}" for k in keys) or "none"
+
+
+def format_inspection(r: Inspection) -> str:
+    """Plain text for the terminal."""
+    lines = [f"recording: {r.path}", f"camera: {r.camera}"]
+    if r.description:
+        lines.append("dataset: " + ", ".join(f"{k}={v}" for k, v in sorted(r.description.items())))
+    lines.append("topics:")
+    for t in r.topics:
+        gaps = ", ".join(f"{g / 1e9:.3f} s at {at / 1e9:.3f} s" for g, at in t.gaps) or "-"
+        lines.append(
+            f"  {t.topic}  [{t.type}]  {t.count} msgs  {t.duration_s:.2f} s  {t.rate_hz:.2f} Hz"
+            f"  largest gaps: {gaps}"
+        )
+    lines.append(
+        f"frames: {r.frames} images" + (f", {r.frames_read} decoded" if r.frames_read else "")
+    )
+    s = r.labels
+    if s.frames == 0:
+        lines.append("labels: none — this recording has no door labels (pass --labels FILE.jsonl)")
+    else:
+        lines += [
+            f"labels ({s.source}): {s.frames} labelled frames, {s.doors} door labels of "
+            f"{len(s.door_ids)} doors",
+            f"  patterns: {_counts(s.patterns, tuple(PATTERNS))}",
+            f"  states: {_counts(s.states)}",
+            f"  distractors: {_counts(s.distractors)}",
+            f"  sequences: {_counts(s.sequences)}",
+        ]
+    lines.append("damage:" if r.damaged else "damage: none")
+    lines += [f"  {line}" for line in r.damage] if r.damaged else []
+    return "\n".join(lines)
+
+
+__all__ = ["Inspection", "format_inspection", "inspect", "label_stats"]
