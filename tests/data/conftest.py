@@ -59,7 +59,9 @@ def labels_for(i: int) -> FrameLabels:
         robot_in_door=Pose2D(0.3, -1.2 - 0.01 * i, 0.05 * i),
     )
     distractors = (DistractorLabel("person1", "person", (0.5, 0.7), 2.0),) if i % 2 else ()
-    return FrameLabels(doors=(door,), distractors=distractors, sequence="corridor", pass_index=i % 2)
+    return FrameLabels(
+        doors=(door,), distractors=distractors, sequence="corridor", pass_index=i % 2
+    )
 
 
 def make_frame(i: int, noise: bool = False, size: int = 64) -> Frame:

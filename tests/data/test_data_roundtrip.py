@@ -31,7 +31,9 @@ def test_round_trip_identical_content(recording: Written) -> None:
         assert f.labels == want.labels
         assert f.odom is not None and want.odom is not None
         assert f.odom.stamp_ns == want.odom.stamp_ns
-        assert dataclasses.astuple(f.odom.pose) == pytest.approx(dataclasses.astuple(want.odom.pose))
+        assert dataclasses.astuple(f.odom.pose) == pytest.approx(
+            dataclasses.astuple(want.odom.pose)
+        )
         assert f.ground_truth is not None and want.ground_truth is not None
         assert dataclasses.astuple(f.ground_truth) == pytest.approx(
             dataclasses.astuple(want.ground_truth)
@@ -79,12 +81,16 @@ def test_anyreader_reads_identical_messages(recording: Written) -> None:
         assert list(door.post_bearing) == list(truth.post_bearing)
         assert list(door.post_visible) == list(truth.post_visible)
         assert door.post_segment[0].v1 == truth.post_segment[0].v1
-        assert (door.robot_x, door.robot_y, door.robot_theta) == dataclasses.astuple(truth.robot_in_door)
+        assert (door.robot_x, door.robot_y, door.robot_theta) == dataclasses.astuple(
+            truth.robot_in_door
+        )
         assert [d.cls for d in lab.distractors] == [d.cls for d in want.labels.distractors]
         assert (lab.sequence, lab.pass_index) == (want.labels.sequence, want.labels.pass_index)
         p = odom.pose.pose
         assert (p.position.x, p.position.y) == (want.odom.pose.x, want.odom.pose.y)
-        assert 2 * np.arctan2(p.orientation.z, p.orientation.w) == pytest.approx(want.odom.pose.theta)
+        assert 2 * np.arctan2(p.orientation.z, p.orientation.w) == pytest.approx(
+            want.odom.pose.theta
+        )
         np.testing.assert_allclose(scan.ranges, want.scan.ranges, rtol=1e-6)
         assert gt.pose.position.x == want.ground_truth.x
 
@@ -99,7 +105,11 @@ def test_subset_reads_equal_full_read(tmp_path: Path) -> None:
         assert [f.index for f in got] == subset
         for f in got:
             np.testing.assert_array_equal(f.image, full[f.index].image)
-            assert (f.labels, f.odom, f.flags) == (full[f.index].labels, full[f.index].odom, full[f.index].flags)
+            assert (f.labels, f.odom, f.flags) == (
+                full[f.index].labels,
+                full[f.index].odom,
+                full[f.index].flags,
+            )
 
 
 def test_nearest_within_tolerance_else_flag(tmp_path: Path) -> None:

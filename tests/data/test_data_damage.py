@@ -1,0 +1,150 @@
+"""Damaged recordings: every intact chunk is read, and the loss is reported exactly.
+
+Truth comes from the intact file, read with the mcap library's own summary (chunk offsets
+and time ranges), and from the messages the test wrote.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+from pathlib import Path
+
+import pytest
+from conftest import Written, write_recording
+from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, Message
+from mcap.stream_reader import StreamReader, breakup_chunk
+
+from doorbench.commands import inspect as inspect_command
+from doorbench.data.reader import open_recording
+
+
+def chunk_indexes(path: Path) -> list:
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    return sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+
+
+IMAGE_TIMES: dict[tuple[Path, int], set[int]] = {}  # (file, chunk offset) -> image log times
+
+
+def chunk_contents(path: Path) -> dict[int, Counter[str]]:
+    """Chunk offset -> messages per topic in it, by the mcap library's own stream reader
+    (also fills IMAGE_TIMES)."""
+    topics: dict[int, str] = {}
+    out: dict[int, Counter[str]] = {}
+    offsets = iter(c.chunk_start_offset for c in chunk_indexes(path))
+    with open(path, "rb") as f:
+        for record in StreamReader(f, emit_chunks=True).records:
+            if isinstance(record, Chunk):
+                counts: Counter[str] = Counter()
+                images: set[int] = set()
+                for inner in breakup_chunk(record):
+                    if isinstance(inner, Channel):
+                        topics[inner.id] = inner.topic
+                    elif isinstance(inner, Message):
+                        counts[topics[inner.channel_id]] += 1
+                        if topics[inner.channel_id] == "/omni/image/compressed":
+                            images.add(inner.log_time)
+                offset = next(offsets)
+                out[offset] = counts
+                IMAGE_TIMES[(path, offset)] = images
+    return out
+
+
+def recovered(path: Path) -> Counter[str]:
+    return Counter({t: n for t, n in open_recording(path).topic_counts().items() if n})
+
+
+def inspect_status(path: Path) -> int:
+    parser = argparse.ArgumentParser()
+    inspect_command.add_arguments(parser)
+    return inspect_command.run(parser.parse_args([str(path), "--no-decode"]))
+
+
+@pytest.fixture
+def written(tmp_path: Path) -> Written:
+    w = write_recording(tmp_path / "rec.mcap", 60, chunk_size=8192)
+    assert len(chunk_indexes(w.path)) >= 8
+    return w
+
+
+def test_cut_at_half(written: Written, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    data = written.path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    chunks = chunk_indexes(written.path)
+    whole = [c for c in chunks if c.chunk_start_offset + c.chunk_length <= len(data) // 2]
+    contents = chunk_contents(written.path)
+    truth = sum((contents[c.chunk_start_offset] for c in whole), Counter())
+    rec = open_recording(cut)
+    assert recovered(cut) == truth
+    assert len(list(rec.frames())) == truth["/omni/image/compressed"]
+    damage = rec.damage
+    assert damage.damaged and damage.summary == "missing"
+    assert len(damage.lost) == 1  # the chunk the cut went through (its header survives)
+    partial = next(c for c in chunks if c not in whole)
+    assert damage.lost_ranges() == [(partial.message_start_time, partial.message_end_time)]
+    assert damage.lost[0].counts is None and not damage.counts_exact
+    assert inspect_status(cut) == 1
+    assert "no summary section" in capsys.readouterr().out
+
+
+def test_no_summary_recovers_everything(written: Written, tmp_path: Path) -> None:
+    """A writer that never finished: the file stops where the data section ends."""
+    data = written.path.read_bytes()
+    chunks = chunk_indexes(written.path)
+    with open(written.path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+    assert summary is not None
+    end = chunks[-1].chunk_start_offset + chunks[-1].chunk_length + chunks[-1].message_index_length
+    unfinished = tmp_path / "unfinished.mcap"
+    unfinished.write_bytes(data[:end])
+    assert recovered(unfinished) == Counter(written.counts)
+    rec = open_recording(unfinished)
+    assert len(list(rec.frames())) == 60
+    assert rec.damage.summary == "missing" and rec.damage.lost == []
+    assert rec.camera == open_recording(written.path).camera  # metadata precedes the chunks
+    assert inspect_status(unfinished) == 1
+
+
+@pytest.mark.parametrize("keep_summary", [True, False])
+def test_flipped_byte_loses_one_chunk(written: Written, tmp_path: Path, keep_summary: bool) -> None:
+    data = bytearray(written.path.read_bytes())
+    chunks = chunk_indexes(written.path)
+    victim = chunks[len(chunks) // 2]
+    # the middle of the chunk's compressed records (past the 9-byte record head and chunk header)
+    at = victim.chunk_start_offset + victim.chunk_length // 2
+    data[at] ^= 0x40
+    if not keep_summary:
+        end = (
+            chunks[-1].chunk_start_offset
+            + chunks[-1].chunk_length
+            + chunks[-1].message_index_length
+        )
+        data = data[:end]
+    bad = tmp_path / "flipped.mcap"
+    bad.write_bytes(bytes(data))
+    lost = chunk_contents(written.path)[victim.chunk_start_offset]
+    assert sum(lost.values()) > 0
+    rec = open_recording(bad)
+    assert recovered(bad) == Counter(written.counts) - lost
+    assert [b.offset for b in rec.damage.lost] == [victim.chunk_start_offset]
+    assert rec.damage.lost_messages == dict(lost)
+    assert rec.damage.counts_exact
+    assert rec.damage.lost_ranges() == [(victim.message_start_time, victim.message_end_time)]
+    frames = list(rec.frames())
+    assert len(frames) == 60 - lost["/omni/image/compressed"]
+    images_in_victim = IMAGE_TIMES[(written.path, victim.chunk_start_offset)]
+    assert len(images_in_victim) == lost["/omni/image/compressed"]
+    assert {f.stamp_ns for f in frames}.isdisjoint(images_in_victim)
+    assert inspect_status(bad) == 1
+
+
+def test_intact_file_is_not_damaged(written: Written) -> None:
+    rec = open_recording(written.path)
+    assert not rec.damage.damaged and rec.damage.summary == "present"
+    assert inspect_status(written.path) == 0
