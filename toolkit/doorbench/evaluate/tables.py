@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import pandas as pd
 
@@ -18,7 +18,11 @@ from doorbench.evaluate.matching import MatchParams, match_frame
 from doorbench.evaluate.metrics import bearing_error_deg, fn_cause, fp_cause
 from doorbench.records import PATTERNS, Detection, DoorLabel, FrameLabels, Pose2D
 
-EXTRACTORS = ("split", "lsd", "hough")  # Posada §2.2: split is the paper's; LSD, Hough baselines
+EXTRACTORS: tuple[Literal["split", "lsd", "hough"], ...] = (
+    "split",
+    "lsd",
+    "hough",
+)  # Posada §2.2: split is the paper's; LSD, Hough baselines
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,566 @@
+"""The evaluation report as a list of :class:`Section` s, built by section providers.
+
+A provider is a function ``(ReportInput) -> list[Section]``. :data:`PROVIDERS` lists the
+evaluation's own (overview, frame by frame, baselines, multi-frame, door state) and those of
+the Bayesian classifier (Lee et al.) and the papers' choices; a provider whose module is not
+installed, or whose input the recording lacks, gives a skipped section with the reason, so
+the report always says what it does not show.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from doorbench.evaluate.metrics import (
+    PAPER_FALSE_NEGATIVES,
+    PAPER_FALSE_POSITIVES,
+    Rate,
+    by_distance,
+    causes,
+    confusion,
+    paper_rates,
+    per_pattern,
+    precision,
+    recall,
+)
+from doorbench.evaluate.multiframe import ekf_by_distance
+from doorbench.evaluate.summary import Evaluation
+from doorbench.evaluate.tables import EXTRACTORS
+from doorbench.report import figures
+from doorbench.report.section import Figure, Section, Table
+
+ImageLoader = Callable[[Sequence[int]], dict[int, np.ndarray]]
+EXAMPLE_FRAMES = 6  # example frames drawn, worst first
+
+
+@dataclass(frozen=True)
+class ReportInput:
+    """What providers draw from: the evaluation, a way to fetch frames' images again, and
+    the recording itself for providers that run their own experiment on it."""
+
+    evaluation: Evaluation
+    recording: Path
+    labels: Path | None = None
+    images: ImageLoader | None = None
+
+
+SectionProvider = Callable[[ReportInput], list[Section]]
+
+
+def _conf(ev: Evaluation, extractor: str = "split", run: str = "configured") -> pd.DataFrame:
+    m = ev.matches
+    return m[(m.extractor == extractor) & (m.run == run)]
+
+
+def _rate_table(rates: dict[str, Rate], caption: str) -> Table:
+    return Table(
+        pd.DataFrame(
+            [
+                {"figure": k, "value (k/n)": str(r), "95 % interval": _ci(r)}
+                for k, r in rates.items()
+            ]
+        ),
+        caption,
+    )
+
+
+def _ci(r: Rate) -> str:
+    ci = r.interval
+    return f"[{ci[0]:.2f}, {ci[1]:.2f}]" if ci else "–"
+
+
+# ---- overview -------------------------------------------------------------------------------
+def overview(inp: ReportInput) -> list[Section]:
+    ev = inp.evaluation
+    r = ev.dataset
+    p = r.params
+    paras = [
+        f"Recording {Path(r.recording).name}: {len(ev.frames)} frames, "
+        f"{int(ev.frames.labelled.sum())} with door labels, "
+        f"{int(ev.labels.detectable.sum()) if len(ev.labels) else 0} detectable door views.",
+        f"Detector: Posada et al. (split line extractor), patterns enabled "
+        f"'{r.enabled}' (Posada §2.3 uses a–h); every frame is also run with all patterns a–j "
+        f"and with the LSD and Hough extractors. A detection matches a labelled door when the "
+        f"largest bearing error over the posts both have is within "
+        f"{p.match.bearing_tolerance_deg:g}° (design notes, Metrics).",
+    ]
+    if r.damage:
+        paras.append("Damage found by the reader: " + "; ".join(r.damage))
+    topics = pd.DataFrame(
+        [{"topic": t, "messages": n} for t, n in sorted(r.topics.items())],
+        columns=["topic", "messages"],
+    )
+    description = pd.DataFrame(
+        [{"key": k, "value": v} for k, v in sorted(r.description.items())], columns=["key", "value"]
+    )
+    has = ev.frames
+    sensors = pd.DataFrame(
+        [
+            {"stream": "odometry", "frames with it": int(has.has_odom.sum())},
+            {"stream": "range scan", "frames with it": int(has.has_scan.sum())},
+            {"stream": "ground truth pose", "frames with it": int(has.has_ground_truth.sum())},
+            {"stream": "door labels", "frames with it": int(has.labelled.sum())},
+        ]
+    )
+    return [
+        Section(
+            "overview",
+            "Recording and set-up",
+            tuple(paras),
+            (
+                Table(sensors, "Streams paired with the frames (within the reader's tolerance)"),
+                Table(topics, "Topics in the recording"),
+                Table(description, "Dataset description (MCAP metadata)"),
+            ),
+        )
+    ]
+
+
+# ---- frame by frame -------------------------------------------------------------------------
+def frame_by_frame(inp: ReportInput) -> list[Section]:
+    ev = inp.evaluation
+    if "frame-by-frame" in ev.skipped:
+        return [
+            Section(
+                "frame-by-frame", "Frame by frame (Posada §4)", skipped=ev.skipped["frame-by-frame"]
+            )
+        ]
+    c = ev.dataset.params.match.confidence
+    conf, every = _conf(ev), _conf(ev, run="all")
+    rates = paper_rates(conf, ev.labelled_frames, c)
+    headline = pd.DataFrame(
+        [
+            {
+                "figure": "false positives per detection (1 − precision)",
+                "measured": str(rates["false_positive_detections"]),
+                "95 % interval": _ci(rates["false_positive_detections"]),
+                "paper (§4)": f"{PAPER_FALSE_POSITIVES:.0%}",
+            },
+            {
+                "figure": "false negatives per door (1 − recall)",
+                "measured": str(rates["false_negative_doors"]),
+                "95 % interval": _ci(rates["false_negative_doors"]),
+                "paper (§4)": f"{PAPER_FALSE_NEGATIVES:.0%}",
+            },
+            {
+                "figure": "images with a false door",
+                "measured": str(rates["images_with_false_door"]),
+                "95 % interval": _ci(rates["images_with_false_door"]),
+                "paper (§4)": f"{PAPER_FALSE_POSITIVES:.0%}",
+            },
+            {
+                "figure": "images with a missed door",
+                "measured": str(rates["images_with_missed_door"]),
+                "95 % interval": _ci(rates["images_with_missed_door"]),
+                "paper (§4)": f"{PAPER_FALSE_NEGATIVES:.0%}",
+            },
+        ]
+    )
+    pp = per_pattern(every, ev.dataset.enabled, c)
+    pp_table = pd.DataFrame(
+        {
+            "pattern": pp.pattern,
+            "enabled": pp.enabled,
+            "precision": [str(r) for r in pp.precision],
+            "precision 95 %": [_ci(r) for r in pp.precision],
+            "recall": [str(r) for r in pp.recall],
+            "recall 95 %": [_ci(r) for r in pp.recall],
+        }
+    )
+    conf_table = confusion(every)
+    fp, fn = causes(conf, "fp"), causes(conf, "fn")
+    dist = by_distance(conf, ev.dataset.params.match.distance_bins_m, c)
+    dist_table = pd.DataFrame(
+        {
+            "distance (m)": dist.distance_m,
+            "recall": [str(r) for r in dist.recall],
+            "95 %": [_ci(r) for r in dist.recall],
+            "bearing error of hits (°)": dist.error_deg,
+        }
+    )
+    ignored = int((conf.outcome == "ignored").sum())
+    p, r = precision(conf, c), recall(conf, c)
+    paras = (
+        f"Configured detector (patterns '{ev.dataset.enabled}'): precision {p.with_interval()}, "
+        f"recall {r.with_interval()}. The paper reports 3 % false positives and 5 % false "
+        "negatives 'in single images' on 1000 labelled images (Posada §4) without saying whether "
+        "per detection or per image; both readings are given.",
+        "Matching: per frame, detections and detectable doors (label pattern not empty) are "
+        "paired by minimum cost (scipy's linear_sum_assignment; cost = the largest bearing "
+        "error over the posts both have, angles wrapped, posts paired order-free). Unmatched "
+        "detections are false positives, unmatched detectable doors false negatives. "
+        f"A detection of a door no pattern of which is visible counts as neither ({ignored} here).",
+        "Per-pattern precision and recall and the confusion table come from the run with all "
+        "patterns a–j enabled (i and j are ambiguous, Posada §2.3, and not enabled by default); "
+        "the headline figures from the configured patterns only.",
+        "False positives by cause: the class of the distractor whose bearing span the false "
+        "door falls on (Posada §4 names shelves, pillars, cabinets); 'door-offset' when it falls "
+        "on a door's span beyond the tolerance; 'other' when nothing labelled is there (noise, "
+        "illumination). False negatives by cause, first rule that applies: occlusion, distance, "
+        "contrast, pattern not enabled, else 'detector'.",
+    )
+    cause_table = pd.DataFrame(
+        [{"outcome": "false positive", "cause": k, "count": int(v)} for k, v in fp.items()]
+        + [{"outcome": "false negative", "cause": k, "count": int(v)} for k, v in fn.items()],
+        columns=["outcome", "cause", "count"],
+    )
+    figs = [
+        Figure(
+            figures.pr_per_pattern(pp),
+            "Precision and recall per pattern with 95 % Wilson intervals",
+        ),
+        Figure(
+            figures.confusion_heatmap(conf_table),
+            "Labelled against detected pattern (counts; colour log scale)",
+        ),
+        Figure(
+            figures.rates_vs_distance(
+                {
+                    e: by_distance(_conf(ev, e), ev.dataset.params.match.distance_bins_m, c)
+                    for e in EXTRACTORS
+                }
+            ),
+            "Recall against distance to the door, per line extractor",
+        ),
+    ]
+    examples = example_frames(inp)
+    return [
+        Section(
+            "frame-by-frame",
+            "Frame by frame (Posada §4)",
+            paras,
+            (
+                Table(headline, "Paper-style rates, measured against Posada §4"),
+                Table(pp_table, "Per pattern (all-pattern run)"),
+                Table(
+                    conf_table.reset_index(),
+                    "Confusion: labelled (rows) against detected (columns) pattern",
+                ),
+                Table(cause_table, "False positives and false negatives by cause"),
+                Table(dist_table, "Recall against distance to the door"),
+            ),
+            tuple(figs),
+            subsections=(examples,),
+        )
+    ]
+
+
+def example_frames(inp: ReportInput) -> Section:
+    """The frames with most errors (false positives + misses), worst first."""
+    ev = inp.evaluation
+    title = "Example frames, worst first"
+    if inp.images is None:
+        return Section("examples", title, skipped="the images are not available to the report")
+    conf = _conf(ev)
+    errors = conf[conf.outcome.isin(["fp", "fn"])].groupby("frame").size()
+    if errors.empty:
+        return Section("examples", title, ("No frame has a false positive or a miss.",))
+    worst = errors.sort_index().sort_values(ascending=False, kind="stable").index[:EXAMPLE_FRAMES]
+    images = inp.images([int(i) for i in sorted(worst)])
+    dets = ev.detections[(ev.detections.extractor == "split")].set_index(["frame", "det"])
+    labels = ev.labels.set_index(["frame", "door_id"])
+    out = []
+    for i in worst:
+        if int(i) not in images:
+            continue
+        rows = conf[conf.frame == i]
+        marks: list[tuple[str, list[float]]] = []
+        for row in rows.itertuples():
+            if row.outcome in ("tp", "fp"):
+                d = dets.loc[(i, row.det)]
+                marks.append(
+                    (
+                        row.outcome,
+                        [
+                            b
+                            for b, present in (
+                                (d.post_bearing_0, d.post_present_0),
+                                (d.post_bearing_1, d.post_present_1),
+                            )
+                            if present
+                        ],
+                    )
+                )
+            elif row.outcome == "fn":
+                lab = labels.loc[(i, row.door_id)]
+                marks.append(("fn", [lab.post_bearing_0, lab.post_bearing_1]))
+        n_fp, n_fn = int((rows.outcome == "fp").sum()), int((rows.outcome == "fn").sum())
+        caption = (
+            f"frame {int(i)}: {n_fp} false, {n_fn} missed "
+            "(green hit, red false, orange dashed missed)"
+        )
+        out.append(
+            Figure(
+                figures.example_frame(images[int(i)], ev.dataset.camera, marks, f"frame {int(i)}"),
+                caption,
+            )
+        )
+    return Section(
+        "examples",
+        title,
+        ("Door posts drawn as radial lines at their bearings.",),
+        figures=tuple(out),
+    )
+
+
+# ---- baselines ------------------------------------------------------------------------------
+def hough_verdict(split: Rate, hough: Rate) -> str:
+    """Does Posada §2.2's claim hold on these numbers? Decided by the recalls' intervals."""
+    claim = (
+        "The paper says the Hough transform 'fails to detect many meaningful line structures "
+        "required for door detection' (Posada §2.2). "
+    )
+    if not split.n or not hough.n:
+        return claim + "There are no labelled doors to decide it on."
+    a, b = split.interval, hough.interval
+    assert a is not None and b is not None
+    numbers = f"Recall with Hough {hough} against {split} with the split approach"
+    if b[1] < a[0]:
+        return (
+            claim + numbers + ": the claim holds on this data (the 95 % intervals do not overlap)."
+        )
+    if (hough.value or 0.0) < (split.value or 0.0):
+        return (
+            claim
+            + numbers
+            + ": lower, but the 95 % intervals overlap, so this data does not settle it."
+        )
+    return claim + numbers + ": the claim does not hold on this data."
+
+
+def baselines(inp: ReportInput) -> list[Section]:
+    ev = inp.evaluation
+    if "baselines" in ev.skipped:
+        return [
+            Section(
+                "baselines",
+                "Line extractors side by side (Posada §2.2)",
+                skipped=ev.skipped["baselines"],
+            )
+        ]
+    c = ev.dataset.params.match.confidence
+    rows = []
+    for e in EXTRACTORS:
+        m = _conf(ev, e)
+        rates = paper_rates(m, ev.labelled_frames, c)
+        rows.append(
+            {
+                "extractor": e,
+                "precision": precision(m, c),
+                "recall": recall(m, c),
+                "images with a false door": rates["images_with_false_door"],
+                "images with a missed door": rates["images_with_missed_door"],
+            }
+        )
+    frame = pd.DataFrame(rows)
+    shown = frame.assign(**{k: frame[k].map(str) for k in frame.columns if k != "extractor"})
+    verdict = hough_verdict(frame.recall[0], frame.recall[2])
+    return [
+        Section(
+            "baselines",
+            "Line extractors side by side (Posada §2.2)",
+            (
+                "The same evaluation with the paper's split approach, OpenCV's LSD and the "
+                "probabilistic Hough transform as line extractor; everything else unchanged.",
+                verdict,
+            ),
+            (Table(shown, "Configured patterns, per line extractor"),),
+            (
+                Figure(
+                    figures.baselines(frame),
+                    "Precision and recall per line extractor, 95 % intervals",
+                ),
+            ),
+        )
+    ]
+
+
+# ---- multi-frame ----------------------------------------------------------------------------
+def multiframe(inp: ReportInput) -> list[Section]:
+    ev = inp.evaluation
+    title = "Multi-frame tracking and EKF localisation (Posada §3.1, §4)"
+    if ev.multiframe is None:
+        return [Section("multiframe", title, skipped=ev.skipped.get("multiframe", "not evaluated"))]
+    mt = ev.metrics["multiframe"]
+    p = ev.dataset.params
+    summary = pd.DataFrame(
+        [
+            {
+                "figure": "track-level precision (confirmed tracks with a door)",
+                "value": _fmt_rate(mt["precision"]),
+            },
+            {
+                "figure": "track-level recall (doors found by a confirmed track)",
+                "value": _fmt_rate(mt["recall"]),
+            },
+            {
+                "figure": "false hypotheses rejected before confirmation",
+                "value": _fmt_rate(mt["false_hypotheses_rejected"]),
+            },
+            {
+                "figure": "median confirmation latency (frames)",
+                "value": mt["latency_frames_median"],
+            },
+            {"figure": "median confirmation latency (s)", "value": mt["latency_s_median"]},
+            {"figure": "identity switches", "value": mt["identity_switches"]},
+            {"figure": "tracks (confirmed)", "value": f"{mt['tracks']} ({mt['confirmed_tracks']})"},
+        ]
+    )
+    paras = (
+        f"Detections of the configured detector are tracked over consecutive frames with "
+        f"odometry; a hypothesis is confirmed after {p.tracker.confirm_frames} frames and an "
+        f"unconfirmed one is rejected after {p.tracker.max_missed} missed frames. A track's "
+        "door is the labelled door its matched detections name most often.",
+        "Doors counted for recall are those detectable in at least as many frames of a run as "
+        "confirmation needs. Latency runs from a door's first detectable frame to its "
+        "confirmation.",
+    )
+    return [
+        Section(
+            "multiframe",
+            title,
+            paras,
+            (Table(summary, "Track-level figures"),),
+            subsections=(ekf_section(ev),),
+        )
+    ]
+
+
+def _fmt_rate(j: dict[str, Any]) -> str:
+    return "–" if j["value"] is None else f"{j['value']:.2f} ({j['k']}/{j['n']})"
+
+
+def ekf_section(ev: Evaluation) -> Section:
+    title = "EKF: robot pose in the door frame against the labels (Fig. 5B)"
+    if "ekf" in ev.skipped:
+        return Section("ekf", title, skipped=ev.skipped["ekf"])
+    est = ev.multiframe.estimates if ev.multiframe else pd.DataFrame()
+    if est.empty:
+        return Section(
+            "ekf", title, skipped="no confirmed track of a labelled door got an EKF estimate"
+        )
+    p = ev.dataset.params
+    dist = ekf_by_distance(est, p.match.distance_bins_m)
+    counts = est.groupby(["run", "track"]).size()
+    run, track = counts.sort_index().sort_values(ascending=False, kind="stable").index[0]
+    one = est[(est.run == run) & (est.track == track)].sort_values("frame")
+    cols = ["x", "y", "theta"]
+    fig = figures.ekf_vs_truth(
+        one.t_s.to_numpy(),
+        one[cols].to_numpy(),
+        one[["z_x", "z_y", "z_theta"]].to_numpy(),
+        one[["true_x", "true_y", "true_theta"]].to_numpy(),
+        f"track {track} (door {one.door_id.iloc[0]}), run {run}",
+    )
+    table = dist.drop(columns=["lo", "hi"]).rename(
+        columns={
+            "n": "estimates",
+            "position_m": "mean position error (m)",
+            "heading_deg": "mean heading error (°)",
+        }
+    )
+    paras = (
+        f"Measurement noise diag{tuple(p.ekf.measurement_noise)} (Posada §3.1); the filter starts "
+        "from the first triangulated measurement. Errors are against the labels' robot pose "
+        f"in the door frame: mean position error {est.position_error_m.mean():.3f} m, "
+        f"mean heading error {est.heading_error_deg.mean():.2f}° over {len(est)} estimates.",
+    )
+    figs = [
+        Figure(fig, "EKF estimate, eq. (7) measurements and truth over time, for the longest track")
+    ]
+    if dist.n.sum():
+        figs.append(
+            Figure(
+                figures.error_vs_distance(dist.dropna()), "EKF error against distance to the door"
+            )
+        )
+    return Section(
+        "ekf", title, paras, (Table(table, "EKF error by distance to the door"),), tuple(figs)
+    )
+
+
+# ---- door state -----------------------------------------------------------------------------
+def door_state(inp: ReportInput) -> list[Section]:
+    ev = inp.evaluation
+    title = "Door state: open or closed (Posada §3.2)"
+    if "state" in ev.skipped:
+        return [Section("door-state", title, skipped=ev.skipped["state"])]
+    st = ev.metrics["state"]
+    table = pd.DataFrame(st["confusion"]).T.rename_axis("labelled").reset_index()
+    paras = [
+        f"Accuracy on matched detections with both posts: {_fmt_rate(st['accuracy'])}. "
+        "Texture between the posts decides; 'ajar' labels count as open (a leaf off the frame "
+        "shows the room behind, and the paper's check is binary: traverse or not).",
+        "Range-scan failsafe: "
+        + ev.skipped.get("scan-failsafe", "used (the recording has scans)")
+        + ".",
+    ]
+    return [
+        Section(
+            "door-state",
+            title,
+            tuple(paras),
+            (Table(table, "Labelled (rows) against assessed (columns) state"),),
+        )
+    ]
+
+
+# ---- other parts' sections ------------------------------------------------------------------
+def external(module: str, section_id: str, title: str) -> SectionProvider:
+    """A provider calling ``module.sections(recording=..., params=..., labels=...)``; a
+    skipped section with the reason when it is not installed or fails on bad input."""
+
+    def provide(inp: ReportInput) -> list[Section]:
+        try:
+            mod = importlib.import_module(module)
+        except ImportError as exc:
+            return [Section(section_id, title, skipped=f"{module} is not available ({exc})")]
+        from doorbench.errors import DoorbenchError
+
+        try:
+            return list(
+                mod.sections(
+                    recording=inp.recording, params=inp.evaluation.dataset.params, labels=inp.labels
+                )
+            )
+        except DoorbenchError as exc:
+            return [Section(section_id, title, skipped=str(exc))]
+
+    return provide
+
+
+PROVIDERS: tuple[SectionProvider, ...] = (
+    overview,
+    frame_by_frame,
+    baselines,
+    multiframe,
+    door_state,
+    external("doorbench.bayes.experiment", "bayes", "Bayesian door/wall classifier (Lee et al.)"),
+    external(
+        "doorbench.evaluate.papers_choices",
+        "papers-choices",
+        "The papers' choices on measured curves",
+    ),
+)
+
+
+def build_sections(
+    inp: ReportInput, providers: Sequence[SectionProvider] = PROVIDERS
+) -> list[Section]:
+    return [s for provider in providers for s in provider(inp)]
+
+
+def figure_index(sections: Sequence[Section]) -> list[dict[str, str]]:
+    """(section, caption) of every figure, for metrics.json."""
+    out = []
+    for s in sections:
+        out += [{"section": s.id, "caption": f.caption} for f in s.figures]
+        out += figure_index(s.subsections)
+    return out
