@@ -22,6 +22,13 @@ def _point(u: float, v: float, scale: float) -> tuple[int, int]:
     return int(round(u * scale)), int(round(v * scale))
 
 
+def _ray(img: np.ndarray, camera: OmniCamera, bearing: float, scale: float) -> None:
+    """A radial line at ``bearing`` from above the horizon to below it."""
+    inner, outer = camera.pixel_of(bearing, 0.6), camera.pixel_of(bearing, -0.5)
+    a, b = _point(inner[0], inner[1], scale), _point(outer[0], outer[1], scale)
+    cv2.line(img, a, b, RED, 1, cv2.LINE_AA)
+
+
 def _segment(img: np.ndarray, s: Segment, scale: float, colour: tuple[int, int, int]) -> None:
     cv2.line(img, _point(s.u0, s.v0, scale), _point(s.u1, s.v1, scale), colour, 2, cv2.LINE_AA)
 
@@ -50,9 +57,7 @@ def draw_frame(frame: Frame, camera: OmniCamera | None, tile: int) -> np.ndarray
     if camera is not None and labels:
         for d in labels.distractors:
             for bearing in d.bearing:
-                inner = camera.pixel_of(bearing, 0.6)
-                outer = camera.pixel_of(bearing, -0.5)
-                cv2.line(img, _point(inner[0], inner[1], scale), _point(outer[0], outer[1], scale), RED, 1, cv2.LINE_AA)
+                _ray(img, camera, bearing, scale)
             at_text = camera.pixel_of(d.bearing[0], -0.3)
             cv2.putText(
                 img,
