@@ -446,6 +446,14 @@ def _run_dask(batches: list[Batch], scheduler: str) -> Iterator[list[Outcome]]:
             client.cancel(futures)
 
 
+def missing(
+    configs: Sequence[Any], source: FrameSource, evaluator: Evaluator, store: ResultStore
+) -> int:
+    """How many distinct configurations ``store`` does not hold yet for these frames."""
+    context = sweep_context(source, evaluator)
+    return len({h for h in map(config_hash, configs) if store.get(context, h) is None})
+
+
 def run_sweep(
     configs: Sequence[Any],
     source: FrameSource,

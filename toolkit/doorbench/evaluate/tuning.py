@@ -1,0 +1,433 @@
+"""Threshold tuning: the figures of one configuration, the objectives, and the searches
+(grid, random, Optuna's TPE) with a held-out check, on top of :mod:`doorbench.evaluate.sweep`.
+
+The figures of a configuration come from the same parts ``doorbench eval`` uses: the
+detector (``doorbench.detect.pipeline``), the per-frame matching
+(:func:`doorbench.evaluate.matching.match_frame`), the tracker
+(``doorbench.track.tracker.track_sequence``) and the Bayesian classifier. The detector runs
+in two halves so that a sweep reuses work: ``upstream`` (edges and linked contours, Posada
+§2.1) is cached per frame under the digest of the edge parameters, and the frame's
+detections under the digest of all detector parameters (tracker or classifier sweeps then
+never run the detector twice).
+
+Objectives (all maximised):
+
+- ``f1``: F1 of single-frame detections (2 TP / (2 TP + FP + FN)).
+- ``recall@pP``: the largest recall over detection-score thresholds whose precision is at
+  least ``P`` (0 when none reaches it); with constant scores, the recall if the
+  configuration's precision reaches ``P``.
+- ``f1_confirmed``: F1 of confirmed doors (tracker, Posada §3.1/§4).
+- ``bayes_accuracy``: accuracy of the classifier's door/wall decisions (Lee §3).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from functools import partial
+from typing import Any, Literal
+
+import numpy as np
+import optuna
+import pandas as pd
+from sklearn.metrics import precision_recall_curve
+
+from doorbench.camera import OmniCamera
+from doorbench.errors import DoorbenchError
+from doorbench.evaluate.matching import match_frame
+from doorbench.evaluate.sweep import (
+    Execution,
+    Figures,
+    FrameSource,
+    ResultStore,
+    SearchSpace,
+    StageCache,
+    apply,
+    config_hash,
+    digest,
+    get_path,
+    run_sweep,
+)
+from doorbench.records import Detection, Frame
+
+Level = Literal["detection", "tracking", "bayes"]
+LEVELS: tuple[Level, ...] = ("detection", "tracking", "bayes")
+DEFAULT_FLOORS = (0.8, 0.9, 0.95)
+
+
+# ---- figures of one configuration ------------------------------------------------------------
+def _ratio(k: float, n: float) -> float:
+    return k / n if n else 0.0
+
+
+def f1_score(tp: float, fp: float, fn: float) -> float:
+    return _ratio(2 * tp, 2 * tp + fp + fn)
+
+
+def recall_at_precision(
+    scores: Sequence[float], matched: Sequence[bool], positives: int, floor: float
+) -> float:
+    """Largest recall (over ``positives`` labelled doors) among score thresholds whose
+    precision reaches ``floor``; detections with equal scores stand or fall together."""
+    n_tp = int(np.sum(matched))
+    if not positives or not n_tp:
+        return 0.0
+    prec, rec, _ = precision_recall_curve(np.asarray(matched, bool), np.asarray(scores, float))
+    ok = prec >= floor
+    return float(np.max(rec[ok]) * n_tp / positives) if ok.any() else 0.0
+
+
+def _detections(
+    params: Any, camera: OmniCamera, frame: Frame, cache: StageCache
+) -> list[Detection]:
+    """The configured detector on one frame, each stage reused from the cache when the
+    parameters it depends on are unchanged: ``upstream`` (edges, extractor, baselines,
+    Posada §2.1), then the line stage (§2.2), then recognition (§2.3)."""
+    from doorbench.detect.lines import line_stage
+    from doorbench.detect.patterns import recognise_matches
+    from doorbench.detect.pipeline import upstream
+
+    det = params.detector
+    up_key = digest((det.edges, det.extractor, det.baselines))
+    contours = cache.get_or_compute(
+        ("upstream", up_key, frame.index), lambda: upstream(frame.image, camera, det)[1]
+    )
+    lines = cache.get_or_compute(
+        ("lines", up_key + digest(det.lines), frame.index),
+        lambda: line_stage(contours, camera, det.lines),
+    )
+    return [m.detection for m in recognise_matches(lines, camera, det.patterns)]
+
+
+def detection_figures(
+    params: Any,
+    camera: OmniCamera,
+    frames: Sequence[Frame],
+    cache: StageCache,
+    floors: Sequence[float] = DEFAULT_FLOORS,
+    detect: Callable[[Any, OmniCamera, Frame, StageCache], list[Detection]] = _detections,
+) -> tuple[Figures, list[list[Detection]]]:
+    """Frame-by-frame figures (design notes, Metrics: Match) and each frame's detections.
+
+    Only labelled frames count; ``frames_evaluated`` says how many there were."""
+    det_key = digest(params.detector)
+    tp = fp = fn = 0
+    scores: list[float] = []
+    matched: list[bool] = []
+    per_frame: list[list[Detection]] = []
+    evaluated = 0
+    for frame in frames:
+        dets: list[Detection] = cache.get_or_compute(
+            ("detections", det_key, frame.index), partial(detect, params, camera, frame, cache)
+        )
+        per_frame.append(dets)
+        if frame.labels is None:
+            continue
+        evaluated += 1
+        m = match_frame(dets, frame.labels.doors, params.match)
+        tp += len(m.true_positives)
+        fp += len(m.false_positives)
+        fn += len(m.false_negatives)
+        for i, is_tp in [(p.det, True) for p in m.true_positives] + [
+            (i, False) for i in m.false_positives
+        ]:
+            scores.append(dets[i].score)
+            matched.append(is_tp)
+    figures: Figures = {
+        "tp": float(tp),
+        "fp": float(fp),
+        "fn": float(fn),
+        "precision": _ratio(tp, tp + fp),
+        "recall": _ratio(tp, tp + fn),
+        "f1": f1_score(tp, fp, fn),
+        "frames_evaluated": float(evaluated),
+    }
+    for floor in floors:
+        figures[f"recall@p{floor:g}"] = recall_at_precision(scores, matched, tp + fn, floor)
+    return figures, per_frame
+
+
+def tracking_figures(
+    params: Any, frames: Sequence[Frame], detections: Sequence[Sequence[Detection]]
+) -> Figures:
+    """Figures of confirmed doors and of the EKF (Posada §3.1, §4), computed by the
+    evaluation's multi-frame metrics on this configuration's detections.
+
+    :func:`~doorbench.evaluate.multiframe.evaluate_tracks` tracks the ``split`` entry of each
+    frame's detections: the configured extractor's detections are put there."""
+    from doorbench.evaluate.multiframe import evaluate_tracks, track_metrics
+    from doorbench.evaluate.tables import FrameResult
+
+    results = [
+        FrameResult(
+            index=f.index,
+            stamp_ns=f.stamp_ns,
+            labels=f.labels,
+            odom=f.odom.pose if f.odom is not None else None,
+            ground_truth=f.ground_truth,
+            has_scan=f.scan is not None,
+            flags=tuple(f.flags),
+            detections={"split": tuple(d)},
+        )
+        for f, d in zip(frames, detections, strict=True)
+    ]
+    metrics = track_metrics(evaluate_tracks(results, params), params.match)
+    p, r = metrics["precision"], metrics["recall"]
+    tp_p, n_p, tp_r, n_r = p["k"], p["n"], r["k"], r["n"]
+    ekf = metrics["ekf"]
+    return {
+        "confirmed_tracks": float(n_p),
+        "confirmed_precision": _ratio(tp_p, n_p),
+        "confirmed_recall": _ratio(tp_r, n_r),
+        "confirmed_f1": _ratio(2 * tp_p * tp_r, tp_p * n_r + tp_r * n_p),
+        "identity_switches": float(metrics["identity_switches"]),
+        "ekf_position_error_m": float(ekf.get("position_error_m_mean", math.nan)),
+        "ekf_heading_error_deg": float(ekf.get("heading_error_deg_mean", math.nan)),
+    }
+
+
+def bayes_figures(params: Any, camera: OmniCamera, frames: Sequence[Frame]) -> Figures:
+    """Figures of the Bayesian classifier's decisions (Lee §3, §4.3)."""
+    from doorbench.bayes.experiment import decision_figures
+
+    return dict(decision_figures(frames, camera, params.bayes))
+
+
+@dataclass(frozen=True)
+class DoorbenchEvaluator:
+    """The figures of one composite ``Params`` configuration at the given levels
+    (detection figures are always computed: the other levels start from them)."""
+
+    levels: tuple[Level, ...] = ("detection",)
+    floors: tuple[float, ...] = DEFAULT_FLOORS
+
+    @property
+    def name(self) -> str:
+        return f"doorbench/{'+'.join(self.levels)}/floors={','.join(f'{f:g}' for f in self.floors)}"
+
+    def group_key(self, params: Any) -> str:
+        det = params.detector
+        return digest((det.edges, det.extractor, det.baselines)) + digest(det.lines) + digest(det)
+
+    def __call__(
+        self, params: Any, camera: OmniCamera, frames: Sequence[Frame], cache: StageCache
+    ) -> Figures:
+        figures, detections = detection_figures(params, camera, frames, cache, self.floors)
+        if "tracking" in self.levels:
+            figures |= tracking_figures(params, frames, detections)
+        if "bayes" in self.levels:
+            figures |= bayes_figures(params, camera, frames)
+        return figures
+
+
+# ---- objectives ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Objective:
+    """A figure to maximise and the level that computes it."""
+
+    name: str
+    figure: str
+    level: Level
+    floor: float | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> Objective:
+        if text == "f1":
+            return cls(text, "f1", "detection")
+        if text == "f1_confirmed":
+            return cls(text, "confirmed_f1", "tracking")
+        if text == "bayes_accuracy":
+            return cls(text, "bayes_accuracy", "bayes")
+        if text.startswith("recall@p"):
+            try:
+                floor = float(text.removeprefix("recall@p"))
+            except ValueError:
+                floor = math.nan
+            if not 0.0 < floor <= 1.0:
+                raise DoorbenchError(f"objective {text}: expected recall@pP with 0 < P <= 1")
+            return cls(text, f"recall@p{floor:g}", "detection", floor)
+        raise DoorbenchError(
+            f"unknown objective {text!r} (known: f1, recall@p0.9 (any floor), f1_confirmed, "
+            "bayes_accuracy)"
+        )
+
+    def evaluator(self) -> DoorbenchEvaluator:
+        floors: tuple[float, ...] = DEFAULT_FLOORS
+        if self.floor is not None and self.floor not in floors:
+            floors = tuple(sorted((*floors, self.floor)))
+        levels: tuple[Level, ...] = (
+            ("detection",) if self.level == "detection" else ("detection", self.level)
+        )
+        return DoorbenchEvaluator(levels, floors)
+
+
+# ---- searches --------------------------------------------------------------------------------
+Method = Literal["grid", "random", "optuna"]
+
+
+@dataclass(frozen=True)
+class TuneSettings:
+    method: Method = "grid"
+    trials: int = 50  # random and optuna
+    seed: int = 0
+    optuna_batch: int = 8  # trials asked at once (fixed, so results do not depend on workers)
+    holdout_top: int = 5  # best configurations checked on the held-out frames
+
+
+@dataclass
+class TuneResult:
+    """Every configuration's figures, the best one, and the held-out check."""
+
+    objective: Objective
+    space: SearchSpace
+    settings: TuneSettings
+    base: Any
+    table: pd.DataFrame  # one row per (configuration, split)
+    best: Any  # full parameters of the best configuration on the training frames
+    best_hash: str
+    has_holdout: bool
+    execution: str = ""
+    notes: list[str] = field(default_factory=list)
+
+    def score(self, config: str, split: str) -> float | None:
+        rows = self.table[(self.table.config == config) & (self.table.split == split)]
+        return None if rows.empty else float(rows[self.objective.figure].iloc[0])
+
+
+def _rows(
+    configs: Sequence[Any],
+    assignments: Sequence[dict[str, Any]],
+    figures: Sequence[Figures],
+    split: str,
+    names: Sequence[str],
+) -> list[dict[str, Any]]:
+    rows = []
+    for p, a, f in zip(configs, assignments, figures, strict=True):
+        row: dict[str, Any] = {"config": config_hash(p)[:12], "split": split}
+        row |= {n: _cell(a[n]) for n in names}
+        row |= f
+        rows.append(row)
+    return rows
+
+
+def _cell(value: Any) -> Any:
+    return str(list(value)) if isinstance(value, tuple | list) else value
+
+
+def _search(
+    space: SearchSpace,
+    objective: Objective,
+    base: Any,
+    source: FrameSource,
+    store: ResultStore,
+    settings: TuneSettings,
+    execution: Execution,
+) -> tuple[list[Any], list[dict[str, Any]], list[Figures]]:
+    evaluator = objective.evaluator()
+    if settings.method == "grid":
+        assignments = space.grid()
+    elif settings.method == "random":
+        assignments = space.sample(settings.trials, settings.seed)
+    else:
+        return _optuna(space, objective, base, source, store, settings, execution)
+    configs = [apply(base, a) for a in assignments]
+    figures = run_sweep(configs, source, evaluator, store, execution, desc="tune")
+    return configs, assignments, figures
+
+
+def _optuna(
+    space: SearchSpace,
+    objective: Objective,
+    base: Any,
+    source: FrameSource,
+    store: ResultStore,
+    settings: TuneSettings,
+    execution: Execution,
+) -> tuple[list[Any], list[dict[str, Any]], list[Figures]]:
+    """TPE (seeded), asked ``optuna_batch`` trials at a time. A resumed run asks the same
+    trials again (same seed, same history) and finds them in the store."""
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(
+        direction="maximize", sampler=optuna.samplers.TPESampler(seed=settings.seed)
+    )
+    evaluator = objective.evaluator()
+    configs: list[Any] = []
+    assignments: list[dict[str, Any]] = []
+    figures: list[Figures] = []
+    quiet = replace(execution, progress=False)
+    from tqdm import tqdm
+
+    with tqdm(
+        total=settings.trials, desc="tune (optuna)", unit="trial", disable=not execution.progress
+    ) as bar:
+        while len(configs) < settings.trials:
+            trials = [
+                study.ask()
+                for _ in range(min(settings.optuna_batch, settings.trials - len(configs)))
+            ]
+            batch_assign = [space.suggest(t) for t in trials]
+            batch = [apply(base, a) for a in batch_assign]
+            batch_figs = run_sweep(batch, source, evaluator, store, quiet)
+            for t, f in zip(trials, batch_figs, strict=True):
+                study.tell(t, f[objective.figure])
+            configs += batch
+            assignments += batch_assign
+            figures += batch_figs
+            bar.update(len(batch))
+    return configs, assignments, figures
+
+
+def tune(
+    space: SearchSpace,
+    objective: Objective,
+    base: Any,
+    train: FrameSource,
+    store: ResultStore,
+    holdout: FrameSource | None = None,
+    settings: TuneSettings | None = None,
+    execution: Execution | None = None,
+) -> TuneResult:
+    """Search ``space`` on ``train``; check the best configurations and ``base`` on ``holdout``."""
+    settings = settings or TuneSettings()
+    execution = execution or Execution()
+    space.check(base)
+    configs, assignments, figures = _search(
+        space, objective, base, train, store, settings, execution
+    )
+    names = space.names
+    base_assign = {n: get_path(base, n) for n in names}
+    rows = _rows(configs, assignments, figures, "train", names)
+    base_figs = run_sweep(
+        [base], train, objective.evaluator(), store, replace(execution, progress=False)
+    )
+    rows += _rows([base], [base_assign], base_figs, "train", names)
+    scores = [f[objective.figure] for f in figures]
+    # Best by the objective; ties go to the earliest configuration (deterministic).
+    best_i = int(np.argmax(scores))
+    best = configs[best_i]
+    if holdout is not None:
+        order = sorted(range(len(configs)), key=lambda i: (-scores[i], i))
+        top: list[int] = []
+        for i in order:  # distinct configurations only
+            if config_hash(configs[i]) not in {config_hash(configs[j]) for j in top}:
+                top.append(i)
+            if len(top) == settings.holdout_top:
+                break
+        check = [configs[i] for i in top] + [base]
+        check_assign = [assignments[i] for i in top] + [base_assign]
+        held = run_sweep(check, holdout, objective.evaluator(), store, execution, desc="held-out")
+        rows += _rows(check, check_assign, held, "holdout", names)
+    table = pd.DataFrame(rows).drop_duplicates(subset=["config", "split"], keep="first")
+    table.insert(2, "paper_default", table.config == config_hash(base)[:12])
+    return TuneResult(
+        objective=objective,
+        space=space,
+        settings=settings,
+        base=base,
+        table=table.reset_index(drop=True),
+        best=best,
+        best_hash=config_hash(best)[:12],
+        has_holdout=holdout is not None,
+        execution=execution.describe(),
+    )
