@@ -257,7 +257,12 @@ class Recording:
             image = cv2.imdecode(p.data, cv2.IMREAD_UNCHANGED)
             if image is None or image.dtype != np.uint8:
                 what = "does not decode" if image is None else f"is {image.dtype}, not 8-bit"
-                self._skip(p, t.image, f"{p.fmt or 'compressed'} image {what}")
+                reason = f"{p.fmt or 'compressed'} image {what}"
+                self._skip(
+                    p,
+                    t.image,
+                    f"{self.path}: {t.image} record at log time {p.log_time} ns: {reason}",
+                )
                 return None
             if image.ndim == 3 and image.shape[2] == 4:
                 image = cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)

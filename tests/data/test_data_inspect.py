@@ -1,0 +1,164 @@
+"""``doorbench inspect`` on a plain ROS 2 recording (image, scan, odometry only; written here
+with the mcap library and rosbags' types directly, not with doorbench's writer) and on a
+labelled one."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from conftest import labels_for, write_recording
+from mcap.writer import Writer
+from rosbags.typesys import Stores, get_typestore
+
+from doorbench.commands import inspect as inspect_command
+from doorbench.data.contact_sheet import contact_sheet
+from doorbench.data.inspect import inspect
+from doorbench.data.jsonl import read_labels
+from doorbench.data.reader import open_recording
+from doorbench.data.topics import Topics
+from doorbench.records import PATTERNS
+
+IMAGE_TOPIC, SCAN_TOPIC, ODOM_TOPIC = "/camera/omni/compressed", "/base_scan", "/odom"
+
+
+def plain_ros2_recording(path: Path, n: int = 20) -> None:
+    """Image 10 Hz with a 1 s hole after frame 9, scan 10 Hz, odometry 20 Hz."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    t = store.types
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start(profile="ros2", library="test")
+        ids = {}
+        for topic, typename in (
+            (IMAGE_TOPIC, "sensor_msgs/msg/CompressedImage"),
+            (SCAN_TOPIC, "sensor_msgs/msg/LaserScan"),
+            (ODOM_TOPIC, "nav_msgs/msg/Odometry"),
+        ):
+            schema = w.register_schema(
+                typename, "ros2msg", store.generate_msgdef(typename, ros_version=2)[0].encode()
+            )
+            ids[topic] = (w.register_channel(topic, "cdr", schema), typename)
+
+        def put(topic: str, ns: int, msg: object) -> None:
+            channel, typename = ids[topic]
+            w.add_message(channel, ns, bytes(store.serialize_cdr(msg, typename)), ns)
+
+        def header(ns: int) -> object:
+            stamp = t["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+            return t["std_msgs/msg/Header"](stamp=stamp, frame_id="base")
+
+        ok, jpeg = cv2.imencode(".jpg", np.full((48, 48, 3), 128, np.uint8))
+        for i in range(n):
+            ns = 10**9 + i * 10**8 + (10**9 if i >= 10 else 0)
+            img = t["sensor_msgs/msg/CompressedImage"](
+                header=header(ns), format="jpeg", data=jpeg.ravel()
+            )
+            put(IMAGE_TOPIC, ns, img)
+            ranges = np.full(36, 2.0, np.float32)
+            scan = t["sensor_msgs/msg/LaserScan"](
+                header=header(ns),
+                angle_min=-np.pi,
+                angle_max=np.pi,
+                angle_increment=0.17,
+                time_increment=0.0,
+                scan_time=0.0,
+                range_min=0.1,
+                range_max=10.0,
+                ranges=ranges,
+                intensities=np.zeros(0, np.float32),
+            )
+            put(SCAN_TOPIC, ns, scan)
+            for half in (0, 5 * 10**7):
+                pose = t["geometry_msgs/msg/Pose"](
+                    position=t["geometry_msgs/msg/Point"](x=0.1 * i, y=0.0, z=0.0),
+                    orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+                )
+                vec = t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0)
+                odom = t["nav_msgs/msg/Odometry"](
+                    header=header(ns + half),
+                    child_frame_id="base_link",
+                    pose=t["geometry_msgs/msg/PoseWithCovariance"](
+                        pose=pose, covariance=np.zeros(36)
+                    ),
+                    twist=t["geometry_msgs/msg/TwistWithCovariance"](
+                        twist=t["geometry_msgs/msg/Twist"](linear=vec, angular=vec),
+                        covariance=np.zeros(36),
+                    ),
+                )
+                put(ODOM_TOPIC, ns + half, odom)
+        w.finish()
+
+
+def run_inspect(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser()
+    inspect_command.add_arguments(parser)
+    return inspect_command.run(parser.parse_args(argv))
+
+
+def test_plain_ros2_recording(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "robot.mcap"
+    plain_ros2_recording(path)
+    status = run_inspect(
+        [
+            str(path),
+            "--image-topic",
+            IMAGE_TOPIC,
+            "--scan-topic",
+            SCAN_TOPIC,
+            "--contact-sheet",
+            str(tmp_path / "sheet.png"),
+            "--sheet-frames",
+            "6",
+            "--sheet-columns",
+            "3",
+        ]
+    )
+    out = capsys.readouterr().out
+    assert status == 0
+    assert "labels: none" in out and "no door labels" in out
+    assert "damage: none" in out
+    assert f"{IMAGE_TOPIC}  [sensor_msgs/msg/CompressedImage]  20 msgs" in out
+    assert f"{ODOM_TOPIC}  [nav_msgs/msg/Odometry]  40 msgs" in out
+    assert "camera: none" in out  # a plain recording has no camera record
+    sheet = cv2.imread(str(tmp_path / "sheet.png"))
+    assert sheet.shape == (2 * 240, 3 * 240, 3)
+
+    rec = open_recording(path, topics=Topics(image=IMAGE_TOPIC, scan=SCAN_TOPIC))
+    report = inspect(rec)
+    image = next(t for t in report.topics if t.topic == IMAGE_TOPIC)
+    # 20 images over 1.9 s of frames plus the 1 s hole -> 2.9 s; largest gap 1.1 s after frame 9
+    assert image.duration_s == pytest.approx(2.9)
+    assert image.rate_hz == pytest.approx(19 / 2.9)
+    assert image.gaps[0] == (1_100_000_000, 1_900_000_000)
+    odom = next(t for t in report.topics if t.topic == ODOM_TOPIC)
+    assert odom.rate_hz == pytest.approx(39 / 2.95)
+    frames = list(rec.frames())
+    assert len(frames) == 20 and all(f.labels is None and f.flags == () for f in frames)
+    assert frames[3].odom is not None and frames[3].odom.pose.x == pytest.approx(0.3)
+    assert frames[3].scan is not None and frames[3].ground_truth is None
+
+
+def test_labelled_recording_statistics(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    written = write_recording(tmp_path / "lab.mcap", 33)
+    out_jsonl = tmp_path / "exported.jsonl"
+    assert run_inspect([str(written.path), "--export-labels", str(out_jsonl)]) == 0
+    out = capsys.readouterr().out
+    patterns = [labels_for(i).doors[0].pattern for i in range(33)]
+    expected = ", ".join(f"{p}: {patterns.count(p)}" for p in PATTERNS if p in patterns)
+    assert f"patterns: {expected}, none: {patterns.count('')}" in out
+    assert "33 labelled frames, 33 door labels of 3 doors" in out
+    assert "distractors: person: 16" in out
+    assert "states: ajar: 11, closed: 11, open: 11" in out
+    assert read_labels(out_jsonl) == {f.stamp_ns: f.labels for f in written.frames}
+
+
+def test_contact_sheet_grid(tmp_path: Path) -> None:
+    written = write_recording(tmp_path / "cs.mcap", 10)
+    sheet = contact_sheet(open_recording(written.path), count=5, columns=2, tile=100)
+    assert sheet.shape == (3 * 100, 2 * 100, 3)
+    assert sheet[200:300, 100:200].max() == 0  # the sixth cell of the grid stays empty
+    assert sheet[:100, :100].max() > 0
