@@ -1,0 +1,396 @@
+"""Image processing of Posada §2.1: equalisation, Canny, then binary morphology on the edges.
+
+Pipeline: histogram equalisation -> Gaussian (9 px, sigma 1.85) -> Canny (15, 30) -> thinning
+-> gap bridging (repeated until nothing changes) -> pruning of spurs -> isolated pixel removal.
+
+The morphology is hit-or-miss on 3x3 neighbourhoods, as in MATLAB's ``bwmorph`` (whose
+operation names the paper uses): each pixel's neighbourhood is packed into a 9-bit code and
+looked up in a 512-entry table (the tables are built once below from their definitions). The
+passes visit only edge pixels (numba), and every pass is parallel: decisions are taken on the
+image before the pass, then applied together.
+
+Canny mapping. OpenCV's ``Canny`` has no sigma, so the paper's smoothing is done explicitly
+with ``cv2.GaussianBlur(9x9, 1.85)`` and Canny then runs with its 3x3 Sobel aperture. The
+paper's thresholds 15 and 30 are integers on the grey-level scale: MATLAB's ``edge(...,
+'canny')`` takes thresholds in [0, 1] relative to the largest gradient, and would derive a
+15-tap kernel from sigma 1.85 (it does not take a kernel size), whereas an explicit 9-tap
+blur followed by OpenCV's Canny with 15 and 30 is exactly what the text describes. So by
+default (``threshold_scale="opencv"``) 15 and 30 are used as they are, on OpenCV's scale:
+the L1 norm |gx| + |gy| of the 3x3 Sobel response of the 0-255 image (a ramp of g grey
+levels per pixel gives 8 g). ``threshold_scale="relative"`` reads them instead as percent
+of the frame's largest gradient magnitude (MATLAB's normalisation), for comparison.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Literal
+
+import cv2
+import numpy as np
+from numba import njit
+
+from doorbench.camera import OmniCamera
+from doorbench.errors import DoorbenchError
+
+
+@dataclass(frozen=True)
+class EdgeParams:
+    """Parameters of the image processing stage (Posada §2.1)."""
+
+    equalize: Literal["mask", "image", "none"] = (
+        "mask"  # Posada §2.1 (histogram over usable pixels)
+    )
+    gaussian_size: int = 9  # Posada §2.1: "a kernel of nine pixels"
+    canny_sigma: float = 1.85  # Posada §2.1
+    canny_low: float = 15.0  # Posada §2.1
+    canny_high: float = 30.0  # Posada §2.1
+    threshold_scale: Literal["opencv", "relative"] = "opencv"  # see module docstring
+    l2_gradient: bool = False  # OpenCV's default L1 magnitude (see module docstring)
+    mask_margin: int = 5  # px kept clear inside the mirror rim and blind centre (not in paper)
+    bridge_gap: int = 1  # px; 1 = the 3x3 hit-or-miss bridge of Posada §2.1
+    prune_length: int = 5  # px; spurs up to this long are removed (Posada §2.1 gives none)
+
+    def __post_init__(self) -> None:
+        if self.gaussian_size < 1 or self.gaussian_size % 2 == 0:
+            raise DoorbenchError(
+                f"edges.gaussian_size: expected an odd size >= 1, got {self.gaussian_size}"
+            )
+        if not 0 <= self.canny_low <= self.canny_high:
+            raise DoorbenchError(
+                f"edges.canny_low/canny_high: expected 0 <= low <= high, got {self.canny_low}, "
+                f"{self.canny_high}"
+            )
+        if self.bridge_gap < 1 or self.prune_length < 0 or self.mask_margin < 0:
+            raise DoorbenchError(
+                "edges: bridge_gap must be >= 1, prune_length and mask_margin >= 0"
+            )
+
+
+@dataclass(frozen=True)
+class EdgeStage:
+    """Every image of the stage (uint8; binary images are 0/255), for Fig. 2 a-b."""
+
+    grey: np.ndarray
+    equalised: np.ndarray
+    canny: np.ndarray
+    thinned: np.ndarray
+    bridged: np.ndarray
+    pruned: np.ndarray
+    cleaned: np.ndarray
+
+
+# ---- 3x3 neighbourhood codes and hit-or-miss tables ----------------------------------------
+# Bit k of a code is the pixel at (dy, dx) = divmod(k, 3) - 1, so the centre is bit 4 (16).
+# Ring order x1..x8 of Lam, Lee & Suen (1992): E, NE, N, NW, W, SW, S, SE (v grows downwards).
+_RING = ((0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (1, 0), (1, 1))
+_CENTRE = 16
+
+
+def _bit(dy: int, dx: int) -> int:
+    return 1 << ((dy + 1) * 3 + (dx + 1))
+
+
+def _ring_bits(code: int) -> list[int]:
+    return [1 if code & _bit(dy, dx) else 0 for dy, dx in _RING]
+
+
+def _thin_deletes(code: int, first: bool) -> bool:
+    """Lam, Lee & Suen's parallel thinning (bwmorph 'thin'): is the centre deleted?"""
+    if not code & _CENTRE:
+        return False
+    x = _ring_bits(code)
+    x = [0, *x, x[0]]  # 1-based, x[9] = x[1]
+    xh = sum(1 for i in range(1, 5) if not x[2 * i - 1] and (x[2 * i] or x[2 * i + 1]))
+    n1 = sum(1 for k in range(1, 5) if x[2 * k - 1] or x[2 * k])
+    n2 = sum(1 for k in range(1, 5) if x[2 * k] or x[2 * k + 1])
+    g3 = (x[2] or x[3] or not x[8]) and x[1] if first else (x[6] or x[7] or not x[4]) and x[5]
+    return xh == 1 and 2 <= min(n1, n2) <= 3 and not g3
+
+
+def _ring_components(code: int) -> int:
+    """Number of 8-connected groups among the foreground neighbours (centre excluded)."""
+    on = [(dy, dx) for dy, dx in _RING if code & _bit(dy, dx)]
+    seen: set[tuple[int, int]] = set()
+    groups = 0
+    for p in on:
+        if p in seen:
+            continue
+        groups += 1
+        stack = [p]
+        while stack:
+            q = stack.pop()
+            if q in seen:
+                continue
+            seen.add(q)
+            stack.extend(r for r in on if max(abs(r[0] - q[0]), abs(r[1] - q[1])) == 1)
+    return groups
+
+
+def _transitions(code: int) -> int:
+    """0 -> 1 transitions around the ring (the crossing number / 2)."""
+    x = _ring_bits(code)
+    return sum(1 for i in range(8) if not x[i] and x[(i + 1) % 8])
+
+
+THIN_LUT_1 = np.array([_thin_deletes(c, True) for c in range(512)], dtype=np.uint8)
+THIN_LUT_2 = np.array([_thin_deletes(c, False) for c in range(512)], dtype=np.uint8)
+# bwmorph 'bridge': a background pixel is set when its neighbours form unconnected groups.
+BRIDGE_LUT = np.array([not c & _CENTRE and _ring_components(c) >= 2 for c in range(512)], np.uint8)
+# Kovesi's findendsjunctions: an end has one transition around it, a junction three or more.
+END_LUT = np.array([bool(c & _CENTRE) and _transitions(c) == 1 for c in range(512)], np.uint8)
+JUNCTION_LUT = np.array([bool(c & _CENTRE) and _transitions(c) >= 3 for c in range(512)], np.uint8)
+ISOLATED_LUT = np.array([c == _CENTRE for c in range(512)], dtype=np.uint8)
+
+
+@njit(cache=True, inline="always")
+def _code(img: np.ndarray, y: int, x: int) -> int:
+    """9-bit neighbourhood code of (y, x) in a zero-padded 0/1 image."""
+    c = 0
+    k = 0
+    for dy in range(-1, 2):
+        for dx in range(-1, 2):
+            if img[y + dy, x + dx]:
+                c |= 1 << k
+            k += 1
+    return c
+
+
+@njit(cache=True)
+def _foreground(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    ys, xs = np.nonzero(img)
+    return ys.astype(np.int32), xs.astype(np.int32)
+
+
+@njit(cache=True)
+def _thin(img: np.ndarray, lut1: np.ndarray, lut2: np.ndarray) -> None:
+    """Two parallel sub-iterations, repeated until no pixel is deleted (in place)."""
+    ys, xs = _foreground(img)
+    n = ys.size
+    dele = np.empty(n, dtype=np.int32)
+    changed = True
+    while changed:
+        changed = False
+        for sub in range(2):
+            lut = lut1 if sub == 0 else lut2
+            m = 0
+            for i in range(n):
+                y, x = ys[i], xs[i]
+                if img[y, x] and lut[_code(img, y, x)]:
+                    dele[m] = i
+                    m += 1
+            for j in range(m):
+                img[ys[dele[j]], xs[dele[j]]] = 0
+            if m:
+                changed = True
+
+
+@njit(cache=True)
+def _bridge(img: np.ndarray, lut: np.ndarray) -> None:
+    """Set background pixels whose neighbours are unconnected; repeat until no change.
+
+    Each pass is parallel; after the first, only the neighbours of the pixels just set can
+    change, so a pass visits those alone.
+    """
+    h, w = img.shape
+    fy, fx = _foreground(img)
+    while fy.size:
+        add_y = np.empty(fy.size * 8, dtype=np.int32)
+        add_x = np.empty(fy.size * 8, dtype=np.int32)
+        m = 0
+        for i in range(fy.size):
+            for dy in range(-1, 2):
+                for dx in range(-1, 2):
+                    y, x = fy[i] + dy, fx[i] + dx
+                    inside = 1 <= y < h - 1 and 1 <= x < w - 1
+                    if inside and not img[y, x] and lut[_code(img, y, x)]:
+                        add_y[m] = y
+                        add_x[m] = x
+                        m += 1
+        k = 0
+        for j in range(m):
+            if not img[add_y[j], add_x[j]]:
+                img[add_y[j], add_x[j]] = 1
+                add_y[k] = add_y[j]
+                add_x[k] = add_x[j]
+                k += 1
+        fy, fx = add_y[:k], add_x[:k]
+
+
+@njit(cache=True)
+def _bridge_ends(img: np.ndarray, end_lut: np.ndarray, gap: int) -> None:
+    """Join an end point to the first edge pixel up to ``gap`` px straight ahead of it."""
+    h, w = img.shape
+    ys, xs = _foreground(img)
+    for i in range(ys.size):
+        y, x = ys[i], xs[i]
+        if not end_lut[_code(img, y, x)]:
+            continue
+        # direction: away from the mean of the neighbours
+        sy = 0
+        sx = 0
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                if (dy or dx) and img[y + dy, x + dx]:
+                    sy -= dy
+                    sx -= dx
+        ny = 0 if sy == 0 else (1 if sy > 0 else -1)
+        nx = 0 if sx == 0 else (1 if sx > 0 else -1)
+        if ny == 0 and nx == 0:
+            continue
+        for k in range(2, gap + 2):
+            ty, tx = y + k * ny, x + k * nx
+            if not (1 <= ty < h - 1 and 1 <= tx < w - 1):
+                break
+            if img[ty, tx]:
+                for j in range(1, k):
+                    img[y + j * ny, x + j * nx] = 1
+                break
+
+
+@njit(cache=True)
+def _prune(img: np.ndarray, end_lut: np.ndarray, junction_lut: np.ndarray, max_len: int) -> None:
+    """Remove branches of at most ``max_len`` px that run from an end point to a junction."""
+    ys, xs = _foreground(img)
+    path_y = np.empty(max_len + 2, dtype=np.int32)
+    path_x = np.empty(max_len + 2, dtype=np.int32)
+    for i in range(ys.size):
+        y, x = ys[i], xs[i]
+        if not img[y, x] or not end_lut[_code(img, y, x)]:
+            continue
+        n = 0
+        py, px = -1, -1
+        cy, cx = y, x
+        spur = False
+        while n <= max_len:
+            path_y[n] = cy
+            path_x[n] = cx
+            n += 1
+            # next pixel: an unvisited neighbour, 4-neighbours first
+            by, bx = -1, -1
+            for pass4 in range(2):
+                for dy in range(-1, 2):
+                    for dx in range(-1, 2):
+                        if (dy == 0 and dx == 0) or ((dy != 0 and dx != 0) == (pass4 == 0)):
+                            continue
+                        qy, qx = cy + dy, cx + dx
+                        if img[qy, qx] and not (qy == py and qx == px):
+                            seen = False
+                            for j in range(n):
+                                if path_y[j] == qy and path_x[j] == qx:
+                                    seen = True
+                            if not seen and by < 0:
+                                by, bx = qy, qx
+            if by < 0:
+                break  # an isolated short line: not a spur
+            if junction_lut[_code(img, by, bx)]:
+                spur = True
+                break
+            py, px = cy, cx
+            cy, cx = by, bx
+        if spur and n <= max_len:
+            for j in range(n):
+                img[path_y[j], path_x[j]] = 0
+
+
+@njit(cache=True)
+def _clean(img: np.ndarray, lut: np.ndarray) -> None:
+    ys, xs = _foreground(img)
+    for i in range(ys.size):
+        if lut[_code(img, ys[i], xs[i])]:
+            img[ys[i], xs[i]] = 0
+
+
+@lru_cache(maxsize=8)
+def _masks(camera: OmniCamera, margin: int) -> tuple[np.ndarray, np.ndarray]:
+    """(usable mask for the histogram, usable mask shrunk by ``margin`` for edges), uint8."""
+    usable = camera.usable_mask().astype(np.uint8)
+    inner = camera.usable_mask()
+    if margin:
+        g = camera.pixel_grid()
+        r = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy)
+        inner = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
+    return usable, inner.astype(np.uint8)
+
+
+def equalise(grey: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
+    """Histogram equalisation (``cv2.equalizeHist``'s mapping) over the ``mask`` pixels only."""
+    if mask is None:
+        return cv2.equalizeHist(grey)
+    hist = cv2.calcHist([grey], [0], mask, [256], [0, 256]).ravel()
+    cdf = np.cumsum(hist)
+    total = cdf[-1]
+    first = cdf[np.flatnonzero(hist)[0]] if total else 0.0
+    if total - first <= 0:
+        return grey.copy()
+    lut = np.clip(np.rint((cdf - first) * (255.0 / (total - first))), 0, 255).astype(np.uint8)
+    return cv2.LUT(grey, lut)
+
+
+def canny(equalised: np.ndarray, params: EdgeParams) -> np.ndarray:
+    """Gaussian smoothing (explicit, 9 px, sigma 1.85) then OpenCV's Canny (see module doc)."""
+    k = params.gaussian_size
+    blurred = cv2.GaussianBlur(equalised, (k, k), params.canny_sigma)
+    if params.threshold_scale == "opencv":
+        return cv2.Canny(
+            blurred, params.canny_low, params.canny_high, L2gradient=params.l2_gradient
+        )
+    dx = cv2.Sobel(blurred, cv2.CV_16S, 1, 0, ksize=3)
+    dy = cv2.Sobel(blurred, cv2.CV_16S, 0, 1, ksize=3)
+    if params.l2_gradient:
+        top = float(np.sqrt((dx.astype(np.float32) ** 2 + dy.astype(np.float32) ** 2).max()))
+    else:
+        top = float((np.abs(dx.astype(np.int32)) + np.abs(dy.astype(np.int32))).max())
+    scale = top / 100.0
+    return cv2.Canny(
+        dx, dy, params.canny_low * scale, params.canny_high * scale, L2gradient=params.l2_gradient
+    )
+
+
+def to_grey(image: np.ndarray) -> np.ndarray:
+    if image.ndim == 2:
+        return np.ascontiguousarray(image, dtype=np.uint8)
+    if image.ndim == 3 and image.shape[2] == 3:
+        return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    raise DoorbenchError(f"image: expected a grey (H, W) or BGR (H, W, 3) array, got {image.shape}")
+
+
+def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
+    """Thinning, bridging, pruning, isolated-pixel removal on a binary image (nonzero = edge).
+
+    Returns the four images (0/1 uint8) after each step.
+    """
+    img = np.pad((edges > 0).astype(np.uint8), 1)
+    _thin(img, THIN_LUT_1, THIN_LUT_2)
+    thinned = img.copy()
+    _bridge(img, BRIDGE_LUT)
+    if params.bridge_gap > 1:
+        _bridge_ends(img, END_LUT, params.bridge_gap)
+    bridged = img.copy()
+    if params.prune_length:
+        _prune(img, END_LUT, JUNCTION_LUT, params.prune_length)
+    pruned = img.copy()
+    _clean(img, ISOLATED_LUT)
+    return tuple(a[1:-1, 1:-1] for a in (thinned, bridged, pruned, img))
+
+
+def edge_stage(image: np.ndarray, camera: OmniCamera, params: EdgeParams) -> EdgeStage:
+    """Posada §2.1 on one frame; edges are kept only inside the usable mirror ring."""
+    grey = to_grey(image)
+    if grey.shape != (camera.height, camera.width):
+        raise DoorbenchError(
+            f"image: size {grey.shape[1]}x{grey.shape[0]} does not match the camera "
+            f"({camera.width}x{camera.height})"
+        )
+    usable, inner = _masks(camera, params.mask_margin)
+    if params.equalize == "none":
+        equalised = grey
+    else:
+        equalised = equalise(grey, usable if params.equalize == "mask" else None)
+    edges = canny(equalised, params)
+    edges &= inner * 255
+    thinned, bridged, pruned, cleaned = morphology(edges, params)
+    return EdgeStage(
+        grey, equalised, edges, thinned * 255, bridged * 255, pruned * 255, cleaned * 255
+    )

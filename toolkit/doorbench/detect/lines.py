@@ -1,0 +1,258 @@
+"""Line processing of Posada §2.2 (Fig. 2 d-h): split, classify, select, merge, double lines.
+
+1. Split segmentation (eq. 1-2, :func:`doorbench.detect.extractors.split_segments`).
+2. Classification by the angle between a segment and the radial line through the principal
+   point and the segment's midpoint: vertical (a post candidate: vertical world lines image
+   as radial lines) within 15 deg, horizontal beyond 45 deg, the rest discarded.
+3. Selection of horizontal candidates (lintels): length 5-20 % of the image radius, distance
+   of the midpoint to the centre 17-28 % of the radius; or, with ``lintel_band="elevation"``,
+   the same band as elevation angles of the midpoint's ray (defaults: the default rig's
+   elevations at 28 % and 17 %), so other rigs can keep the meaning of the band.
+4. Merging of collinear vertical segments whose gap is small against their length.
+5. Double lines: parallel, nearby lines of similar length, paired and represented by their
+   centre line.
+
+The paper gives no numbers for steps 4-5 nor a minimal segment length; the defaults below
+are chosen for the default rig and marked so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.extractors import split_segments
+from doorbench.detect.linking import Contours
+from doorbench.errors import DoorbenchError
+
+
+@dataclass(frozen=True)
+class LineParams:
+    """Parameters of line processing (Posada §2.2)."""
+
+    split_tolerance: float = 2.0  # px, Posada §2.2 ("less than 2 pixels")
+    min_length: float = 6.0  # px, shortest segment kept (not in the paper)
+    vertical_max_deg: float = 15.0  # Posada §2.2
+    horizontal_min_deg: float = 45.0  # Posada §2.2
+    lintel_length: tuple[float, float] = (0.05, 0.20)  # fraction of the radius, Posada §2.2
+    lintel_band: Literal["radius", "elevation"] = "radius"
+    lintel_radius: tuple[float, float] = (0.17, 0.28)  # fraction of the radius, Posada §2.2
+    lintel_elevation_deg: tuple[float, float] = (15.69, 40.18)  # default rig at 28 %, 17 %
+    merge_angle_deg: float = 3.0  # collinear: directions within this (not in the paper)
+    merge_offset: float = 2.0  # px, collinear: end points within this of the other line
+    merge_gap_ratio: float = 0.5  # gap at most this times the sum of the two lengths
+    double_angle_deg: float = 6.0  # parallel: directions within this (not in the paper)
+    double_distance: tuple[float, float] = (2.0, 12.0)  # px, separation of a double line
+    double_length_ratio: float = 0.5  # similar length: shorter / longer at least this
+    double_overlap: float = 0.5  # the pair overlaps along its direction by this of the shorter
+
+    def __post_init__(self) -> None:
+        for name in ("lintel_length", "lintel_radius", "lintel_elevation_deg", "double_distance"):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise DoorbenchError(f"lines.{name}: expected (low, high), got ({lo}, {hi})")
+        if not 0 <= self.vertical_max_deg <= self.horizontal_min_deg <= 90:
+            raise DoorbenchError(
+                "lines: expected 0 <= vertical_max_deg <= horizontal_min_deg <= 90, got "
+                f"{self.vertical_max_deg}, {self.horizontal_min_deg}"
+            )
+
+
+@dataclass(frozen=True)
+class Line:
+    """A door-frame line candidate. A vertical's ``p0`` is its top end (the end whose ray is
+    higher); a horizontal runs counter-clockwise in bearing from ``p0`` to ``p1``.
+    ``members`` are the indices of the split segments it is made of."""
+
+    p0: tuple[float, float]
+    p1: tuple[float, float]
+    kind: Literal["vertical", "horizontal"]
+    double: bool = False
+    members: tuple[int, ...] = ()
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(self.p1[0] - self.p0[0], self.p1[1] - self.p0[1]))
+
+
+@dataclass(frozen=True)
+class LineStage:
+    """Every line set of the stage. ``segments`` is (M, 4) (u0, v0, u1, v1) and ``angle`` its
+    angle to the radial line (deg); ``vertical``, ``horizontal`` and ``selected`` index it.
+    ``merged`` are the verticals after merging, ``doubles`` the final door-frame lines
+    (merged verticals and selected horizontals, each single or double)."""
+
+    segments: np.ndarray
+    angle: np.ndarray
+    vertical: np.ndarray
+    horizontal: np.ndarray
+    selected: np.ndarray
+    merged: list[Line]
+    doubles: list[Line]
+
+
+def radial_angle(segments: np.ndarray, camera: OmniCamera) -> np.ndarray:
+    """Angle (deg, 0-90) between each segment and the radial line through its midpoint."""
+    d = segments[:, 2:] - segments[:, :2]
+    mid = 0.5 * (segments[:, 2:] + segments[:, :2]) - (camera.cx, camera.cy)
+    dot = np.abs(np.einsum("ij,ij->i", d, mid))
+    norm = np.linalg.norm(d, axis=1) * np.linalg.norm(mid, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.where(norm > 0, dot / norm, 1.0)
+    return np.rad2deg(np.arccos(np.clip(cos, 0.0, 1.0)))
+
+
+def _radius(p: np.ndarray, camera: OmniCamera) -> np.ndarray:
+    return np.hypot(p[..., 0] - camera.cx, p[..., 1] - camera.cy)
+
+
+def _orient(segments: np.ndarray, kind: str, camera: OmniCamera) -> np.ndarray:
+    """Verticals top end first; horizontals counter-clockwise in bearing."""
+    a, b = segments[:, :2], segments[:, 2:]
+    if kind == "vertical":
+        ra, rb = _radius(a, camera), _radius(b, camera)
+        swap = rb < ra if camera.centre_up else rb > ra
+    else:
+        diff = np.angle(np.exp(1j * (camera.bearing(b) - camera.bearing(a))))
+        swap = diff < 0
+    out = segments.copy()
+    out[swap] = np.concatenate([b[swap], a[swap]], axis=1)
+    return out
+
+
+def _pt(p: np.ndarray) -> tuple[float, float]:
+    return float(p[0]), float(p[1])
+
+
+def _unit(segments: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    d = segments[:, 2:] - segments[:, :2]
+    length = np.linalg.norm(d, axis=1)
+    return d / np.maximum(length, 1e-12)[:, None], length
+
+
+def _line_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """[i, j, k]: distance of point k of row j to the infinite line of segment i."""
+    u, _ = _unit(segments)
+    nrm = np.stack([-u[:, 1], u[:, 0]], axis=1)
+    rel = points[None, :, :, :] - segments[:, None, None, :2]
+    return np.abs(np.einsum("ijkc,ic->ijk", rel, nrm))
+
+
+def _angle_between(u: np.ndarray) -> np.ndarray:
+    cos = np.abs(u @ u.T)
+    return np.rad2deg(np.arccos(np.clip(cos, 0.0, 1.0)))
+
+
+def merge_verticals(
+    vert: np.ndarray, members: list[tuple[int, ...]], camera: OmniCamera, params: LineParams
+) -> list[Line]:
+    """Merge collinear verticals (oriented top first) whose gap is small against their length."""
+    n = len(vert)
+    if n == 0:
+        return []
+    u, length = _unit(vert)
+    ends = vert.reshape(n, 2, 2)
+    off = _line_distance(ends, vert).max(axis=2)  # [i, j]: j's ends from line i
+    offset = np.minimum(off, off.T)
+    r = _radius(ends, camera)  # (n, 2): radial extent
+    lo, hi = r.min(axis=1), r.max(axis=1)
+    gap = np.maximum(lo[None, :] - hi[:, None], lo[:, None] - hi[None, :])
+    ok = (
+        (_angle_between(u) <= params.merge_angle_deg)
+        & (offset <= params.merge_offset)
+        & (gap <= params.merge_gap_ratio * (length[:, None] + length[None, :]))
+    )
+    count, label = connected_components(csr_matrix(ok), directed=False)
+    out = []
+    for g in range(count):
+        idx = np.flatnonzero(label == g)
+        pts = ends[idx].reshape(-1, 2)
+        rr = _radius(pts, camera)
+        top, bottom = (rr.argmin(), rr.argmax()) if camera.centre_up else (rr.argmax(), rr.argmin())
+        mem = tuple(sorted(m for i in idx for m in members[i]))
+        out.append(Line(_pt(pts[top]), _pt(pts[bottom]), "vertical", False, mem))
+    out.sort(key=lambda line: line.members)
+    return out
+
+
+def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
+    """Group parallel, nearby lines of similar length into double lines (their centre line)."""
+    n = len(lines)
+    if n < 2:
+        return list(lines)
+    seg = np.array([[*ln.p0, *ln.p1] for ln in lines], dtype=float)
+    u, length = _unit(seg)
+    mids = 0.5 * (seg[:, :2] + seg[:, 2:])
+    dist = _line_distance(mids[:, None, :], seg)[:, :, 0]
+    sep = 0.5 * (dist + dist.T)
+    # overlap along line i of the projections of i and j
+    s0 = np.einsum("ijc,ic->ij", seg[None, :, :2] - seg[:, None, :2], u)
+    s1 = np.einsum("ijc,ic->ij", seg[None, :, 2:] - seg[:, None, :2], u)
+    overlap = np.minimum(np.maximum(s0, s1), length[:, None]) - np.maximum(np.minimum(s0, s1), 0)
+    shorter = np.minimum(length[:, None], length[None, :])
+    lo, hi = params.double_distance
+    ok = (
+        (_angle_between(u) <= params.double_angle_deg)
+        & (sep >= lo)
+        & (sep <= hi)
+        & (shorter >= params.double_length_ratio * np.maximum(length[:, None], length[None, :]))
+        & (np.minimum(overlap, overlap.T) >= params.double_overlap * shorter)
+    )
+    np.fill_diagonal(ok, False)
+    used = np.zeros(n, dtype=bool)
+    out: list[Line] = []
+    ii, jj = np.nonzero(np.triu(ok))
+    for k in np.lexsort((jj, ii, sep[ii, jj])):  # nearest pairs first, ties by index
+        i, j = ii[k], jj[k]
+        if used[i] or used[j]:
+            continue
+        used[i] = used[j] = True
+        a, b = lines[i], lines[j]
+        p0 = ((a.p0[0] + b.p0[0]) / 2, (a.p0[1] + b.p0[1]) / 2)
+        p1 = ((a.p1[0] + b.p1[0]) / 2, (a.p1[1] + b.p1[1]) / 2)
+        out.append(Line(p0, p1, a.kind, True, tuple(sorted(a.members + b.members))))
+    out.extend(ln for ln, u_ in zip(lines, used, strict=True) if not u_)
+    out.sort(key=lambda line: line.members)
+    return out
+
+
+def select_lintels(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> np.ndarray:
+    """Mask of horizontal segments in the lintel band with a lintel's length (Posada §2.2)."""
+    length = np.linalg.norm(seg[:, 2:] - seg[:, :2], axis=1) / camera.radius
+    mid = 0.5 * (seg[:, :2] + seg[:, 2:])
+    keep = (length >= params.lintel_length[0]) & (length <= params.lintel_length[1])
+    if params.lintel_band == "radius":
+        r = _radius(mid, camera) / camera.radius
+        return keep & (r >= params.lintel_radius[0]) & (r <= params.lintel_radius[1])
+    e = np.rad2deg(camera.elevation(mid))
+    return keep & (e >= params.lintel_elevation_deg[0]) & (e <= params.lintel_elevation_deg[1])
+
+
+def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[np.ndarray, ...]:
+    """(angle to radial, vertical indices, horizontal indices) of segments long enough."""
+    angle = radial_angle(seg, camera)
+    long_enough = np.linalg.norm(seg[:, 2:] - seg[:, :2], axis=1) >= params.min_length
+    vertical = np.flatnonzero(long_enough & (angle <= params.vertical_max_deg))
+    horizontal = np.flatnonzero(long_enough & (angle >= params.horizontal_min_deg))
+    return angle, vertical, horizontal
+
+
+def line_stage(contours: Contours, camera: OmniCamera, params: LineParams) -> LineStage:
+    """Posada §2.2 on linked contours (or two-point contours from a baseline extractor)."""
+    seg = split_segments(contours, params.split_tolerance)
+    angle, vertical, horizontal = classify(seg, camera, params)
+    selected = horizontal[select_lintels(seg[horizontal], camera, params)]
+    vert = _orient(seg[vertical], "vertical", camera)
+    merged = merge_verticals(vert, [(int(i),) for i in vertical], camera, params)
+    hor = _orient(seg[selected], "horizontal", camera)
+    lintels = [
+        Line((r[0], r[1]), (r[2], r[3]), "horizontal", False, (int(i),))
+        for r, i in zip(hor.tolist(), selected, strict=True)
+    ]
+    doubles = pair_doubles(merged, params) + pair_doubles(lintels, params)
+    return LineStage(seg, angle, vertical, horizontal, selected, merged, doubles)

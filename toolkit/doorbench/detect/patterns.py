@@ -1,0 +1,266 @@
+"""Door-frame recognition of Posada §2.3 (Fig. 2i) against the pattern table a-j.
+
+The paper's Fig. 3 is not in its text; the table follows the design notes' reconstruction
+of its words: a frame is two vertical posts and a horizontal lintel "which endpoints
+coincide"; two-line configurations cover occlusion; double-line patterns are matched first;
+only a-h are used. ``D`` is a double line, ``S`` a single one, and a double line may fill a
+single slot. The table is data (``PatternParams.table``), so users may define their own.
+
+Reconstruction of the geometry (the paper gives no tolerances):
+
+* a post is a vertical line of at least ``min_post_length`` of the radius; its bearing is
+  the bearing of its midpoint's ray; its top end is ``Line.p0``;
+* a post "coincides" with a lintel end when its top end lies within ``corner_distance`` (a
+  fraction of the image radius) of the lintel's end in the image (an image distance, not a
+  bearing: near the centre a pixel is many degrees of bearing, and Canny's smoothing
+  rounds corners by a few pixels);
+* without a lintel both post tops must lie in ``post_top_radius`` (the lintel band widened
+  by the corner distance: the tops of posts are the ends of a lintel);
+* the door must be plausibly wide: the rays of its two top corners, cut at ``door_height_m``
+  above the floor, must be ``door_width_m`` apart (camera mount height from the camera).
+
+Within a pattern all admissible combinations are ranked by their corner residual (in units
+of the tolerance) and accepted greedily; a line used by an accepted door is not used again;
+patterns are tried in table order, skipping those not in ``patterns_enabled``. Post 0 is the
+clockwise one: the door spans counter-clockwise from post 0 to post 1 (less than 180 deg).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.lines import Line, LineStage
+from doorbench.errors import DoorbenchError
+from doorbench.records import Detection, Segment
+
+
+@dataclass(frozen=True)
+class PatternSpec:
+    """One door-frame pattern: its posts ("DD", "SS", "D", "S" or "") and lintel ("D", "S", "")."""
+
+    name: str
+    posts: str
+    lintel: str
+
+    def __post_init__(self) -> None:
+        if (
+            len(self.posts) > 2
+            or set(self.posts + self.lintel) - {"D", "S"}
+            or len(self.lintel) > 1
+        ):
+            raise DoorbenchError(
+                f"patterns.table: pattern {self.name!r}: posts must be up to two of D/S and "
+                f"lintel one of D, S or empty, got posts={self.posts!r} lintel={self.lintel!r}"
+            )
+        if len(self.posts) + len(self.lintel) < 2:
+            raise DoorbenchError(f"patterns.table: pattern {self.name!r} needs at least two parts")
+
+
+# Posada §2.3 / Fig. 3 as reconstructed in the design notes, in priority order.
+PATTERN_TABLE: tuple[PatternSpec, ...] = (
+    PatternSpec("a", "DD", "D"),
+    PatternSpec("b", "DD", "S"),
+    PatternSpec("c", "SS", "D"),
+    PatternSpec("d", "SS", "S"),
+    PatternSpec("e", "DD", ""),
+    PatternSpec("f", "D", "D"),
+    PatternSpec("g", "D", "S"),
+    PatternSpec("h", "S", "D"),
+    PatternSpec("i", "SS", ""),
+    PatternSpec("j", "S", "S"),
+)
+
+
+@dataclass(frozen=True)
+class PatternParams:
+    """Parameters of door-frame recognition (Posada §2.3; tolerances are not in the paper)."""
+
+    patterns_enabled: str = "abcdefgh"  # Posada §2.3: i and j are ambiguous
+    table: tuple[PatternSpec, ...] = PATTERN_TABLE  # Posada Fig. 3 (design notes)
+    corner_distance: float = 0.05  # post top to lintel end, fraction of the image radius
+    min_post_length: float = 0.08  # fraction of the image radius
+    post_top_radius: tuple[float, float] = (0.12, 0.33)  # lintel band (§2.2) +- corner_distance
+    door_height_m: float = 2.05  # height of the top corners (design notes' lintel)
+    door_width_m: tuple[float, float] = (0.6, 1.6)  # plausible door widths
+
+    def __post_init__(self) -> None:
+        names = [p.name for p in self.table]
+        if len(set(names)) != len(names):
+            raise DoorbenchError(f"patterns.table: pattern names must be unique, got {names}")
+        missing = [c for c in self.patterns_enabled if c not in names]
+        if missing:
+            raise DoorbenchError(
+                f"patterns.patterns_enabled: unknown pattern(s) {''.join(missing)} "
+                f"(the table has {''.join(names)})"
+            )
+
+
+@dataclass(frozen=True)
+class DoorMatch:
+    """A recognised door and the lines it used (indices into ``LineStage.doubles``)."""
+
+    detection: Detection
+    lines: tuple[int, ...]
+
+
+def _wrap(a: np.ndarray | float) -> np.ndarray:
+    return np.angle(np.exp(1j * np.asarray(a, dtype=float)))
+
+
+def _fits(slot: str, double: np.ndarray) -> np.ndarray:
+    """A double line fills any slot, a single one only an S slot."""
+    return double if slot == "D" else np.ones_like(double)
+
+
+def _segment(line: Line) -> Segment:
+    return Segment(line.p0[0], line.p0[1], line.p1[0], line.p1[1])
+
+
+class _Candidates:
+    """Geometry of the posts and lintels of one frame, computed once."""
+
+    def __init__(self, lines: list[Line], camera: OmniCamera, params: PatternParams):
+        self.camera, self.params, self.lines = camera, params, lines
+        min_len = params.min_post_length * camera.radius
+        self.v = np.array(
+            [i for i, ln in enumerate(lines) if ln.kind == "vertical" and ln.length >= min_len],
+            dtype=int,
+        )
+        self.h = np.array([i for i, ln in enumerate(lines) if ln.kind == "horizontal"], dtype=int)
+        p0 = np.array([lines[i].p0 for i in self.v]).reshape(-1, 2)
+        p1 = np.array([lines[i].p1 for i in self.v]).reshape(-1, 2)
+        self.v_top = p0
+        self.v_bearing = camera.bearing(0.5 * (p0 + p1)) if len(p0) else np.zeros(0)
+        self.v_top_r = np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius
+        self.v_double = np.array([lines[i].double for i in self.v], dtype=bool)
+        ends = np.array([[lines[i].p0, lines[i].p1] for i in self.h]).reshape(-1, 2, 2)
+        self.h_ends = ends
+        self.h_bearing = camera.bearing(ends) if len(ends) else np.zeros((0, 2))
+        self.h_double = np.array([lines[i].double for i in self.h], dtype=bool)
+
+    def width_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Do corners at pixels a and b (..., 2) make a door of a plausible width?"""
+        cam, p = self.camera, self.params
+        ra, rb = cam.pixel_to_ray(a), cam.pixel_to_ray(b)
+        rise = p.door_height_m - cam.mount_height_m
+        with np.errstate(divide="ignore", invalid="ignore"):
+            pa = ra[..., :2] * (rise / ra[..., 2:3])
+            pb = rb[..., :2] * (rise / rb[..., 2:3])
+            w = np.linalg.norm(pa - pb, axis=-1)
+            up = (ra[..., 2] * rise > 0) & (rb[..., 2] * rise > 0)
+        return up & (w >= p.door_width_m[0]) & (w <= p.door_width_m[1])
+
+    def corner_error(self, h: int | np.integer, end: int) -> np.ndarray:
+        """(n_posts,) error of every post against end ``end`` of lintel ``h``, in tolerances."""
+        d = np.linalg.norm(self.v_top - self.h_ends[h, end], axis=1)
+        return d / (self.params.corner_distance * self.camera.radius)
+
+
+def _detection(
+    spec: PatternSpec, c: _Candidates, posts: tuple[int, int], h: int, residual: float
+) -> Detection:
+    """posts: indices into c.v for post 0 and post 1 (-1 when absent); h into c.h (-1)."""
+    lines = c.lines
+    bearing = [0.0, 0.0]
+    segs = [Segment(), Segment()]
+    double = [False, False]
+    for k, v in enumerate(posts):
+        if v >= 0:
+            bearing[k] = float(c.v_bearing[v])
+            segs[k] = _segment(lines[c.v[v]])
+            double[k] = bool(c.v_double[v])
+        else:  # the missing post stands at the lintel's end
+            bearing[k] = float(c.h_bearing[h, k])
+    lintel = lines[c.h[h]] if h >= 0 else None
+    return Detection(
+        pattern=spec.name,
+        post_present=(posts[0] >= 0, posts[1] >= 0),
+        post_bearing=(bearing[0], bearing[1]),
+        post_segment=(segs[0], segs[1]),
+        post_double=(double[0], double[1]),
+        has_lintel=lintel is not None,
+        lintel_segment=_segment(lintel) if lintel is not None else Segment(),
+        lintel_double=lintel.double if lintel is not None else False,
+        score=float(1.0 - 0.5 * min(residual, 1.0)),
+    )
+
+
+def _with_lintel(
+    spec: PatternSpec, c: _Candidates, free_v: np.ndarray, free_h: np.ndarray
+) -> list[tuple]:
+    """Admissible (residual, h, post0, post1) combinations of a pattern with a lintel."""
+    out: list[tuple] = []
+    fits = [free_v & _fits(slot, c.v_double) for slot in spec.posts]
+    post_ok = np.logical_or.reduce(fits)
+    for h in np.flatnonzero(free_h & _fits(spec.lintel, c.h_double)):
+        err = [c.corner_error(h, 0), c.corner_error(h, 1)]
+        near = [np.flatnonzero(post_ok & (e <= 1.0)) for e in err]
+        if len(spec.posts) == 2:
+            for a in near[0]:
+                for b in near[1]:
+                    slots_ok = (fits[0][a] and fits[1][b]) or (fits[1][a] and fits[0][b])
+                    if a != b and slots_ok and c.width_ok(c.v_top[a], c.v_top[b]):
+                        out.append((0.5 * (err[0][a] + err[1][b]), int(h), int(a), int(b)))
+        else:
+            for end in (0, 1):
+                other = c.h_ends[h, 1 - end]
+                for a in near[end]:
+                    if c.width_ok(c.v_top[a], other):
+                        posts = (int(a), -1) if end == 0 else (-1, int(a))
+                        out.append((float(err[end][a]), int(h), *posts))
+    return out
+
+
+def _posts_only(spec: PatternSpec, c: _Candidates, free_v: np.ndarray) -> list[tuple]:
+    """Admissible (residual, -1, post0, post1) pairs of posts without a lintel."""
+    p = c.params
+    fits = [free_v & _fits(slot, c.v_double) for slot in spec.posts]
+    ok = np.logical_or.reduce(fits)
+    ok &= (c.v_top_r >= p.post_top_radius[0]) & (c.v_top_r <= p.post_top_radius[1])
+    idx = np.flatnonzero(ok)
+    if len(idx) < 2 or len(spec.posts) < 2:
+        return []
+    a, b = np.meshgrid(idx, idx, indexing="ij")
+    span = _wrap(c.v_bearing[b] - c.v_bearing[a])
+    slots = (fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b])
+    pair = (span > 0) & slots & c.width_ok(c.v_top[a], c.v_top[b])
+    # residual: the angular span, so that neighbouring posts pair first (in [0, 1))
+    return [
+        (float(span[i, j] / np.pi), -1, int(a[i, j]), int(b[i, j]))
+        for i, j in zip(*np.nonzero(pair), strict=True)
+    ]
+
+
+def recognise_matches(
+    lines: LineStage, camera: OmniCamera, params: PatternParams
+) -> list[DoorMatch]:
+    """Match the frame's lines with the enabled patterns in priority order (Posada §2.3)."""
+    c = _Candidates(lines.doubles, camera, params)
+    used_v = np.zeros(len(c.v), dtype=bool)
+    used_h = np.zeros(len(c.h), dtype=bool)
+    out: list[DoorMatch] = []
+    for spec in params.table:
+        if spec.name not in params.patterns_enabled or (len(c.v) == 0 and spec.posts):
+            continue
+        if spec.lintel:
+            combos = _with_lintel(spec, c, ~used_v, ~used_h)
+        else:
+            combos = _posts_only(spec, c, ~used_v)
+        for residual, h, a, b in sorted(combos):
+            posts = [v for v in (a, b) if v >= 0]
+            if any(used_v[posts]) or (h >= 0 and used_h[h]):
+                continue
+            used_v[posts] = True
+            if h >= 0:
+                used_h[h] = True
+            used = tuple(sorted([int(c.v[v]) for v in posts] + ([int(c.h[h])] if h >= 0 else [])))
+            out.append(DoorMatch(_detection(spec, c, (a, b), h, residual), used))
+    return out
+
+
+def recognise(lines: LineStage, camera: OmniCamera, params: PatternParams) -> list[Detection]:
+    """Detections of :func:`recognise_matches` (without the lines they used)."""
+    return [m.detection for m in recognise_matches(lines, camera, params)]

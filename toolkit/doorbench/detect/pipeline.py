@@ -1,0 +1,118 @@
+"""The single-frame door detector of Posada §2, stage by stage.
+
+``upstream`` (image processing and edge linking, or a baseline's segments) depends only on
+``DetectorParams.edges``, ``extractor`` and ``baselines``, so tuning can cache it and vary
+the ``downstream`` parameters (lines, patterns) alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.edges import EdgeParams, EdgeStage, edge_stage
+from doorbench.detect.extractors import (
+    ExtractorParams,
+    hough_segments,
+    lsd_segments,
+    segments_as_contours,
+)
+from doorbench.detect.lines import LineParams, LineStage, line_stage
+from doorbench.detect.linking import Contours, link_contours
+from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
+from doorbench.records import Detection
+
+
+@dataclass(frozen=True)
+class DetectorParams:
+    """All parameters of the detector; ``extractor`` picks the line extraction (§2.2 split,
+    or the LSD / probabilistic Hough baselines)."""
+
+    edges: EdgeParams = field(default_factory=EdgeParams)
+    lines: LineParams = field(default_factory=LineParams)
+    patterns: PatternParams = field(default_factory=PatternParams)
+    extractor: Literal["split", "lsd", "hough"] = "split"  # Posada §2.2: split
+    baselines: ExtractorParams = field(default_factory=ExtractorParams)
+
+
+@dataclass(frozen=True)
+class Stages:
+    """Everything the detector computed on one frame (the panels of Posada's Fig. 2)."""
+
+    edges: EdgeStage
+    contours: Contours
+    lines: LineStage
+    matches: list[DoorMatch]
+
+    @property
+    def detections(self) -> list[Detection]:
+        return [m.detection for m in self.matches]
+
+
+def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarray:
+    """Segments with both ends in the usable ring (baselines also see the mirror's rim)."""
+    r = np.hypot(segments[:, [0, 2]] - camera.cx, segments[:, [1, 3]] - camera.cy)
+    keep = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
+    return segments[keep.all(axis=1)]
+
+
+def upstream(
+    image: np.ndarray, camera: OmniCamera, params: DetectorParams
+) -> tuple[EdgeStage, Contours]:
+    """Image processing (§2.1) and linked contours, or a baseline's segments as contours."""
+    edges = edge_stage(image, camera, params.edges)
+    if params.extractor == "split":
+        return edges, link_contours(edges.cleaned)
+    if params.extractor == "lsd":
+        seg = lsd_segments(edges.equalised, params.baselines)
+    else:
+        seg = hough_segments(edges.cleaned, params.baselines)
+    return edges, segments_as_contours(_inside(seg, camera, params.edges.mask_margin))
+
+
+def downstream_matches(
+    contours: Contours, camera: OmniCamera, params: DetectorParams
+) -> tuple[LineStage, list[DoorMatch]]:
+    lines = line_stage(contours, camera, params.lines)
+    return lines, recognise_matches(lines, camera, params.patterns)
+
+
+def downstream(
+    contours: Contours, camera: OmniCamera, params: DetectorParams
+) -> tuple[LineStage, list[Detection]]:
+    """Line processing (§2.2) and door-frame recognition (§2.3)."""
+    lines, matches = downstream_matches(contours, camera, params)
+    return lines, [m.detection for m in matches]
+
+
+def run_stages(image: np.ndarray, camera: OmniCamera, params: DetectorParams) -> Stages:
+    edges, contours = upstream(image, camera, params)
+    lines, matches = downstream_matches(contours, camera, params)
+    return Stages(edges, contours, lines, matches)
+
+
+def detect(
+    image: np.ndarray, camera: OmniCamera, params: DetectorParams | None = None
+) -> list[Detection]:
+    """Doors in one omni frame (grey or BGR uint8, the camera's size)."""
+    return run_stages(image, camera, params or DetectorParams()).detections
+
+
+def vertical_bearings(
+    image: np.ndarray, camera: OmniCamera, params: DetectorParams | None = None
+) -> np.ndarray:
+    """Sorted bearings (rad) of the frame's vertical lines after merging and double-line
+    grouping (a double line counted once), for the wall areas of Lee et al."""
+    _, contours = upstream(image, camera, params or DetectorParams())
+    lines = line_stage(contours, camera, (params or DetectorParams()).lines)
+    mids = np.array(
+        [
+            [(ln.p0[0] + ln.p1[0]) / 2, (ln.p0[1] + ln.p1[1]) / 2]
+            for ln in lines.doubles
+            if ln.kind == "vertical"
+        ]
+    ).reshape(-1, 2)
+    return np.sort(camera.bearing(mids)) if len(mids) else np.zeros(0)
