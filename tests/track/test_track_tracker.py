@@ -89,3 +89,16 @@ def test_ekf_in_the_tracker_recovers_the_exact_pose_without_noise():
     assert (last["x"], last["y"], last["theta"]) == pytest.approx((p.x - 3.0, p.y - 1.5, p.theta))
     assert last["measured"]
     assert last["var_x"] < 1.0  # shrunk from the measurement noise it started with
+
+
+def test_a_second_detection_of_a_tracked_door_is_a_duplicate():
+    poses = corridor(6)
+    frames = []
+    for i, p in enumerate(poses):
+        d = door(p)
+        twin = Detection("i", (True, True), tuple(b + math.radians(1.0) for b in d.post_bearing))
+        frames.append((i, i, p, [d, twin] if i == 3 else [d]))
+    result = track_sequence(frames)
+    assert len(result.tracks) == 1
+    assert result.frames[3].track_of_detection == (0, 0)
+    assert result.tracks[0].detection_in(3) == 0  # the closer one is the track's

@@ -38,9 +38,12 @@ class EkfParams:
     initial_covariance: tuple[float, float, float] | None = None
     # Triangulation (eq. 5) is refused when the two rays to a post are closer than this to
     # parallel. Not in the paper: consecutive frames at 20 Hz (§4) barely move, so the tracker
-    # triangulates against the latest earlier view with at least this parallax.
-    min_parallax_deg: float = 2.0
-    # How many earlier views of a post the tracker keeps to find that baseline (ours).
+    # triangulates against an earlier view with at least this parallax. The range error grows
+    # as 1/sin(parallax); with the paper's fixed R, poor early z_t bias the filter for long, so
+    # the default is strict (ours, chosen on a synthetic corridor run; tune it).
+    min_parallax_deg: float = 10.0
+    # How many earlier views of a post the tracker keeps to find that baseline (ours; longer
+    # windows admit earlier, farther and drift-laden z_t).
     max_baseline_frames: int = 60
 
     def __post_init__(self) -> None:

@@ -4,7 +4,9 @@
 positives are eventually rejected in subsequent captures." Each track predicts where its posts
 appear in the new frame, detections are associated by minimum cost (scipy's
 ``linear_sum_assignment``), a track seen in ``confirm_frames`` frames is confirmed, and an
-unconfirmed one that goes undetected for more than ``max_missed`` frames is rejected.
+unconfirmed one that goes undetected for more than ``max_missed`` frames is rejected. A
+detection that no track took but that lies within the gate of a track (which took another,
+closer one) is a duplicate of that door: it starts no track of its own.
 
 Prediction. Once a post has been triangulated (eq. 5) its position is kept in the odometry
 frame, so its bearing in any later frame with odometry follows from the odometry pose alone;
@@ -40,7 +42,7 @@ from scipy.optimize import linear_sum_assignment
 from doorbench.records import Detection, Pose2D
 from doorbench.track.ekf import DoorEkf, EkfParams
 from doorbench.track.motion import odometry_increment, relative_pose, wrap
-from doorbench.track.triangulation import door_from_posts, parallax, triangulate_post
+from doorbench.track.triangulation import door_from_posts, triangulate_post
 
 FrameInput = tuple[int, int, Pose2D | None, Sequence[Detection]]
 """(frame index, stamp_ns, odometry pose or None, detections) of one frame."""
@@ -84,7 +86,9 @@ class TrackEstimate:
 class FrameTracks:
     index: int
     stamp_ns: int
-    track_of_detection: tuple[int, ...]  # track id of each detection of the frame, in order
+    # track id of each detection of the frame, in order; a detection left over within the gate
+    # of a track that took another detection is a duplicate and carries that track's id
+    track_of_detection: tuple[int, ...]
     estimates: tuple[TrackEstimate, ...]  # one per live track that has an EKF (frame has odom)
     odometry: bool
 
@@ -151,7 +155,8 @@ class TrackResult:
 class _Post:
     bearing: float | None = None  # in the robot frame of the latest processed frame
     world: np.ndarray | None = None  # triangulated position, odometry frame
-    views: deque[tuple[Pose2D, float]] = field(default_factory=deque)  # (odom pose, bearing)
+    # earlier views (odom x, y, theta, bearing), the baselines for triangulation
+    views: deque[tuple[float, float, float, float]] = field(default_factory=deque)
 
 
 @dataclass
@@ -216,20 +221,26 @@ def _predict_bearings(track: _Live, odom: Pose2D | None, prev: Pose2D | None) ->
 
 
 def _observe(post: _Post, bearing: float, odom: Pose2D | None, ekf: EkfParams) -> np.ndarray | None:
-    """Record a view of a post; its triangulated position (current robot frame) if possible."""
+    """Record a view of a post; its triangulated position (current robot frame) if possible.
+
+    The earlier view used is the one whose ray is farthest from parallel to the current one
+    (largest sine of the parallax, :func:`triangulation.parallax`, over the kept views)."""
     post.bearing = bearing
     if odom is None:
         return None
-    found, widest = None, ekf.min_parallax
-    for before, b in post.views:
-        motion = relative_pose(before, odom)
-        angle = parallax(b, bearing, motion)
-        if angle >= widest:
-            p = triangulate_post(b, bearing, motion, ekf.min_parallax)
-            if p is not None:
-                found, widest = p, angle
-    post.views.append((odom, bearing))
-    while len(post.views) > ekf.max_baseline_frames:
+    found = None
+    if post.views:
+        v = np.array(post.views)  # rows (x, y, theta, bearing) of the earlier views
+        turn = odom.theta - v[:, 2]
+        sin_parallax = np.abs(np.sin(bearing - (v[:, 3] - turn)))
+        best = int(np.argmax(sin_parallax))
+        if sin_parallax[best] >= math.sin(ekf.min_parallax):
+            before = Pose2D(*v[best, :3])
+            found = triangulate_post(
+                float(v[best, 3]), bearing, relative_pose(before, odom), ekf.min_parallax
+            )
+    post.views.append((odom.x, odom.y, odom.theta, bearing))
+    if len(post.views) > ekf.max_baseline_frames:
         post.views.popleft()
     if found is not None:
         post.world = _to_world(odom, found)
@@ -267,6 +278,11 @@ def track_sequence(
         for j, det in enumerate(detections):
             if j in owner:
                 t, chosen = live[owner[j]], pairs[owner[j], j]
+            elif gated := [i for i in range(len(live)) if (i, j) in pairs]:
+                # a second detection of a door whose track took another: a duplicate, named
+                # after the nearest such track and not tracked on its own
+                track_of.append(live[min(gated, key=lambda i: cost[i, j])].id)
+                continue
             else:
                 t, chosen = _Live(next_id, (_Post(), _Post())), _ordered(det)
                 next_id += 1
