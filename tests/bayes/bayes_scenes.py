@@ -80,3 +80,38 @@ def render_left_wall(
     img[~camera.usable_mask()] = 0.0
     noise = np.random.default_rng(0).normal(0.0, 2.0, img.shape)
     return np.clip(img + noise, 0, 255).astype(np.uint8)
+
+
+# ---- a two-pass corridor: two framed, recessed doors on the left wall ------------------------
+FRAME = 0.05  # door-frame (casing) width beside each door, flush with the wall
+DOORS = {"A": -1.0, "B": 1.2}  # door centres (x) on the left wall y = WALL_Y
+
+
+def corridor(open_doors: set[str]) -> tuple[list, list[tuple[str, float, float, str, float]]]:
+    """World segments and the left wall's areas (id, x0, x1, kind, depth) left to right.
+
+    Each door: a 50 mm flush casing each side, then a 0.1 m recess when closed, or the room
+    behind it (3 m deep) when open.
+    """
+    segs: list = [((-8.0, -WALL_Y), (8.0, -WALL_Y))]
+    areas: list[tuple[str, float, float, str, float]] = []
+    wall_from, seg_from = -6.0, -6.0
+    for name, c in sorted(DOORS.items(), key=lambda kv: kv[1]):
+        lo, hi = c - DOOR_HALF, c + DOOR_HALF
+        depth = 3.0 if name in open_doors else RECESS
+        segs += [
+            ((seg_from, WALL_Y), (lo, WALL_Y)),
+            ((lo, WALL_Y), (lo, WALL_Y + depth)),
+            ((lo, WALL_Y + depth), (hi, WALL_Y + depth)),
+            ((hi, WALL_Y + depth), (hi, WALL_Y)),
+        ]
+        areas += [
+            (f"wall-{name}", wall_from, lo - FRAME, "wall", 0.0),
+            (f"frame-{name}0", lo - FRAME, lo, "frame", 0.0),
+            (name, lo, hi, "door", depth),
+            (f"frame-{name}1", hi, hi + FRAME, "frame", 0.0),
+        ]
+        wall_from, seg_from = hi + FRAME, hi
+    segs.append(((seg_from, WALL_Y), (6.0, WALL_Y)))
+    areas.append(("wall-end", wall_from, 6.0, "wall", 0.0))
+    return segs, areas

@@ -272,3 +272,34 @@ class AreaMap:
     def kept(self) -> list[TrackedArea]:
         """Areas seen at least ``min_observations`` times (others are taken as noise)."""
         return [a for a in self.areas if len(a.widths) >= self.params.min_observations]
+
+
+def overlap_iou(a: np.ndarray, b: np.ndarray, max_lateral_m: float) -> float:
+    """Overlap (IoU) of segment ``a`` with ``b`` along ``b``'s line; 0 if ``a`` lies off it."""
+    d = b[1] - b[0]
+    length = float(np.linalg.norm(d))
+    if length < 1e-9:
+        return 0.0
+    u = d / length
+    normal = np.array([-u[1], u[0]])
+    if abs((a.mean(axis=0) - b[0]) @ normal) > max_lateral_m:
+        return 0.0
+    s0, s1 = np.sort((a - b[0]) @ u)
+    inter = max(0.0, min(s1, length) - max(s0, 0.0))
+    union = max(s1, length) - min(s0, 0.0)
+    return inter / union if union > 0 else 0.0
+
+
+def match_by_overlap(
+    areas: list[np.ndarray], others: list[np.ndarray], params: BayesParams
+) -> list[int | None]:
+    """For each area, the index of the ``others`` segment it overlaps most (one to one)."""
+    out: list[int | None] = [None] * len(areas)
+    if not areas or not others:
+        return out
+    iou = np.array([[overlap_iou(a, b, params.max_lateral_m) for b in others] for a in areas])
+    rows, cols = linear_sum_assignment(-iou)
+    for r, c in zip(rows, cols, strict=True):
+        if iou[r, c] >= params.min_overlap_iou:
+            out[int(r)] = int(c)
+    return out

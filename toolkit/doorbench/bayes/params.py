@@ -46,9 +46,17 @@ class Tables:
         if self.width_divisor < 1:
             raise ValueError(f"width_divisor = {self.width_divisor} must be >= 1 (peak <= 1)")
         for name in (
-            "frames_2", "frames_1", "frames_0", "depth_minus", "depth_zero", "depth_plus",
-            "knob_exist", "knob_not_exist", "oc_change", "oc_no_change",
-        ):  # fmt: skip
+            "frames_2",
+            "frames_1",
+            "frames_0",
+            "depth_minus",
+            "depth_zero",
+            "depth_plus",
+            "knob_exist",
+            "knob_not_exist",
+            "oc_change",
+            "oc_no_change",
+        ):
             _check_probability(name, getattr(self, name))
 
 
@@ -90,7 +98,9 @@ class BayesParams:
     edge_inset_deg: float = 0.5  # an area's interior starts this far inside its lines
     association_distance_m: float = 0.12  # both ends this close: the same area again
     min_observations: int = 2  # areas seen fewer times in a pass are dropped as noise
-    truth_min_iou: float = 0.5  # overlap along the wall to pair an area with its truth
+    # pairing an area with its record on an earlier pass, or with its truth (WallArea):
+    min_overlap_iou: float = 0.5  # overlap along the wall (intersection over union)
+    max_lateral_m: float = 0.3  # the area's middle this close to the other's wall line
 
     def __post_init__(self) -> None:
         _check_probability("door_prior", self.door_prior)
@@ -104,6 +114,6 @@ class BayesParams:
                 f"knob_height_m = {self.knob_height_m} must be (low, high), low < high"
             )
         _check_probability("knob_vote_fraction", self.knob_vote_fraction)
-        _check_probability("truth_min_iou", self.truth_min_iou)
+        _check_probability("min_overlap_iou", self.min_overlap_iou)
         if self.min_observations < 1:
             raise ValueError("min_observations must be >= 1")

@@ -1,0 +1,630 @@
+"""Lee §4.3 reproduced: areas, features and p(door) per pass, before and after doors open.
+
+Frames are folded pass by pass (``FrameLabels.sequence`` and ``pass_index``) into world-frame
+area maps (:mod:`doorbench.bayes.areas`); at the end of each pass every area kept gets its
+five features (:mod:`doorbench.bayes.features`; OC against the same area on the previous pass
+of the sequence) and its p(door), entropy and decision (:mod:`doorbench.bayes.network`). Each
+area is paired with its truth (the recording's ``WallAreas`` of that pass) by overlap along
+the wall. Area numbers follow the first pass's path along the hallway, as Lee's Figs. 8 and
+9 number them, and an area keeps its number on later passes.
+
+The result holds tidy tables; :func:`sections` turns it into the report's sections.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from doorbench.bayes import figures
+from doorbench.bayes.areas import (
+    AreaMap,
+    TrackedArea,
+    match_by_overlap,
+    overlap_iou,
+    segment_areas,
+    to_robot,
+)
+from doorbench.bayes.features import depth_sign, detect_knob, pass_features
+from doorbench.bayes.fit import compare_with_paper
+from doorbench.bayes.network import FEATURE_NAMES, classify, decide
+from doorbench.bayes.params import BayesParams
+from doorbench.camera import OmniCamera
+from doorbench.errors import DoorbenchError
+from doorbench.evaluate.metrics import Rate
+from doorbench.records import Frame, Pose2D, WallArea, WallAreas
+from doorbench.report.section import Figure, Section, Table
+
+PassKey = tuple[str, int]  # (sequence, pass_index)
+Bearings = Callable[[Frame, OmniCamera], np.ndarray]
+GROUPS = ("door opened", "door stayed closed", "door open both passes", "door other", "wall")
+
+
+class RecordingLike(Protocol):
+    """What :func:`evaluate_recording` needs of ``doorbench.data.reader.Recording``."""
+
+    @property
+    def camera(self) -> OmniCamera: ...
+
+    def __len__(self) -> int: ...
+
+    def frames(self, indices: Sequence[int] | None = None) -> Iterable[Frame]: ...
+
+    def areas(self) -> list[WallAreas]: ...
+
+
+@dataclass
+class BayesResult:
+    """Everything the §4.3 experiment measured, as tables (one row per area and pass)."""
+
+    params: BayesParams
+    areas: pd.DataFrame  # see _pass_table for the columns
+    comparison: pd.DataFrame  # first vs second pass, one row per area number
+    frames_used: int = 0
+    frames_skipped: dict[str, int] = field(default_factory=dict)
+    vertical_lines: str = "detector"
+
+    def decided(self, threshold: float | None = None) -> pd.DataFrame:
+        """Areas with a truth, their decision at ``threshold`` (default: the parameter)."""
+        t = self.params.entropy_threshold if threshold is None else threshold
+        rows = self.areas[self.areas["truth"] != ""].copy()
+        rows["decision"] = decide(rows["p_door"].to_numpy(), rows["entropy"].to_numpy(), t)
+        return rows
+
+    def accuracy_coverage(self, threshold: float | None = None) -> tuple[Rate, Rate]:
+        """Accuracy of the sure decisions and their coverage, with counts (truth areas)."""
+        rows = self.decided(threshold)
+        sure = rows[rows["decision"] != "possible door"]
+        correct = int((sure["decision"] == sure["truth"]).sum())
+        return Rate(correct, len(sure)), Rate(len(sure), len(rows))
+
+    def threshold_curve(self, thresholds: np.ndarray | None = None) -> pd.DataFrame:
+        """Accuracy and coverage of the decision against the entropy threshold."""
+        ts = np.linspace(0.0, 1.0, 101) if thresholds is None else thresholds
+        rows = []
+        for t in ts:
+            acc, cov = self.accuracy_coverage(float(t))
+            rows.append(
+                {
+                    "threshold": float(t),
+                    "accuracy": acc.value,
+                    "correct": acc.k,
+                    "decided": acc.n,
+                    "coverage": cov.value,
+                    "areas": cov.n,
+                }
+            )
+        return pd.DataFrame(rows)
+
+    def entropy_summary(self) -> pd.DataFrame:
+        """How entropy and p(door) moved from the first to the second pass, per truth group."""
+        c = self.comparison.dropna(subset=["entropy_1", "entropy_2"])
+        rows = []
+        for g in GROUPS:
+            s = c[c["group"] == g]
+            if s.empty:
+                continue
+            dh = s["entropy_2"] - s["entropy_1"]
+            rows.append(
+                {
+                    "group": g,
+                    "areas": len(s),
+                    "entropy pass 1 (mean)": s["entropy_1"].mean(),
+                    "entropy pass 2 (mean)": s["entropy_2"].mean(),
+                    "entropy fell": f"{int((dh < 0).sum())}/{len(s)}",
+                    "p(door) pass 1 (mean)": s["p_door_1"].mean(),
+                    "p(door) pass 2 (mean)": s["p_door_2"].mean(),
+                    "decision changed": f"{int(s['changed'].sum())}/{len(s)}",
+                }
+            )
+        return pd.DataFrame(rows)
+
+    def to_json(self) -> dict[str, Any]:
+        acc, cov = self.accuracy_coverage()
+        return {
+            "vertical_lines": self.vertical_lines,
+            "frames_used": self.frames_used,
+            "frames_skipped": dict(self.frames_skipped),
+            "areas": int(len(self.areas)),
+            "areas_with_truth": int((self.areas["truth"] != "").sum()) if len(self.areas) else 0,
+            "entropy_threshold": self.params.entropy_threshold,
+            "accuracy": acc.to_json(),
+            "coverage": cov.to_json(),
+            "decision_changed": int(self.comparison["changed"].sum())
+            if len(self.comparison)
+            else 0,
+            "entropy_summary": self.entropy_summary().to_dict(orient="records"),
+        }
+
+
+def detector_bearings(detector_params: Any = None) -> Bearings:
+    """Vertical-line bearings from the omni detector (Posada's line stage, helper H3)."""
+    try:
+        from doorbench.detect.pipeline import DetectorParams, vertical_bearings
+    except ImportError as exc:  # the detector is another part of the toolkit
+        raise DoorbenchError(
+            "the omni detector's vertical_bearings is not available "
+            f"({exc}); use vertical_lines: truth"
+        ) from exc
+    dp = DetectorParams() if detector_params is None else detector_params
+    return lambda frame, camera: np.asarray(vertical_bearings(frame.image, camera, dp), float)
+
+
+def truth_bearings(truth: WallAreas, pose: Pose2D, frame: Frame, params: BayesParams) -> np.ndarray:
+    """Bearings of the truth areas' ends seen from ``pose`` (ground truth), not occluded."""
+    ends = np.array([[[a.x0, a.y0], [a.x1, a.y1]] for a in truth.areas]).reshape(-1, 2)
+    if len(ends) == 0:
+        return np.zeros(0)
+    p = to_robot(np.unique(np.round(ends, 4), axis=0), pose)
+    dist = np.hypot(p[:, 0], p[:, 1])
+    b = np.arctan2(p[:, 1], p[:, 0])
+    keep = dist <= params.max_range_m
+    if frame.scan is not None:  # hidden behind a nearer surface: no line in the image
+        angles = np.mod(frame.scan.angles() + np.pi, 2 * np.pi) - np.pi
+        order = np.argsort(angles)
+        seen = np.interp(b, angles[order], np.nan_to_num(frame.scan.ranges[order], nan=np.inf))
+        keep &= seen >= dist - 0.05
+    return b[keep]
+
+
+def _pose(frame: Frame, params: BayesParams) -> Pose2D | None:
+    if params.pose_source == "ground_truth":
+        return frame.ground_truth
+    return frame.odom.pose if frame.odom is not None else None
+
+
+def _key(frame: Frame) -> PassKey:
+    return (frame.labels.sequence, frame.labels.pass_index) if frame.labels else ("", 0)
+
+
+@dataclass
+class _Pass:
+    amap: AreaMap
+    path: list[tuple[float, float]] = field(default_factory=list)
+
+
+def collect(
+    frames: Iterable[Frame],
+    camera: OmniCamera,
+    truth: dict[PassKey, WallAreas],
+    params: BayesParams,
+    bearings: Bearings | None = None,
+    total: int | None = None,
+    progress: bool = True,
+) -> tuple[dict[PassKey, _Pass], int, dict[str, int]]:
+    """Fold frames into one world-frame area map per pass; count frames used and skipped."""
+    passes: dict[PassKey, _Pass] = {}
+    skipped: dict[str, int] = {}
+    used = 0
+    for frame in tqdm(frames, total=total, desc="bayes areas", disable=not progress):
+        pose = _pose(frame, params)
+        reason = (
+            f"no {params.pose_source} pose"
+            if pose is None
+            else "no scan"
+            if frame.scan is None
+            else ""
+        )
+        key = _key(frame)
+        if not reason and bearings is None and key not in truth:
+            reason = "no truth areas for its pass (vertical_lines: truth)"
+        if reason:
+            skipped[reason] = skipped.get(reason, 0) + 1
+            continue
+        assert pose is not None and frame.scan is not None
+        if bearings is None:
+            lines = truth_bearings(truth[key], pose, frame, params)
+        else:
+            lines = bearings(frame, camera)
+        obs = segment_areas(lines, frame.scan, pose, params)
+        knobs = [detect_knob(frame.image, camera, o, params) is not None for o in obs]
+        p = passes.setdefault(key, _Pass(AreaMap(params)))
+        p.amap.add(obs, knobs)
+        p.path.append((pose.x, pose.y))
+        used += 1
+    return passes, used, skipped
+
+
+def _path_position(ends: np.ndarray, path: np.ndarray) -> tuple[float, float]:
+    """Arc length of the path point nearest the area's middle, and which side it lies on."""
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    mid = ends.mean(axis=0)
+    k = int(np.argmin(np.hypot(*(path - mid).T)))
+    heading = path[min(k + 1, len(path) - 1)] - path[max(k - 1, 0)]
+    side = float(np.sign(heading[0] * (mid - path[k])[1] - heading[1] * (mid - path[k])[0]))
+    return float(s[k]), side
+
+
+def _truth_row(area: WallArea | None, iou: float) -> dict[str, Any]:
+    if area is None:
+        return {
+            "truth": "",
+            "truth_id": "",
+            "truth_state": "",
+            "truth_width_mm": np.nan,
+            "truth_depth_m": np.nan,
+            "truth_frames": -1,
+            "truth_knob": False,
+            "iou": iou,
+        }
+    return {
+        "truth": "door" if area.is_door else "wall",
+        "truth_id": area.door_id or area.id,
+        "truth_state": area.state,
+        "truth_width_mm": 1000.0 * area.width,
+        "truth_depth_m": area.depth,
+        "truth_frames": area.frames,
+        "truth_knob": area.knob,
+        "iou": iou,
+    }
+
+
+def _pass_table(
+    key: PassKey,
+    areas: list[TrackedArea],
+    numbers: list[int],
+    previous_depths: list[float | None],
+    truth: WallAreas | None,
+    params: BayesParams,
+) -> pd.DataFrame:
+    ends = [a.mean_ends() for a in areas]
+    truth_areas = list(truth.areas) if truth is not None else []
+    truth_ends = [np.array([[t.x0, t.y0], [t.x1, t.y1]]) for t in truth_areas]
+    matched = match_by_overlap(ends, truth_ends, params)
+    rows = []
+    for a, e, n, f, m in zip(
+        areas, ends, numbers, pass_features(areas, previous_depths, params), matched, strict=True
+    ):
+        c = classify(f, params)
+        t = truth_areas[m] if m is not None else None
+        iou = 0.0 if m is None else overlap_iou(e, truth_ends[m], params.max_lateral_m)
+        rows.append(
+            {
+                "sequence": key[0],
+                "pass": key[1],
+                "area": n,
+                "views": len(a.widths),
+                "x0": e[0, 0],
+                "y0": e[0, 1],
+                "x1": e[1, 0],
+                "y1": e[1, 1],
+                "width_mm": f.width_mm,
+                "depth_m": a.depth(),
+                "knob_share": a.knob_share(),
+                "DF": f.frames,
+                "D": f.depth,
+                "DK": f.knob,
+                "OC": f.change,
+                **{f"p_{name}": q for name, q in zip(FEATURE_NAMES, c.factors, strict=True)},
+                "p_door": c.p_door,
+                "entropy": c.entropy,
+                "decision": c.decision,
+                **_truth_row(t, iou),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def classify_passes(
+    passes: dict[PassKey, _Pass], truth: dict[PassKey, WallAreas], params: BayesParams
+) -> pd.DataFrame:
+    """Features, p(door), entropy, decision and truth of every area of every pass."""
+    tables = []
+    for sequence in sorted({k[0] for k in passes}):
+        keys = sorted(k for k in passes if k[0] == sequence)
+        prev_areas: list[TrackedArea] = []
+        prev_numbers: list[int] = []
+        first_path = np.asarray(passes[keys[0]].path)
+        next_number = 1
+        for key in keys:
+            areas = passes[key].amap.kept()
+            ends = [a.mean_ends() for a in areas]
+            if key == keys[0]:  # number along the first pass's path (Lee Figs. 8, 9)
+                order = sorted(range(len(areas)), key=lambda i: _path_position(ends[i], first_path))
+                areas = [areas[i] for i in order]
+                ends = [ends[i] for i in order]
+            before = match_by_overlap(ends, [a.mean_ends() for a in prev_areas], params)
+            numbers: list[int] = []
+            previous: list[float | None] = []
+            for m in before:
+                if m is None:
+                    numbers.append(next_number)
+                    next_number += 1
+                    previous.append(None)
+                else:
+                    numbers.append(prev_numbers[m])
+                    previous.append(prev_areas[m].depth())
+            tables.append(_pass_table(key, areas, numbers, previous, truth.get(key), params))
+            prev_areas, prev_numbers = areas, numbers
+    return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
+
+
+def _group(row: pd.Series) -> str:
+    if row["truth"] == "wall":
+        return "wall"
+    if row["truth"] != "door":
+        return "no truth"
+    s1, s2 = row["truth_state_1"], row["truth_state_2"]
+    if s1 == "closed" and s2 in ("open", "ajar"):
+        return "door opened"
+    if s1 == "closed" and s2 == "closed":
+        return "door stayed closed"
+    if s1 in ("open", "ajar") and s2 in ("open", "ajar"):
+        return "door open both passes"
+    return "door other"
+
+
+def compare_passes(areas: pd.DataFrame) -> pd.DataFrame:
+    """First against second pass of each sequence, one row per area number (Figs. 8, 9)."""
+    cols = ["p_door", "entropy", "decision", "truth", "truth_state", "OC", "width_mm"]
+    out = []
+    if areas.empty:
+        return pd.DataFrame()
+    for sequence, seq in areas.groupby("sequence", sort=True):
+        passes = sorted(seq["pass"].unique())
+        if len(passes) < 2:
+            continue
+        one = seq[seq["pass"] == passes[0]].set_index("area")[cols]
+        two = seq[seq["pass"] == passes[1]].set_index("area")[cols]
+        both = one.add_suffix("_1").join(two.add_suffix("_2"), how="outer")
+        both["truth"] = both["truth_1"].where(both["truth_1"].fillna("") != "", both["truth_2"])
+        both["truth"] = both["truth"].fillna("")
+        both["changed"] = both["decision_1"] != both["decision_2"]
+        both["group"] = both.apply(_group, axis=1)
+        both.insert(0, "sequence", sequence)
+        out.append(both.reset_index())
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
+
+
+def run_experiment(
+    frames: Iterable[Frame],
+    camera: OmniCamera,
+    truth: Sequence[WallAreas],
+    params: BayesParams,
+    bearings: Bearings | None = None,
+    total: int | None = None,
+    progress: bool = True,
+) -> BayesResult:
+    """Lee §4.3 on frames (pure: frames and truth in, tables out).
+
+    ``bearings``: the vertical-line source; None uses the truth areas' ends
+    (``vertical_lines: truth``), which isolates the classifier from the line detector.
+    """
+    by_pass = {(t.sequence, t.pass_index): t for t in truth}
+    passes, used, skipped = collect(frames, camera, by_pass, params, bearings, total, progress)
+    areas = classify_passes(passes, by_pass, params)
+    return BayesResult(
+        params=params,
+        areas=areas,
+        comparison=compare_passes(areas),
+        frames_used=used,
+        frames_skipped=skipped,
+        vertical_lines="truth" if bearings is None else "detector",
+    )
+
+
+def evaluate_recording(
+    recording: RecordingLike,
+    params: BayesParams | None = None,
+    detector_params: Any = None,
+    progress: bool = True,
+) -> BayesResult:
+    """The §4.3 experiment on an opened recording (``doorbench.data.reader.open_recording``)."""
+    params = BayesParams() if params is None else params
+    bearings = detector_bearings(detector_params) if params.vertical_lines == "detector" else None
+    return run_experiment(
+        recording.frames(),
+        recording.camera,
+        recording.areas(),
+        params,
+        bearings,
+        total=len(recording),
+        progress=progress,
+    )
+
+
+# ---- report ---------------------------------------------------------------------------------
+SHOWN_P = 0.05  # walls below this p(door) in both passes are left out of the bars, as Lee did
+
+
+def _readings(params: BayesParams) -> tuple[str, ...]:
+    return (
+        "Eq. (1) ends with p(X|DW) written five times; it is read as the product over the five "
+        "features of p(X | feature), normalised over door and wall (naive Bayes with a uniform "
+        f"prior; door_prior = {params.door_prior:g}, combination = {params.combination}). The "
+        "alternative reading, the mean of the five p(X | feature), is combination = mean.",
+        f"Eq. (2) gives no logarithm base; base {params.entropy_base:g} is used "
+        f"({'bits, H in [0, 1]' if params.entropy_base == 2 else 'H in [0, log 2]'}). The paper "
+        "gives no entropy threshold: areas with H <= "
+        f"{params.entropy_threshold:g} are decided door or wall, the rest are 'possible door'.",
+        "Tables 2-6 as printed (tables.yaml). Table 4 (D) has lost its title in the text, and "
+        "Table 5 (DK, the door knob) is printed under the title 'The difference of depth'. D "
+        "'-' means deeper than the wall line (Lee: the door lies deeper; p(door | -) = 0.91).",
+    )
+
+
+def _feature_agreement(areas: pd.DataFrame, params: BayesParams) -> pd.DataFrame:
+    t = areas[areas["truth"] != ""]
+    if t.empty:
+        return pd.DataFrame()
+    err = (t["width_mm"] - t["truth_width_mm"]).abs()
+    truth_d = t["truth_depth_m"].map(lambda d: depth_sign(d, params.depth_tolerance_m))
+    doors = t[t["truth"] == "door"]
+    rows = [
+        ("DW width within 30 mm of truth", Rate(int((err <= 30).sum()), len(t))),
+        (
+            "DF equals the truth's frame count (doors)",
+            Rate(int((doors["DF"] == doors["truth_frames"]).sum()), len(doors)),
+        ),
+        ("D equals the sign of the truth's depth", Rate(int((t["D"] == truth_d).sum()), len(t))),
+        (
+            "DK found on doors with a knob",
+            Rate(int((doors["DK"] & doors["truth_knob"]).sum()), int(doors["truth_knob"].sum())),
+        ),
+        (
+            "DK false on areas without a knob",
+            Rate(int((~t["DK"] & ~t["truth_knob"]).sum()), int((~t["truth_knob"]).sum())),
+        ),
+    ]
+    out = pd.DataFrame(
+        {"feature check": [r[0] for r in rows], "agreement": [r[1].with_interval() for r in rows]}
+    )
+    out.loc[len(out)] = ["median |width error| (mm)", f"{err.median():.1f}"]
+    return out
+
+
+def _rounded(frame: pd.DataFrame) -> pd.DataFrame:
+    return frame.round(3)
+
+
+def sections(result: BayesResult) -> list[Section]:
+    """The Bayes classifier's part of the report (Lee §4.3 before/after, threshold, fit)."""
+    p = result.params
+    title = "Bayesian door/wall classifier (Lee et al.)"
+    if result.areas.empty:
+        skipped = ", ".join(f"{k}: {v}" for k, v in result.frames_skipped.items()) or "none"
+        return [
+            Section(
+                "bayes",
+                title,
+                skipped=f"no wall areas found "
+                f"({result.frames_used} frames used; skipped {skipped})",
+            )
+        ]
+    acc, cov = result.accuracy_coverage()
+    n_passes = result.areas.groupby(["sequence", "pass"]).ngroups
+    lines_from = (
+        "the omni detector's vertical lines (Posada §2.2)"
+        if result.vertical_lines == "detector"
+        else "the truth areas' ends (classifier alone, no line detector)"
+    )
+    skipped = ", ".join(f"{v} {k}" for k, v in result.frames_skipped.items())
+    intro = (
+        f"Areas between vertical lines from {lines_from}, located with the range scan; "
+        f"{result.frames_used} frames used{f' ({skipped} skipped)' if skipped else ''}; "
+        f"{len(result.areas)} areas over {n_passes} passes, "
+        f"{int((result.areas['truth'] != '').sum())} paired with a truth area. At entropy "
+        f"threshold {p.entropy_threshold:g}: accuracy of the sure decisions "
+        f"{acc.with_interval()}, coverage {cov.with_interval()}.",
+    )
+    subs = []
+    c = result.comparison
+    if c.empty:
+        subs.append(
+            Section(
+                "bayes-passes",
+                "Before and after doors open (Lee §4.3)",
+                skipped="no sequence with two passes in this recording",
+            )
+        )
+    else:
+        shown = c[
+            (c["truth"] == "door")
+            | (c["p_door_1"].fillna(0) > SHOWN_P)
+            | (c["p_door_2"].fillna(0) > SHOWN_P)
+        ]
+        hidden = len(c) - len(shown)
+        cols = [
+            "sequence",
+            "area",
+            "group",
+            "width_mm_1",
+            "p_door_1",
+            "entropy_1",
+            "decision_1",
+            "OC_2",
+            "p_door_2",
+            "entropy_2",
+            "decision_2",
+            "changed",
+        ]
+        subs.append(
+            Section(
+                "bayes-passes",
+                "Before and after doors open (Lee §4.3, Figs. 8 and 9)",
+                paragraphs=(
+                    f"p(door) (solid) and entropy (hatched) per area, first pass over "
+                    f"second; {hidden} areas with p(door) <= {SHOWN_P} in both passes are "
+                    "left out, as Lee left out the wall areas.",
+                ),
+                figures=(
+                    Figure(
+                        figures.passes_bars(shown),
+                        "p(door) and entropy per area, first and second pass",
+                    ),
+                ),
+                tables=(
+                    Table(_rounded(shown[cols]), "Areas shown, first and second pass"),
+                    Table(_rounded(c[c["changed"]][cols]), "Areas whose decision changed"),
+                ),
+            )
+        )
+        subs.append(
+            Section(
+                "bayes-entropy",
+                "Entropy of doors that opened, stayed closed, and walls",
+                tables=(
+                    Table(
+                        _rounded(result.entropy_summary()),
+                        "Per truth group: entropy and p(door), first and second pass",
+                    ),
+                ),
+            )
+        )
+    curve = result.threshold_curve()
+    at = result.threshold_curve(np.round(np.arange(0.1, 1.0, 0.1), 2))
+    subs.append(
+        Section(
+            "bayes-threshold",
+            "Decision against the entropy threshold",
+            paragraphs=(
+                "The paper gives no threshold. Accuracy counts the sure decisions (door or "
+                "wall) that match the truth; coverage is the share of areas decided.",
+            ),
+            figures=(
+                Figure(
+                    figures.threshold_curve(curve, p.entropy_threshold),
+                    "Accuracy and coverage against the entropy threshold",
+                ),
+            ),
+            tables=(Table(_rounded(at), "Accuracy and coverage at a few thresholds"),),
+        )
+    )
+    agreement = _feature_agreement(result.areas, p)
+    if not agreement.empty:
+        subs.append(
+            Section(
+                "bayes-features",
+                "Features against the truth areas",
+                tables=(Table(agreement, "Measured features against WallAreas"),),
+            )
+        )
+    fit = compare_with_paper(result.areas, p.tables)
+    if fit is None:
+        subs.append(
+            Section(
+                "bayes-fit",
+                "Fitted tables against the paper's",
+                skipped="fewer than two labelled doors and two walls",
+            )
+        )
+    else:
+        subs.append(
+            Section(
+                "bayes-fit",
+                "Fitted tables against the paper's (scikit-learn)",
+                paragraphs=(fit.note,),
+                tables=(
+                    Table(_rounded(fit.metrics), "Scores on the labelled areas"),
+                    Table(_rounded(fit.tables), "p(door | value): Tables 3-6 and fitted"),
+                    Table(_rounded(fit.width), "Width: Table 2 against fitted Gaussians"),
+                ),
+                figures=(Figure(figures.calibration(fit.calibration), "Calibration"),),
+            )
+        )
+    return [Section("bayes", title, paragraphs=intro + _readings(p), subsections=tuple(subs))]
