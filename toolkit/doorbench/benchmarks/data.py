@@ -1,0 +1,52 @@
+"""Reading speed of a recording: scan (CRC of every chunk), full read with image decode, and
+worker-style subset reads, measured in one run."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from doorbench.benchmarks import BenchRow
+from doorbench.data.reader import open_recording
+
+
+def _timed(fn: Any) -> tuple[Any, float]:
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def run(recording: Path, **kw: Any) -> list[BenchRow]:
+    rec, t_open = _timed(lambda: open_recording(recording))
+    n, t_full = _timed(lambda: sum(1 for _ in rec.frames()))
+    step = max(len(rec) // 20, 1)
+    spread = list(range(0, len(rec), step))[:20]
+    m, t_spread = _timed(lambda: sum(1 for _ in rec.frames(spread)))
+    half, t_half = _timed(lambda: sum(1 for _ in rec.frames(range(len(rec) // 2))))
+    size_mb = Path(recording).stat().st_size / 1e6
+    per_frame = t_full / max(n, 1)
+    return [
+        BenchRow(
+            "data",
+            "open: scan + CRC of every chunk",
+            size_mb / t_open,
+            "MB/s",
+            f"{size_mb:.1f} MB, {len(rec.layout.blocks)} chunks",
+        ),
+        BenchRow("data", "read + decode all frames", n / t_full, "frames/s", f"{n} frames"),
+        BenchRow(
+            "data",
+            "contiguous half (a worker's share) / full read, time",
+            t_half / t_full,
+            "ratio",
+            f"{half} frames; ideal 0.5",
+        ),
+        BenchRow(
+            "data",
+            "20 scattered frames, time per frame / full read's",
+            t_spread / max(m, 1) / per_frame,
+            "ratio",
+            "each scattered frame costs its chunk (~1 MiB) and neighbours",
+        ),
+    ]
