@@ -17,6 +17,7 @@ without a visual verdict the scan decides; with neither the state is "".
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -35,7 +36,9 @@ class DoorStateParams:
     # Texture measure and the threshold above which the region counts as random texture, i.e.
     # an open door (Posada §3.2 gives neither: ours, to be tuned).
     texture_measure: Literal["gradient", "std", "entropy"] = "gradient"
-    open_threshold: float = 4.0
+    # Set on the simulator's office (mean gradient: closed leaves ~1, open rooms 2-6 grey
+    # levels/px); cluttered real offices read higher.
+    open_threshold: float = 2.0
     bearing_margin: float = 0.15  # fraction of the post-to-post span left out at each side
     elevation_margin: float = 0.1  # fraction of the posts' elevation span left out, top/bottom
     # Elevation band (deg) used when the detection carries no post segments.
@@ -82,6 +85,19 @@ def _elevation_band(
     return lo + m, hi - m
 
 
+@functools.lru_cache(maxsize=4)
+def _angle_maps(camera: OmniCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bearing, elevation and radius of every pixel, computed once per camera."""
+    grid = camera.pixel_grid()
+    ray = camera.pixel_to_ray(grid)
+    bearing = np.arctan2(ray[..., 1], ray[..., 0])
+    elevation = np.arcsin(np.clip(ray[..., 2], -1.0, 1.0))
+    radius = np.hypot(grid[..., 0] - camera.cx, grid[..., 1] - camera.cy)
+    for a in (bearing, elevation, radius):
+        a.flags.writeable = False
+    return bearing, elevation, radius
+
+
 def region_mask(
     camera: OmniCamera, detection: Detection, params: DoorStateParams
 ) -> tuple[tuple[slice, slice], np.ndarray]:
@@ -99,12 +115,8 @@ def region_mask(
     v0 = int(np.clip(np.floor(uv[:, 1].min()) - pad, 0, camera.height))
     v1 = int(np.clip(np.ceil(uv[:, 1].max()) + pad + 1, 0, camera.height))
     box = (slice(v0, v1), slice(u0, u1))
-    grid = camera.pixel_grid()[box]
-    if grid.size == 0:
-        return box, np.zeros(grid.shape[:2], bool)
-    rel = np.mod(camera.bearing(grid) - b_lo, 2.0 * math.pi)
-    elev = camera.elevation(grid)
-    radius = np.hypot(grid[..., 0] - camera.cx, grid[..., 1] - camera.cy)
+    bearing, elev, radius = (a[box] for a in _angle_maps(camera))
+    rel = np.mod(bearing - b_lo, 2.0 * math.pi)
     mask = (
         (rel <= b_hi - b_lo)
         & (elev >= e_lo)
