@@ -45,7 +45,7 @@ def test_figures_match_the_closed_form_and_upstream_is_shared() -> None:
     )
     from doorbench.evaluate.sweep import _LOADED
 
-    cache: StageCache = _LOADED[source.key][2]
+    cache: StageCache = _LOADED[source.key][1]
     # 3 distinct upstream settings x 5 frames computed; the other weight reuses them.
     assert cache.misses == 15 and cache.hits == 15
     release_worker_state()

@@ -34,7 +34,7 @@ from doorbench.evaluate.tuning import (
 from doorbench.records import DoorLabel, Frame, FrameLabels
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "detect"))
-from scenes import Door, render  # noqa: E402  (the detector tests' geometry-built images)
+from detect_scenes import Door, render  # noqa: E402  (the detector tests' geometry-built images)
 
 CAMERA = OmniCamera()
 QUIET = Execution(progress=False)
@@ -74,8 +74,8 @@ def test_cached_path_equals_recomputing_and_the_detector_itself() -> None:
     evaluator = DoorbenchEvaluator()
     configs = [apply(Params(), g) for g in SPACE.grid()]
     cache = StageCache(100)
-    cached = [evaluator(p, CAMERA, source.frames, cache) for p in configs]
-    fresh = [evaluator(p, CAMERA, source.frames, NoCache()) for p in configs]
+    cached = [evaluator(p, source.load(), cache) for p in configs]
+    fresh = [evaluator(p, source.load(), NoCache()) for p in configs]
     assert cached == fresh
     # upstream ran once per frame for all six configurations; lines once per line setting
     assert cache.misses == 3 * (1 + 3 + 6) and cache.hits > 0

@@ -11,14 +11,13 @@ across processes.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from doorbench.camera import OmniCamera
-from doorbench.evaluate.sweep import InMemoryFrames, StageCache, config_hash, digest
+from doorbench.evaluate.sweep import InMemoryFrames, StageCache, SweepData, config_hash, digest
 from doorbench.records import Frame
 
 
@@ -63,9 +62,8 @@ class ToyEvaluator:
     def group_key(self, params: ToyParams) -> str:
         return digest(params.edges)
 
-    def __call__(
-        self, params: ToyParams, camera: OmniCamera, frames: Sequence[Frame], cache: StageCache
-    ) -> dict[str, float]:
+    def __call__(self, params: ToyParams, data: SweepData, cache: StageCache) -> dict[str, float]:
+        frames = data.frames
         if self.log:
             with Path(self.log).open("a") as f:
                 f.write(config_hash(params) + "\n")

@@ -16,10 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
+from doorbench.evaluate.sweep import SweepData
 from doorbench.params import to_mapping
-from doorbench.records import Frame
 
 Figures = dict[str, float]
 
@@ -107,9 +106,10 @@ class RecordingFrames:
         parts.append("all" if self.indices is None else ",".join(map(str, self.indices)))
         return hashlib.sha256("|".join(parts).encode()).hexdigest()[:20]
 
-    def load(self) -> tuple[OmniCamera, list[Frame]]:
+    def load(self) -> SweepData:
         from doorbench.data.reader import open_recording
 
         recording = open_recording(self.path, labels=self.labels)
         indices: Sequence[int] | None = self.indices
-        return recording.camera, list(recording.frames(indices))
+        frames = list(recording.frames(indices))
+        return SweepData(recording.camera, frames, tuple(recording.areas()))

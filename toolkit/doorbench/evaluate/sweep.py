@@ -41,7 +41,7 @@ from tqdm import tqdm
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
 from doorbench.params import replace_path, to_mapping
-from doorbench.records import Frame
+from doorbench.records import Frame, WallAreas
 
 Figures = dict[str, float]
 
@@ -265,13 +265,23 @@ class NoCache(StageCache):
 # ---- what a sweep is made of ---------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class SweepData:
+    """What every configuration is evaluated on: frames in time order, their camera, and
+    the wall areas' truth of each pass (Lee's classifier; empty if the recording has none)."""
+
+    camera: OmniCamera
+    frames: Sequence[Frame]
+    areas: Sequence[WallAreas] = ()
+
+
 class FrameSource(Protocol):
     """Where a worker gets its frames; ``key`` names them (file, frame subset) for the store."""
 
     @property
     def key(self) -> str: ...
 
-    def load(self) -> tuple[OmniCamera, list[Frame]]: ...
+    def load(self) -> SweepData: ...
 
 
 @dataclass(frozen=True)
@@ -281,13 +291,14 @@ class InMemoryFrames:
     camera: OmniCamera
     frames: tuple[Frame, ...]
     name: str = "in-memory"
+    areas: tuple[WallAreas, ...] = ()
 
     @property
     def key(self) -> str:
         return f"{self.name}:{len(self.frames)}"
 
-    def load(self) -> tuple[OmniCamera, list[Frame]]:
-        return self.camera, list(self.frames)
+    def load(self) -> SweepData:
+        return SweepData(self.camera, self.frames, self.areas)
 
 
 class Evaluator(Protocol):
@@ -298,9 +309,7 @@ class Evaluator(Protocol):
 
     def group_key(self, params: Any) -> str: ...  # configurations sharing it share caches
 
-    def __call__(
-        self, params: Any, camera: OmniCamera, frames: Sequence[Frame], cache: StageCache
-    ) -> Figures: ...
+    def __call__(self, params: Any, data: SweepData, cache: StageCache) -> Figures: ...
 
 
 class ResultStore(Protocol):
@@ -354,18 +363,16 @@ class Outcome:
 # Per-process state of a worker: loaded frames and the stage cache, by source key. Kept
 # across tasks (ProcessPoolExecutor and Dask workers reuse processes); at most two sources
 # (a training and a held-out recording) stay loaded.
-_LOADED: OrderedDict[str, tuple[OmniCamera, list[Frame], StageCache]] = OrderedDict()
+_LOADED: OrderedDict[str, tuple[SweepData, StageCache]] = OrderedDict()
 _LOADING = threading.Lock()
 
 
-def _worker_state(
-    source: FrameSource, cache_entries: int
-) -> tuple[OmniCamera, list[Frame], StageCache]:
+def _worker_state(source: FrameSource, cache_entries: int) -> tuple[SweepData, StageCache]:
     key = source.key
     with _LOADING:
         if key not in _LOADED:
-            camera, frames = source.load()
-            _LOADED[key] = (camera, frames, StageCache(cache_entries or 4 * max(1, len(frames))))
+            data = source.load()
+            _LOADED[key] = (data, StageCache(cache_entries or 4 * max(1, len(data.frames))))
             while len(_LOADED) > 2:
                 _LOADED.popitem(last=False)
         _LOADED.move_to_end(key)
@@ -379,11 +386,11 @@ def release_worker_state() -> None:
 
 def run_batch(batch: Batch) -> list[Outcome]:
     """Evaluate a batch of configurations in this process (the unit of work of a sweep)."""
-    camera, frames, cache = _worker_state(batch.source, batch.cache_entries)
+    data, cache = _worker_state(batch.source, batch.cache_entries)
     out = []
     for config, params in batch.configs:
         t0 = time.perf_counter()
-        figures = batch.evaluator(params, camera, frames, cache)
+        figures = batch.evaluator(params, data, cache)
         out.append(Outcome(config, figures, time.perf_counter() - t0))
     return out
 

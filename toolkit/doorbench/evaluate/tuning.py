@@ -43,6 +43,7 @@ from doorbench.evaluate.sweep import (
     ResultStore,
     SearchSpace,
     StageCache,
+    SweepData,
     apply,
     config_hash,
     digest,
@@ -50,6 +51,7 @@ from doorbench.evaluate.sweep import (
     run_sweep,
 )
 from doorbench.records import Detection, Frame
+from doorbench.report.section import Figure, Section, Table
 
 Level = Literal["detection", "tracking", "bayes"]
 LEVELS: tuple[Level, ...] = ("detection", "tracking", "bayes")
@@ -187,11 +189,38 @@ def tracking_figures(
     }
 
 
-def bayes_figures(params: Any, camera: OmniCamera, frames: Sequence[Frame]) -> Figures:
-    """Figures of the Bayesian classifier's decisions (Lee §3, §4.3)."""
-    from doorbench.bayes.experiment import decision_figures
+def bayes_figures(params: Any, data: SweepData, cache: StageCache) -> Figures:
+    """Figures of the Bayesian classifier's door/wall decisions (Lee §3, §4.3) on the areas
+    of the recording's passes; vertical lines from the configured detector, cached per frame
+    (a classifier sweep runs the detector once)."""
+    from doorbench.bayes.experiment import run_experiment
+    from doorbench.detect.pipeline import vertical_bearings
 
-    return dict(decision_figures(frames, camera, params.bayes))
+    if not data.areas:
+        return {"bayes_accuracy": math.nan, "bayes_areas": 0.0}
+    det = params.detector
+    key = digest((det.edges, det.extractor, det.baselines, det.lines))
+
+    def bearings(frame: Frame, camera: OmniCamera) -> np.ndarray:
+        return cache.get_or_compute(  # type: ignore[no-any-return]
+            ("vertical-bearings", key, frame.index),
+            lambda: vertical_bearings(frame.image, camera, det),
+        )
+
+    use = bearings if params.bayes.vertical_lines == "detector" else None
+    result = run_experiment(data.frames, data.camera, data.areas, params.bayes, use, progress=False)
+    acc, cov = result.accuracy_coverage()
+    rows = result.decided()
+    said, door = rows["decision"] == "door", rows["truth"] == "door"
+    tp, fp, fn = int((said & door).sum()), int((said & ~door).sum()), int((~said & door).sum())
+    return {
+        "bayes_areas": float(len(rows)),
+        "bayes_accuracy": acc.value if acc.value is not None else math.nan,
+        "bayes_coverage": cov.value if cov.value is not None else math.nan,
+        "bayes_precision": _ratio(tp, tp + fp),
+        "bayes_recall": _ratio(tp, tp + fn),
+        "bayes_f1": f1_score(tp, fp, fn),
+    }
 
 
 @dataclass(frozen=True)
@@ -210,14 +239,14 @@ class DoorbenchEvaluator:
         det = params.detector
         return digest((det.edges, det.extractor, det.baselines)) + digest(det.lines) + digest(det)
 
-    def __call__(
-        self, params: Any, camera: OmniCamera, frames: Sequence[Frame], cache: StageCache
-    ) -> Figures:
-        figures, detections = detection_figures(params, camera, frames, cache, self.floors)
+    def __call__(self, params: Any, data: SweepData, cache: StageCache) -> Figures:
+        figures, detections = detection_figures(
+            params, data.camera, data.frames, cache, self.floors
+        )
         if "tracking" in self.levels:
-            figures |= tracking_figures(params, frames, detections)
+            figures |= tracking_figures(params, data.frames, detections)
         if "bayes" in self.levels:
-            figures |= bayes_figures(params, camera, frames)
+            figures |= bayes_figures(params, data, cache)
         return figures
 
 
@@ -431,3 +460,105 @@ def tune(
         has_holdout=holdout is not None,
         execution=execution.describe(),
     )
+
+
+# ---- report section --------------------------------------------------------------------------
+def _png(fig: Any) -> bytes:
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _figures(result: TuneResult) -> list[Figure]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    obj = result.objective.figure
+    t = result.table
+    train = t[(t.split == "train") & ~t.paper_default]
+    fig, ax = plt.subplots(figsize=(5.5, 3.0))
+    y = train[obj].astype(float).to_numpy()
+    ax.plot(np.arange(1, len(y) + 1), y, "o", markersize=3, label="configuration")
+    ax.plot(np.arange(1, len(y) + 1), np.maximum.accumulate(y), "-", label="best so far")
+    paper = result.score(config_hash(result.base)[:12], "train")
+    if paper is not None:
+        ax.axhline(paper, color="k", linestyle="--", linewidth=1, label="paper defaults")
+    ax.set_xlabel("configuration (in search order)")
+    ax.set_ylabel(result.objective.name)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    caption = f"{result.objective.name} of every configuration on the training frames."
+    out = [Figure(_png(fig), caption)]
+    if result.has_holdout:
+        held = t[t.split == "holdout"]
+        both = held.merge(_train(t), on="config", suffixes=("_holdout", "_train"))
+        fig, ax = plt.subplots(figsize=(5.5, 3.0))
+        x = np.arange(len(both))
+        ax.bar(x - 0.2, both[f"{obj}_train"], 0.4, label="training")
+        ax.bar(x + 0.2, both[f"{obj}_holdout"], 0.4, label="held-out")
+        ax.set_xticks(x, [("paper " if d else "") + c[:6] for c, d in
+                          zip(both.config, both.paper_default_holdout, strict=True)],
+                      rotation=30, fontsize=7)  # fmt: skip
+        ax.set_ylabel(result.objective.name)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3, axis="y")
+        out.append(Figure(_png(fig), "Training against held-out score of the best configurations "
+                          "and the paper defaults: a large drop means over-fitting."))  # fmt: skip
+    return out
+
+
+def _train(table: pd.DataFrame) -> pd.DataFrame:
+    return table[table.split == "train"]
+
+
+def sections(result: TuneResult) -> list[Section]:
+    """The tuning section: what was searched, the best configurations on both splits."""
+    obj = result.objective.figure
+    t = result.table
+    train = _train(t).sort_values(obj, ascending=False, kind="stable")
+    held = t[t.split == "holdout"].set_index("config")[obj] if result.has_holdout else None
+    top = train.head(10)
+    rows = []
+    for _, r in top.iterrows():
+        row = {"config": r.config, **{n: r[n] for n in result.space.names}}
+        row[f"{result.objective.name} (train)"] = f"{r[obj]:.3f}"
+        if held is not None:
+            row[f"{result.objective.name} (held-out)"] = (
+                f"{held[r.config]:.3f}" if r.config in held.index else "–"
+            )
+        row["paper defaults"] = "yes" if r.paper_default else ""
+        rows.append(row)
+    best_train = result.score(result.best_hash, "train")
+    paper_hash = config_hash(result.base)[:12]
+    paper_train = result.score(paper_hash, "train")
+    paras = [
+        f"Objective {result.objective.name} ({obj}), {result.settings.method} search over "
+        f"{', '.join(result.space.names)}: {len(train) - int(train.paper_default.sum())} "
+        f"configurations on {result.execution}.",
+        f"Best on the training frames: {result.best_hash} with {best_train:.3f}; the paper "
+        f"defaults give {paper_train:.3f}." if best_train is not None and paper_train is not None
+        else "",
+    ]
+    if held is not None and result.best_hash in held.index and paper_hash in held.index:
+        gap = (best_train or 0.0) - float(held[result.best_hash])
+        paras.append(
+            f"Held-out: the best configuration scores {held[result.best_hash]:.3f} "
+            f"(training minus held-out: {gap:+.3f}), the paper defaults "
+            f"{held[paper_hash]:.3f}."
+        )
+    return [
+        Section(
+            id="tuning",
+            title="Threshold tuning",
+            paragraphs=tuple(p for p in paras if p),
+            tables=(Table(pd.DataFrame(rows), "The ten best configurations (training frames)."),),
+            figures=tuple(_figures(result)),
+        )
+    ]
