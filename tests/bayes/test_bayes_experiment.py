@@ -10,12 +10,17 @@ import math
 
 import numpy as np
 import pytest
-from bayes_scenes import WALL_Y, corridor, scan_from
+from bayes_scenes import DOOR_HALF, DOORS, WALL_Y, bearings_of, corridor, scan_from
 
-from doorbench.bayes.experiment import run_experiment, sections
+from doorbench.bayes.experiment import (
+    decision_figures,
+    run_experiment,
+    sections,
+    truth_from_labels,
+)
 from doorbench.bayes.params import BayesParams
 from doorbench.camera import OmniCamera
-from doorbench.records import Frame, FrameLabels, Pose2D, WallArea, WallAreas
+from doorbench.records import DoorLabel, Frame, FrameLabels, Pose2D, WallArea, WallAreas
 from doorbench.report.section import Section
 
 
@@ -58,12 +63,21 @@ def _frames(pass_index: int, open_doors: set[str], start: int) -> list[Frame]:
             start + i,
             start + i,
             image,
-            FrameLabels(sequence="two-pass", pass_index=pass_index),
+            _labels(p, pass_index, open_doors),
             scan=scan_from(p, segs),
             ground_truth=p,
         )
         for i, p in enumerate(poses)
     ]
+
+
+def _labels(pose: Pose2D, pass_index: int, open_doors: set[str]) -> FrameLabels:
+    doors = []
+    for name, c in DOORS.items():
+        b = bearings_of([(c - DOOR_HALF, WALL_Y), (c + DOOR_HALF, WALL_Y)], pose)
+        state = "open" if name in open_doors else "closed"
+        doors.append(DoorLabel(name, (float(b[0]), float(b[1])), state=state))
+    return FrameLabels(doors=tuple(doors), sequence="two-pass", pass_index=pass_index)
 
 
 def _p(q: list[float]) -> float:
@@ -112,3 +126,24 @@ def test_door_that_opens_becomes_a_door_and_the_other_stays_possible() -> None:
     assert any(
         f.png.startswith(b"\x89PNG") for s in secs for sub in s.subsections for f in sub.figures
     )
+
+
+def test_doors_located_from_labels_and_decision_figures_by_hand() -> None:
+    frames = _frames(0, set(), 0) + _frames(1, {"A"}, 100)
+    located = truth_from_labels(frames, BayesParams())
+    assert [(t.pass_index, [a.id for a in t.areas]) for t in located] == [
+        (0, ["A", "B"]),
+        (1, ["A", "B"]),
+    ]
+    for t in located:
+        for a in t.areas:
+            xs = sorted((a.x0, a.x1))
+            assert xs == pytest.approx([DOORS[a.id] - DOOR_HALF, DOORS[a.id] + DOOR_HALF], abs=0.02)
+            assert (a.y0, a.y1) == pytest.approx((WALL_Y, WALL_Y), abs=0.02)
+    truth = [_truth(0, set()), _truth(1, {"A"})]
+    figs = decision_figures(frames, OmniCamera(), BayesParams(vertical_lines="truth"), truth)
+    # only A on the second pass is decided "door": precision 1/1, recall 1/4, F1 2/5
+    assert figs["bayes_precision"] == pytest.approx(1.0)
+    assert figs["bayes_recall"] == pytest.approx(0.25)
+    assert figs["bayes_f1"] == pytest.approx(2 * 1 / (1 + 4))
+    assert figs["bayes_accuracy"] == pytest.approx(1.0)

@@ -27,8 +27,12 @@ from doorbench.bayes.areas import (
     TrackedArea,
     match_by_overlap,
     overlap_iou,
+    range_at,
+    scan_points,
     segment_areas,
     to_robot,
+    to_world,
+    wrap,
 )
 from doorbench.bayes.features import depth_sign, detect_knob, pass_features
 from doorbench.bayes.fit import compare_with_paper
@@ -628,3 +632,97 @@ def sections(result: BayesResult) -> list[Section]:
             )
         )
     return [Section("bayes", title, paragraphs=intro + _readings(p), subsections=tuple(subs))]
+
+
+# ---- for the tuner: figures of one configuration on in-memory frames -------------------------
+def truth_from_labels(frames: Sequence[Frame], params: BayesParams) -> list[WallAreas]:
+    """Door areas located from the frames' door labels, for frames without ``WallAreas``.
+
+    Each labelled door whose two posts are visible is put in the world frame with the scan
+    range at its post bearings and the ground-truth pose; a door's segment is the median over
+    the frames of its pass. Only doors: every other area is then a wall.
+    """
+    posts: dict[tuple[str, int, str], list[np.ndarray]] = {}
+    states: dict[tuple[str, int, str], str] = {}
+    for f in frames:
+        if f.labels is None or f.ground_truth is None or f.scan is None:
+            continue
+        b, r = scan_points(f.scan, params.max_range_m)
+        order = np.argsort(b)
+        for door in f.labels.doors:
+            if not all(door.post_visible):
+                continue
+            ranges = [range_at(b[order], r[order], float(wrap(pb))) for pb in door.post_bearing]
+            if not all(np.isfinite(ranges)):
+                continue
+            local = np.array(
+                [
+                    [q * np.cos(pb), q * np.sin(pb)]
+                    for q, pb in zip(ranges, door.post_bearing, strict=True)
+                ]
+            )
+            key = (f.labels.sequence, f.labels.pass_index, door.id)
+            posts.setdefault(key, []).append(to_world(local, f.ground_truth))
+            states[key] = door.state
+    by_pass: dict[PassKey, list[WallArea]] = {}
+    for (seq, pas, ident), segs in sorted(posts.items()):
+        e = np.median(np.stack(segs), axis=0)
+        width = float(np.linalg.norm(e[1] - e[0]))
+        area = WallArea(
+            ident,
+            e[0, 0],
+            e[0, 1],
+            e[1, 0],
+            e[1, 1],
+            width,
+            float("nan"),
+            True,
+            ident,
+            states[(seq, pas, ident)],
+            -1,
+            False,
+        )
+        by_pass.setdefault((seq, pas), []).append(area)
+    return [WallAreas(0, s, p, tuple(a)) for (s, p), a in sorted(by_pass.items())]
+
+
+def decision_figures(
+    frames: Sequence[Frame],
+    camera: OmniCamera,
+    params: BayesParams,
+    truth: Sequence[WallAreas] | None = None,
+    detector_params: Any = None,
+) -> dict[str, float]:
+    """Precision, recall, F1 of "door" decisions and accuracy of sure ones (NaN if undefined).
+
+    Without ``truth`` the doors come from the frames' labels (:func:`truth_from_labels`)
+    and every other area counts as a wall.
+    """
+    walls_by_default = truth is None
+    truth = truth_from_labels(frames, params) if truth is None else truth
+    bearings = detector_bearings(detector_params) if params.vertical_lines == "detector" else None
+    result = run_experiment(frames, camera, truth, params, bearings, progress=False)
+    if walls_by_default and not result.areas.empty:
+        result.areas.loc[result.areas["truth"] == "", "truth"] = "wall"
+    rows = result.decided() if not result.areas.empty else pd.DataFrame()
+    if rows.empty:
+        return dict.fromkeys(
+            ("bayes_precision", "bayes_recall", "bayes_f1", "bayes_accuracy"), float("nan")
+        )
+    said_door = rows["decision"] == "door"
+    is_door = rows["truth"] == "door"
+    tp = int((said_door & is_door).sum())
+    precision = tp / int(said_door.sum()) if said_door.any() else float("nan")
+    recall = tp / int(is_door.sum()) if is_door.any() else float("nan")
+    f1 = (
+        2 * tp / (int(said_door.sum()) + int(is_door.sum()))
+        if (said_door | is_door).any()
+        else float("nan")
+    )
+    acc, _ = result.accuracy_coverage()
+    return {
+        "bayes_precision": precision,
+        "bayes_recall": recall,
+        "bayes_f1": f1,
+        "bayes_accuracy": float("nan") if acc.value is None else acc.value,
+    }

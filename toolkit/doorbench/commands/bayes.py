@@ -1,0 +1,85 @@
+"""``doorbench bayes``: Lee et al.'s Bayesian door/wall classifier on a recording (§4.3)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import re
+from pathlib import Path
+
+from doorbench import config
+from doorbench.bayes.experiment import evaluate_recording, sections
+from doorbench.bayes.params import Tables
+from doorbench.commands.eval import write_metrics
+from doorbench.data.reader import open_recording
+from doorbench.params import load_yaml
+from doorbench.report.html import write_html
+from doorbench.report.pdf import write_pdf
+from doorbench.report.section import Section
+
+HELP = "Lee et al.'s Bayesian door/wall classifier: p(door) and entropy before/after doors open"
+DESCRIPTION = """\
+Divide the walls into areas by vertical lines (the omni detector's, or the truth areas'
+ends with --vertical-lines truth), measure Lee's five features (width, door frames, depth
+difference, door knob, open/close change) per area and pass, and compute p(door), entropy
+and the door / wall / possible-door decision. Writes to --out: metrics.json, areas.csv (one
+row per area and pass, with its truth), comparison.csv (first vs second pass), threshold.csv
+(accuracy and coverage against the entropy threshold), the figures as PNG, and report.html
+and report.pdf of the same sections.
+
+examples:
+  doorbench bayes data/default.mcap --out reports/bayes
+  doorbench bayes my.mcap --tables my_tables.yaml --entropy-threshold 0.3 --out reports/my
+"""
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("recording", type=Path, help="MCAP recording with scans and /doors/areas")
+    p.add_argument("--labels", type=Path, help="external labels (JSON Lines)")
+    p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
+    p.add_argument("--tables", type=Path, help="Tables 2-6 replacement (keys of tables.yaml)")
+    p.add_argument("--vertical-lines", choices=("detector", "truth"), help="area boundaries")
+    p.add_argument("--entropy-threshold", type=float, help="decision threshold (bits)")
+    p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def _figures(secs: list[Section]) -> list[tuple[str, bytes]]:
+    out = []
+    for s in secs:
+        for i, f in enumerate(s.figures, 1):
+            out.append((f"{s.id}-{i}.png", f.png))
+        out += _figures(list(s.subsections))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    params = config.load(args.params) if args.params else config.Params()
+    bayes = params.bayes
+    if args.tables:
+        bayes = dataclasses.replace(bayes, tables=load_yaml(Tables, args.tables))
+    if args.vertical_lines:
+        bayes = dataclasses.replace(bayes, vertical_lines=args.vertical_lines)
+    if args.entropy_threshold is not None:
+        bayes = dataclasses.replace(bayes, entropy_threshold=args.entropy_threshold)
+    recording = open_recording(args.recording, labels=args.labels)
+    result = evaluate_recording(recording, bayes, params.detector, progress=not args.no_progress)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    secs = sections(result)
+    write_metrics(out / "metrics.json", {"bayes": result.to_json()})
+    result.areas.to_csv(out / "areas.csv", index=False)
+    result.comparison.to_csv(out / "comparison.csv", index=False)
+    result.threshold_curve().to_csv(out / "threshold.csv", index=False)
+    for name, png in _figures(secs):
+        (out / re.sub(r"[^a-z0-9.-]", "-", name)).write_bytes(png)
+    meta = [("recording", str(args.recording)), ("vertical lines", bayes.vertical_lines)]
+    title = f"doorbench bayes: {args.recording.name}"
+    write_html(out / "report.html", title, secs, meta)
+    write_pdf(out / "report.pdf", title, secs, meta)
+    acc, cov = result.accuracy_coverage()
+    print(
+        f"{len(result.areas)} areas; accuracy {acc}, coverage {cov} at entropy threshold "
+        f"{bayes.entropy_threshold:g}; wrote {out}"
+    )
+    return 0
