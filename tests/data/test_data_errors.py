@@ -177,3 +177,9 @@ def test_labels_from_recording_round_trip(tmp_path: Path) -> None:
     assert list(open_recording(written.path).labels()) == [
         (f.stamp_ns, f.labels) for f in written.frames
     ]
+
+
+def test_frame_index_out_of_range(tmp_path: Path) -> None:
+    written = write_recording(tmp_path / "r.mcap", 3)
+    with pytest.raises(DoorbenchError, match=r"frame index out of range: 1\.\.3 requested.*0\.\.2"):
+        list(open_recording(written.path).frames([1, 3]))

@@ -16,29 +16,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import cv2
 import numpy as np
 
 from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
+from doorbench.data.assembly import SIDE_STREAMS, FrameAssembler, PendingImage
 from doorbench.data.damage import Damage, SkippedFrame
 from doorbench.data.jsonl import read_labels
 from doorbench.data.mcapscan import Block, Layout, block_bytes, messages_of, scan
-from doorbench.data.pairing import NearestWindow
 from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
 from doorbench.errors import DoorbenchError
 from doorbench.records import Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
-
-SIDE_STREAMS = ("odom", "scan", "ground_truth")
-
-
-@dataclass
-class _Pending:
-    index: int
-    stamp_ns: int
-    log_time: int
-    fmt: str
-    data: np.ndarray
 
 
 @dataclass
@@ -150,9 +138,7 @@ class Recording:
             try:
                 yield log_time, m.deserialize(payload, types[channel])
             except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
-                self.damage.notes.append(
-                    f"{topic} record {index} (log time {log_time} ns) does not parse: {exc}"
-                )
+                self._note(f"{topic} record {index} (log time {log_time} ns) does not parse: {exc}")
 
     def _typename(self, channel_id: int) -> str:
         schema = self.layout.schemas.get(self.layout.channels[channel_id].schema_id)
@@ -171,7 +157,7 @@ class Recording:
             try:
                 yield m.frame_labels(msg)
             except ValueError as exc:
-                self.damage.notes.append(f"{self.topics.labels}: label does not parse: {exc}")
+                self._note(f"{self.topics.labels}: label does not parse: {exc}")
 
     # ---- frames ---------------------------------------------------------------------------
     def frames(self, indices: Sequence[int] | None = None) -> Iterator[Frame]:
@@ -181,7 +167,12 @@ class Recording:
         if indices is None:
             yield from self._frames(self._order, 0, None)
             return
-        wanted = set(int(i) for i in indices)
+        wanted = {int(i) for i in indices}
+        if wanted and (min(wanted) < 0 or max(wanted) >= len(self)):
+            raise DoorbenchError(
+                f"{self.path}: frame index out of range: {min(wanted)}..{max(wanted)} "
+                f"requested, the recording has frames 0..{len(self) - 1}"
+            )
         for blocks, first in self._runs(wanted):
             yield from self._frames(blocks, first, wanted)
 
@@ -229,89 +220,45 @@ class Recording:
         for name in ("image", "labels", *SIDE_STREAMS):
             for ch in self.channel_ids(getattr(t, name)):
                 kinds[ch] = name
-        tol = int(self.tolerance_s * 1e9)
-        delay = int(self.max_delay_s * 1e9)
-        windows: dict[str, NearestWindow[Any]] = {k: NearestWindow(tol) for k in SIDE_STREAMS}
-        present = {k for k in SIDE_STREAMS if self.has_topic(getattr(t, k))}
-        has_labels = self.external_labels is not None or self.has_topic(t.labels)
-        labels: dict[int, FrameLabels | str] = {}
-        pending: list[_Pending] = []
+
+        def skip(p: PendingImage, stream: str, reason: str) -> None:
+            topic = getattr(t, stream)
+            where = f"{self.path}: {topic} record at log time {p.log_time} ns"
+            text = reason if reason.startswith(str(self.path)) else f"{where}: {reason}"
+            self.damage.skipped[p.index] = SkippedFrame(p.index, p.stamp_ns, topic, text)
+
+        assembler = FrameAssembler(
+            tolerance_ns=int(self.tolerance_s * 1e9),
+            max_delay_ns=int(self.max_delay_s * 1e9),
+            sides={k for k in SIDE_STREAMS if self.has_topic(getattr(t, k))},
+            has_labels=self.external_labels is not None or self.has_topic(t.labels),
+            external=self.external_labels,
+            wanted=wanted,
+            skip=skip,
+        )
         index = first - 1
-
-        def emit(p: _Pending) -> Frame | None:
-            found = {k: windows[k].nearest(p.stamp_ns) for k in SIDE_STREAMS}
-            flags = tuple(
-                f"no-{k.replace('_', '-')}-within-tolerance"
-                for k in SIDE_STREAMS
-                if k in present and found[k] is None
-            )
-            label = self.external_labels.get(p.stamp_ns) if self.external_labels else None
-            if label is None and has_labels:
-                infile = labels.get(p.stamp_ns)
-                if isinstance(infile, str):
-                    self._skip(p, t.labels, infile)
-                    return None
-                label = infile
-                if label is None:
-                    flags += ("no-labels-for-stamp",)
-            image = cv2.imdecode(p.data, cv2.IMREAD_UNCHANGED)
-            if image is None or image.dtype != np.uint8:
-                what = "does not decode" if image is None else f"is {image.dtype}, not 8-bit"
-                reason = f"{p.fmt or 'compressed'} image {what}"
-                self._skip(
-                    p,
-                    t.image,
-                    f"{self.path}: {t.image} record at log time {p.log_time} ns: {reason}",
-                )
-                return None
-            if image.ndim == 3 and image.shape[2] == 4:
-                image = cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
-            return Frame(
-                index=p.index,
-                stamp_ns=p.stamp_ns,
-                image=image,
-                labels=label,
-                odom=found["odom"],
-                scan=found["scan"],
-                ground_truth=found["ground_truth"],
-                flags=flags,
-            )
-
-        def ready(horizon: int | None) -> Iterator[Frame]:
-            while pending and (horizon is None or pending[0].stamp_ns + tol < horizon):
-                p = pending.pop(0)
-                if wanted is None or p.index in wanted:
-                    frame = emit(p)
-                    if frame is not None:
-                        yield frame
-            if horizon is None:
-                return
-            oldest = pending[0].stamp_ns if pending else horizon
-            for w in windows.values():
-                w.prune(oldest)
-            for stamp in [s for s in labels if s < oldest - tol]:
-                del labels[stamp]
-
         for channel, log_time, payload in self.raw_messages(set(kinds), blocks):
             kind = kinds[channel]
             decoded = self._decode(kind, channel, log_time, payload)
             if kind == "image":
                 index += 1
                 if isinstance(decoded, str):
-                    self.damage.skipped[index] = SkippedFrame(index, log_time, t.image, decoded)
+                    skip(PendingImage(index, log_time, log_time, "", np.empty(0)), kind, decoded)
                 else:
-                    stamp, fmt, data = decoded
-                    pending.append(_Pending(index, stamp, log_time, fmt, data))
+                    assembler.add_image(PendingImage(index, decoded[0], log_time, *decoded[1:]))
             elif kind == "labels":
-                if isinstance(decoded, str):
-                    labels[log_time] = decoded
-                else:
-                    stamp, value = decoded
-                    labels[stamp] = value
-            elif not isinstance(decoded, str):
-                windows[kind].add(decoded[0], decoded[1])
-            yield from ready(log_time - delay)
-        yield from ready(None)
+                stamp, value = (log_time, decoded) if isinstance(decoded, str) else decoded
+                assembler.add_labels(stamp, value)
+            elif isinstance(decoded, str):
+                self._note(decoded)
+            else:
+                assembler.add_side(kind, *decoded)
+            yield from assembler.ready(log_time)
+        yield from assembler.finish()
+
+    def _note(self, text: str) -> None:
+        if text not in self.damage.notes:
+            self.damage.notes.append(text)
 
     def _decode(self, kind: str, channel: int, log_time: int, payload: memoryview) -> Any:
         """Typed content of one record, or a sentence saying why it is unusable."""
@@ -336,9 +283,6 @@ class Recording:
             return stamp, pose
         except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
             return f"{self.path}: {topic} record at log time {log_time} ns does not parse ({exc})"
-
-    def _skip(self, p: _Pending, topic: str, reason: str) -> None:
-        self.damage.skipped[p.index] = SkippedFrame(p.index, p.stamp_ns, topic, reason)
 
 
 def open_recording(
