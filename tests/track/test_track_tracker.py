@@ -102,3 +102,17 @@ def test_a_second_detection_of_a_tracked_door_is_a_duplicate():
     assert len(result.tracks) == 1
     assert result.frames[3].track_of_detection == (0, 0)
     assert result.tracks[0].detection_in(3) == 0  # the closer one is the track's
+
+
+def test_track_begun_from_the_other_post_takes_the_full_door():
+    # frames 0-2 see only post 1, reported in slot 0; then the whole door
+    frames = []
+    for i, p in enumerate(corridor(40)):
+        d = door(p)
+        if i < 3:
+            d = Detection("h", (True, False), (d.post_bearing[1], 0.0))
+        frames.append((i, i, p, [d]))
+    result = track_sequence(frames)
+    assert len(result.tracks) == 1 and len(result.tracks[0].frames) == 40
+    last = result.estimate_rows()[-1]  # and its EKF has the door frame the right way round
+    assert (last["x"], last["y"]) == pytest.approx((0.05 * 39 - 3.0, -1.5), abs=1e-6)

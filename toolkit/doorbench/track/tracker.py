@@ -186,17 +186,27 @@ def _ordered(det: Detection) -> list[tuple[int, float]]:
     return posts
 
 
-def _pairing(track: _Live, det: Detection) -> tuple[float, list[tuple[int, float]]]:
-    """Cost (rad, the largest bearing error) and (track slot, bearing) pairs of a detection."""
+Pairing = tuple[float, list[tuple[int, float]], bool]
+
+
+def _pairing(track: _Live, det: Detection) -> Pairing:
+    """Cost (rad, the largest bearing error), (track slot, bearing) pairs, and whether the
+    track's posts must be swapped first (a track begun from one post may hold the door's
+    other post in its slot)."""
     posts = _ordered(det)
-    choices = [[(slot, posts[0][1])] for slot in (0, 1)] if len(posts) == 1 else [posts]
-    best: tuple[float, list[tuple[int, float]]] = (math.inf, [])
-    for pairs in choices:
-        errs = [
-            abs(wrap(b - pb)) for slot, b in pairs if (pb := track.posts[slot].bearing) is not None
-        ]
+    known = [p.bearing for p in track.posts]
+    if len(posts) == 1:
+        options = [([(slot, posts[0][1])], False) for slot in (0, 1)]
+    else:
+        options = [(posts, False)]
+        if (known[0] is None) != (known[1] is None):
+            options.append((posts, True))
+    best: Pairing = (math.inf, [], False)
+    for pairs, swap in options:
+        ref = known[::-1] if swap else known
+        errs = [abs(wrap(b - pb)) for slot, b in pairs if (pb := ref[slot]) is not None]
         if errs and max(errs) < best[0]:
-            best = (max(errs), pairs)
+            best = (max(errs), pairs, swap)
     return best
 
 
@@ -265,19 +275,22 @@ def track_sequence(
         for t in live:
             _predict_bearings(t, odom, prev_odom)
         cost = np.full((len(live), len(detections)), _INFEASIBLE)
-        pairs: dict[tuple[int, int], list[tuple[int, float]]] = {}
+        pairs: dict[tuple[int, int], Pairing] = {}
         for i, t in enumerate(live):
             for j, det in enumerate(detections):
-                c, pr = _pairing(t, det)
-                if c <= gate:
-                    cost[i, j], pairs[i, j] = c, pr
+                pairing = _pairing(t, det)
+                if pairing[0] <= gate:
+                    cost[i, j], pairs[i, j] = pairing[0], pairing
         rows, cols = linear_sum_assignment(cost) if cost.size else ([], [])
         owner = {int(j): int(i) for i, j in zip(rows, cols, strict=True) if (i, j) in pairs}
         track_of: list[int] = []
         fresh: dict[int, list[np.ndarray | None]] = {}
         for j, det in enumerate(detections):
             if j in owner:
-                t, chosen = live[owner[j]], pairs[owner[j], j]
+                t = live[owner[j]]
+                _, chosen, swap = pairs[owner[j], j]
+                if swap:
+                    t.posts = (t.posts[1], t.posts[0])
             elif gated := [i for i in range(len(live)) if (i, j) in pairs]:
                 # a second detection of a door whose track took another: a duplicate, named
                 # after the nearest such track and not tracked on its own
