@@ -144,7 +144,7 @@ def evaluate(
     def images(indices: Sequence[int]) -> dict[int, np.ndarray]:
         return {f.index: f.image for f in rec.frames(list(indices))}
 
-    sections = build_sections(ReportInput(ev, recording, labels, images))
+    sections = build_sections(ReportInput(ev, recording, labels, images, progress))
     ev.metrics["figures"] = figure_index(sections)
     ev.metrics["sections"] = [
         {"id": s.id, "title": s.title, "skipped": s.skipped} for s in sections

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from doorbench.errors import DoorbenchError
 from doorbench.evaluate.metrics import (
     PAPER_FALSE_NEGATIVES,
     PAPER_FALSE_POSITIVES,
@@ -49,6 +50,7 @@ class ReportInput:
     recording: Path
     labels: Path | None = None
     images: ImageLoader | None = None
+    progress: bool = False
 
 
 SectionProvider = Callable[[ReportInput], list[Section]]
@@ -513,27 +515,71 @@ def door_state(inp: ReportInput) -> list[Section]:
 
 
 # ---- other parts' sections ------------------------------------------------------------------
-def external(module: str, section_id: str, title: str) -> SectionProvider:
-    """A provider calling ``module.sections(recording=..., params=..., labels=...)``; a
-    skipped section with the reason when it is not installed or fails on bad input."""
+def _hook(module: str, name: str) -> tuple[Callable[..., Any] | None, str]:
+    """A function of another part, or None and the reason it is not there."""
+    try:
+        return getattr(importlib.import_module(module), name), ""
+    except (ImportError, AttributeError) as exc:
+        return None, f"{module}.{name} is not available ({exc})"
 
-    def provide(inp: ReportInput) -> list[Section]:
-        try:
-            mod = importlib.import_module(module)
-        except ImportError as exc:
-            return [Section(section_id, title, skipped=f"{module} is not available ({exc})")]
-        from doorbench.errors import DoorbenchError
 
-        try:
-            return list(
-                mod.sections(
-                    recording=inp.recording, params=inp.evaluation.dataset.params, labels=inp.labels
-                )
+BAYES_TITLE = "Bayesian door/wall classifier (Lee et al.)"
+CHOICES_TITLE = "The papers' threshold choices on measured curves"
+
+
+def bayes(inp: ReportInput) -> list[Section]:
+    """Lee §4.3 on this recording (``doorbench.bayes.experiment``); it needs range scans and
+    the wall-area truth (``/doors/areas``)."""
+    ev = inp.evaluation
+    if not ev.frames.has_scan.any():
+        return [
+            Section(
+                "bayes",
+                BAYES_TITLE,
+                skipped="the recording has no range scans (Lee §3 "
+                "measures area depth and width with the range sensor)",
             )
-        except DoorbenchError as exc:
-            return [Section(section_id, title, skipped=str(exc))]
+        ]
+    if not ev.dataset.topics.get("/doors/areas"):
+        return [
+            Section(
+                "bayes",
+                BAYES_TITLE,
+                skipped="the recording has no wall-area truth "
+                "(/doors/areas) to score the classifier against",
+            )
+        ]
+    run, why = _hook("doorbench.bayes.experiment", "evaluate_recording")
+    make, why2 = _hook("doorbench.bayes.experiment", "sections")
+    if run is None or make is None:
+        return [Section("bayes", BAYES_TITLE, skipped=why or why2)]
+    from doorbench.data.reader import open_recording
 
-    return provide
+    params = ev.dataset.params
+    try:
+        rec = open_recording(inp.recording, labels=inp.labels)
+        return list(make(run(rec, params.bayes, params.detector, progress=inp.progress)))
+    except DoorbenchError as exc:
+        return [Section("bayes", BAYES_TITLE, skipped=str(exc))]
+
+
+def papers_choices(inp: ReportInput) -> list[Section]:
+    """The threshold sweeps of ``doorbench tune --papers-choices``, when a finished sweep is
+    stored (``papers_choices.stored_sections``); too long to run inside ``make eval``."""
+    stored, why = _hook("doorbench.evaluate.papers_choices", "stored_sections")
+    if stored is None:
+        return [Section("papers-choices", CHOICES_TITLE, skipped=why)]
+    found = stored(inp.recording, inp.evaluation.dataset.params)
+    if not found:
+        return [
+            Section(
+                "papers-choices",
+                CHOICES_TITLE,
+                skipped="no finished sweep stored for "
+                "this recording: run `make tune` (doorbench tune --papers-choices)",
+            )
+        ]
+    return list(found)
 
 
 PROVIDERS: tuple[SectionProvider, ...] = (
@@ -542,12 +588,8 @@ PROVIDERS: tuple[SectionProvider, ...] = (
     baselines,
     multiframe,
     door_state,
-    external("doorbench.bayes.experiment", "bayes", "Bayesian door/wall classifier (Lee et al.)"),
-    external(
-        "doorbench.evaluate.papers_choices",
-        "papers-choices",
-        "The papers' choices on measured curves",
-    ),
+    bayes,
+    papers_choices,
 )
 
 

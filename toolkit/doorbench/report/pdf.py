@@ -39,7 +39,10 @@ _CAPTION = ParagraphStyle("caption", parent=_STYLES["BodyText"], fontSize=8, tex
 _SKIPPED = ParagraphStyle(
     "skipped", parent=_STYLES["BodyText"], backColor=colors.HexColor("#fff6e5")
 )
-_HEADINGS = {2: _STYLES["Heading1"], 3: _STYLES["Heading2"], 4: _STYLES["Heading3"]}
+_HEADINGS = {
+    level: ParagraphStyle(f"h{level}", parent=_STYLES[name], keepWithNext=1)
+    for level, name in ((2, "Heading1"), (3, "Heading2"), (4, "Heading3"))
+}
 
 
 class _Heading(Paragraph):
@@ -77,7 +80,7 @@ def _table(t: ReportTable, width: float) -> Flowable:
 
 def _figure(f: Figure, width: float) -> Flowable:
     w, h = ImageReader(io.BytesIO(f.png)).getSize()
-    scale = min(width / w, 11 * cm / h, 72 / 110)  # natural size at the figures' dpi
+    scale = min(width / w, 8.5 * cm / h, 72 / 110)  # natural size at the figures' dpi
     image = Image(io.BytesIO(f.png), width=w * scale, height=h * scale)
     return KeepTogether([image, Paragraph(escape(f.caption), _CAPTION), Spacer(1, 8)])
 

@@ -1,0 +1,131 @@
+"""The reports of `doorbench eval` on a small recording: escaped, complete, the same in HTML
+and PDF, and readable in a real browser."""
+
+import json
+import shutil
+import subprocess
+from html.parser import HTMLParser
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+from eval_recording import write_recording
+
+from doorbench.commands.eval import evaluate
+from doorbench.config import Params
+from doorbench.report.html import render_html
+from doorbench.report.pdf import render_pdf
+from doorbench.report.section import Section, Table
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("report")
+    rec = write_recording(root / "small.mcap", frames=6)
+    evaluate(rec, root / "out", Params(), workers=1, progress=False)
+    return root / "out"
+
+
+def titles(report: Path) -> list[str]:
+    """Section titles as metrics.json lists them (top level)."""
+    return [s["title"] for s in json.loads((report / "metrics.json").read_text())["sections"]]
+
+
+class _Text(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.text: list[str] = []
+        self.tags: list[str] = []
+
+    def handle_starttag(self, tag, attrs) -> None:
+        self.tags.append(tag)
+
+    def handle_data(self, data: str) -> None:
+        self.text.append(data)
+
+
+def test_all_outputs_are_written(report: Path) -> None:
+    for name in ("metrics.json", "report.html", "report.pdf", "frames.csv", "labels.csv",
+                 "detections.csv", "matches.csv", "params.yaml"):  # fmt: skip
+        assert (report / name).stat().st_size > 0, name
+    matches = pd.read_csv(report / "matches.csv")
+    assert set(matches.outcome) <= {"tp", "fp", "fn", "ignored"}
+
+
+def test_dataset_strings_are_escaped(report: Path) -> None:
+    html = (report / "report.html").read_text()
+    parser = _Text()
+    parser.feed(html)
+    assert "script" not in parser.tags  # the description's <script> is not markup
+    assert "test &lt;script&gt;alert(1)&lt;/script&gt;" in html
+    assert "test <script>alert(1)</script>" in "".join(parser.text)
+    # self-contained: figures inline, no external fetches
+    assert 'src="data:image/png;base64,' in html
+    assert "http://" not in html and "https://" not in html
+
+
+def test_escaping_of_every_part_of_a_section() -> None:
+    evil = "<img src=x onerror=alert(1)>"
+    s = Section("x", evil, (evil,), (Table(pd.DataFrame({evil: [evil]}), evil),),
+                subsections=(Section("y", "sub", skipped=evil),))  # fmt: skip
+    html = render_html(evil, [s], [(evil, evil)])
+    assert "<img src=x" not in html
+    assert html.count("&lt;img src=x onerror=alert(1)&gt;") >= 7
+
+
+def test_html_and_pdf_have_the_same_sections(report: Path) -> None:
+    pypdf = pytest.importorskip("pypdf", reason="pypdf reads the PDF's text back")
+    pdf = pypdf.PdfReader(report / "report.pdf")
+    outline = [o["/Title"] for o in pdf.outline if not isinstance(o, list)]
+    assert outline == titles(report)
+    text = " ".join(" ".join(p.extract_text() for p in pdf.pages).split())  # lines unwrapped
+    html = _Text()
+    html.feed((report / "report.html").read_text())
+    h2 = [t.strip() for t in html.text if t.strip() in titles(report)]
+    for t in titles(report):
+        assert t in text and t in h2
+    assert "Skipped" in text  # the scan-less recording skips the Bayesian classifier
+
+
+def test_pdf_escapes_markup() -> None:
+    pypdf = pytest.importorskip("pypdf", reason="pypdf reads the PDF's text back")
+    import io
+
+    data = render_pdf("t", [Section("a", "A <b>bold</b> & co", ("x < y > z",))], [("k", "<v>")])
+    text = pypdf.PdfReader(io.BytesIO(data)).pages[0].extract_text()
+    assert "A <b>bold</b> & co" in text and "x < y > z" in text
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install chromium)")
+def test_report_renders_in_headless_chromium(report: Path, tmp_path: Path) -> None:
+    url = (report / "report.html").resolve().as_uri()
+    base = [CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}"]
+    dom = subprocess.run([*base, "--dump-dom", url], capture_output=True, text=True, timeout=120)
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    parser = _Text()
+    parser.feed(dom.stdout)
+    shown = " ".join(parser.text)
+    for t in titles(report):
+        assert t in shown, t
+    shot = tmp_path / "shot.png"
+    subprocess.run([*base, "--window-size=1200,2400", f"--screenshot={shot}", url],
+                   capture_output=True, timeout=120, check=True)  # fmt: skip
+    img = cv2.imread(str(shot), cv2.IMREAD_GRAYSCALE)
+    assert img is not None and img.shape == (2400, 1200)
+    inked = np.mean(img < 200)  # text, tables and figures against the white page
+    assert inked > 0.03, f"page looks blank ({inked:.1%} inked)"

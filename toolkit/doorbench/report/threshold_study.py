@@ -1,0 +1,73 @@
+"""The papers'-choices section of the ``doorbench eval`` report, within the eval's time budget.
+
+``make tune`` sweeps every threshold on all frames and stores each configuration's figures in
+``reports/tune/results.jsonl``. The eval report reads them from there when that store holds
+every configuration for this very recording (same file: size and modification time are part
+of the key), which costs nothing. Otherwise it runs a reduced sweep: the same thresholds and
+values on :data:`REDUCED_FRAMES` frames, in blocks of :data:`BLOCK` consecutive frames spread
+over the recording (blocks, so the tracker still sees sequences), and says so in the
+section. The reduced results go to the same store, so the next eval of the same recording
+reads them too.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from doorbench.data.sweep_store import JsonlStore, RecordingFrames
+from doorbench.evaluate.papers_choices import pending, plan, run_papers_choices
+from doorbench.evaluate.papers_choices import sections as choices_sections
+from doorbench.evaluate.sweep import Execution
+from doorbench.report.section import Section
+
+TUNE_DIR = Path("reports/tune")  # where `make tune` writes (relative to the working folder)
+STORE = "results.jsonl"
+REDUCED_FRAMES = 120
+BLOCK = 20
+
+
+def blocks(n_total: int, n: int = REDUCED_FRAMES, block: int = BLOCK) -> tuple[int, ...] | None:
+    """``n`` frame indices as blocks of ``block`` consecutive frames spread evenly (None: all)."""
+    if n >= n_total:
+        return None
+    k = max(1, n // block)
+    starts = [round(i * (n_total - block) / max(1, k - 1)) for i in range(k)] if k > 1 else [0]
+    return tuple(sorted({s + j for s in starts for j in range(block)}))
+
+
+def sections(
+    recording: Path,
+    params: Any,
+    labels: Path | None = None,
+    workers: int = 2,
+    tune_dir: Path = TUNE_DIR,
+    progress: bool = True,
+) -> list[Section]:
+    """The papers' choices around the paper defaults (matching as in ``params``)."""
+    from doorbench.config import Params
+    from doorbench.data.reader import open_recording
+
+    base = Params(match=params.match)
+    store = JsonlStore(tune_dir / STORE)
+    execution = Execution(workers=workers, progress=progress)
+    full = RecordingFrames(Path(recording), None, labels)
+    plans = plan(base)
+    if pending(plans, full, store) == 0:
+        result = run_papers_choices(
+            base, full, store, execution, frames=f"all frames of {Path(recording).name}",
+            note=f"Figures read from {store.path} (written by `make tune`).",
+        )  # fmt: skip
+        return choices_sections(result)
+    n_total = len(open_recording(recording, labels=labels))
+    indices = blocks(n_total)
+    subset = RecordingFrames(Path(recording), indices, labels)
+    shown = n_total if indices is None else len(indices)
+    result = run_papers_choices(
+        base, subset, store, execution,
+        frames=f"{shown} of the {n_total} frames of {Path(recording).name} "
+        f"(blocks of {BLOCK} consecutive frames)",
+        note=f"A reduced sweep, to keep the evaluation fast: `make tune` sweeps all frames into "
+        f"{store.path}, and the report then shows those figures.",
+    )  # fmt: skip
+    return choices_sections(result)
