@@ -146,17 +146,34 @@ class BayesResult:
         }
 
 
-def detector_bearings(detector_params: Any = None) -> Bearings:
-    """Vertical-line bearings from the omni detector (Posada's line stage, helper H3)."""
+def detector_bearings(detector_params: Any = None, double_lines: str = "both") -> Bearings:
+    """Vertical-line bearings from the omni detector's line stage (Posada §2.2, helper H3).
+
+    ``double_lines="both"`` keeps both lines of a double (the verticals after merging):
+    a door frame's two edges bound Lee's narrow door-frame area, which DF counts. "one" is
+    the detector's ``vertical_bearings`` (a double counted once).
+    """
     try:
-        from doorbench.detect.pipeline import DetectorParams, vertical_bearings
+        from doorbench.detect.lines import line_stage
+        from doorbench.detect.pipeline import DetectorParams, upstream, vertical_bearings
     except ImportError as exc:  # the detector is another part of the toolkit
         raise DoorbenchError(
-            "the omni detector's vertical_bearings is not available "
-            f"({exc}); use vertical_lines: truth"
+            f"the omni detector's line stage is not available ({exc}); use vertical_lines: truth"
         ) from exc
     dp = DetectorParams() if detector_params is None else detector_params
-    return lambda frame, camera: np.asarray(vertical_bearings(frame.image, camera, dp), float)
+    if double_lines == "one":
+        return lambda frame, camera: np.asarray(vertical_bearings(frame.image, camera, dp), float)
+
+    def both(frame: Frame, camera: OmniCamera) -> np.ndarray:
+        _, contours = upstream(frame.image, camera, dp)
+        mids = [
+            [(ln.p0[0] + ln.p1[0]) / 2, (ln.p0[1] + ln.p1[1]) / 2]
+            for ln in line_stage(contours, camera, dp.lines).merged
+            if ln.kind == "vertical"
+        ]
+        return np.sort(camera.bearing(np.array(mids).reshape(-1, 2)))
+
+    return both
 
 
 def truth_bearings(truth: WallAreas, pose: Pose2D, frame: Frame, params: BayesParams) -> np.ndarray:
@@ -420,7 +437,11 @@ def evaluate_recording(
 ) -> BayesResult:
     """The §4.3 experiment on an opened recording (``doorbench.data.reader.open_recording``)."""
     params = BayesParams() if params is None else params
-    bearings = detector_bearings(detector_params) if params.vertical_lines == "detector" else None
+    bearings = (
+        detector_bearings(detector_params, params.double_lines)
+        if params.vertical_lines == "detector"
+        else None
+    )
     return run_experiment(
         recording.frames(),
         recording.camera,
@@ -700,7 +721,11 @@ def decision_figures(
     """
     walls_by_default = truth is None
     truth = truth_from_labels(frames, params) if truth is None else truth
-    bearings = detector_bearings(detector_params) if params.vertical_lines == "detector" else None
+    bearings = (
+        detector_bearings(detector_params, params.double_lines)
+        if params.vertical_lines == "detector"
+        else None
+    )
     result = run_experiment(frames, camera, truth, params, bearings, progress=False)
     if walls_by_default and not result.areas.empty:
         result.areas.loc[result.areas["truth"] == "", "truth"] = "wall"

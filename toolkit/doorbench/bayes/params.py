@@ -91,6 +91,9 @@ class BayesParams:
     knob_vote_fraction: float = 0.3  # DK "exist" if a knob is seen in this share of views
     # --- areas (§2 "we divided the wall into individual areas by vertical lines") ---------
     vertical_lines: Literal["detector", "truth"] = "detector"  # truth: label endpoints
+    # a double line (Posada §2.2) gives both its lines: the frame between them is Lee's
+    # narrow door-frame area; "one": one bearing per double (the detector's vertical_bearings)
+    double_lines: Literal["both", "one"] = "both"
     pose_source: Literal["ground_truth", "odom"] = "ground_truth"  # stands in for GVG-SLAM
     sector_half_width_deg: float = 60.0  # side walls: bearings within this of ±90°
     max_range_m: float = 4.0  # scan points used for the wall line and areas
