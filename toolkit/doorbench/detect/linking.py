@@ -3,8 +3,8 @@
 End points (one transition around the pixel) and junctions (three or more) are found from
 the 8-neighbourhood with the tables of :mod:`doorbench.detect.edges`. Chains are then traced
 (i) from every end point, (ii) from every unvisited neighbour of every junction, (iii) from
-any pixel left over (closed loops). A trace steps to an unvisited neighbour (a junction
-first, then 4-neighbours, then diagonals) and stops at an end point or junction. Unlike
+any pixel left over (closed loops). A trace steps to an unvisited neighbour (4-neighbours
+first) and stops at an end point or next to a junction. Unlike
 Kovesi's lists, where a junction may end several lists, every pixel here belongs to exactly
 one chain: a junction belongs to the first chain that reaches it.
 """
@@ -25,33 +25,43 @@ _DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int32)
 
 
 @njit(cache=True)
-def _trace(img, kind, owner, chain_id, y0, x0, out_y, out_x, m):  # type: ignore[no-untyped-def]
-    """Follow a chain from (y0, x0); append its pixels to out_* from index m; new m."""
+def _trace(img, kind, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type: ignore[no-untyped-def]
+    """Follow a chain from (y0, x0) (next to junction (oy, ox) or -1); append its pixels to
+    out_* from index m; return the new m."""
     owner[y0, x0] = chain_id
     out_y[m] = y0
     out_x[m] = x0
     m += 1
+    n = 1
     y, x = y0, x0
     while True:
-        ny, nx = -1, -1
-        for k in range(8):  # a junction first
+        # a neighbouring junction ends the chain (it joins the chain if nobody has it yet);
+        # the junction the chain started from counts only once the chain has left it
+        for k in range(8):
             qy, qx = y + _DY[k], x + _DX[k]
-            if img[qy, qx] and owner[qy, qx] < 0 and kind[qy, qx] == 2:
+            if kind[qy, qx] == 2 and not (qy == y0 and qx == x0):
+                if qy == oy and qx == ox and n < 3:
+                    continue
+                if owner[qy, qx] < 0:
+                    owner[qy, qx] = chain_id
+                    out_y[m] = qy
+                    out_x[m] = qx
+                    m += 1
+                return m
+        ny, nx = -1, -1
+        for k in range(8):  # 4-neighbours first
+            qy, qx = y + _DY[k], x + _DX[k]
+            if img[qy, qx] and owner[qy, qx] < 0:
                 ny, nx = qy, qx
                 break
-        if ny < 0:
-            for k in range(8):
-                qy, qx = y + _DY[k], x + _DX[k]
-                if img[qy, qx] and owner[qy, qx] < 0:
-                    ny, nx = qy, qx
-                    break
         if ny < 0:
             return m
         owner[ny, nx] = chain_id
         out_y[m] = ny
         out_x[m] = nx
         m += 1
-        if kind[ny, nx] != 0:
+        n += 1
+        if kind[ny, nx] == 1:
             return m
         y, x = ny, nx
 
@@ -80,7 +90,7 @@ def _link(img, end_lut, junction_lut):  # type: ignore[no-untyped-def]
             if phase == 0:
                 if kind[y, x] == 1 and owner[y, x] < 0:
                     starts[chains] = m
-                    m = _trace(img, kind, owner, chains, y, x, out_y, out_x, m)
+                    m = _trace(img, kind, owner, chains, y, x, -1, -1, out_y, out_x, m)
                     chains += 1
             elif phase == 1:
                 if kind[y, x] == 2:
@@ -95,11 +105,11 @@ def _link(img, end_lut, junction_lut):  # type: ignore[no-untyped-def]
                         qy, qx = y + _DY[k], x + _DX[k]
                         if img[qy, qx] and owner[qy, qx] < 0:
                             starts[chains] = m
-                            m = _trace(img, kind, owner, chains, qy, qx, out_y, out_x, m)
+                            m = _trace(img, kind, owner, chains, qy, qx, y, x, out_y, out_x, m)
                             chains += 1
             elif owner[y, x] < 0:
                 starts[chains] = m
-                m = _trace(img, kind, owner, chains, y, x, out_y, out_x, m)
+                m = _trace(img, kind, owner, chains, y, x, -1, -1, out_y, out_x, m)
                 chains += 1
     starts[chains] = m
     return out_y, out_x, starts[: chains + 1]

@@ -1,0 +1,120 @@
+"""Image processing (Posada §2.1) on binary images the tests draw."""
+
+import cv2
+import numpy as np
+import pytest
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.edges import EdgeParams, edge_stage, equalise, morphology
+from doorbench.errors import DoorbenchError
+
+P = EdgeParams()
+
+
+def _img(shape=(40, 60)) -> np.ndarray:
+    return np.zeros(shape, dtype=np.uint8)
+
+
+def _components(binary: np.ndarray) -> int:
+    return cv2.connectedComponents((binary > 0).astype(np.uint8), connectivity=8)[0] - 1
+
+
+def test_one_pixel_gap_is_bridged_straight_and_diagonal() -> None:
+    img = _img()
+    img[10, 5:20] = 1
+    img[10, 21:35] = 1  # gap at column 20
+    for k in range(10):  # a diagonal with a gap at k = 5
+        if k != 5:
+            img[20 + k, 5 + k] = 1
+    *_, cleaned = morphology(img, P)
+    assert cleaned[10, 20] == 1 and cleaned[25, 10] == 1
+    assert _components(cleaned) == 2
+
+
+def test_gap_of_a_few_pixels_is_bridged_when_allowed() -> None:
+    img = _img()
+    img[10, 5:20] = 1
+    img[10, 23:40] = 1  # a 3-pixel gap: beyond a 3x3 hit-or-miss
+    assert _components(morphology(img, P)[-1]) == 2
+    cleaned = morphology(img, EdgeParams(bridge_gap=3))[-1]
+    assert _components(cleaned) == 1
+    assert cleaned[10, 5:40].all() and cleaned.sum() == 35
+
+
+def test_parallel_lines_far_apart_are_not_bridged() -> None:
+    img = _img()
+    img[10, 5:40] = 1
+    img[13, 5:40] = 1
+    assert np.array_equal(morphology(img, P)[-1], img)
+
+
+def test_spur_is_pruned_main_line_kept() -> None:
+    img = _img()
+    img[20, 5:50] = 1
+    img[17:20, 30] = 1  # a 3-pixel spur standing on the line at column 30
+    _, _, pruned, cleaned = morphology(img, P)
+    assert not pruned[17:20, 30].any()
+    assert pruned[20, 5:50].all() and pruned.sum() == 45
+    long = _img()
+    long[20, 5:50] = 1
+    long[8:20, 30] = 1  # a 12-pixel branch is longer than prune_length: kept
+    assert morphology(long, P)[2][8:20, 30].all()
+
+
+def test_isolated_pixel_removed() -> None:
+    img = _img()
+    img[20, 5:50] = 1
+    img[5, 5] = 1
+    _, _, pruned, cleaned = morphology(img, P)
+    assert pruned[5, 5] == 1 and cleaned[5, 5] == 0
+    assert cleaned[20, 5:50].all() and cleaned.sum() == 45
+
+
+def test_thinning_makes_a_thick_line_one_pixel_wide_and_keeps_it_connected() -> None:
+    img = _img()
+    img[18:22, 5:55] = 1
+    thinned = morphology(img, P)[0]
+    assert _components(thinned) == 1
+    assert (thinned[:, 8:52].sum(axis=0) == 1).all()
+
+
+def test_masked_equalisation_equals_opencv_on_a_full_mask() -> None:
+    rng = np.random.default_rng(1)
+    grey = rng.integers(30, 200, (50, 70)).astype(np.uint8)
+    full = np.ones_like(grey)
+    assert np.array_equal(equalise(grey, full), cv2.equalizeHist(grey))
+    assert np.array_equal(equalise(grey, None), cv2.equalizeHist(grey))
+
+
+def test_edges_stay_inside_the_usable_ring() -> None:
+    cam = OmniCamera()
+    rng = np.random.default_rng(2)
+    img = cv2.GaussianBlur(rng.integers(0, 255, (388, 388)).astype(np.uint8), (0, 0), 3)
+    stage = edge_stage(img, cam, P)
+    g = cam.pixel_grid()
+    r = np.hypot(g[..., 0] - cam.cx, g[..., 1] - cam.cy)
+    on = stage.canny > 0
+    assert on.any()
+    assert r[on].min() >= cam.blind_radius + P.mask_margin
+    assert r[on].max() <= cam.radius - P.mask_margin
+
+
+def test_relative_thresholds_scale_with_the_frame() -> None:
+    """Percent-of-maximum thresholds find the same edges at any contrast; OpenCV's do not."""
+    cam = OmniCamera()
+    img = np.full((388, 388), 100, np.uint8)
+    cv2.rectangle(img, (200, 150), (300, 250), 104, -1)  # a 4-grey-level step
+    rel = EdgeParams(equalize="none", threshold_scale="relative")
+    absolute = EdgeParams(equalize="none")
+    # Gaussian-smoothed 4-level step: L1 Sobel peak about 8 * 4 / (sqrt(2 pi) 1.85) ~ 7 < 15
+    assert not edge_stage(img, cam, absolute).canny.any()
+    assert edge_stage(img, cam, rel).canny.any()
+
+
+def test_bad_parameters_and_images_are_refused() -> None:
+    with pytest.raises(DoorbenchError, match="gaussian_size"):
+        EdgeParams(gaussian_size=8)
+    with pytest.raises(DoorbenchError, match="canny_low"):
+        EdgeParams(canny_low=40, canny_high=30)
+    with pytest.raises(DoorbenchError, match="does not match the camera"):
+        edge_stage(np.zeros((100, 100), np.uint8), OmniCamera(), P)

@@ -1,0 +1,139 @@
+"""Line processing (Posada §2.2) on contours drawn from geometry the tests build."""
+
+import cv2
+import numpy as np
+import pytest
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.extractors import split_segments
+from doorbench.detect.lines import Line, LineParams, line_stage, pair_doubles
+from doorbench.detect.linking import Contours, link_contours
+
+CAM = OmniCamera()
+P = LineParams()
+
+
+def _polar(r: float, deg: float) -> tuple[int, int]:
+    t = np.deg2rad(deg)
+    return round(CAM.cx + r * np.cos(t)), round(CAM.cy + r * np.sin(t))
+
+
+def _canvas() -> np.ndarray:
+    return np.zeros((CAM.height, CAM.width), np.uint8)
+
+
+def _stage(img: np.ndarray, params: LineParams = P):
+    return line_stage(link_contours(img), CAM, params)
+
+
+def test_radial_line_is_vertical_and_keeps_its_bearing() -> None:
+    img = _canvas()
+    cv2.line(img, _polar(45, 37), _polar(170, 37), 1, 1)
+    stage = _stage(img)
+    assert len(stage.vertical) >= 1 and len(stage.horizontal) == 0
+    (post,) = [ln for ln in stage.doubles if ln.kind == "vertical"]
+    assert post.length == pytest.approx(125, abs=2)
+    truth = CAM.bearing(np.array(_polar(100, 37), float))
+    mid = np.array([(post.p0[0] + post.p1[0]) / 2, (post.p0[1] + post.p1[1]) / 2])
+    assert abs(np.rad2deg(CAM.bearing(mid) - truth)) < 1.0
+    # the top end is the one nearer the centre (the centre sees up)
+    assert np.hypot(post.p0[0] - CAM.cx, post.p0[1] - CAM.cy) < 50
+
+
+def test_arc_around_the_centre_is_horizontal_and_selected_in_the_band() -> None:
+    img = _canvas()
+    r = 0.22 * CAM.radius
+    cv2.ellipse(img, (round(CAM.cx), round(CAM.cy)), (round(r), round(r)), 0, 100, 125, 1, 1)
+    stage = _stage(img)
+    assert len(stage.horizontal) >= 1 and len(stage.vertical) == 0
+    assert len(stage.selected) >= 1
+    # the same arc nearer the centre than 17 % of the radius is not a lintel
+    near = _canvas()
+    r = 0.13 * CAM.radius
+    cv2.ellipse(near, (round(CAM.cx), round(CAM.cy)), (round(r), round(r)), 0, 100, 150, 1, 1)
+    assert len(_stage(near).selected) == 0
+
+
+def test_lintel_band_as_elevation_matches_the_radius_band_on_the_default_rig() -> None:
+    rng = np.random.default_rng(3)
+    seg = []
+    for _ in range(200):
+        r, a, length = rng.uniform(20, 80), rng.uniform(0, 360), rng.uniform(10, 30)
+        t = np.deg2rad(a)
+        mid = np.array([CAM.cx + r * np.cos(t), CAM.cy + r * np.sin(t)])
+        d = np.array([-np.sin(t), np.cos(t)]) * length / 2
+        seg.append([*(mid - d), *(mid + d)])
+    contours = Contours(np.array(seg).reshape(-1, 2), np.arange(0, 2 * len(seg) + 1, 2))
+    by_r = line_stage(contours, CAM, P).selected
+    by_e = line_stage(contours, CAM, LineParams(lintel_band="elevation")).selected
+    # identical up to the 0.01 deg rounding of the default elevations
+    assert len(set(by_r) ^ set(by_e)) <= 2 and len(by_r) > 20
+
+
+def test_polyline_is_split_at_its_corners() -> None:
+    corners = np.array([[20, 20], [120, 40], [150, 140], [60, 170]], float)
+    pts = []
+    for a, b in zip(corners[:-1], corners[1:], strict=True):
+        n = int(np.ceil(np.abs(b - a).max()))
+        t = np.arange(n)[:, None] / n
+        pts.append(np.rint(a + t * (b - a)))
+    pts.append(corners[-1:])
+    chain = np.concatenate(pts)
+    seg = split_segments(Contours.from_list([chain]), 2.0)
+    assert len(seg) == 3
+    ends = np.concatenate([seg[:, :2], seg[-1:, 2:]])
+    assert np.abs(ends - corners).max() <= 1.0
+
+
+def test_split_stops_only_when_every_pixel_is_within_tolerance() -> None:
+    t = np.linspace(0, np.pi, 200)
+    arc = np.stack([100 + 60 * np.cos(t), 100 + 60 * np.sin(t)], axis=1)
+    seg = split_segments(Contours.from_list([arc]), 2.0)
+    for u0, v0, u1, v1 in seg:
+        a, b = np.array([u0, v0]), np.array([u1, v1])
+        i0 = int(np.argmin(np.linalg.norm(arc - a, axis=1)))
+        i1 = int(np.argmin(np.linalg.norm(arc - b, axis=1)))
+        p = arc[i0 : i1 + 1]
+        e = b - a
+        d = np.abs(e[0] * (p[:, 1] - a[1]) - e[1] * (p[:, 0] - a[0])) / np.linalg.norm(e)
+        assert d.max() < 2.0
+    # fewer segments than a 1 px tolerance gives
+    assert len(seg) < len(split_segments(Contours.from_list([arc]), 1.0))
+
+
+def test_two_parallel_edges_become_one_double_line_at_their_centre() -> None:
+    img = _canvas()
+    for deg in (60.0, 62.5):  # about 4-7 px apart along the line
+        cv2.line(img, _polar(80, deg), _polar(165, deg), 1, 1)
+    stage = _stage(img)
+    verts = [ln for ln in stage.doubles if ln.kind == "vertical"]
+    assert len(verts) == 1 and verts[0].double
+    mid = np.array([(verts[0].p0[0] + verts[0].p1[0]) / 2, (verts[0].p0[1] + verts[0].p1[1]) / 2])
+    centre = np.array(_polar(122.5, 61.25), float)
+    assert np.linalg.norm(mid - centre) < 2.0
+    # far apart they stay two single lines
+    far = _canvas()
+    for deg in (60.0, 75.0):
+        cv2.line(far, _polar(80, deg), _polar(165, deg), 1, 1)
+    verts = [ln for ln in _stage(far).doubles if ln.kind == "vertical"]
+    assert len(verts) == 2 and not any(ln.double for ln in verts)
+
+
+def test_lines_of_very_different_length_are_not_a_double() -> None:
+    a = Line((100.0, 100.0), (100.0, 200.0), "vertical", members=(0,))
+    b = Line((105.0, 100.0), (105.0, 200.0), "vertical", members=(1,))
+    c = Line((105.0, 100.0), (105.0, 130.0), "vertical", members=(1,))
+    assert [ln.double for ln in pair_doubles([a, b], P)] == [True]
+    assert [ln.double for ln in pair_doubles([a, c], P)] == [False, False]
+
+
+def test_collinear_verticals_with_a_small_gap_are_merged() -> None:
+    img = _canvas()
+    cv2.line(img, _polar(40, 200), _polar(100, 200), 1, 1)
+    cv2.line(img, _polar(108, 200), _polar(175, 200), 1, 1)  # 8 px gap
+    cv2.line(img, _polar(40, 120), _polar(60, 120), 1, 1)
+    cv2.line(img, _polar(140, 120), _polar(160, 120), 1, 1)  # 80 px gap: not merged
+    stage = _stage(img)
+    lengths = sorted(round(ln.length) for ln in stage.merged)
+    assert len(stage.merged) == 3
+    assert lengths[-1] == pytest.approx(135, abs=2)

@@ -1,0 +1,129 @@
+"""Door-frame recognition (Posada §2.3) on line sets built from 3-D door geometry."""
+
+import numpy as np
+import pytest
+from detect_scenes import Door
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.lines import Line, LineStage
+from doorbench.detect.patterns import PATTERN_TABLE, PatternParams, PatternSpec, recognise_matches
+from doorbench.errors import DoorbenchError
+
+CAM = OmniCamera()
+ALL = PatternParams(patterns_enabled="abcdefghij")
+
+
+def _px(p: np.ndarray) -> tuple[float, float]:
+    u, v = CAM.point_to_pixel(p)
+    return float(u), float(v)
+
+
+def _post(top: np.ndarray, double: bool) -> Line:
+    bottom = top.copy()
+    bottom[2] = 0.5
+    return Line(_px(top), _px(bottom), "vertical", double)
+
+
+def door_lines(door: Door, post0: str, post1: str, lintel: str) -> list[Line]:
+    """Lines a perfect extractor would give: '' absent, 'S' single, 'D' double."""
+    c = door.corners()
+    lines = []
+    for kind, top in ((post0, c[1]), (post1, c[2])):
+        if kind:
+            lines.append(_post(top, kind == "D"))
+    if lintel:
+        lines.append(Line(_px(c[1]), _px(c[2]), "horizontal", lintel == "D"))
+    return lines
+
+
+def _stage(lines: list[Line]) -> LineStage:
+    empty = np.zeros(0, dtype=int)
+    return LineStage(np.zeros((0, 4)), np.zeros(0), empty, empty, empty, [], lines)
+
+
+def _parts(spec: PatternSpec) -> tuple[str, str, str]:
+    posts = [*spec.posts, "", ""]
+    return posts[0], posts[1], spec.lintel
+
+
+@pytest.mark.parametrize("spec", PATTERN_TABLE, ids=[p.name for p in PATTERN_TABLE])
+def test_each_pattern_is_recognised_with_the_true_post_bearings(spec: PatternSpec) -> None:
+    door = Door(bearing_deg=40.0, distance_m=1.8)
+    matches = recognise_matches(_stage(door_lines(door, *_parts(spec))), CAM, ALL)
+    assert [m.detection.pattern for m in matches] == [spec.name]
+    det = matches[0].detection
+    truth = door.post_bearings()
+    assert det.post_present == (True, len(spec.posts) == 2)
+    assert det.has_lintel == bool(spec.lintel)
+    for k in range(2):
+        if det.post_present[k] or det.has_lintel:
+            assert abs(np.rad2deg(det.post_bearing[k] - truth[k])) < 0.5
+    assert det.post_double[0] == (spec.posts[0] == "D")
+    assert det.lintel_double == (spec.lintel == "D")
+
+
+def test_missing_post_on_the_other_side_is_post_one() -> None:
+    door = Door(bearing_deg=-120.0, distance_m=2.2)
+    (m,) = recognise_matches(_stage(door_lines(door, "", "D", "D")), CAM, ALL)
+    assert m.detection.pattern == "f" and m.detection.post_present == (False, True)
+    assert all(
+        abs(np.rad2deg(b - t)) < 0.5
+        for b, t in zip(m.detection.post_bearing, door.post_bearings(), strict=True)
+    )
+
+
+def test_priority_order_and_enabled_patterns() -> None:
+    lines = door_lines(Door(10.0, 2.0), "D", "D", "D")
+    (m,) = recognise_matches(_stage(lines), CAM, ALL)
+    assert m.detection.pattern == "a" and m.lines == (0, 1, 2)
+    singles = door_lines(Door(10.0, 2.0), "S", "S", "S")
+    (m,) = recognise_matches(_stage(singles), CAM, ALL)
+    assert m.detection.pattern == "d"
+    # i and j are off by default (Posada §2.3): two single posts alone are no door
+    assert recognise_matches(_stage(singles[:2]), CAM, PatternParams()) == []
+    # a user's table in another order: j (one post + lintel) before d
+    table = (PatternSpec("j", "S", "S"), PatternSpec("d", "SS", "S"))
+    (m,) = recognise_matches(
+        _stage(singles), CAM, PatternParams(patterns_enabled="dj", table=table)
+    )
+    assert m.detection.pattern == "j"
+
+
+def test_a_line_is_never_used_by_two_doors() -> None:
+    """Two doors side by side share a post: one gets the post, the other falls back."""
+    x = 1.8
+    tops = [np.array([x, y, 2.05]) for y in (-0.9, 0.0, 0.9)]
+    lines = [_post(t, False) for t in tops]
+    lines += [
+        Line(_px(tops[0]), _px(tops[1]), "horizontal"),
+        Line(_px(tops[1]), _px(tops[2]), "horizontal"),
+    ]
+    matches = recognise_matches(_stage(lines), CAM, ALL)
+    assert sorted(m.detection.pattern for m in matches) == ["d", "j"]
+    used = [i for m in matches for i in m.lines]
+    assert len(used) == len(set(used)) == 5
+    assert len(recognise_matches(_stage(lines), CAM, PatternParams())) == 1
+
+
+def test_geometry_must_be_consistent() -> None:
+    door = Door(30.0, 2.0)
+    lines = door_lines(door, "S", "S", "")
+    # a lintel whose ends are far from the posts' tops does not close the frame
+    c = door.corners()
+    low = [p + np.array([0.0, 0.0, -0.6]) for p in (c[1], c[2])]
+    stray = Line(_px(low[0]), _px(low[1]), "horizontal")
+    assert [m.detection.pattern for m in recognise_matches(_stage([*lines, stray]), CAM, ALL)] == [
+        "i"
+    ]
+    # posts 3 m apart are no door
+    wide = door_lines(Door(30.0, 2.0, width_m=3.0), "S", "S", "S")
+    assert recognise_matches(_stage(wide), CAM, ALL) == []
+
+
+def test_bad_pattern_tables_are_refused() -> None:
+    with pytest.raises(DoorbenchError, match="unknown pattern"):
+        PatternParams(patterns_enabled="abz")
+    with pytest.raises(DoorbenchError, match="posts must be"):
+        PatternSpec("x", "DX", "")
+    with pytest.raises(DoorbenchError, match="two parts"):
+        PatternSpec("x", "D", "")
