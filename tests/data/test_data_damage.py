@@ -7,9 +7,11 @@ and time ranges), and from the messages the test wrote.
 from __future__ import annotations
 
 import argparse
+import random
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import Written, write_recording
 from mcap.reader import make_reader
@@ -18,6 +20,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 
 from doorbench.commands import inspect as inspect_command
 from doorbench.data.reader import open_recording
+from doorbench.errors import DoorbenchError
 
 
 def chunk_indexes(path: Path) -> list:
@@ -148,3 +151,38 @@ def test_intact_file_is_not_damaged(written: Written) -> None:
     rec = open_recording(written.path)
     assert not rec.damage.damaged and rec.damage.summary == "present"
     assert inspect_status(written.path) == 0
+
+
+def test_random_damage_is_reported_or_harmless(tmp_path: Path) -> None:
+    """Flipped bits, cuts and overwritten bytes anywhere: opening either fails with one
+    DoorbenchError, or reads frames that are exactly the originals, with any loss reported."""
+    written = write_recording(tmp_path / "rec.mcap", 30, chunk_size=8192)
+    data = written.path.read_bytes()
+    original = {f.stamp_ns: f for f in open_recording(written.path).frames()}
+    rng = random.Random(3)
+    bad = tmp_path / "bad.mcap"
+    outcomes: Counter[str] = Counter()
+    for case in range(90):
+        damaged = bytearray(data)
+        pos = rng.randrange(len(damaged))
+        if case % 3 == 0:
+            damaged[pos] ^= 1 << rng.randrange(8)
+        elif case % 3 == 1:
+            damaged = damaged[:pos]
+        else:
+            damaged[pos : pos + 8] = bytes(rng.randrange(256) for _ in range(8))
+        bad.write_bytes(bytes(damaged))
+        try:
+            rec = open_recording(bad)
+            frames = list(rec.frames())
+        except DoorbenchError:
+            outcomes["refused"] += 1
+            continue
+        for f in frames:  # whatever survives is exactly what was written
+            want = original[f.stamp_ns]
+            assert f.labels == want.labels and f.odom == want.odom
+            np.testing.assert_array_equal(f.image, want.image)
+        if len(frames) < len(original):
+            assert rec.damage.damaged, f"case {case}: frames lost without a report"
+        outcomes["damaged" if rec.damage.damaged else "harmless"] += 1
+    assert outcomes["damaged"] > 30  # most damage is detected, not just tolerated

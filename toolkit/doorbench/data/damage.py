@@ -45,8 +45,10 @@ class Damage:
 
     @property
     def damaged(self) -> bool:
-        """True when anything was lost or skipped, or the file was never finished."""
-        return bool(self.lost or self.skipped or self.summary in ("missing", "corrupt"))
+        """True when anything was lost, skipped or unreadable, or the file was never finished."""
+        return bool(
+            self.lost or self.skipped or self.notes or self.summary in ("missing", "corrupt")
+        )
 
     def lost_ranges(self) -> list[tuple[int, int]]:
         """Log-time ranges (ns) known to be lost, merged where they touch."""

@@ -21,6 +21,7 @@ from typing import BinaryIO
 import lz4.frame
 import zstandard
 from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import Channel, ChunkIndex, Metadata, Schema, Statistics
 from mcap.stream_reader import StreamReader
@@ -35,6 +36,8 @@ MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish
 FOOTER_LEN = 9 + 20
 KNOWN_OPCODES = {int(op) for op in Opcode}
 PLAIN_BLOCK_BYTES = 1 << 20  # un-chunked files are read in blocks of about this size
+# what parsing a damaged record that has no CRC of its own can raise
+UNREADABLE = (ValueError, UnicodeDecodeError, struct.error, McapError)
 
 
 @dataclass(frozen=True)
@@ -162,7 +165,13 @@ class _Scanner:
             damage.summary = "corrupt"
             self.data_end = self.size
             return
-        for record in StreamReader(io.BytesIO(raw), skip_magic=True).records:
+        try:
+            records = list(StreamReader(io.BytesIO(raw), skip_magic=True).records)
+        except UNREADABLE:
+            damage.summary = "corrupt"
+            self.data_end = self.size
+            return
+        for record in records:
             if isinstance(record, Schema):
                 self.layout.schemas[record.id] = record
             elif isinstance(record, Channel):
@@ -197,7 +206,11 @@ class _Scanner:
                 continue
             if opcode == Opcode.DATA_END or opcode == Opcode.FOOTER:
                 break
-            self.record(opcode, pos, length)
+            try:
+                self.record(opcode, pos, length)
+            except UNREADABLE as exc:
+                name = Opcode(opcode).name.lower().replace("_", " ")
+                self.layout.damage.notes.append(f"unreadable {name} record at byte {pos} ({exc})")
             pos += 9 + length
             self.f.seek(pos)
         self.close_plain()
