@@ -393,3 +393,11 @@ def sections(result: PapersChoicesResult) -> list[Section]:
 
 def _fmt(x: float) -> str:
     return "–" if math.isnan(x) else f"{x:.3f}"
+
+
+def stored_sections(recording: Any, params: Any) -> list[Section]:
+    """The eval report's hook: the section from ``make tune``'s stored sweep, or a reduced
+    sweep (file access lives in :mod:`doorbench.report.threshold_study`)."""
+    from doorbench.report.threshold_study import sections as study
+
+    return study(recording, params)

@@ -189,38 +189,14 @@ def tracking_figures(
     }
 
 
-def bayes_figures(params: Any, data: SweepData, cache: StageCache) -> Figures:
-    """Figures of the Bayesian classifier's door/wall decisions (Lee §3, §4.3) on the areas
-    of the recording's passes; vertical lines from the configured detector, cached per frame
-    (a classifier sweep runs the detector once)."""
-    from doorbench.bayes.experiment import run_experiment
-    from doorbench.detect.pipeline import vertical_bearings
+def bayes_figures(params: Any, data: SweepData) -> Figures:
+    """Figures of the Bayesian classifier's door/wall decisions (Lee §3, §4.3) as the
+    classifier's own report computes them: on the recording's wall-area truth, or (without
+    it) on doors from the labels. The classifier runs its own vertical-line detection."""
+    from doorbench.bayes.experiment import decision_figures
 
-    if not data.areas:
-        return {"bayes_accuracy": math.nan, "bayes_areas": 0.0}
-    det = params.detector
-    key = digest((det.edges, det.extractor, det.baselines, det.lines))
-
-    def bearings(frame: Frame, camera: OmniCamera) -> np.ndarray:
-        return cache.get_or_compute(  # type: ignore[no-any-return]
-            ("vertical-bearings", key, frame.index),
-            lambda: vertical_bearings(frame.image, camera, det),
-        )
-
-    use = bearings if params.bayes.vertical_lines == "detector" else None
-    result = run_experiment(data.frames, data.camera, data.areas, params.bayes, use, progress=False)
-    acc, cov = result.accuracy_coverage()
-    rows = result.decided()
-    said, door = rows["decision"] == "door", rows["truth"] == "door"
-    tp, fp, fn = int((said & door).sum()), int((said & ~door).sum()), int((~said & door).sum())
-    return {
-        "bayes_areas": float(len(rows)),
-        "bayes_accuracy": acc.value if acc.value is not None else math.nan,
-        "bayes_coverage": cov.value if cov.value is not None else math.nan,
-        "bayes_precision": _ratio(tp, tp + fp),
-        "bayes_recall": _ratio(tp, tp + fn),
-        "bayes_f1": f1_score(tp, fp, fn),
-    }
+    truth = data.areas or None
+    return dict(decision_figures(data.frames, data.camera, params.bayes, truth, params.detector))
 
 
 @dataclass(frozen=True)
@@ -246,7 +222,7 @@ class DoorbenchEvaluator:
         if "tracking" in self.levels:
             figures |= tracking_figures(params, data.frames, detections)
         if "bayes" in self.levels:
-            figures |= bayes_figures(params, data, cache)
+            figures |= bayes_figures(params, data)
         return figures
 
 
