@@ -97,7 +97,7 @@ def panels(stages: Stages) -> list[tuple[str, np.ndarray]]:
         (f"g) merged verticals ({len(ln.merged)})", merged),
         (f"h) double lines ({sum(x.double for x in ln.doubles)} of {len(ln.doubles)})", doubles),
         (
-            f"i) doors ({len(stages.matches)}: {''.join(m.detection.pattern for m in stages.matches)})",
+            f"i) doors ({len(stages.matches)}: {''.join(d.pattern for d in stages.detections)})",
             doors,
         ),
     ]
