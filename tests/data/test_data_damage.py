@@ -178,10 +178,13 @@ def test_random_damage_is_reported_or_harmless(tmp_path: Path) -> None:
         except DoorbenchError:
             outcomes["refused"] += 1
             continue
-        for f in frames:  # whatever survives is exactly what was written
+        for f in frames:  # whatever survives is exactly what was written; the rest is flagged
             want = original[f.stamp_ns]
-            assert f.labels == want.labels and f.odom == want.odom
             np.testing.assert_array_equal(f.image, want.image)
+            assert f.labels == want.labels or (
+                f.labels is None and "no-labels-for-stamp" in f.flags
+            )
+            assert f.odom == want.odom or (f.odom is None and "no-odom-within-tolerance" in f.flags)
         if len(frames) < len(original):
             assert rec.damage.damaged, f"case {case}: frames lost without a report"
         outcomes["damaged" if rec.damage.damaged else "harmless"] += 1
