@@ -148,11 +148,11 @@ def test_labelled_recording_statistics(tmp_path: Path, capsys: pytest.CaptureFix
     assert run_inspect([str(written.path), "--export-labels", str(out_jsonl)]) == 0
     out = capsys.readouterr().out
     patterns = [labels_for(i).doors[0].pattern for i in range(33)]
-    expected = ", ".join(f"{p}: {patterns.count(p)}" for p in PATTERNS if p in patterns)
+    expected = ", ".join(f"{p}: {patterns.count(p)}" for p in PATTERNS)
     assert f"patterns: {expected}, none: {patterns.count('')}" in out
     assert "33 labelled frames, 33 door labels of 3 doors" in out
     assert "distractors: person: 16" in out
-    assert "states: ajar: 11, closed: 11, open: 11" in out
+    assert "states: closed: 11, open: 11, ajar: 11" in out
     assert read_labels(out_jsonl) == {f.stamp_ns: f.labels for f in written.frames}
 
 
@@ -162,3 +162,35 @@ def test_contact_sheet_grid(tmp_path: Path) -> None:
     assert sheet.shape == (3 * 100, 2 * 100, 3)
     assert sheet[200:300, 100:200].max() == 0  # the sixth cell of the grid stays empty
     assert sheet[:100, :100].max() > 0
+
+
+def test_reads_a_rosbag2_mcap_written_by_rosbags(tmp_path: Path) -> None:
+    """A bag written by another tool (rosbags' rosbag2 writer, MCAP storage, as ros2 bag
+    record would) is read frame by frame, with no camera record and no labels."""
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer as BagWriter
+
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    t = store.types
+    bag = tmp_path / "bag"
+    images = [np.full((32, 32, 3), 10 * i, np.uint8) for i in range(6)]
+    with BagWriter(bag, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection(IMAGE_TOPIC, "sensor_msgs/msg/CompressedImage", typestore=store)
+        for i, img in enumerate(images):
+            ns = 5 * 10**9 + i * 10**8
+            stamp = t["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+            _, png = cv2.imencode(".png", img)
+            msg = t["sensor_msgs/msg/CompressedImage"](
+                header=t["std_msgs/msg/Header"](stamp=stamp, frame_id="cam"),
+                format="png",
+                data=png.ravel(),
+            )
+            w.write(conn, ns, store.serialize_cdr(msg, conn.msgtype))
+    (path,) = sorted(bag.glob("*.mcap"))
+    rec = open_recording(path, topics=Topics(image=IMAGE_TOPIC))
+    frames = list(rec.frames())
+    assert [f.stamp_ns for f in frames] == [5 * 10**9 + i * 10**8 for i in range(6)]
+    for f, img in zip(frames, images, strict=True):
+        np.testing.assert_array_equal(f.image, img)
+        assert f.labels is None and f.odom is None and f.flags == ()
+    assert not rec.damage.damaged

@@ -13,7 +13,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from doorbench.data.reader import Recording
-from doorbench.records import PATTERNS
+from doorbench.records import DOOR_STATES, PATTERNS
 
 GAPS_SHOWN = 3
 
@@ -126,8 +126,9 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
     )
 
 
-def _counts(counter: Counter[str], order: str | tuple[str, ...] = ()) -> str:
-    keys = [k for k in order if k in counter] + sorted(k for k in counter if k not in order)
+def _counts(counter: Counter[str], always: tuple[str, ...] = ()) -> str:
+    """``key: n`` pairs; keys in ``always`` are listed (in that order) even when zero."""
+    keys = list(always) + sorted(k for k in counter if k not in always)
     return ", ".join(f"{k or 'none'}: {counter[k]}" for k in keys) or "none"
 
 
@@ -138,7 +139,7 @@ def format_inspection(r: Inspection) -> str:
         lines.append("dataset: " + ", ".join(f"{k}={v}" for k, v in sorted(r.description.items())))
     lines.append("topics:")
     for t in r.topics:
-        gaps = ", ".join(f"{g / 1e9:.3f} s at {at / 1e9:.3f} s" for g, at in t.gaps) or "-"
+        gaps = ", ".join(f"{g / 1e9:.3f} s after {at / 1e9:.3f} s" for g, at in t.gaps) or "-"
         lines.append(
             f"  {t.topic}  [{t.type}]  {t.count} msgs  {t.duration_s:.2f} s  {t.rate_hz:.2f} Hz"
             f"  largest gaps: {gaps}"
@@ -153,8 +154,8 @@ def format_inspection(r: Inspection) -> str:
         lines += [
             f"labels ({s.source}): {s.frames} labelled frames, {s.doors} door labels of "
             f"{len(s.door_ids)} doors",
-            f"  patterns: {_counts(s.patterns, tuple(PATTERNS))}",
-            f"  states: {_counts(s.states)}",
+            f"  patterns: {_counts(s.patterns, tuple(PATTERNS))}  (none = not detectable)",
+            f"  states: {_counts(s.states, DOOR_STATES)}",
             f"  distractors: {_counts(s.distractors)}",
             f"  sequences: {_counts(s.sequences)}",
         ]
