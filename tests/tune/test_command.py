@@ -1,0 +1,92 @@
+"""``doorbench tune`` end to end on tiny MCAP recordings: outputs, best parameters that
+``doorbench eval --params`` loads, a held-out split, a rerun that computes nothing, and
+clear errors for bad input."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from doorbench import config
+from doorbench.commands import tune
+from doorbench.data.writer import RecordingWriter
+from doorbench.errors import DoorbenchError
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_tuning import CAMERA, _frames  # noqa: E402
+
+
+def _recording(path: Path, seed: int) -> Path:
+    with RecordingWriter(path, CAMERA, {"seed": str(seed)}, image_format="png") as w:
+        for frame in _frames(seed, n=2).frames:
+            w.write_frame(frame)
+    return path
+
+
+def main(argv: list[str]) -> int:
+    """``doorbench tune`` as the CLI runs it (its parser, its run; errors exit with 2)."""
+    parser = argparse.ArgumentParser()
+    tune.add_arguments(parser)
+    args = parser.parse_args(argv[1:])
+    try:
+        return tune.run(args)
+    except DoorbenchError as exc:
+        print(f"doorbench tune: error: {exc}", file=sys.stderr)
+        return 2
+
+
+SPACE = """\
+detector.lines.vertical_max_deg: {grid: [10, 15, 20]}
+detector.patterns.patterns_enabled: {choice: [abcdefgh, abcdefghij]}
+"""
+
+
+def test_tune_writes_results_best_params_and_resumes(tmp_path: Path, capsys) -> None:
+    train, held = _recording(tmp_path / "train.mcap", 5), _recording(tmp_path / "held.mcap", 6)
+    space = tmp_path / "space.yaml"
+    space.write_text(SPACE)
+    args = ["tune", str(train), "--holdout", str(held), "--space", str(space), "--objective",
+            "f1", "--out", str(tmp_path / "tuned.yaml"), "--workers", "1",
+            "--no-progress"]  # fmt: skip
+    assert main(args) == 0
+    out = tmp_path / "tuned"
+    best = config.load(tmp_path / "tuned.yaml")  # what `doorbench eval --params` reads
+    table = pd.read_csv(out / "results.csv")
+    train_rows = table[table.split == "train"]
+    assert len(train_rows) == 6  # the grid, which holds the paper defaults (15°, a-h)
+    assert train_rows.paper_default.sum() == 1
+    top = train_rows.sort_values("f1", ascending=False, kind="stable").iloc[0]
+    assert best.detector.lines.vertical_max_deg == top["detector.lines.vertical_max_deg"]
+    n_held = int((table.split == "holdout").sum())
+    held_rows = table[table.split == "holdout"]
+    ranked = train_rows.sort_values("f1", ascending=False, kind="stable")
+    top5 = set(ranked.config.head(5))
+    paper = train_rows.config[train_rows.paper_default].iloc[0]
+    assert set(held_rows.config) == top5 | {paper}  # the five best, and the paper defaults
+    assert n_held == len(top5 | {paper})
+    assert (out / "report.html").stat().st_size > 1000 and (out / "report.pdf").exists()
+    stored = (out / "results.jsonl").read_text().splitlines()
+    assert "held-out (held.mcap)" in capsys.readouterr().out
+
+    assert main(args) == 0  # a rerun finds everything in the store
+    assert (out / "results.jsonl").read_text().splitlines() == stored
+    keys = [(json.loads(line)["context"], json.loads(line)["config"]) for line in stored]
+    assert len(set(keys)) == len(keys) == 6 + n_held
+
+
+def test_bad_space_and_missing_recording_are_clear_errors(tmp_path: Path, capsys) -> None:
+    rec = _recording(tmp_path / "r.mcap", 7)
+    space = tmp_path / "space.yaml"
+    space.write_text("detector.lines.vertical_angle: {grid: [10]}\n")
+    assert main(["tune", str(rec), "--space", str(space), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "space.yaml" in err and "detector.lines.vertical_angle" in err
+    assert main(["tune", str(tmp_path / "nope.mcap"), "--papers-choices", "--out", "o"]) == 2
+    assert "nope.mcap: no such recording" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["tune", str(rec), "--out", str(tmp_path / "o"), "--method", "annealing"])
