@@ -15,7 +15,7 @@ from doorbench.camera import OmniCamera
 from doorbench.data.jsonl import read_labels, write_labels
 from doorbench.data.reader import open_recording
 from doorbench.data.writer import RecordingWriter
-from doorbench.records import Odometry, Pose2D
+from doorbench.records import Detection, Odometry, Pose2D, Segment, WallArea, WallAreas
 
 
 def test_round_trip_identical_content(recording: Written) -> None:
@@ -146,3 +146,53 @@ def test_external_labels_override_and_export(recording: Written, tmp_path: Path)
     frames = {f.index: f for f in open_recording(recording.path, labels=out).frames()}
     assert frames[5].labels == labels_for(9)
     assert frames[6].labels == labels_for(6)  # no external record: in-file labels stay
+
+
+def test_detections_and_annotations(tmp_path: Path) -> None:
+    path = tmp_path / "results.mcap"
+    det = Detection(
+        pattern="c",
+        post_present=(True, False),
+        post_bearing=(0.25, -1.0),
+        post_segment=(Segment(1, 2, 3, 4), Segment()),
+        post_double=(False, False),
+        has_lintel=True,
+        lintel_segment=Segment(5, 6, 7, 8),
+        lintel_double=True,
+        score=0.75,
+        state="open",
+    )
+    labels = labels_for(2)  # post 0, post 1 and lintel all visible
+    with RecordingWriter(path, OmniCamera.fitted(64), {}, image_format="png") as w:
+        w.write_image(10, make_frame(0).image)
+        w.write_detections(10, [det, det], "posada-split")
+        w.write_annotations(10, [det], labels)
+    assert list(open_recording(path).detections()) == [(10, "posada-split", [det, det])]
+    with AnyReader([path]) as reader:
+        (conn,) = [c for c in reader.connections if c.topic == "/doors/annotations"]
+        (msg,) = [reader.deserialize(raw, conn.msgtype) for _c, _t, raw in reader.messages([conn])]
+    label_lines, det_lines = msg.points
+    assert len(label_lines.points) == 6 and len(det_lines.points) == 4  # LINE_LIST end points
+    assert (det_lines.points[2].x, det_lines.points[3].y) == (5, 8)
+    assert [t.text for t in msg.texts] == [f"{labels.doors[0].id} {labels.doors[0].pattern}", "c"]
+
+
+def test_wall_areas_round_trip(tmp_path: Path) -> None:
+    areas = [
+        WallAreas(
+            stamp_ns=10 + p,
+            sequence="two-pass",
+            pass_index=p,
+            areas=(
+                WallArea("w0", 0.0, 1.5, 2.0, 1.5, 2.0, 0.0, False, frames=0),
+                WallArea("a1", 2.0, 1.5, 2.9, 1.5, 0.9, 0.12, True, "door1", "open", 2, True),
+            ),
+        )
+        for p in (0, 1)
+    ]
+    path = tmp_path / "areas.mcap"
+    with RecordingWriter(path, OmniCamera.fitted(64), {}) as w:
+        w.write_image(10, make_frame(0).image)
+        for a in areas:
+            w.write_areas(a)
+    assert open_recording(path).areas() == areas

@@ -26,7 +26,7 @@ from doorbench.data.jsonl import read_labels
 from doorbench.data.mcapscan import Block, Layout, block_bytes, messages_of, scan
 from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
 from doorbench.errors import DoorbenchError
-from doorbench.records import Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
+from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
 
 
 @dataclass
@@ -147,6 +147,11 @@ class Recording:
     def areas(self) -> list[WallAreas]:
         """The wall areas of each pass (Lee §2), in log-time order."""
         return [m.wall_areas(msg) for _t, msg in self.messages(self.topics.areas)]
+
+    def detections(self) -> Iterator[tuple[int, str, list[Detection]]]:
+        """(image stamp, detector name, detections) of a result file's detection records."""
+        for _t, msg in self.messages(self.topics.detections):
+            yield m.detections(msg)
 
     def labels(self) -> Iterator[tuple[int, FrameLabels]]:
         """(stamp, labels) of every in-file label record that parses (external ones win)."""
