@@ -138,7 +138,10 @@ class Recording:
             try:
                 yield log_time, m.deserialize(payload, types[channel])
             except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
-                self._note(f"{topic} record {index} (log time {log_time} ns) does not parse: {exc}")
+                self._note(
+                    f"{self.path}: {topic} record {index} (log time {log_time} ns) "
+                    f"does not parse: {exc}"
+                )
 
     def _typename(self, channel_id: int) -> str:
         schema = self.layout.schemas.get(self.layout.channels[channel_id].schema_id)
@@ -158,17 +161,24 @@ class Recording:
         if self.external_labels is not None:
             yield from sorted(self.external_labels.items())
             return
-        for _t, msg in self.messages(self.topics.labels):
+        for log_time, msg in self.messages(self.topics.labels):
             try:
                 yield m.frame_labels(msg)
             except ValueError as exc:
-                self._note(f"{self.topics.labels}: label does not parse: {exc}")
+                self._note(
+                    f"{self.path}: {self.topics.labels} record at log time {log_time} ns "
+                    f"does not parse ({exc})"
+                )
 
     # ---- frames ---------------------------------------------------------------------------
     def frames(self, indices: Sequence[int] | None = None) -> Iterator[Frame]:
-        """Frames in log-time order (``indices``: only those image ordinals). A frame whose
-        image does not decode or whose label does not parse is skipped and recorded in
-        :attr:`skipped`; indices of the other frames do not move."""
+        """Frames in log-time order (``indices``: only those image ordinals, counted over the
+        intact chunks). A frame whose image does not decode or whose label does not parse is
+        skipped and recorded in :attr:`skipped`; indices of the other frames do not move.
+
+        ``Frame.labels`` is ``None`` when there is no label for the frame's stamp (flagged
+        ``no-labels-for-stamp`` if the recording has labels at all): unknown, which is not
+        the same as ``FrameLabels()``, a frame labelled as showing no door."""
         if indices is None:
             yield from self._frames(self._order, 0, None)
             return
