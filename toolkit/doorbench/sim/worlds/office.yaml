@@ -49,4 +49,5 @@ distractors:
   - {id: X11, cls: poster, side: left, x: 4.25, width: 0.5, height: 0.7, z0: 1.05, colour: "#f4f1e6"}
   - {id: X12, cls: picture, side: right, x: 10.7, width: 0.7, height: 0.5, z0: 1.3, colour: "#6b4a2a"}
   - {id: X13, cls: shelf, side: left, x: 17.2, width: 0.9, depth: 0.3, height: 2.0, colour: "#5a5a5e"}
+  - {id: X14, cls: person, x: 14.72, y: 0.55, height: 1.7, width: 0.42, colour: "#3f6f3f", facing: -60}
 two_pass_open: [D1, D5, D8, D11]

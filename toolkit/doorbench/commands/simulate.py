@@ -1,0 +1,59 @@
+"""``doorbench simulate``: write a simulated, labelled recording (or the default dataset)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from doorbench.camera import OmniCamera
+from doorbench.errors import DoorbenchError
+from doorbench.sim.scenarios import SCENARIOS
+from doorbench.sim.simulate import simulate
+from doorbench.sim.world import default_world, load_world, random_world
+
+HELP = "write a simulated labelled recording (omni frames, scans, odometry, door labels)"
+DESCRIPTION = """\
+Render an office corridor with the omni camera, a range finder and drifting wheel odometry,
+and write a labelled MCAP recording. Labels come from the world's geometry: post bearings
+and image segments, the lintel, visible parts, the expected pattern a-j, door state,
+occlusion, the robot pose in the door frame, distractors; and per pass of a two-pass run
+the wall areas with door/wall truth.
+
+Scenarios: corridor (midline run), approach (Posada: drive, stop level with the door, turn
+90 deg), two-pass (Lee: all doors closed, then some opened). --default writes the embedded
+default dataset (default world, all three scenarios, ~1100 frames).
+
+examples:
+  doorbench simulate --default --out data/default.mcap --workers 2
+  doorbench simulate --world my.yaml --scenario approach --frames 200 --out approach.mcap
+  doorbench simulate --random-world 5 --scenario corridor two-pass --out random5.mcap
+"""
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", type=Path, required=True, help="MCAP file to write")
+    p.add_argument("--world", type=Path, help="world YAML (default: the packaged office floor)")
+    p.add_argument("--random-world", type=int, metavar="SEED", help="a random world from SEED")
+    p.add_argument("--scenario", nargs="+", choices=SCENARIOS, default=list(SCENARIOS),
+                   help="scenarios to run (default: all three)")
+    p.add_argument("--frames", type=int, help="frames in all (default: ~0.1 m apart)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--workers", type=int, default=1, help="rendering processes (default 1)")
+    p.add_argument("--size", type=int, default=388, help="image width = height in px (default 388)")
+    p.add_argument("--default", action="store_true", help="write the embedded default dataset")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.frames is not None and args.frames < 1:
+        raise DoorbenchError(f"--frames: expected a positive number, got {args.frames}")
+    if args.world and args.random_world is not None:
+        raise DoorbenchError("--world and --random-world: choose one")
+    world = (load_world(args.world) if args.world else
+             random_world(args.random_world) if args.random_world is not None else default_world())
+    camera = OmniCamera() if args.size == 388 else OmniCamera.fitted(args.size)
+    summary = simulate(args.out, world=world, scenarios=args.scenario, frames=args.frames,
+                       seed=args.seed, workers=args.workers, progress=not args.quiet,
+                       camera=camera, default=args.default)
+    print(f"wrote {summary.path}: {summary.frames} frames, sequences {', '.join(summary.sequences)}")
+    return 0

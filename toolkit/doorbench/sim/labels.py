@@ -1,0 +1,360 @@
+"""Labels from the world's geometry, never from a detector.
+
+Per frame and door: the posts' bearings and image segments, the lintel's chord, which parts a
+perfect line extractor would see (in the usable annulus, not hidden by anything nearer, long
+enough) and whether each is a resolvable double line, hence the expected pattern a–j (design
+notes table: double lines first, a before j; '' when fewer than two parts are visible).
+
+A post's line lies where a perfect extractor finds the strong edges: a double-edged post
+(architrave) has its outer edge against the wall and its inner edge where the case meets the
+leaf or the room, i.e. the wall-plane corner or the jamb's back corner, whichever is more
+inward as seen from the robot; the post is their centre (Posada §2.2: "the double line is
+represented by the center of both lines"). A flush (single-edged) post is its inner edge only.
+The lintel's two edges are the architrave's top (wall plane) and the leaf's top (leaf plane).
+
+The door frame (Posada Fig. 4, eq. 7): origin at the door centre (midpoint of the opening in
+the wall plane), x_D along the doorway from post 1 to post 0, where post 0 -> post 1 runs
+counter-clockwise as seen by the robot, and y_D = x_D turned 90 deg counter-clockwise, which
+points away from the robot's side: a robot in the corridor has robot_y < 0.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from doorbench.camera import OmniCamera
+from doorbench.records import (
+    DistractorLabel,
+    DoorLabel,
+    FrameLabels,
+    Pose2D,
+    Segment,
+    WallArea,
+    WallAreas,
+)
+from doorbench.sim.rangefinder import ray_distances
+from doorbench.sim.scene import DoorGeometry, Scene, wall_frame
+from doorbench.sim.world import World, luminance
+
+# The design notes' table of Fig. 3 as data: (name, posts, lintel); 'D' double, 'S' single,
+# None absent. A double line may fill a single slot. Tried in this order (§2.3).
+PATTERN_TABLE: tuple[tuple[str, tuple[str, ...], str | None], ...] = (
+    ("a", ("D", "D"), "D"), ("b", ("D", "D"), "S"), ("c", ("S", "S"), "D"),
+    ("d", ("S", "S"), "S"), ("e", ("D", "D"), None), ("f", ("D",), "D"),
+    ("g", ("D",), "S"), ("h", ("S",), "D"), ("i", ("S", "S"), None), ("j", ("S",), "S"),
+)
+
+
+@dataclass(frozen=True)
+class LabelParams:
+    min_part_px: float = 8.0  # a shorter part is not extractable (Posada §2.2 keeps lintels of >= 5 % of the radius = 9.3 px)
+    double_px: float = 3.0  # case edges closer than this in the image merge into one line
+    visible_fraction: float = 0.5  # a part hidden more than this is not visible
+    max_distance: float = 15.0  # doors and distractors farther away are not labelled, m
+    samples: int = 24  # points per part for the occlusion tests
+    occlusion_height: float = 1.0  # m: height at which a door's bearing span is tested
+
+
+def expected_pattern(posts: list[str], lintel: str | None) -> str:
+    """First pattern of the table the visible parts satisfy ('' if fewer than two parts).
+    ``posts`` holds 'D'/'S' for each visible post, ``lintel`` 'D'/'S' or None."""
+    if len(posts) + (lintel is not None) < 2:
+        return ""
+    for name, need_posts, need_lintel in PATTERN_TABLE:
+        if len(need_posts) != len(posts) or (need_lintel is None) != (lintel is None):
+            continue
+        fits = all(have == "D" or need == "S"
+                   for have, need in zip(sorted(posts), sorted(need_posts), strict=True))
+        if need_lintel is not None and not (lintel == "D" or need_lintel == "S"):
+            fits = False
+        if fits:
+            return name
+    return ""
+
+
+@njit(cache=True)
+def _blockers(ox, oy, oz, pts, p0x, p0y, ex, ey, z0, z1, owner, skip):  # type: ignore[no-untyped-def]
+    """Owner of the nearest face hiding each 3-D point from (ox, oy, oz), -1 if none."""
+    out = np.full(pts.shape[0], -1, np.int64)
+    for i in range(pts.shape[0]):
+        dx = pts[i, 0] - ox
+        dy = pts[i, 1] - oy
+        dz = pts[i, 2] - oz
+        best = 1.0 - 1e-4
+        for j in range(p0x.size):
+            if skip[owner[j]]:
+                continue
+            denom = dx * ey[j] - dy * ex[j]
+            if abs(denom) < 1e-15:
+                continue
+            qx = p0x[j] - ox
+            qy = p0y[j] - oy
+            t = (qx * ey[j] - qy * ex[j]) / denom
+            if t <= 1e-6 or t >= best:
+                continue
+            u = (qx * dy - qy * dx) / denom
+            if u < 0.0 or u > 1.0:
+                continue
+            z = oz + dz * t
+            if z0[j] <= z <= z1[j]:
+                best = t
+                out[i] = owner[j]
+    return out
+
+
+def _wrap(a: np.ndarray | float) -> np.ndarray:
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+class Labeller:
+    """Computes FrameLabels for poses in one world (scene and camera fixed)."""
+
+    def __init__(self, world: World, scene: Scene, camera: OmniCamera,
+                 params: LabelParams = LabelParams()):
+        self.world, self.scene, self.camera, self.params = world, scene, camera, params
+        e = scene.p1 - scene.p0
+        self._seg = (np.ascontiguousarray(scene.p0[:, 0]), np.ascontiguousarray(scene.p0[:, 1]),
+                     np.ascontiguousarray(e[:, 0]), np.ascontiguousarray(e[:, 1]))
+        self._e_min = float(camera.elevation_of_radius(camera.radius))
+        self._e_max = float(camera.elevation_of_radius(camera.blind_radius))
+        self._kind = np.array([o.kind for o in scene.owners])
+
+    # ---- geometry helpers ---------------------------------------------------------------
+    def _robot(self, pose: Pose2D, p: np.ndarray) -> np.ndarray:
+        """World xy -> robot frame xy."""
+        c, s = np.cos(pose.theta), np.sin(pose.theta)
+        d = np.asarray(p)[..., :2] - np.array([pose.x, pose.y])
+        return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+    def _bearing(self, pose: Pose2D, p: np.ndarray) -> np.ndarray:
+        r = self._robot(pose, p)
+        return np.arctan2(r[..., 1], r[..., 0])
+
+    def _hidden_by(self, pose: Pose2D, pts: np.ndarray, skip: np.ndarray) -> np.ndarray:
+        p0x, p0y, ex, ey = self._seg
+        s = self.scene
+        return _blockers(pose.x, pose.y, self.camera.mount_height_m, np.ascontiguousarray(pts),
+                         p0x, p0y, ex, ey, s.z0, s.z1, s.owner, skip)
+
+    def _skip(self, *owners: int) -> np.ndarray:
+        skip = np.zeros(len(self.scene.owners), np.bool_)
+        skip[list(owners)] = True
+        return skip
+
+    def _elev(self, d: float, z: float | np.ndarray) -> np.ndarray:
+        return np.arctan2(np.asarray(z) - self.camera.mount_height_m, d)
+
+    # ---- one door -------------------------------------------------------------------------
+    def door_label(self, pose: Pose2D, g: DoorGeometry) -> DoorLabel | None:
+        door, p = g.door, self.params
+        cam = self.camera
+        centre = g.centre
+        robot_xy = np.array([pose.x, pose.y])
+        distance = float(np.hypot(*(centre - robot_xy)))
+        if distance > p.max_distance:
+            return None
+        skip = self._skip(g.owner, self.scene.owner_index("room", door.id))
+        b_centre = float(self._bearing(pose, centre))
+        into_corridor = -0.012 * g.frame.out  # test points just in front of the wall
+        posts = []
+        for k in (0, 1):
+            inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, door.recess)]
+            inner_b = [float(self._bearing(pose, q)) for q in inner_pts]
+            k_in = int(np.argmin([abs(_wrap(b - b_centre)) for b in inner_b]))
+            inner, b_inner = inner_pts[k_in], inner_b[k_in]
+            double_edged = door.post_edges[k] == "double"
+            if double_edged:
+                outer = g.outer_edge(k)
+                b_outer = float(self._bearing(pose, outer))
+                bearing = float(_wrap(b_inner + _wrap(b_outer - b_inner) / 2))
+                line = (outer + g.opening_edge(k, 0.0)) / 2
+            else:
+                b_outer = b_inner
+                bearing = b_inner
+                line = inner
+            d = float(np.hypot(*(line - robot_xy)))
+            e_lo = max(float(self._elev(d, 0.0)), self._e_min)
+            e_hi = min(float(self._elev(d, door.height)), self._e_max)
+            seg, visible, dbl = Segment(), False, False
+            if e_hi > e_lo:
+                top, bot = cam.pixel_of(bearing, e_hi), cam.pixel_of(bearing, e_lo)
+                seg = Segment(float(top[0]), float(top[1]), float(bot[0]), float(bot[1]))
+                length = float(np.hypot(*(top - bot)))
+                e = np.linspace(e_lo, e_hi, p.samples)
+                z = cam.mount_height_m + d * np.tan(e)
+                pts = np.column_stack([np.repeat(line[None] + into_corridor, p.samples, 0), z])
+                free = float(np.mean(self._hidden_by(pose, pts, skip) < 0))
+                visible = free >= p.visible_fraction and length * free >= p.min_part_px
+                radius_mid = (np.hypot(top[0] - cam.cx, top[1] - cam.cy)
+                              + np.hypot(bot[0] - cam.cx, bot[1] - cam.cy)) / 2
+                dbl = double_edged and abs(float(_wrap(b_outer - b_inner))) * radius_mid >= p.double_px
+            posts.append(dict(bearing=bearing, seg=seg, visible=visible, double=dbl,
+                              world=g.opening_edge(k, 0.0), d=d))
+        # order the posts so that post 0 -> post 1 runs counter-clockwise as seen by the robot
+        if float(_wrap(posts[1]["bearing"] - posts[0]["bearing"])) < 0:
+            posts = posts[::-1]
+        lintel = self._lintel(pose, g, posts, skip)
+        occlusion, occluder = self._occlusion(pose, g, skip)
+        parts = [("D" if q["double"] else "S") for q in posts if q["visible"]]
+        pattern = expected_pattern(parts, ("D" if lintel["double"] else "S") if lintel["visible"] else None)
+        edge_c = door.case_colour if "double" in door.post_edges else door.leaf_colour
+        return DoorLabel(
+            id=door.id,
+            post_bearing=(posts[0]["bearing"], posts[1]["bearing"]),
+            post_segment=(posts[0]["seg"], posts[1]["seg"]),
+            post_visible=(bool(posts[0]["visible"]), bool(posts[1]["visible"])),
+            post_double=(bool(posts[0]["double"]), bool(posts[1]["double"])),
+            lintel_bearing=b_centre,
+            lintel_segment=lintel["seg"],
+            lintel_visible=bool(lintel["visible"]),
+            lintel_double=bool(lintel["double"]),
+            double_door=door.leaves == 2,
+            pattern=pattern,
+            state=door.state,
+            open_angle=float(np.radians(door.angle)),
+            distance=distance,
+            width=door.width,
+            contrast=abs(luminance(edge_c) - luminance(self.world.surfaces.wall)),
+            occlusion=occlusion,
+            occluded_by=occluder,
+            robot_in_door=self.robot_in_door(pose, posts[0]["world"], posts[1]["world"]),
+        )
+
+    @staticmethod
+    def robot_in_door(pose: Pose2D, post0: np.ndarray, post1: np.ndarray) -> Pose2D:
+        """Robot pose in the door frame (Posada eq. 7): x_D from post 1 to post 0."""
+        x_d = (post0 - post1) / np.linalg.norm(post0 - post1)
+        y_d = np.array([-x_d[1], x_d[0]])
+        rel = np.array([pose.x, pose.y]) - (post0 + post1) / 2
+        theta = float(_wrap(pose.theta - np.arctan2(x_d[1], x_d[0])))
+        return Pose2D(float(rel @ x_d), float(rel @ y_d), theta)
+
+    def _lintel(self, pose: Pose2D, g: DoorGeometry, posts: list[dict], skip: np.ndarray) -> dict:
+        door, p, cam = g.door, self.params, self.camera
+        h = door.height
+        tops = []
+        for q in posts:
+            e = float(self._elev(q["d"], h))
+            tops.append(cam.pixel_of(q["bearing"], e))
+        seg = Segment(float(tops[0][0]), float(tops[0][1]), float(tops[1][0]), float(tops[1][1]))
+        chord = float(np.hypot(*(tops[0] - tops[1])))
+        s = np.linspace(g.lo, g.hi, p.samples)
+        pts = np.array([g.frame.point(si, 0.0) - 0.012 * g.frame.out for si in s])
+        d = np.hypot(pts[:, 0] - pose.x, pts[:, 1] - pose.y)
+        e = self._elev(d, h)  # type: ignore[arg-type]
+        in_view = (e >= self._e_min) & (e <= self._e_max)
+        hidden = self._hidden_by(pose, np.column_stack([pts, np.full(len(s), h)]), skip) >= 0
+        free = float(np.mean(in_view & ~hidden))
+        visible = free >= p.visible_fraction and chord * free >= p.min_part_px
+        dbl = False
+        if door.lintel_edges == "double":
+            mid = g.frame.point((g.lo + g.hi) / 2, 0.0)
+            back = g.frame.point((g.lo + g.hi) / 2, door.recess)
+            r_out = cam.radius_of_elevation(self._elev(float(np.hypot(*(mid - [pose.x, pose.y]))), h + door.case_width))
+            r_in = cam.radius_of_elevation(self._elev(float(np.hypot(*(back - [pose.x, pose.y]))), h))
+            dbl = abs(float(r_out - r_in)) >= p.double_px
+        return dict(seg=seg, visible=visible, double=dbl)
+
+    def _occlusion(self, pose: Pose2D, g: DoorGeometry, skip: np.ndarray) -> tuple[float, str]:
+        """Fraction of the door's bearing span hidden by a distractor, and the main one."""
+        p = self.params
+        cw = g.door.case_width
+        s = np.linspace(g.lo - cw, g.hi + cw, p.samples)
+        pts = np.array([g.frame.point(si, 0.0) - 0.012 * g.frame.out for si in s])
+        owners = self._hidden_by(pose, np.column_stack([pts, np.full(len(s), p.occlusion_height)]), skip)
+        by = [int(o) for o in owners if o >= 0 and self._kind[o] == "distractor"]
+        if not by:
+            return 0.0, ""
+        main = Counter(by).most_common(1)[0][0]
+        return len(by) / len(s), self.scene.owners[main].id
+
+    # ---- distractors --------------------------------------------------------------------------
+    def distractor_labels(self, pose: Pose2D) -> list[DistractorLabel]:
+        out = []
+        s = self.scene
+        for item in self.world.distractors:
+            own = s.owner_index("distractor", item.id)
+            rows = np.flatnonzero(s.owner == own)
+            pts = np.concatenate([s.p0[rows], s.p1[rows]])
+            centre = pts.mean(axis=0)
+            dist = float(np.hypot(centre[0] - pose.x, centre[1] - pose.y))
+            if dist > self.params.max_distance:
+                continue
+            zmid = float(np.median((s.z0[rows] + s.z1[rows]) / 2))
+            probe = np.vstack([centre, pts])
+            if item.cls in ("picture", "poster", "window"):
+                probe = probe - 0.01 * wall_frame(self.world, item.side).out
+            hidden = self._hidden_by(pose, np.column_stack([probe, np.full(len(probe), zmid)]),
+                                     self._skip(own))
+            if np.all(hidden >= 0):
+                continue
+            b = self._bearing(pose, pts)
+            b_c = float(self._bearing(pose, centre))
+            off = _wrap(b - b_c)
+            out.append(DistractorLabel(id=item.id, cls=item.cls,
+                                       bearing=(float(_wrap(b_c + off.min())), float(_wrap(b_c + off.max()))),
+                                       distance=dist))
+        return out
+
+    def frame_labels(self, pose: Pose2D, sequence: str, pass_index: int = 0) -> FrameLabels:
+        doors = [lab for g in self.scene.doors if (lab := self.door_label(pose, g)) is not None]
+        return FrameLabels(doors=tuple(doors), distractors=tuple(self.distractor_labels(pose)),
+                           sequence=sequence, pass_index=pass_index)
+
+
+def wall_areas(world: World, scene: Scene, stamp_ns: int, sequence: str, pass_index: int,
+               scan_height: float = 0.3) -> WallAreas:
+    """Lee §2's areas of both side walls, cut at door-case edges and at the edges of what stands
+    against the wall, with their truth. Leaves are doors (two for a double door, each beside
+    one case); the case strips (< ~50 mm, Lee's "door frames") and wall stretches are not.
+    ``depth`` is what a range finder at ``scan_height`` sees behind the wall plane (the recess
+    of a closed door, the room through an open one; negative in front of it)."""
+    areas: list[WallArea] = []
+    half = world.corridor.width / 2
+    for side in ("left", "right"):
+        f = wall_frame(world, side)
+        cuts: list[tuple[float, float, dict]] = []
+        for d in (d for d in world.doors if d.side == side):
+            lo, hi, cw = d.x - d.width / 2, d.x + d.width / 2, d.case_width
+            knob = d.knob != "none"
+            base = dict(door_id=d.id, state=d.state)
+            dbl = [e == "double" for e in d.post_edges]
+            if dbl[0]:
+                cuts.append((lo - cw, lo, dict(is_door=False, **base)))
+            if d.leaves == 2:
+                cuts.append((lo, d.x, dict(is_door=True, frames=int(dbl[0]), knob=knob, **base)))
+                cuts.append((d.x, hi, dict(is_door=True, frames=int(dbl[1]), knob=knob, **base)))
+            else:
+                cuts.append((lo, hi, dict(is_door=True, frames=int(sum(dbl)), knob=knob, **base)))
+            if dbl[1]:
+                cuts.append((hi, hi + cw, dict(is_door=False, **base)))
+        for item in world.distractors:
+            if item.side == side and item.cls in ("pillar", "cabinet", "shelf"):
+                cuts.append((item.x - item.width / 2, item.x + item.width / 2, dict(is_door=False)))
+        cuts.sort(key=lambda c: c[0])
+        spans: list[tuple[float, float, dict]] = []
+        s = 0.0
+        for lo, hi, info in cuts:
+            if lo > s + 1e-6:
+                spans.append((s, lo, dict(is_door=False)))
+            spans.append((lo, hi, info))
+            s = hi
+        if world.corridor.length > s + 1e-6:
+            spans.append((s, world.corridor.length, dict(is_door=False)))
+        mids = np.array([f.point((a + b) / 2, -half + 0.05) for a, b, _ in spans])
+        angle = float(np.arctan2(f.out[1], f.out[0]))
+        t = ray_distances(scene, mids, np.full(len(spans), angle), scan_height)
+        for i, ((a, b, info), ti) in enumerate(zip(spans, t, strict=True)):
+            p0, p1 = f.point(a, 0.0), f.point(b, 0.0)
+            areas.append(WallArea(
+                id=f"{side}-{i:02d}", x0=float(p0[0]), y0=float(p0[1]), x1=float(p1[0]),
+                y1=float(p1[1]), width=float(b - a), depth=float(ti - (half - 0.05)),
+                is_door=bool(info.get("is_door", False)), door_id=str(info.get("door_id", "")),
+                state=str(info.get("state", "")) if info.get("is_door") else "",
+                frames=int(info.get("frames", 0)), knob=bool(info.get("knob", False)),
+            ))
+    return WallAreas(stamp_ns=stamp_ns, sequence=sequence, pass_index=pass_index, areas=tuple(areas))

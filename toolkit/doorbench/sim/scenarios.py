@@ -1,0 +1,173 @@
+"""Where the robot goes: the scenarios as planned frames (pose, time stamp, world variant).
+
+1. ``corridor``: a run along the corridor midline (Lee §1: the GVG of a hallway is its set of
+   midpoints), doors on both sides at every distance, remote and occluded ones included.
+2. ``approach``: Posada §3.2 per door: drive along the corridor from where the door is first
+   seen (2–3 m), stop level with the door centre, turn 90° towards it, then start the
+   traversal (a short creep towards the door, Fig. 5 C).
+3. ``two-pass``: Lee §4.3: the same corridor twice in the same world frame, first with every
+   door closed, then with the world's ``two_pass_open`` doors opened.
+
+Odometry is planned here, sequentially per run, so frames can then be rendered in any order
+by any number of workers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from doorbench.errors import DoorbenchError
+from doorbench.records import Pose2D
+from doorbench.sim.odometry import OdometryParams, drift
+from doorbench.sim.world import World
+
+SCENARIOS = ("corridor", "approach", "two-pass")
+VARIANTS = ("world", "closed", "opened")
+
+
+@dataclass(frozen=True)
+class ScenarioParams:
+    speed: float = 0.4  # m/s, a Pioneer 3DX cruising (Posada §2)
+    turn_rate_deg: float = 30.0  # deg/s on the spot
+    frame_period: float = 0.1  # s: shortest time between frames (10 Hz camera)
+    margin: float = 0.7  # m kept from the corridor's end walls
+    first_seen: float = 3.0  # m: approaches start where doors are first seen (Posada §3.2)
+    creep: float = 0.45  # m driven towards the door after the turn (start of the traversal)
+    wobble: float = 0.03  # m: lateral deviation from the midline (path following error)
+    gap: float = 2.0  # s between runs
+
+
+@dataclass(frozen=True)
+class Shot:
+    """One planned frame."""
+
+    index: int
+    stamp_ns: int
+    sequence: str
+    pass_index: int
+    pose: Pose2D  # ground truth, world frame
+    odom: Pose2D  # as the wheels measured it (odometry frame = world frame at the run start)
+    variant: str  # which doors' states: the world's, all closed, or closed + two_pass_open
+
+
+@dataclass(frozen=True)
+class Run:
+    sequence: str
+    pass_index: int
+    variant: str
+    poses: tuple[Pose2D, ...]
+
+
+def variant_world(world: World, variant: str) -> World:
+    if variant == "world":
+        return world
+    states = {d.id: "closed" for d in world.doors}
+    if variant == "opened":
+        states.update({i: "open" for i in world.two_pass_open})
+    return world.with_door_states(states)
+
+
+def _midline(world: World, n: int, reverse: bool, rng: np.random.Generator, p: ScenarioParams) -> list[Pose2D]:
+    x0, x1 = p.margin, world.corridor.length - p.margin
+    xs = np.linspace(x1, x0, n) if reverse else np.linspace(x0, x1, n)
+    phase = rng.uniform(0, 2 * np.pi)
+    ys = p.wobble * np.sin(xs / 2.3 + phase)
+    dydx = p.wobble / 2.3 * np.cos(xs / 2.3 + phase)
+    th = (np.pi if reverse else 0.0) + np.arctan(dydx) * (-1 if reverse else 1)
+    return [Pose2D(float(x), float(y), float(t)) for x, y, t in zip(xs, ys, th, strict=True)]
+
+
+def corridor_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams,
+                  both_ways: bool = False) -> list[Run]:
+    if not both_ways:
+        return [Run("corridor", 0, "world", tuple(_midline(world, n, False, rng, p)))]
+    return [Run("corridor-forward", 0, "world", tuple(_midline(world, n - n // 2, False, rng, p))),
+            Run("corridor-back", 0, "world", tuple(_midline(world, n // 2, True, rng, p)))]
+
+
+def approach_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
+    """One approach per door (alternating the direction they are driven from), ~n frames in all."""
+    if not world.doors:
+        return []
+    per = max(6, n // len(world.doors))
+    n_turn = max(2, round(per * 0.25))
+    n_creep = max(1, round(per * 0.15))
+    n_drive = max(2, per - n_turn - n_creep)
+    runs = []
+    for i, door in enumerate(world.doors):
+        forward = (i % 2 == 0) if door.x > p.first_seen + p.margin else True
+        if world.corridor.length - door.x < p.first_seen + p.margin:
+            forward = True
+        heading = 0.0 if forward else np.pi
+        start = door.x - p.first_seen if forward else door.x + p.first_seen
+        start = float(np.clip(start, p.margin, world.corridor.length - p.margin))
+        xs = np.linspace(start, door.x, n_drive)
+        poses = [Pose2D(float(x), 0.0, heading) for x in xs]
+        towards = np.pi / 2 if door.side == "left" else -np.pi / 2
+        turn = float((towards - heading + np.pi) % (2 * np.pi) - np.pi)
+        for k in range(1, n_turn + 1):
+            poses.append(Pose2D(float(door.x), 0.0, heading + turn * k / n_turn))
+        sign = 1.0 if door.side == "left" else -1.0
+        for k in range(1, n_creep + 1):
+            poses.append(Pose2D(float(door.x), sign * p.creep * k / n_creep, towards))
+        runs.append(Run(f"approach-{door.id}", 0, "world", tuple(poses)))
+    return runs
+
+
+def two_pass_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
+    """Both passes drive the same path (same world frame), so the areas line up (Lee §4.3)."""
+    path = tuple(_midline(world, max(2, n // 2), False, rng, p))
+    return [Run("two-pass", 0, "closed", path), Run("two-pass", 1, "opened", path)]
+
+
+def _duration(a: Pose2D, b: Pose2D, p: ScenarioParams) -> float:
+    trans = float(np.hypot(b.x - a.x, b.y - a.y))
+    rot = abs(float((b.theta - a.theta + np.pi) % (2 * np.pi) - np.pi))
+    return max(trans / p.speed, rot / np.radians(p.turn_rate_deg), p.frame_period)
+
+
+def plan(world: World, runs: Sequence[Run], seed: int, odometry: OdometryParams = OdometryParams(),
+         params: ScenarioParams = ScenarioParams(), start_ns: int = 1_000_000_000) -> list[Shot]:
+    """Time stamps and odometry for the runs, in order; odometry restarts at each run."""
+    shots: list[Shot] = []
+    t = start_ns / 1e9
+    for r, run in enumerate(runs):
+        odom = drift(run.poses, odometry, np.random.default_rng([seed, 1, r]))
+        for k, (pose, od) in enumerate(zip(run.poses, odom, strict=True)):
+            if k > 0:
+                t += _duration(run.poses[k - 1], pose, params)
+            shots.append(Shot(len(shots), int(round(t * 1e9)), run.sequence, run.pass_index, pose,
+                              od, run.variant))
+        t += params.gap
+    return shots
+
+
+def scenario_runs(world: World, scenarios: Sequence[str], frames: int | None, seed: int,
+                  params: ScenarioParams = ScenarioParams()) -> list[Run]:
+    """Runs of the named scenarios; ``frames`` in all (split evenly), or a step of ~0.1 m."""
+    bad = [s for s in scenarios if s not in SCENARIOS]
+    if bad:
+        raise DoorbenchError(f"scenario {bad[0]!r}: expected one of {', '.join(SCENARIOS)}")
+    rng = np.random.default_rng([seed, 0])
+    span = world.corridor.length - 2 * params.margin
+    runs: list[Run] = []
+    for name in scenarios:
+        n = frames // len(scenarios) if frames else None
+        if name == "corridor":
+            runs += corridor_runs(world, n or int(span / 0.1), rng, params)
+        elif name == "approach":
+            runs += approach_runs(world, n or 40 * len(world.doors), rng, params)
+        else:
+            runs += two_pass_runs(world, n or 2 * int(span / 0.1), rng, params)
+    return runs
+
+
+def default_runs(world: World, seed: int, params: ScenarioParams = ScenarioParams()) -> list[Run]:
+    """The embedded default dataset's runs: ~1100 frames over the three scenarios."""
+    rng = np.random.default_rng([seed, 0])
+    return (corridor_runs(world, 440, rng, params, both_ways=True)
+            + approach_runs(world, 312, rng, params)
+            + two_pass_runs(world, 360, rng, params))
