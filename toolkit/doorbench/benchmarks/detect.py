@@ -1,0 +1,155 @@
+"""Speed of the omni door detector (Posada §2), stage by stage, on one core.
+
+Each stage is timed over the same frames (decoded and converted to grey beforehand), best
+of ``repeats`` passes, after a warm-up that compiles the numba kernels. The floor is
+equalisation + Gaussian + Canny alone, measured in the same run; the detector's goal is to
+stay within 3x of it and above 250 frames/s on one core.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from itertools import islice
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from doorbench.benchmarks import BenchRow
+from doorbench.camera import OmniCamera
+from doorbench.data.reader import open_recording
+from doorbench.detect import edges as E
+from doorbench.detect.extractors import hough_segments, lsd_segments, split_segments
+from doorbench.detect.lines import line_stage
+from doorbench.detect.linking import link_contours
+from doorbench.detect.patterns import recognise_matches
+from doorbench.detect.pipeline import DetectorParams, detect, run_stages
+
+GROUP = "detect"
+
+
+def _best(fn: Callable[[object], object], items: list, repeats: int) -> float:
+    """Best seconds per item over ``repeats`` passes."""
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for it in items:
+            fn(it)
+        best = min(best, time.perf_counter() - t)
+    return best / max(len(items), 1)
+
+
+def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
+    usable, _ = E._masks(camera, p.mask_margin)
+    return lambda g: E.canny(E.equalise(g, usable), p)
+
+
+def run(recording: Path, frames: int = 200, repeats: int = 3, **_: object) -> list[BenchRow]:
+    """Per-stage times (ms/frame), frames/s and the ratio to the floor."""
+    rec = open_recording(recording)
+    camera = rec.camera
+    images = [E.to_grey(f.image) for f in islice(rec.frames(), frames)]
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        return _measure(images, camera, repeats, f"{len(images)} frames of {recording.name}")
+    finally:
+        cv2.setNumThreads(threads)
+
+
+def _measure(
+    images: list[np.ndarray], camera: OmniCamera, repeats: int, note: str
+) -> list[BenchRow]:
+    p = DetectorParams()
+    run_stages(images[0], camera, p)  # compile / load the numba kernels
+    stages = [run_stages(g, camera, p) for g in images]
+    canny = [s.edges.canny for s in stages]
+    padded = [np.pad((c > 0).astype(np.uint8), 1) for c in canny]
+    thinned = [np.pad((s.edges.thinned > 0).astype(np.uint8), 1) for s in stages]
+    bridged = [np.pad((s.edges.bridged > 0).astype(np.uint8), 1) for s in stages]
+    pruned = [np.pad((s.edges.pruned > 0).astype(np.uint8), 1) for s in stages]
+    usable, _ = E._masks(camera, p.edges.mask_margin)
+    ep, lp = p.edges, p.lines
+    rows: list[tuple[str, float]] = [
+        ("equalisation", _best(lambda g: E.equalise(g, usable), images, repeats)),
+        (
+            "Gaussian + Canny",
+            _best(lambda g: E.canny(g, ep), [s.edges.equalised for s in stages], repeats),
+        ),
+        (
+            "thinning",
+            _best(lambda b: E._thin(b.copy(), E.THIN_LUT_1, E.THIN_LUT_2), padded, repeats),
+        ),
+        ("gap bridging", _best(lambda b: E._bridge(b.copy(), E.BRIDGE_LUT), thinned, repeats)),
+        (
+            "pruning",
+            _best(
+                lambda b: E._prune(b.copy(), E.END_LUT, E.JUNCTION_LUT, ep.prune_length),
+                bridged,
+                repeats,
+            ),
+        ),
+        ("isolated pixels", _best(lambda b: E._clean(b.copy(), E.ISOLATED_LUT), pruned, repeats)),
+        ("edge stage (all of §2.1)", _best(lambda g: E.edge_stage(g, camera, ep), images, repeats)),
+        ("edge linking", _best(lambda s: link_contours(s.edges.cleaned), stages, repeats)),
+        (
+            "split segmentation",
+            _best(lambda s: split_segments(s.contours, lp.split_tolerance), stages, repeats),
+        ),
+        (
+            "line stage (all of §2.2)",
+            _best(lambda s: line_stage(s.contours, camera, lp), stages, repeats),
+        ),
+        (
+            "door-frame patterns (§2.3)",
+            _best(lambda s: recognise_matches(s.lines, camera, p.patterns), stages, repeats),
+        ),
+        (
+            "LSD segments (baseline)",
+            _best(lambda s: lsd_segments(s.edges.equalised, p.baselines), stages, repeats),
+        ),
+        (
+            "Hough segments (baseline)",
+            _best(lambda s: hough_segments(s.edges.cleaned, p.baselines), stages, repeats),
+        ),
+    ]
+    floor = _best(_floor(camera, ep), images, repeats)
+    whole = {
+        ex: _best(lambda g, ex=ex: detect(g, camera, DetectorParams(extractor=ex)), images, repeats)
+        for ex in ("split", "lsd", "hough")
+    }
+    out = [BenchRow(GROUP, f"stage: {name}", t * 1e3, "ms/frame", "") for name, t in rows]
+    out.append(BenchRow(GROUP, "floor: equalise + Gaussian + Canny", floor * 1e3, "ms/frame", note))
+    for ex, t in whole.items():
+        out.append(BenchRow(GROUP, f"detector ({ex}): time", t * 1e3, "ms/frame", ""))
+        out.append(
+            BenchRow(
+                GROUP,
+                f"detector ({ex}): frames/s, one core",
+                1.0 / t,
+                "frames/s",
+                "goal >= 250" if ex == "split" else "",
+            )
+        )
+        out.append(
+            BenchRow(
+                GROUP,
+                f"detector ({ex}): ratio to floor",
+                t / floor,
+                "x",
+                "goal <= 3" if ex == "split" else "",
+            )
+        )
+    edge_px = float(np.mean([(c > 0).sum() for c in canny]))
+    out.append(BenchRow(GROUP, "Canny edge pixels per frame", edge_px, "px", "mean"))
+    out.append(
+        BenchRow(
+            GROUP,
+            "doors per frame",
+            float(np.mean([len(s.matches) for s in stages])),
+            "doors",
+            "mean",
+        )
+    )
+    return out
