@@ -15,6 +15,7 @@ from eval_recording import write_recording
 
 from doorbench.commands.eval import evaluate
 from doorbench.config import Params
+from doorbench.report.evaluation import PROVIDERS, papers_choices
 from doorbench.report.html import render_html
 from doorbench.report.pdf import render_pdf
 from doorbench.report.section import Section, Table
@@ -24,7 +25,9 @@ from doorbench.report.section import Section, Table
 def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("report")
     rec = write_recording(root / "small.mcap", frames=6)
-    evaluate(rec, root / "out", Params(), workers=1, progress=False)
+    # the papers' choices run a threshold sweep (H7's tests cover it): left out here
+    providers = [p for p in PROVIDERS if p is not papers_choices]
+    evaluate(rec, root / "out", Params(), workers=1, progress=False, providers=providers)
     return root / "out"
 
 

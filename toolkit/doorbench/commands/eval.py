@@ -17,7 +17,13 @@ from doorbench.data.reader import open_recording
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.summary import Evaluation, summarise
-from doorbench.report.evaluation import ReportInput, build_sections, figure_index
+from doorbench.report.evaluation import (
+    PROVIDERS,
+    ReportInput,
+    SectionProvider,
+    build_sections,
+    figure_index,
+)
 from doorbench.report.html import write_html
 from doorbench.report.pdf import write_pdf
 
@@ -130,6 +136,7 @@ def evaluate(
     labels: Path | None = None,
     workers: int = 2,
     progress: bool = True,
+    providers: Sequence[SectionProvider] = PROVIDERS,
 ) -> Evaluation:
     """Run, summarise and write every output; returns the evaluation."""
     if not recording.exists():
@@ -144,7 +151,7 @@ def evaluate(
     def images(indices: Sequence[int]) -> dict[int, np.ndarray]:
         return {f.index: f.image for f in rec.frames(list(indices))}
 
-    sections = build_sections(ReportInput(ev, recording, labels, images, progress))
+    sections = build_sections(ReportInput(ev, recording, labels, images, progress), providers)
     ev.metrics["figures"] = figure_index(sections)
     ev.metrics["sections"] = [
         {"id": s.id, "title": s.title, "skipped": s.skipped} for s in sections

@@ -523,6 +523,17 @@ def _hook(module: str, name: str) -> tuple[Callable[..., Any] | None, str]:
         return None, f"{module}.{name} is not available ({exc})"
 
 
+def _guarded(section_id: str, title: str, make: Callable[[], list[Section]]) -> list[Section]:
+    """Another part's sections; if it fails, a skipped section that says how, so one part's
+    failure costs its own section and not the whole report (the error is in the report)."""
+    try:
+        return list(make())
+    except DoorbenchError as exc:
+        return [Section(section_id, title, skipped=str(exc))]
+    except Exception as exc:  # shown in the report, not hidden
+        return [Section(section_id, title, skipped=f"failed: {type(exc).__name__}: {exc}")]
+
+
 BAYES_TITLE = "Bayesian door/wall classifier (Lee et al.)"
 CHOICES_TITLE = "The papers' threshold choices on measured curves"
 
@@ -556,30 +567,23 @@ def bayes(inp: ReportInput) -> list[Section]:
     from doorbench.data.reader import open_recording
 
     params = ev.dataset.params
-    try:
+
+    def build() -> list[Section]:
         rec = open_recording(inp.recording, labels=inp.labels)
-        return list(make(run(rec, params.bayes, params.detector, progress=inp.progress)))
-    except DoorbenchError as exc:
-        return [Section("bayes", BAYES_TITLE, skipped=str(exc))]
+        return make(run(rec, params.bayes, params.detector, progress=inp.progress))
+
+    return _guarded("bayes", BAYES_TITLE, build)
 
 
 def papers_choices(inp: ReportInput) -> list[Section]:
-    """The threshold sweeps of ``doorbench tune --papers-choices``, when a finished sweep is
-    stored (``papers_choices.stored_sections``); too long to run inside ``make eval``."""
+    """The threshold study of ``doorbench.evaluate.papers_choices.stored_sections`` (the
+    figures of ``make tune``'s sweep, or a reduced sweep)."""
     stored, why = _hook("doorbench.evaluate.papers_choices", "stored_sections")
     if stored is None:
         return [Section("papers-choices", CHOICES_TITLE, skipped=why)]
-    found = stored(inp.recording, inp.evaluation.dataset.params)
-    if not found:
-        return [
-            Section(
-                "papers-choices",
-                CHOICES_TITLE,
-                skipped="no finished sweep stored for "
-                "this recording: run `make tune` (doorbench tune --papers-choices)",
-            )
-        ]
-    return list(found)
+    params = inp.evaluation.dataset.params
+    found = _guarded("papers-choices", CHOICES_TITLE, lambda: stored(inp.recording, params))
+    return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]
 
 
 PROVIDERS: tuple[SectionProvider, ...] = (
