@@ -9,9 +9,10 @@ stay within 3x of it and above 250 frames/s on one core.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from itertools import islice
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -29,7 +30,7 @@ from doorbench.detect.pipeline import DetectorParams, detect, run_stages
 GROUP = "detect"
 
 
-def _best(fn: Callable[[object], object], items: list, repeats: int) -> float:
+def _best(fn: Callable[[Any], object], items: Sequence[Any], repeats: int) -> float:
     """Best seconds per item over ``repeats`` passes."""
     best = float("inf")
     for _ in range(repeats):
