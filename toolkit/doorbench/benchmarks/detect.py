@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from functools import partial
 from itertools import islice
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,7 @@ from doorbench.detect.patterns import recognise_matches
 from doorbench.detect.pipeline import DetectorParams, detect, run_stages
 
 GROUP = "detect"
+EXTRACTORS = ("split", "lsd", "hough")
 
 
 def _best(fn: Callable[[Any], object], items: Sequence[Any], repeats: int) -> float:
@@ -39,6 +41,10 @@ def _best(fn: Callable[[Any], object], items: Sequence[Any], repeats: int) -> fl
             fn(it)
         best = min(best, time.perf_counter() - t)
     return best / max(len(items), 1)
+
+
+def _detect(camera: OmniCamera, extractor: str, grey: np.ndarray) -> object:
+    return detect(grey, camera, DetectorParams(extractor=extractor))  # type: ignore[arg-type]
 
 
 def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
@@ -116,10 +122,7 @@ def _measure(
         ),
     ]
     floor = _best(_floor(camera, ep), images, repeats)
-    whole = {
-        ex: _best(lambda g, ex=ex: detect(g, camera, DetectorParams(extractor=ex)), images, repeats)
-        for ex in ("split", "lsd", "hough")
-    }
+    whole = {ex: _best(partial(_detect, camera, ex), images, repeats) for ex in EXTRACTORS}
     out = [BenchRow(GROUP, f"stage: {name}", t * 1e3, "ms/frame", "") for name, t in rows]
     out.append(BenchRow(GROUP, "floor: equalise + Gaussian + Canny", floor * 1e3, "ms/frame", note))
     for ex, t in whole.items():
