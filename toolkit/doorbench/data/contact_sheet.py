@@ -1,8 +1,9 @@
 """A grid of evenly spaced frames with their labels drawn on, to check labels by eye.
 
-Posts and lintel of each labelled door are drawn in green (dim when not visible), with the
-door id and expected pattern letter; distractors are drawn as red radial lines at their
-bearings (the camera axis is vertical, so a bearing is a ray from the image centre).
+Posts and lintel of each detectable door are drawn in green (dim when a part is not
+visible), with the door id and expected pattern letter; near distractors are drawn as red
+arcs over their bearing span on the horizon circle (the camera axis is vertical, so a
+bearing is an angle about the image centre).
 """
 
 from __future__ import annotations
@@ -16,61 +17,58 @@ from doorbench.errors import DoorbenchError
 from doorbench.records import Frame, Segment
 
 GREEN, DIM, RED, WHITE = (60, 220, 60), (40, 110, 40), (60, 60, 230), (255, 255, 255)
+NEAR_M = 4.0  # distractors farther than this are left off the sheet (clutter)
 
 
 def _point(u: float, v: float, scale: float) -> tuple[int, int]:
     return int(round(u * scale)), int(round(v * scale))
 
 
-def _ray(img: np.ndarray, camera: OmniCamera, bearing: float, scale: float) -> None:
-    """A radial line at ``bearing`` from above the horizon to below it."""
-    inner, outer = camera.pixel_of(bearing, 0.6), camera.pixel_of(bearing, -0.5)
-    a, b = _point(inner[0], inner[1], scale), _point(outer[0], outer[1], scale)
-    cv2.line(img, a, b, RED, 1, cv2.LINE_AA)
+def _text(img: np.ndarray, text: str, at: tuple[int, int], colour: tuple[int, int, int]) -> None:
+    cv2.putText(img, text, at, cv2.FONT_HERSHEY_SIMPLEX, 0.38, colour, 1, cv2.LINE_AA)
+
+
+def _arc(img: np.ndarray, camera: OmniCamera, span: tuple[float, float], scale: float) -> None:
+    """The bearing span [from, to] (counter-clockwise) drawn along the horizon circle."""
+    width = (span[1] - span[0]) % (2 * np.pi)
+    bearings = span[0] + np.linspace(0.0, width, max(int(width / 0.05), 2))
+    uv = camera.pixel_of(bearings, 0.0) * scale
+    cv2.polylines(img, [uv.round().astype(np.int32)], False, RED, 2, cv2.LINE_AA)
 
 
 def _segment(img: np.ndarray, s: Segment, scale: float, colour: tuple[int, int, int]) -> None:
     cv2.line(img, _point(s.u0, s.v0, scale), _point(s.u1, s.v1, scale), colour, 2, cv2.LINE_AA)
 
 
-def draw_frame(frame: Frame, camera: OmniCamera | None, tile: int) -> np.ndarray:
-    """One tile: the frame scaled to ``tile`` px wide with its labels drawn on."""
+def draw_frame(
+    frame: Frame, camera: OmniCamera | None, tile: int, near_m: float = NEAR_M
+) -> np.ndarray:
+    """One tile: the frame scaled to ``tile`` px wide with its labels drawn on.
+
+    Only detectable doors (a pattern a-j) are drawn, parts not visible dimmed; distractors
+    nearer than ``near_m`` are drawn as arcs on the horizon (needs the camera model).
+    """
     img = frame.image if frame.image.ndim == 3 else cv2.cvtColor(frame.image, cv2.COLOR_GRAY2BGR)
     scale = tile / img.shape[1]
     img = cv2.resize(img, (tile, int(round(img.shape[0] * scale))), interpolation=cv2.INTER_AREA)
     labels = frame.labels
     for door in labels.doors if labels else ():
+        if not door.detectable:
+            continue
         for seg, seen in zip(door.post_segment, door.post_visible, strict=True):
             _segment(img, seg, scale, GREEN if seen else DIM)
         _segment(img, door.lintel_segment, scale, GREEN if door.lintel_visible else DIM)
-        at = door.post_segment[0]
-        cv2.putText(
-            img,
-            f"{door.id}:{door.pattern or '-'}",
-            _point(at.u0, at.v0, scale),
-            cv2.FONT_HERSHEY_SIMPLEX,
-            0.4,
-            GREEN,
-            1,
-            cv2.LINE_AA,
-        )
+        top = door.lintel_segment
+        _text(img, f"{door.id}:{door.pattern}", _point(top.u0, top.v0, scale), GREEN)
     if camera is not None and labels:
         for d in labels.distractors:
-            for bearing in d.bearing:
-                _ray(img, camera, bearing, scale)
-            at_text = camera.pixel_of(d.bearing[0], -0.3)
-            cv2.putText(
-                img,
-                d.cls,
-                _point(at_text[0], at_text[1], scale),
-                cv2.FONT_HERSHEY_SIMPLEX,
-                0.35,
-                RED,
-                1,
-                cv2.LINE_AA,
-            )
-    caption = f"#{frame.index} {frame.stamp_ns / 1e9:.2f}s"
-    cv2.putText(img, caption, (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.4, WHITE, 1, cv2.LINE_AA)
+            if d.distance > near_m:
+                continue
+            _arc(img, camera, d.bearing, scale)
+            at = camera.pixel_of(d.bearing[0], -0.25)
+            _text(img, d.cls, _point(at[0], at[1], scale), RED)
+    shown = "" if labels is None else f" ({sum(d.detectable for d in labels.doors)} doors)"
+    _text(img, f"#{frame.index} {frame.stamp_ns / 1e9:.2f}s{shown}", (4, 14), WHITE)
     return img
 
 

@@ -132,11 +132,20 @@ def _counts(counter: Counter[str], always: tuple[str, ...] = ()) -> str:
     return ", ".join(f"{k or 'none'}: {counter[k]}" for k in keys) or "none"
 
 
+def _short(value: str, width: int = 60) -> str:
+    """A description value on one line: long or multi-line values are abbreviated."""
+    if "\n" in value.strip():
+        return f"({len(value.strip().splitlines())} lines)"
+    return value if len(value) <= width else value[: width - 3] + "..."
+
+
 def format_inspection(r: Inspection) -> str:
     """Plain text for the terminal."""
     lines = [f"recording: {r.path}", f"camera: {r.camera}"]
     if r.description:
-        lines.append("dataset: " + ", ".join(f"{k}={v}" for k, v in sorted(r.description.items())))
+        lines.append(
+            "dataset: " + ", ".join(f"{k}={_short(v)}" for k, v in sorted(r.description.items()))
+        )
     lines.append("topics:")
     for t in r.topics:
         gaps = ", ".join(f"{g / 1e9:.3f} s after {at / 1e9:.3f} s" for g, at in t.gaps) or "-"
