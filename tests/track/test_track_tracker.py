@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from doorbench.records import Detection, Pose2D
+from doorbench.track.ekf import EkfParams
 from doorbench.track.tracker import TrackerParams, identity_switches, track_sequence
 
 POSTS = (np.array([3.45, 1.5]), np.array([2.55, 1.5]))  # door centre (3, 1.5), x_D = +x
@@ -116,3 +117,15 @@ def test_track_begun_from_the_other_post_takes_the_full_door():
     assert len(result.tracks) == 1 and len(result.tracks[0].frames) == 40
     last = result.estimate_rows()[-1]  # and its EKF has the door frame the right way round
     assert (last["x"], last["y"]) == pytest.approx((0.05 * 39 - 3.0, -1.5), abs=1e-6)
+
+
+def test_triangulated_posts_carry_the_track_through_a_gap_at_close_range():
+    # Passing a door 1 m away at 8 cm a frame: its bearings move ~5 deg a frame near it, so
+    # across the gap (frames 20-22) only the triangulated post positions predict them.
+    posts = (np.array([3.45, 1.0]), np.array([2.55, 1.0]))
+    poses = corridor(40, step=0.08)
+    frames = [(i, i, p, [] if 20 <= i <= 22 else [door(p, posts)]) for i, p in enumerate(poses)]
+    assert len(track_sequence(frames).tracks) == 1
+    # no triangulation at all: bearings carried over with the rotation only
+    blind = TrackerParams(predict_parallax_deg=89.0)
+    assert len(track_sequence(frames, blind, EkfParams(min_parallax_deg=89.0)).tracks) > 1

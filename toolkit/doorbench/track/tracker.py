@@ -55,12 +55,19 @@ class TrackerParams:
     # Frames a hypothesis must be seen in before it counts as a door. Posada §4 confirms
     # tracked doors "eventually" without a number: ours.
     confirm_frames: int = 3
-    # Largest bearing error (deg) between a predicted post and a detected one (ours; the
-    # detector's bearing noise plus the prediction error over a frame or a gap).
-    gate_deg: float = 6.0
+    # Largest bearing error (deg) between a predicted post and a detected one (ours): the
+    # detector's post error (a few degrees when it takes the other edge of a double line) plus
+    # the prediction error over a gap. 8 halved the track fragmentation against 6 on simulated
+    # approaches at 10 Hz without more confirmed false doors.
+    gate_deg: float = 8.0
     # Frames a track may go undetected before it ends (ours; covers brief occlusions, §4's
     # person standing in front of a door).
     max_missed: int = 5
+    # A post triangulated from rays this far from parallel (deg) is good enough to predict its
+    # bearing in later frames, though not for the EKF's z_t (EkfParams.min_parallax_deg): at
+    # close range the bearings move several degrees a frame, which a bearing carried over
+    # only with the odometry's rotation cannot follow (ours).
+    predict_parallax_deg: float = 1.0
 
     def __post_init__(self) -> None:
         if self.confirm_frames < 1:
@@ -69,6 +76,12 @@ class TrackerParams:
             raise ValueError("gate_deg must be in (0, 180)")
         if self.max_missed < 0:
             raise ValueError("max_missed must be >= 0")
+        if not 0.0 < self.predict_parallax_deg < 90.0:
+            raise ValueError("predict_parallax_deg must be in (0, 90)")
+
+    @property
+    def predict_parallax(self) -> float:
+        return math.radians(self.predict_parallax_deg)
 
 
 @dataclass(frozen=True)
@@ -230,11 +243,14 @@ def _predict_bearings(track: _Live, odom: Pose2D | None, prev: Pose2D | None) ->
             post.bearing = wrap(post.bearing - (odom.theta - prev.theta))
 
 
-def _observe(post: _Post, bearing: float, odom: Pose2D | None, ekf: EkfParams) -> np.ndarray | None:
-    """Record a view of a post; its triangulated position (current robot frame) if possible.
+def _observe(
+    post: _Post, bearing: float, odom: Pose2D | None, params: TrackerParams, ekf: EkfParams
+) -> np.ndarray | None:
+    """Record a view of a post and triangulate it against the earlier view whose ray is
+    farthest from parallel (largest sine of the parallax, :func:`triangulation.parallax`).
 
-    The earlier view used is the one whose ray is farthest from parallel to the current one
-    (largest sine of the parallax, :func:`triangulation.parallax`, over the kept views)."""
+    At ``params.predict_parallax_deg`` the position is kept for prediction; at the EKF's
+    ``min_parallax_deg`` it is also returned (current robot frame) as part of a z_t."""
     post.bearing = bearing
     if odom is None:
         return None
@@ -244,16 +260,17 @@ def _observe(post: _Post, bearing: float, odom: Pose2D | None, ekf: EkfParams) -
         turn = odom.theta - v[:, 2]
         sin_parallax = np.abs(np.sin(bearing - (v[:, 3] - turn)))
         best = int(np.argmax(sin_parallax))
-        if sin_parallax[best] >= math.sin(ekf.min_parallax):
+        least = min(params.predict_parallax, ekf.min_parallax)
+        if sin_parallax[best] >= math.sin(least):
             before = Pose2D(*v[best, :3])
-            found = triangulate_post(
-                float(v[best, 3]), bearing, relative_pose(before, odom), ekf.min_parallax
-            )
+            p = triangulate_post(float(v[best, 3]), bearing, relative_pose(before, odom), least)
+            if p is not None:
+                post.world = _to_world(odom, p)
+                if sin_parallax[best] >= math.sin(ekf.min_parallax):
+                    found = p
     post.views.append((odom.x, odom.y, odom.theta, bearing))
     if len(post.views) > ekf.max_baseline_frames:
         post.views.popleft()
-    if found is not None:
-        post.world = _to_world(odom, found)
     return found
 
 
@@ -302,7 +319,7 @@ def track_sequence(
                 live.append(t)
             seen: list[np.ndarray | None] = [None, None]
             for slot, b in chosen:
-                seen[slot] = _observe(t.posts[slot], b, odom, ekf)
+                seen[slot] = _observe(t.posts[slot], b, odom, params, ekf)
             fresh[t.id] = seen
             t.frames.append(index)
             t.detections.append(j)
