@@ -31,8 +31,9 @@ class EkfParams:
     # sigma_x^2 (m^2), sigma_y^2 (m^2), sigma_theta^2 (rad^2) of z_t  # Posada §3.1
     measurement_noise: tuple[float, float, float] = (1.0, 1.0, 0.5)
     # Thrun et al. 2005 §5.4 alpha1..alpha4 (rad^2/rad^2, rad^2/m^2, m^2/m^2, m^2/rad^2);
-    # Posada §3.1 uses the model but gives no values: these are ours.
-    motion_alphas: tuple[float, float, float, float] = (0.01, 0.001, 0.01, 0.001)
+    # Posada §3.1 uses the model but gives no values: the simulator's Pioneer 3DX odometry
+    # (sim.odometry.OdometryParams), so the filter assumes the noise the default data has.
+    motion_alphas: tuple[float, float, float, float] = (0.01, 0.002, 0.0025, 0.001)
     # Initial covariance diagonal; None = the measurement noise, since the filter starts from
     # one measurement (Posada §3.1, last sentence).
     initial_covariance: tuple[float, float, float] | None = None
