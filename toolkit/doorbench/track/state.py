@@ -36,8 +36,9 @@ class DoorStateParams:
     # Texture measure and the threshold above which the region counts as random texture, i.e.
     # an open door (Posada §3.2 gives neither: ours, to be tuned).
     texture_measure: Literal["gradient", "std", "entropy"] = "gradient"
-    # Set on the simulator's office (mean gradient: closed leaves ~1, open rooms 2-6 grey
-    # levels/px); cluttered real offices read higher.
+    # Mean gradient in grey levels/px. On simulated approaches (206 detections) 2.0 keeps 97 %
+    # of closed doors closed but calls only ~30 % of open ones open: the simulator's rooms are
+    # plain, not the "random texture" §3.2 assumes; a false "open" is the costly error.
     open_threshold: float = 2.0
     bearing_margin: float = 0.15  # fraction of the post-to-post span left out at each side
     elevation_margin: float = 0.1  # fraction of the posts' elevation span left out, top/bottom
