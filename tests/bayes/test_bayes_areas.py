@@ -30,8 +30,9 @@ def test_areas_in_front_of_the_recess() -> None:
 
 
 def test_oblique_view_world_frame_and_recess_side() -> None:
-    # robot 1 m along the corridor, turned -30°: the far side wall of the recess shows as a
-    # narrow area between the wall-plane corner and the back corner; the near one is hidden
+    # robot 1 m along the corridor, turned -30°: the far side wall of the recess shows
+    # between the wall-plane corner and the back corner (no width along the wall: no area);
+    # the near one is hidden. The door's ends lie on the wall plane.
     pose = Pose2D(-1.0, 0.0, np.radians(-30))
     segs = door_wall()
     corners = [
@@ -45,12 +46,12 @@ def test_oblique_view_world_frame_and_recess_side() -> None:
         segment_areas(bearings_of(corners, pose), scan_from(pose, segs), pose, BayesParams())
     )
     widths = [a.width_m for a in areas]
-    assert widths == pytest.approx([1.5 - DOOR_HALF, 0.84, 0.0, 2.0 - DOOR_HALF], abs=WIDTH_TOL)
+    assert widths == pytest.approx([1.5 - DOOR_HALF, 0.84, 2.0 - DOOR_HALF], abs=WIDTH_TOL)
     assert areas[1].depth_m == pytest.approx(RECESS, abs=DEPTH_TOL)
     assert areas[0].depth_m == pytest.approx(0.0, abs=DEPTH_TOL)
     door_ends = areas[1].ends_world[np.argsort(areas[1].ends_world[:, 0])]
     assert door_ends == pytest.approx(
-        np.array([[-DOOR_HALF, WALL_Y], [DOOR_HALF, WALL_Y + RECESS]]), abs=0.02
+        np.array([[-DOOR_HALF, WALL_Y], [DOOR_HALF, WALL_Y]]), abs=0.02
     )
 
 

@@ -6,14 +6,18 @@ vertical line's point on the wall is the scan hit at its bearing, taking the nea
 bracketing samples, which is the occluding corner the camera sees at a depth step. An area
 lies between two adjacent lines of a side:
 
-- width: distance between its two line points measured *along* the wall line, so a recess's
-  side wall seen obliquely is a narrow area (like a frame) and a door's width is the opening;
+- ends: its two line points projected onto the wall line, so an area is a stretch of the wall
+  plane like a ``WallArea``: a recessed door seen from either side (front corner one side,
+  back corner the other) is the same opening, and a recess's side wall seen obliquely has
+  no width (lines less than ``min_area_width_m`` apart bound no area);
+- width: the distance between its ends, along the wall;
 - depth: median distance of the scan hits inside the area behind the wall line (+ deeper,
   the sign of ``WallArea.depth``).
 
 Areas are kept in the world frame (the pose puts them there) by :class:`AreaMap`: an area seen
-again in a later frame, or in a later pass, is the one whose two ends are both within
-``association_distance_m``, paired by minimum cost (scipy's assignment solver).
+again in a later frame is the one whose two ends are both within ``association_distance_m``,
+paired by minimum cost (scipy's assignment solver); across passes and with the truth areas
+they are paired by overlap along the wall (:func:`match_by_overlap`).
 """
 
 from __future__ import annotations
@@ -124,7 +128,7 @@ class AreaObservation:
 
     side: str
     bearings: tuple[float, float]  # robot frame, in the order along the side's sector
-    ends_world: np.ndarray  # (2, 2) the two line points in the world frame
+    ends_world: np.ndarray  # (2, 2) the two line points on the wall line, world frame
     width_m: float  # along the wall line
     depth_m: float  # median depth of the interior behind the wall line, + deeper
     interior_bearings: np.ndarray  # scan hits inside the area (robot frame), for DK
@@ -169,6 +173,9 @@ def segment_areas(
             if np.isfinite(r):
                 ends.append((b, np.array([r * np.cos(b + centre), r * np.sin(b + centre)])))
         for (b0, e0), (b1, e1) in zip(ends[:-1], ends[1:], strict=True):
+            s0, s1 = float(wall.along(e0)), float(wall.along(e1))
+            if abs(s1 - s0) < params.min_area_width_m:
+                continue
             span = b1 - b0
             pad = min(inset, 0.25 * span)
             inside = (rb > b0 + pad) & (rb < b1 - pad)
@@ -177,13 +184,13 @@ def segment_areas(
                 if inside.any()
                 else float(np.mean(wall.depth(np.stack([e0, e1]))))
             )
-            width = float(abs(wall.along(e1) - wall.along(e0)))
+            on_wall = wall.point + np.outer([s0, s1], wall.direction)
             out.append(
                 AreaObservation(
                     side=side,
                     bearings=(float(wrap(b0 + centre)), float(wrap(b1 + centre))),
-                    ends_world=to_world(np.stack([e0, e1]), pose),
-                    width_m=width,
+                    ends_world=to_world(on_wall, pose),
+                    width_m=abs(s1 - s0),
                     depth_m=depth,
                     interior_bearings=wrap(rb[inside] + centre),
                     interior_ranges=rr[inside],
@@ -234,15 +241,22 @@ class TrackedArea:
     def knob_share(self) -> float:
         return float(np.mean(self.knobs))
 
+    def merge(self, other: TrackedArea) -> None:
+        """Take over another record's observations (the same area seen twice over)."""
+        for e, w, d, k in zip(other.ends, other.widths, other.depths, other.knobs, strict=True):
+            self._append(e, w, d, k)
+
     def add(self, obs: AreaObservation, knob: bool) -> None:
-        e = obs.ends_world
+        self._append(obs.ends_world, obs.width_m, obs.depth_m, knob)
+
+    def _append(self, e: np.ndarray, width: float, depth: float, knob: bool) -> None:
         if self.ends and _ordered_distance(e, self.ends[0]) > _ordered_distance(
             e[::-1], self.ends[0]
         ):
             e = e[::-1]  # keep every observation's ends in the first one's order
         self.ends.append(e)
-        self.widths.append(obs.width_m)
-        self.depths.append(obs.depth_m)
+        self.widths.append(width)
+        self.depths.append(depth)
         self.knobs.append(knob)
 
 
@@ -270,8 +284,30 @@ class AreaMap:
                 self.areas.append(area)
 
     def kept(self) -> list[TrackedArea]:
-        """Areas seen at least ``min_observations`` times (others are taken as noise)."""
-        return [a for a in self.areas if len(a.widths) >= self.params.min_observations]
+        """The pass's areas: each seen at least ``min_observations`` times, duplicates merged.
+
+        An area seen from far off may not pass the end gate and start a second record; a
+        record overlapping a better-seen one by ``min_overlap_iou`` is folded into it.
+        """
+        kept: list[TrackedArea] = []
+        for a in sorted(self.areas, key=lambda t: (-len(t.widths), t.id)):
+            if len(a.widths) < self.params.min_observations:
+                continue
+            mine = a.mean_ends()
+            same = next(
+                (
+                    k
+                    for k in kept
+                    if overlap_iou(mine, k.mean_ends(), self.params.max_lateral_m)
+                    >= self.params.min_overlap_iou
+                ),
+                None,
+            )
+            if same is None:
+                kept.append(a)
+            else:
+                same.merge(a)
+        return kept
 
 
 def overlap_iou(a: np.ndarray, b: np.ndarray, max_lateral_m: float) -> float:

@@ -176,12 +176,34 @@ def detector_bearings(detector_params: Any = None, double_lines: str = "both") -
     return both
 
 
+def truth_line_points(truth: WallAreas, pose: Pose2D) -> np.ndarray:
+    """World points of the truth's vertical lines: the areas' ends on the wall plane, except
+    where two leaves of a closed double door meet: that edge lies at the leaves' depth."""
+    points = []
+    leaf_ends: dict[tuple[float, float], list[WallArea]] = {}
+    for a in truth.areas:
+        for x, y in ((a.x0, a.y0), (a.x1, a.y1)):
+            points.append((x, y))
+            if a.is_door:
+                leaf_ends.setdefault((round(x, 4), round(y, 4)), []).append(a)
+    for (x, y), leaves in leaf_ends.items():
+        a = leaves[0]
+        if len(leaves) < 2 or a.state != "closed" or not np.isfinite(a.depth):
+            continue
+        d = np.array([a.x1 - a.x0, a.y1 - a.y0]) / max(a.width, 1e-9)
+        normal = np.array([-d[1], d[0]])
+        if normal @ (np.array([x, y]) - [pose.x, pose.y]) < 0:  # away from the robot
+            normal = -normal
+        points.remove((x, y))
+        points.append(tuple(np.array([x, y]) + a.depth * normal))
+    return np.unique(np.round(np.array(points, float), 4), axis=0).reshape(-1, 2)
+
+
 def truth_bearings(truth: WallAreas, pose: Pose2D, frame: Frame, params: BayesParams) -> np.ndarray:
-    """Bearings of the truth areas' ends seen from ``pose`` (ground truth), not occluded."""
-    ends = np.array([[[a.x0, a.y0], [a.x1, a.y1]] for a in truth.areas]).reshape(-1, 2)
-    if len(ends) == 0:
+    """Bearings of the truth's vertical lines seen from ``pose`` (ground truth), not occluded."""
+    p = to_robot(truth_line_points(truth, pose), pose)
+    if len(p) == 0:
         return np.zeros(0)
-    p = to_robot(np.unique(np.round(ends, 4), axis=0), pose)
     dist = np.hypot(p[:, 0], p[:, 1])
     b = np.arctan2(p[:, 1], p[:, 0])
     keep = dist <= params.max_range_m

@@ -8,9 +8,9 @@
   (wall distance - area distance), i.e. minus our ``depth`` (+ deeper); "0" within tolerance.
 - DK: a door-knob-like feature in the image inside the area at handle height: the area's
   scan points lifted to ``knob_height_m`` and projected into the omni image give a region
-  (camera.pixel_of); a small round blob (cv2.SimpleBlobDetector, size from the knob's
-  expected projection) with contrast to its surround inside it counts. DK "exist" when a
-  knob is seen in at least ``knob_vote_fraction`` of the area's views.
+  (camera.pixel_of); a small horizontal structure with contrast inside it counts (see
+  :func:`detect_knob`). DK "exist" when a knob is seen in at least ``knob_vote_fraction``
+  of the area's views.
 - OC: "a depth of a wall is abruptly changed compared to a previous depth record": the
   area's depth differs from its record on the previous pass by more than
   ``oc_depth_change_m``. An area with no previous record has "no change".
@@ -84,63 +84,52 @@ def knob_pixel_diameter(camera: OmniCamera, obs: AreaObservation, params: BayesP
     return float(np.linalg.norm(ends[1] - ends[0]))
 
 
-def _blob_detector(diameter_px: float, params: BayesParams) -> cv2.SimpleBlobDetector:
-    p = cv2.SimpleBlobDetector.Params()
-    p.filterByColor = False  # dark knob on a light door or a bright one on a dark door
-    p.filterByArea = True
-    # contour areas of a few-pixel blob run about one pixel short of its diameter
-    p.minArea = max(1.0, 0.25 * np.pi * (max(diameter_px - 1, 1) / 2) ** 2)
-    p.maxArea = max(8.0, 4.0 * np.pi * (diameter_px / 2 + 1) ** 2)
-    p.filterByCircularity = True
-    p.minCircularity = params.knob_min_circularity
-    p.filterByConvexity = False
-    p.filterByInertia = True
-    p.minInertiaRatio = 0.3
-    p.minThreshold, p.maxThreshold, p.thresholdStep = 10, 250, 10
-    p.minDistBetweenBlobs = 1.0
-    return cv2.SimpleBlobDetector.create(p)
-
-
 def detect_knob(
     image: np.ndarray, camera: OmniCamera, obs: AreaObservation, params: BayesParams
 ) -> tuple[float, float] | None:
-    """Pixel of a door-knob-like blob inside the area at handle height (Lee §2), or None."""
+    """Pixel of a door-knob-like feature inside the area at handle height (Lee §2), or None.
+
+    A knob or lever is a small horizontal structure; in the omni image a horizontal bar runs
+    across the radial direction, while the door's vertical edges and the wood grain run
+    along it. So the feature is the strongest response of the second derivative along the
+    radial direction (Gaussian scale = a quarter of the knob's expected image size) inside
+    the area's handle-height region. It counts when it stands out from the region
+    (``knob_min_z`` median absolute deviations) and has contrast (``knob_min_contrast``,
+    scale-normalised, in grey levels).
+    """
     polygon = knob_region(camera, obs, params)
     if polygon is None:
         return None
     grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
-    diameter = knob_pixel_diameter(camera, obs, params)
-    pad = int(np.ceil(2 * diameter)) + 2
-    u0, v0 = np.floor(polygon.min(axis=0)).astype(int) - pad
+    sigma = max(0.7, knob_pixel_diameter(camera, obs, params) / 4)
+    pad = int(np.ceil(3 * sigma)) + 2
+    u0, v0 = (np.floor(polygon.min(axis=0)).astype(int) - pad).clip(0)
     u1, v1 = np.ceil(polygon.max(axis=0)).astype(int) + pad
-    u0, v0 = max(u0, 0), max(v0, 0)
-    u1, v1 = min(u1, grey.shape[1]), min(v1, grey.shape[0])
-    if u1 - u0 < 3 or v1 - v0 < 3:
+    crop = grey[v0:v1, u0:u1].astype(np.float32)
+    if min(crop.shape) < 5:
         return None
-    crop = grey[v0:v1, u0:u1]
     mask = np.zeros(crop.shape, np.uint8)
     cv2.fillPoly(mask, [np.round(polygon - [u0, v0]).astype(np.int32)], 255)
-    best: tuple[float, float] | None = None
-    best_contrast = params.knob_min_contrast
-    for kp in _blob_detector(diameter, params).detect(crop):
-        u, v = kp.pt
-        if not mask[int(round(v)), int(round(u))]:
-            continue
-        c = _contrast(crop, u, v, kp.size / 2)
-        if c >= best_contrast:
-            best, best_contrast = (u + u0, v + v0), c
-    return best
-
-
-def _contrast(grey: np.ndarray, u: float, v: float, radius: float) -> float:
-    """|mean inside the blob - median of the ring 1.5-2.5 radii around it| (grey levels)."""
-    vv, uu = np.mgrid[0 : grey.shape[0], 0 : grey.shape[1]]
-    d = np.hypot(uu - u, vv - v)
-    inner = grey[d <= max(radius, 1.0)]
-    ring = grey[(d >= 1.5 * max(radius, 1.0)) & (d <= 2.5 * max(radius, 1.5))]
-    if inner.size == 0 or ring.size == 0:
-        return 0.0
-    return float(abs(inner.mean() - np.median(ring)))
+    inside = mask > 0
+    if inside.sum() < 10:
+        return None
+    g = cv2.GaussianBlur(crop, (0, 0), sigma)
+    ixx = cv2.Sobel(g, cv2.CV_32F, 2, 0, ksize=3)
+    iyy = cv2.Sobel(g, cv2.CV_32F, 0, 2, ksize=3)
+    ixy = cv2.Sobel(g, cv2.CV_32F, 1, 1, ksize=3)
+    vv, uu = np.mgrid[v0 : v0 + crop.shape[0], u0 : u0 + crop.shape[1]]
+    nx, ny = uu - camera.cx, vv - camera.cy
+    norm = np.hypot(nx, ny) + 1e-9
+    nx, ny = nx / norm, ny / norm
+    i_rr = nx * nx * ixx + 2 * nx * ny * ixy + ny * ny * iyy  # d2I/dr2
+    response = np.abs(i_rr - np.median(i_rr[inside]))
+    response[~inside] = 0.0
+    mad = float(np.median(response[inside])) + 1e-6
+    v, u = np.unravel_index(int(np.argmax(response)), response.shape)
+    peak = float(response[v, u])
+    if peak / mad < params.knob_min_z or peak * sigma**2 < params.knob_min_contrast:
+        return None
+    return float(u + u0), float(v + v0)
 
 
 def pass_features(

@@ -86,8 +86,8 @@ class BayesParams:
     oc_depth_change_m: float = 0.25  # OC "abruptly changed"; not in the paper
     knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
     knob_diameter_m: float = 0.06  # expected knob/rosette size; not in the paper
-    knob_min_contrast: float = 20.0  # grey levels between knob and its ring; not in the paper
-    knob_min_circularity: float = 0.5  # blob shape filter (cv2.SimpleBlobDetector)
+    knob_min_z: float = 7.0  # knob response over the region's MAD; set on the simulator
+    knob_min_contrast: float = 15.0  # grey levels (scale-normalised); set on the simulator
     knob_vote_fraction: float = 0.3  # DK "exist" if a knob is seen in this share of views
     # --- areas (§2 "we divided the wall into individual areas by vertical lines") ---------
     vertical_lines: Literal["detector", "truth"] = "detector"  # truth: label endpoints
@@ -98,12 +98,13 @@ class BayesParams:
     sector_half_width_deg: float = 60.0  # side walls: bearings within this of ±90°
     max_range_m: float = 4.0  # scan points used for the wall line and areas
     merge_bearing_deg: float = 0.3  # vertical lines closer than this are one line
+    min_area_width_m: float = 0.01  # lines closer along the wall bound no area (recess sides)
     edge_inset_deg: float = 0.5  # an area's interior starts this far inside its lines
     association_distance_m: float = 0.12  # both ends this close: the same area again
     min_observations: int = 2  # areas seen fewer times in a pass are dropped as noise
     # pairing an area with its record on an earlier pass, or with its truth (WallArea):
     min_overlap_iou: float = 0.5  # overlap along the wall (intersection over union)
-    max_lateral_m: float = 0.3  # the area's middle this close to the other's wall line
+    max_lateral_m: float = 0.6  # the middles this close across (furniture stands out)
 
     def __post_init__(self) -> None:
         _check_probability("door_prior", self.door_prior)
