@@ -144,6 +144,11 @@ def test_flipped_byte_loses_one_chunk(written: Written, tmp_path: Path, keep_sum
     images_in_victim = IMAGE_TIMES[(written.path, victim.chunk_start_offset)]
     assert len(images_in_victim) == lost["/omni/image/compressed"]
     assert {f.stamp_ns for f in frames}.isdisjoint(images_in_victim)
+    # frames after the lost chunk keep the indices they have in the intact file
+    index_of = {f.stamp_ns: f.index for f in written.frames}
+    assert all(f.index == index_of[f.stamp_ns] for f in frames)
+    assert len(rec) == 60  # the index range, lost images included
+    assert len(list(rec.frames(range(len(rec))))) == len(frames)
     assert inspect_status(bad) == 1
 
 
@@ -189,3 +194,27 @@ def test_random_damage_is_reported_or_harmless(tmp_path: Path) -> None:
             assert rec.damage.damaged, f"case {case}: frames lost without a report"
         outcomes["damaged" if rec.damage.damaged else "harmless"] += 1
     assert outcomes["damaged"] > 30  # most damage is detected, not just tolerated
+
+
+def test_trusting_the_summary_finds_the_damage_when_reading(
+    written: Written, tmp_path: Path
+) -> None:
+    """A worker re-opening with verify=False decompresses nothing at open; the corrupt chunk
+    is found and reported when read, and the frames are those of a verified reading."""
+    data = bytearray(written.path.read_bytes())
+    victim = chunk_indexes(written.path)[3]
+    data[victim.chunk_start_offset + victim.chunk_length // 2] ^= 0x01
+    bad = tmp_path / "flipped.mcap"
+    bad.write_bytes(bytes(data))
+    verified = open_recording(bad)
+    trusted = open_recording(bad, verify=False)
+    assert not trusted.damage.damaged  # nothing read yet
+    assert len(trusted) == len(verified) == 60
+    want = [(f.index, f.stamp_ns) for f in verified.frames()]
+    assert [(f.index, f.stamp_ns) for f in trusted.frames()] == want
+    assert [b.offset for b in trusted.damage.lost] == [victim.chunk_start_offset]
+    assert trusted.damage.lost[0].counts == verified.damage.lost[0].counts
+    subset = [i for i, _ in want[::5]]
+    again = open_recording(bad, verify=False)
+    assert [f.index for f in again.frames(subset)] == subset
+    assert trusted.camera == verified.camera and trusted.description == verified.description

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import pickle
 from pathlib import Path
 
 import cv2
@@ -196,3 +197,15 @@ def test_wall_areas_round_trip(tmp_path: Path) -> None:
         for a in areas:
             w.write_areas(a)
     assert open_recording(path).areas() == areas
+
+
+def test_recording_pickles_small_for_workers(tmp_path: Path) -> None:
+    """A worker can be handed the opened recording: it carries the layout, not the data."""
+    written = write_recording(tmp_path / "p.mcap", 30, chunk_size=4096)
+    rec = open_recording(written.path)
+    blob = pickle.dumps(rec)
+    assert len(blob) < written.path.stat().st_size / 10
+    clone = pickle.loads(blob)
+    assert [f.stamp_ns for f in clone.frames([4, 20])] == [
+        written.frames[i].stamp_ns for i in (4, 20)
+    ]

@@ -21,6 +21,7 @@ def _timed(fn: Any) -> tuple[Any, float]:
 def run(recording: Path, **kw: Any) -> list[BenchRow]:
     typestore()  # built once per process (~0.2 s); not part of reading
     rec, t_open = _timed(lambda: open_recording(recording))
+    _, t_trusted = _timed(lambda: open_recording(recording, verify=False))
     n, t_full = _timed(lambda: sum(1 for _ in rec.frames()))
     step = max(len(rec) // 20, 1)
     spread = list(range(0, len(rec), step))[:20]
@@ -35,6 +36,13 @@ def run(recording: Path, **kw: Any) -> list[BenchRow]:
             size_mb / t_open,
             "MB/s",
             f"{size_mb:.1f} MB, {len(rec.layout.blocks)} chunks",
+        ),
+        BenchRow(
+            "data",
+            "open trusting the summary (worker) / verified open, time",
+            t_trusted / t_open,
+            "ratio",
+            "no chunk decompressed until read",
         ),
         BenchRow("data", "read + decode all frames", n / t_full, "frames/s", f"{n} frames"),
         BenchRow(

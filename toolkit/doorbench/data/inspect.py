@@ -154,7 +154,8 @@ def format_inspection(r: Inspection) -> str:
             f"  largest gaps: {gaps}"
         )
     lines.append(
-        f"frames: {r.frames} images" + (f", {r.frames_read} decoded" if r.frames_read else "")
+        f"frames: {r.frames} images"
+        + (f", {r.frames_read} read and decoded" if r.frames_read else "")
     )
     s = r.labels
     if s.frames == 0:

@@ -23,7 +23,7 @@ import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.opcode import Opcode
-from mcap.records import Channel, ChunkIndex, Metadata, Schema, Statistics
+from mcap.records import Channel, ChunkIndex, Metadata, MetadataIndex, Schema, Statistics
 from mcap.stream_reader import StreamReader
 
 from doorbench.data.damage import Damage, LostBlock
@@ -38,6 +38,8 @@ KNOWN_OPCODES = {int(op) for op in Opcode}
 PLAIN_BLOCK_BYTES = 1 << 20  # un-chunked files are read in blocks of about this size
 # what parsing a damaged record that has no CRC of its own can raise
 UNREADABLE = (ValueError, UnicodeDecodeError, struct.error, McapError)
+# what reading a corrupt chunk can raise (decompressors included)
+CHUNK_ERRORS = (OSError, ValueError, struct.error, zstandard.ZstdError, RuntimeError)
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,7 @@ class Block:
     end_ns: int = 0
     counts: dict[int, int] = field(default_factory=dict)  # channel id -> messages
     spans: dict[int, tuple[int, int]] = field(default_factory=dict)  # channel -> (min, max) time
+    lost: bool = False  # found corrupt only when read (layouts taken on trust from the summary)
 
 
 @dataclass
@@ -137,6 +140,7 @@ class _Scanner:
         self.path, self.f, self.size = path, f, size
         self.layout = Layout(path=path, damage=Damage(path=str(path)))
         self.chunk_index: list[ChunkIndex] = []
+        self.metadata_index: list[MetadataIndex] = []
         self.index_counts: dict[int, dict[int, int]] = {}  # chunk offset -> channel -> count
         self.data_end = size
         self.last_chunk: int | None = None
@@ -180,6 +184,50 @@ class _Scanner:
                 self.chunk_index.append(record)
             elif isinstance(record, Statistics):
                 self.layout.statistics = record
+            elif isinstance(record, MetadataIndex):
+                self.metadata_index.append(record)
+
+    def from_summary(self) -> bool:
+        """Take the layout from a sound summary without decompressing any chunk: chunk
+        indexes give offsets and times, the message indexes after each chunk give counts.
+        False (and nothing changed) when the summary lacks what this needs."""
+        if self.layout.damage.summary != "present" or not self.chunk_index:
+            return False
+        if any(not c.message_index_offsets for c in self.chunk_index):
+            return False
+        blocks = []
+        try:
+            for c in sorted(self.chunk_index, key=lambda c: c.chunk_start_offset):
+                block = Block(
+                    c.chunk_start_offset,
+                    c.chunk_length,
+                    c.compression,
+                    0,
+                    c.message_start_time,
+                    c.message_end_time,
+                )
+                self.f.seek(min(c.message_index_offsets.values()))
+                for opcode, content in inner_records(self.f.read(c.message_index_length)):
+                    if opcode == Opcode.MESSAGE_INDEX:
+                        channel, n = struct.unpack_from("<HI", content)
+                        times = struct.unpack_from(f"<{n // 8}Q", content, 6)[::2]
+                        if times:
+                            block.counts[channel] = len(times)
+                            block.spans[channel] = (min(times), max(times))
+                blocks.append(block)
+            for m in self.metadata_index:
+                self.f.seek(m.offset + 9)
+                record = Metadata.read(ReadDataStream(io.BytesIO(self.f.read(m.length - 9))))
+                self.layout.metadata[record.name] = dict(record.metadata)
+            self.f.seek(8)
+            opcode, length = RECORD_HEAD.unpack(self.f.read(9))
+            if opcode == Opcode.HEADER:
+                self.record(opcode, 8, length)
+        except UNREADABLE:
+            self.layout.metadata.clear()
+            return False
+        self.layout.blocks = blocks
+        return True
 
     # ---- data section -------------------------------------------------------------------
     def scan(self) -> None:
@@ -297,7 +345,7 @@ class _Scanner:
             block = Block(pos, 9 + length, compression, crc, start, end)
             for opcode, inner in inner_records(data):
                 self.note(opcode, inner, block)
-        except (ValueError, UnicodeDecodeError, zstandard.ZstdError, RuntimeError) as exc:
+        except CHUNK_ERRORS as exc:
             self.layout.damage.lost.append(LostBlock(pos, f"corrupt chunk ({exc})", start, end))
             return
         block.start_ns, block.end_ns = start, end  # the chunk header's own claim
@@ -334,9 +382,10 @@ class _Scanner:
         ]
         if not damage.lost:
             return
+        self.hold_places()
         recovered: dict[int, int] = {}
         for block in layout.blocks:
-            for ch, n in block.counts.items():
+            for ch, n in block.counts.items() if not block.lost else ():
                 recovered[ch] = recovered.get(ch, 0) + n
         stats = layout.statistics
         if stats is not None and damage.summary == "present":
@@ -353,6 +402,26 @@ class _Scanner:
                     total[topic] = total.get(topic, 0) + n
             damage.lost_messages = total
             damage.counts_exact = all(b.counts is not None for b in damage.lost)
+
+    def hold_places(self) -> None:
+        """Keep a lost chunk's place in the layout when its message counts are known, so
+        frame indices after it are the same as in a reading that trusts the summary."""
+        for lost in self.layout.damage.lost:
+            counts = self.index_counts.get(lost.offset)
+            if counts and lost.start_ns is not None and lost.end_ns is not None:
+                span = (lost.start_ns, lost.end_ns)
+                self.layout.blocks.append(
+                    Block(
+                        lost.offset,
+                        0,
+                        "",
+                        0,
+                        *span,
+                        dict(counts),
+                        dict.fromkeys(counts, span),
+                        lost=True,
+                    )
+                )
 
     def topic_counts(self, counts: dict[int, int] | None) -> dict[str, int] | None:
         if counts is None:
@@ -374,8 +443,12 @@ def _index_time(by_offset: dict[int, ChunkIndex], offset: int, which: int) -> in
     return index.message_end_time if which else index.message_start_time
 
 
-def scan(path: str | Path) -> Layout:
-    """Scan a recording; DoorbenchError for a missing, empty or non-MCAP file."""
+def scan(path: str | Path, verify: bool = True) -> Layout:
+    """Scan a recording; DoorbenchError for a missing, empty or non-MCAP file.
+
+    ``verify=False`` trusts a sound summary (a worker re-opening a file already checked):
+    no chunk is decompressed until it is read, and a chunk found corrupt then is lost then.
+    """
     path = Path(path)
     try:
         f = open(path, "rb")  # noqa: SIM115 - closed below
@@ -391,6 +464,7 @@ def scan(path: str | Path) -> Layout:
             )
         scanner = _Scanner(path, f, size)
         scanner.read_summary()
-        scanner.scan()
-        scanner.account()
+        if verify or not scanner.from_summary():
+            scanner.scan()
+            scanner.account()
     return scanner.layout

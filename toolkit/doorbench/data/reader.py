@@ -11,19 +11,19 @@ is what a worker process needs.
 from __future__ import annotations
 
 import heapq
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
 from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
 from doorbench.data.assembly import SIDE_STREAMS, FrameAssembler, PendingImage
-from doorbench.data.damage import Damage, SkippedFrame
+from doorbench.data.damage import Damage, LostBlock, SkippedFrame
 from doorbench.data.jsonl import read_labels
-from doorbench.data.mcapscan import Block, Layout, block_bytes, messages_of, scan
+from doorbench.data.mcapscan import CHUNK_ERRORS, Block, Layout, block_bytes, messages_of, scan
 from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
 from doorbench.errors import DoorbenchError
 from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
@@ -84,7 +84,12 @@ class Recording:
     def topic_counts(self) -> dict[str, int]:
         """Messages per topic in the intact chunks."""
         counts = dict.fromkeys(self.topic_types(), 0)
-        for block in self.layout.blocks:
+        counts.update(self._topic_counts([b for b in self.layout.blocks if not b.lost]))
+        return counts
+
+    def _topic_counts(self, blocks: Sequence[Block]) -> dict[str, int]:
+        counts: dict[str, int] = {}
+        for block in blocks:
             for ch, n in block.counts.items():
                 channel = self.layout.channels.get(ch)
                 if channel is not None:
@@ -95,16 +100,26 @@ class Recording:
         return self.topic_counts().get(topic, 0) > 0
 
     def __len__(self) -> int:
-        return self.topic_counts().get(self.topics.image, 0)
+        """Image messages the file holds: the range of frame indices. Images in chunks lost
+        to damage keep their indices (when the chunk's message index survived) but are not
+        yielded, so ``frames(range(len(rec)))`` reads everything that can be read."""
+        images = self.channel_ids(self.topics.image)
+        return sum(b.counts.get(c, 0) for b in self.layout.blocks for c in images)
 
     # ---- messages -------------------------------------------------------------------------
     def raw_messages(
-        self, channels: set[int], blocks: Sequence[Block] | None = None
+        self,
+        channels: set[int],
+        blocks: Sequence[Block] | None = None,
+        on_lost: Callable[[Block], None] | None = None,
     ) -> Iterator[tuple[int, int, memoryview]]:
         """(channel id, log time, CDR bytes) in log-time order, one chunk in memory at a time
-        (more only where chunks overlap in time)."""
+        (more only where chunks overlap in time). A chunk that turns out corrupt when read
+        (possible only for layouts taken on trust) is added to the damage report, and
+        ``on_lost`` is called at the place in time its messages would have come."""
         order = self._order if blocks is None else blocks
         heap: list[tuple[int, int, int, memoryview]] = []
+        lost_at: dict[int, Block] = {}
         serial, nxt = 0, 0
         with open(self.path, "rb") as f:
             while True:
@@ -113,21 +128,40 @@ class Recording:
                     nxt += 1
                     if not channels & block.counts.keys():
                         continue
-                    try:
-                        data = block_bytes(f, block)
-                    except (OSError, ValueError) as exc:
-                        raise DoorbenchError(
-                            f"{self.path}: chunk at byte {block.offset} changed since it was "
-                            f"opened ({exc})"
-                        ) from exc
+                    data = None if block.lost else self._read_block(f, block)
+                    if data is None:
+                        lost_at[serial] = block
+                        heapq.heappush(heap, (block.start_ns, serial, -1, memoryview(b"")))
+                        serial += 1
+                        continue
                     for msg in messages_of(data):
                         if msg.channel_id in channels:
                             heapq.heappush(heap, (msg.log_time, serial, msg.channel_id, msg.data))
                             serial += 1
                 if not heap:
                     return
-                log_time, _s, channel, payload = heapq.heappop(heap)
-                yield channel, log_time, payload
+                log_time, at, channel, payload = heapq.heappop(heap)
+                if channel >= 0:
+                    yield channel, log_time, payload
+                elif on_lost is not None:
+                    on_lost(lost_at.pop(at))
+
+    def _read_block(self, f: BinaryIO, block: Block) -> bytes | None:
+        """The block's records, or None (and the block reported lost) if it is corrupt."""
+        try:
+            return block_bytes(f, block)
+        except CHUNK_ERRORS as exc:
+            block.lost = True
+            self.damage.lost.append(
+                LostBlock(
+                    block.offset,
+                    f"corrupt chunk found while reading ({exc})",
+                    block.start_ns,
+                    block.end_ns,
+                    self._topic_counts([block]),
+                )
+            )
+            return None
 
     def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
         """(log time, deserialised message) of one topic; a record that does not parse is
@@ -252,7 +286,13 @@ class Recording:
             skip=skip,
         )
         index = first - 1
-        for channel, log_time, payload in self.raw_messages(set(kinds), blocks):
+        images = self.channel_ids(t.image)
+
+        def lost(block: Block) -> None:  # keep the indices of later frames where they were
+            nonlocal index
+            index += sum(block.counts.get(c, 0) for c in images)
+
+        for channel, log_time, payload in self.raw_messages(set(kinds), blocks, lost):
             kind = kinds[channel]
             decoded = self._decode(kind, channel, log_time, payload)
             if kind == "image":
@@ -307,15 +347,18 @@ def open_recording(
     tolerance_s: float = 0.05,
     camera: OmniCamera | None = None,
     max_delay_s: float = 1.0,
+    verify: bool = True,
 ) -> Recording:
     """Scan ``path`` and return a :class:`Recording`.
 
     ``labels``: a JSON Lines file whose records override the in-file labels per stamp.
     ``tolerance_s``: how far in time a side message may be from its image.
     ``max_delay_s``: how late a message may be logged after its header stamp.
+    ``verify``: check every chunk's CRC now (the damage report is then complete at once);
+    ``False`` trusts a sound summary, for workers re-opening a file the parent verified.
     """
     path = Path(path)
-    layout = scan(path)
+    layout = scan(path, verify=verify)
     recording = Recording(
         path=path,
         layout=layout,
