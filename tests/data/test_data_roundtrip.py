@@ -201,7 +201,7 @@ def test_wall_areas_round_trip(tmp_path: Path) -> None:
 
 def test_recording_pickles_small_for_workers(tmp_path: Path) -> None:
     """A worker can be handed the opened recording: it carries the layout, not the data."""
-    written = write_recording(tmp_path / "p.mcap", 30, chunk_size=4096)
+    written = write_recording(tmp_path / "p.mcap", 30, chunk_size=65536, noise=True, size=96)
     rec = open_recording(written.path)
     blob = pickle.dumps(rec)
     assert len(blob) < written.path.stat().st_size / 10
