@@ -1,11 +1,13 @@
 """Streaming reader of recordings: frames with their labels and nearest side messages.
 
-``open_recording`` scans the file once (CRCs checked, damage recorded; see
+``open_recording`` scans the file once (every chunk's CRC checked, damage recorded; see
 :mod:`doorbench.data.mcapscan`) and keeps only the layout: metadata, channels and one small
-entry per intact chunk. ``Recording.frames`` then decompresses chunks one at a time in
-log-time order, so memory stays flat however long the recording; ``frames(indices)`` reads
-only the chunks that hold those frames (plus neighbours within the pairing window), which
-is what a worker process needs.
+entry per chunk. ``Recording.frames`` then decompresses chunks one at a time in log-time
+order, so memory stays flat however long the recording; ``frames(indices)`` reads only the
+chunks that hold those frames (plus neighbours within the pairing window). A worker
+re-opening a file its parent verified can pass ``verify=False``: the layout then comes from
+the summary's chunk and message indexes without decompressing anything, or the worker is
+handed the pickled :class:`Recording`.
 """
 
 from __future__ import annotations
