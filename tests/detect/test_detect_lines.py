@@ -137,3 +137,11 @@ def test_collinear_verticals_with_a_small_gap_are_merged() -> None:
     lengths = sorted(round(ln.length) for ln in stage.merged)
     assert len(stage.merged) == 3
     assert lengths[-1] == pytest.approx(135, abs=2)
+
+
+def test_verticals_on_opposite_sides_of_the_centre_are_not_merged() -> None:
+    """Radial lines at bearings 180 deg apart are collinear through the centre, not one post."""
+    img = _canvas()
+    cv2.line(img, _polar(40, 30), _polar(150, 30), 1, 1)
+    cv2.line(img, _polar(40, 210), _polar(150, 210), 1, 1)
+    assert len(_stage(img).merged) == 2

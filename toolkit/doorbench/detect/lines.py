@@ -159,9 +159,11 @@ def merge_verticals(
     ends = vert.reshape(n, 2, 2)
     off = _line_distance(ends, vert).max(axis=2)  # [i, j]: j's ends from line i
     offset = np.minimum(off, off.T)
-    r = _radius(ends, camera)  # (n, 2): radial extent
-    lo, hi = r.min(axis=1), r.max(axis=1)
-    gap = np.maximum(lo[None, :] - hi[:, None], lo[:, None] - hi[None, :])
+    # extent of j along i's direction, relative to i's top end: the gap between i and j
+    s = np.einsum("ijkc,ic->ijk", ends[None, :, :, :] - vert[:, None, None, :2], u)
+    s_lo, s_hi = s.min(axis=2), s.max(axis=2)
+    gap = np.maximum(s_lo - length[:, None], -s_hi)
+    gap = np.maximum(gap, gap.T)
     ok = (
         (_angle_between(u) <= params.merge_angle_deg)
         & (offset <= params.merge_offset)
