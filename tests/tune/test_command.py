@@ -21,9 +21,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 from test_tuning import CAMERA, _frames  # noqa: E402
 
 
-def _recording(path: Path, seed: int) -> Path:
+def _recording(path: Path, seed: int, n: int = 2) -> Path:
     with RecordingWriter(path, CAMERA, {"seed": str(seed)}, image_format="png") as w:
-        for frame in _frames(seed, n=2).frames:
+        for frame in _frames(seed, n=n).frames:
             w.write_frame(frame)
     return path
 

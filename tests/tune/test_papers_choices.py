@@ -123,7 +123,7 @@ def test_section_has_a_figure_per_threshold() -> None:
     assert len(section.figures) == 2 and all(f.png.startswith(b"\x89PNG") for f in section.figures)
     table = section.tables[0].frame
     assert list(table.threshold) == ["vertical angle", "patterns enabled"]
-    assert all(table.verdict.str.startswith(("paper's", "no value")))
+    assert all(v.startswith("paper's") or v.endswith("no verdict") for v in table.verdict)
 
 
 def test_blocks_spread_consecutive_frames() -> None:

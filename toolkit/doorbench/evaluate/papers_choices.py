@@ -285,7 +285,7 @@ def verdict(p: Plan, rows: pd.DataFrame) -> Verdict:
     name = CRITERIA.get(c.criterion, c.criterion)
     if not valid.any():
         return Verdict(sub.value[paper_i], math.nan, "–", math.nan,
-                       f"no value gives a {name} on these frames: no verdict")  # fmt: skip
+                       f"{name} not measurable on these frames: no verdict")  # fmt: skip
     signed = np.where(valid, -scores if c.lower_is_better else scores, -np.inf)
     top = signed.max()
     ties = np.flatnonzero(signed == top)
@@ -295,7 +295,7 @@ def verdict(p: Plan, rows: pd.DataFrame) -> Verdict:
     at = f"({best:.3g}{unit} at {sub.value[best_i]})"
     pv = sub.value[paper_i]
     if not c.lower_is_better and best <= 0:
-        text = f"no value gives a {name} above 0 on these frames: no verdict"
+        text = f"{name} is 0 at every value on these frames: no verdict"
     elif best_i == paper_i:
         text = f"paper's {pv} is the best {name} {at}"
     elif math.isnan(paper):

@@ -13,8 +13,9 @@ Why it is shaped like this:
 - Finished configurations are handed to a :class:`ResultStore` as each batch returns; the
   store decides how they persist (``doorbench.data.sweep_store`` appends JSON lines), and
   what it already holds is not computed again.
-- Local processes by default (``concurrent.futures``), or an existing Dask cluster
-  (``distributed.Client``) with a scheduler address; nothing home-made.
+- Local processes by default (joblib's reusable ``concurrent.futures`` pool), or an
+  existing Dask cluster (``distributed.Client``) with a scheduler address; nothing
+  home-made.
 
 This module does no file I/O: frames come from a :class:`FrameSource` and results go to a
 :class:`ResultStore`, both supplied by the caller.
@@ -26,12 +27,11 @@ import hashlib
 import itertools
 import json
 import math
-import multiprocessing
 import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -419,22 +419,29 @@ def _batches(todo: list[tuple[str, Any]], size: int) -> list[tuple[tuple[str, An
     return [tuple(todo[i : i + size]) for i in range(0, len(todo), size)]
 
 
+IDLE_S = 300  # local workers (and their loaded frames and caches) live this long between sweeps
+
+
 def _run_local(batches: list[Batch], workers: int) -> Iterator[list[Outcome]]:
     if workers <= 1:
         for b in batches:
             yield run_batch(b)
         return
-    # spawn: no inherited threads or locks (OpenCV, tqdm) in the workers.
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        pending: set[Future[list[Outcome]]] = {pool.submit(run_batch, b) for b in batches}
-        try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in done:
-                    yield f.result()
-        finally:
-            for f in pending:
-                f.cancel()
+    # joblib's reusable process pool (loky): workers start once and keep their loaded frames
+    # and stage caches across the sweeps of one run (e.g. the levels of the papers' choices);
+    # loky starts them fresh (no inherited threads or locks of OpenCV or tqdm).
+    from joblib.externals.loky import get_reusable_executor
+
+    pool = get_reusable_executor(max_workers=workers, timeout=IDLE_S)
+    pending: set[Future[list[Outcome]]] = {pool.submit(run_batch, b) for b in batches}
+    try:
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                yield f.result()
+    finally:
+        for f in pending:
+            f.cancel()
 
 
 def _run_dask(batches: list[Batch], scheduler: str) -> Iterator[list[Outcome]]:
