@@ -146,12 +146,13 @@ class BayesResult:
         }
 
 
-def detector_bearings(detector_params: Any = None, double_lines: str = "both") -> Bearings:
+def detector_bearings(detector_params: Any, params: BayesParams) -> Bearings:
     """Vertical-line bearings from the omni detector's line stage (Posada §2.2, helper H3).
 
-    ``double_lines="both"`` keeps both lines of a double (the verticals after merging):
-    a door frame's two edges bound Lee's narrow door-frame area, which DF counts. "one" is
-    the detector's ``vertical_bearings`` (a double counted once).
+    ``double_lines="both"`` keeps both lines of a double (the verticals after merging): a
+    door frame's two edges bound Lee's narrow door-frame area, which DF counts; verticals
+    spanning less than ``min_line_span_deg`` of elevation (a lever, a picture's edge,
+    texture) cut no area. "one" is the detector's ``vertical_bearings`` as it is.
     """
     try:
         from doorbench.detect.lines import line_stage
@@ -161,17 +162,20 @@ def detector_bearings(detector_params: Any = None, double_lines: str = "both") -
             f"the omni detector's line stage is not available ({exc}); use vertical_lines: truth"
         ) from exc
     dp = DetectorParams() if detector_params is None else detector_params
-    if double_lines == "one":
+    if params.double_lines == "one":
         return lambda frame, camera: np.asarray(vertical_bearings(frame.image, camera, dp), float)
+    min_span = np.radians(params.min_line_span_deg)
 
     def both(frame: Frame, camera: OmniCamera) -> np.ndarray:
         _, contours = upstream(frame.image, camera, dp)
-        mids = [
-            [(ln.p0[0] + ln.p1[0]) / 2, (ln.p0[1] + ln.p1[1]) / 2]
-            for ln in line_stage(contours, camera, dp.lines).merged
-            if ln.kind == "vertical"
+        lines = [
+            ln for ln in line_stage(contours, camera, dp.lines).merged if ln.kind == "vertical"
         ]
-        return np.sort(camera.bearing(np.array(mids).reshape(-1, 2)))
+        if not lines:
+            return np.zeros(0)
+        ends = np.array([[ln.p0, ln.p1] for ln in lines], float)  # (n, 2, 2)
+        span = np.abs(np.diff(camera.elevation(ends), axis=1))[:, 0]
+        return np.sort(camera.bearing(ends.mean(axis=1))[span >= min_span])
 
     return both
 
@@ -460,9 +464,7 @@ def evaluate_recording(
     """The §4.3 experiment on an opened recording (``doorbench.data.reader.open_recording``)."""
     params = BayesParams() if params is None else params
     bearings = (
-        detector_bearings(detector_params, params.double_lines)
-        if params.vertical_lines == "detector"
-        else None
+        detector_bearings(detector_params, params) if params.vertical_lines == "detector" else None
     )
     return run_experiment(
         recording.frames(),
@@ -744,9 +746,7 @@ def decision_figures(
     walls_by_default = truth is None
     truth = truth_from_labels(frames, params) if truth is None else truth
     bearings = (
-        detector_bearings(detector_params, params.double_lines)
-        if params.vertical_lines == "detector"
-        else None
+        detector_bearings(detector_params, params) if params.vertical_lines == "detector" else None
     )
     result = run_experiment(frames, camera, truth, params, bearings, progress=False)
     if walls_by_default and not result.areas.empty:

@@ -94,6 +94,7 @@ class BayesParams:
     # a double line (Posada §2.2) gives both its lines: the frame between them is Lee's
     # narrow door-frame area; "one": one bearing per double (the detector's vertical_bearings)
     double_lines: Literal["both", "one"] = "both"
+    min_line_span_deg: float = 15.0  # shorter verticals (levers, texture) cut no area; ours
     pose_source: Literal["ground_truth", "odom"] = "ground_truth"  # stands in for GVG-SLAM
     sector_half_width_deg: float = 60.0  # side walls: bearings within this of ±90°
     max_range_m: float = 4.0  # scan points used for the wall line and areas
