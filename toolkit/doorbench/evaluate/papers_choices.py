@@ -79,7 +79,7 @@ class PaperChoice:
         if isinstance(value, str):
             return value
         if isinstance(value, tuple | list):
-            return "(" + ", ".join(f"{v * self.scale:g}" for v in value) + ")" + self.unit
+            return "(" + ", ".join(f"{v * self.scale:g}" for v in value) + ")"
         return f"{value * self.scale:g}{self.unit}"
 
 
@@ -131,7 +131,7 @@ PAPERS_CHOICES: tuple[PaperChoice, ...] = (
                 ((0.25, 0.25, 0.125), (0.5, 0.5, 0.25), (1.0, 1.0, 0.5), (2.0, 2.0, 1.0),
                  (4.0, 4.0, 2.0)),
                 level="tracking", criterion="ekf_position_error_m", lower_is_better=True,
-                curves=("ekf_position_error_m",), unit=" (σx², σy², σθ²)"),
+                curves=("ekf_position_error_m",), unit=" σx², σy², σθ²"),
     # Lee §2 and Table 2: width Gaussian (mean 840 mm, sd 127.4); frames under ~50 mm; the
     # depth tolerance and entropy threshold are not given (parameters here).
     PaperChoice("bayes.tables.width_mean_mm", "door-width mean", "Lee Table 2",
@@ -326,7 +326,8 @@ def _figure(p: Plan, rows: pd.DataFrame, v: Verdict) -> Figure:
     x = np.array([float(x) * c.scale for x in p.values]) if numeric else np.arange(len(p.values))
     for curve in c.curves:
         if curve in sub:
-            label = curve.removeprefix("confirmed_").removeprefix("bayes_").replace("_", " ")
+            short = curve.removeprefix("confirmed_").removeprefix("bayes_").replace("_", " ")
+            label = CRITERIA.get(curve, short) if c.lower_is_better else short
             ax.plot(x, sub[curve].astype(float), marker="o", label=label)
     paper_x = x[int(np.flatnonzero(sub.paper.to_numpy())[0])]
     ax.axvline(paper_x, color="k", linestyle="--", linewidth=1, label="paper")
@@ -335,9 +336,11 @@ def _figure(p: Plan, rows: pd.DataFrame, v: Verdict) -> Figure:
         ax.plot([x[bi]], [v.best_score], marker="*", markersize=14, color="gold",
                 markeredgecolor="k", linestyle="none", label="best")  # fmt: skip
     if not numeric:
-        ax.set_xticks(x, list(sub.value))
-    ax.set_xlabel(f"{c.label}{' (' + c.unit.strip() + ')' if c.unit and numeric else ''}")
-    if not c.lower_is_better:
+        ax.set_xticks(x, list(sub.value), rotation=15, fontsize=7)
+    ax.set_xlabel(f"{c.label}{' (' + c.unit.strip() + ')' if c.unit else ''}")
+    if c.lower_is_better:
+        ax.set_ylabel(f"{CRITERIA.get(c.criterion, c.criterion)} (m)")  # the EKF's error
+    else:
         ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="best")
