@@ -90,7 +90,10 @@ def test_cut_at_half(written: Written, tmp_path: Path, capsys: pytest.CaptureFix
     assert len(damage.lost) == 1  # the chunk the cut went through (its header survives)
     partial = next(c for c in chunks if c not in whole)
     assert damage.lost_ranges() == [(partial.message_start_time, partial.message_end_time)]
-    assert damage.lost[0].counts is None and not damage.counts_exact
+    # what is left of the cut chunk is counted (never recovered: its CRC cannot be checked)
+    seen = Counter(damage.lost[0].counts or {})
+    assert not damage.lost[0].complete and not damage.counts_exact
+    assert seen <= contents[partial.chunk_start_offset]
     assert inspect_status(cut) == 1
     assert "no summary section" in capsys.readouterr().out
 
@@ -218,3 +221,21 @@ def test_trusting_the_summary_finds_the_damage_when_reading(
     again = open_recording(bad, verify=False)
     assert [f.index for f in again.frames(subset)] == subset
     assert trusted.camera == verified.camera and trusted.description == verified.description
+
+
+def test_cut_chunk_messages_are_counted_not_recovered(tmp_path: Path) -> None:
+    """A cut 1 MiB chunk: the zstd blocks that survived are decompressed only to count the
+    messages lost with it (a lower bound, said so); none of them is yielded."""
+    written = write_recording(tmp_path / "big.mcap", 60, chunk_size=1 << 20, noise=True, size=96)
+    (first, *_rest) = chunk_indexes(written.path)
+    contents = chunk_contents(written.path)[first.chunk_start_offset]
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(
+        written.path.read_bytes()[: first.chunk_start_offset + first.chunk_length * 3 // 4]
+    )
+    rec = open_recording(cut)
+    (lost,) = rec.damage.lost
+    seen = Counter(lost.counts or {})
+    assert sum(seen.values()) > 0 and seen <= contents and not lost.complete
+    assert len(rec) == 0 and list(rec.frames()) == []
+    assert any("at least" in line for line in rec.damage.lines())

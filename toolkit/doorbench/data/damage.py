@@ -19,6 +19,7 @@ class LostBlock:
     start_ns: int | None = None  # log-time range the chunk header or index claims
     end_ns: int | None = None
     counts: dict[str, int] | None = None  # messages per topic, when an index survived
+    complete: bool = True  # False: counts are only what could be seen of a cut chunk
 
 
 @dataclass(frozen=True)
@@ -80,15 +81,16 @@ class Damage:
                 if b.start_ns is not None and b.end_ns is not None
                 else ""
             )
+            least = "" if b.complete else "at least "
             what = (
-                ", ".join(f"{n} on {t}" for t, n in sorted(b.counts.items()))
+                ", ".join(f"{least}{n} on {t}" for t, n in sorted(b.counts.items()))
                 if b.counts
                 else "message count unknown"
             )
             out.append(f"lost block at byte {b.offset}: {b.reason}{span}: {what}")
         if self.lost_messages:
             total = ", ".join(f"{n} on {t}" for t, n in sorted(self.lost_messages.items()))
-            exact = "" if self.counts_exact else " (at least; some counts unknown)"
+            exact = "" if self.counts_exact else " (at least: some counts are not known)"
             out.append(f"messages lost: {total}{exact}")
         out.extend(self.notes)
         for s in self.skipped.values():

@@ -36,6 +36,7 @@ MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish
 FOOTER_LEN = 9 + 20
 KNOWN_OPCODES = {int(op) for op in Opcode}
 PLAIN_BLOCK_BYTES = 1 << 20  # un-chunked files are read in blocks of about this size
+PEEK_LIMIT = 64 << 20  # at most this much of a cut chunk is decompressed to count its messages
 # what parsing a damaged record that has no CRC of its own can raise
 UNREADABLE = (ValueError, UnicodeDecodeError, struct.error, McapError)
 # what reading a corrupt chunk can raise (decompressors included)
@@ -142,6 +143,7 @@ class _Scanner:
         self.chunk_index: list[ChunkIndex] = []
         self.metadata_index: list[MetadataIndex] = []
         self.index_counts: dict[int, dict[int, int]] = {}  # chunk offset -> channel -> count
+        self.seen_counts: dict[int, dict[int, int]] = {}  # cut chunk -> messages seen in it
         self.data_end = size
         self.last_chunk: int | None = None
         self.plain: Block | None = None
@@ -277,8 +279,38 @@ class _Scanner:
             fixed = self.f.read(CHUNK_HEAD.size)
             if len(fixed) == CHUNK_HEAD.size:
                 start, end = CHUNK_HEAD.unpack(fixed)[:2]
+                self.seen_counts[pos] = self.peek(pos, resume)
         where = f"bytes {pos}-{resume if resume is not None else self.size}"
         self.layout.damage.lost.append(LostBlock(pos, f"{reason}, {where}", start, end))
+
+    def peek(self, pos: int, resume: int | None) -> dict[int, int]:
+        """Messages visible in what is left of a cut chunk: its CRC cannot be checked, so
+        nothing is recovered from it, but the count tells the user at least what was lost."""
+        self.f.seek(pos + 9)
+        content = self.f.read(min((resume or self.size) - pos - 9, PEEK_LIMIT))
+        counts: dict[int, int] = {}
+        try:
+            clen = struct.unpack_from("<I", content, CHUNK_HEAD.size)[0]
+            compression = content[CHUNK_HEAD.size + 4 : CHUNK_HEAD.size + 4 + clen].decode()
+            data = content[CHUNK_HEAD.size + 4 + clen + 8 :]
+            if compression == "zstd":
+                data = zstandard.ZstdDecompressor().decompressobj().decompress(data)
+            elif compression == "lz4":
+                data = lz4.frame.LZ4FrameDecompressor().decompress(data)
+            view, at = memoryview(data), 0
+            while at + 9 <= len(view):
+                opcode, length = RECORD_HEAD.unpack_from(view, at)
+                if at + 9 + length > len(view):
+                    break
+                if opcode == Opcode.MESSAGE:
+                    channel = struct.unpack_from("<H", view, at + 9)[0]
+                    counts[channel] = counts.get(channel, 0) + 1
+                elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL):  # names for the report
+                    self.note(opcode, view[at + 9 : at + 9 + length], Block(pos, 0, None))
+                at += 9 + length
+        except (*CHUNK_ERRORS, *UNREADABLE):
+            pass
+        return counts
 
     def record(self, opcode: int, pos: int, length: int) -> None:
         if opcode in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
@@ -376,7 +408,8 @@ class _Scanner:
                 b.reason,
                 b.start_ns if b.start_ns is not None else _index_time(by_offset, b.offset, 0),
                 b.end_ns if b.end_ns is not None else _index_time(by_offset, b.offset, 1),
-                self.topic_counts(self.index_counts.get(b.offset)),
+                self.topic_counts(self.index_counts.get(b.offset, self.seen_counts.get(b.offset))),
+                complete=b.offset in self.index_counts,
             )
             for b in damage.lost
         ]
@@ -401,7 +434,7 @@ class _Scanner:
                 for topic, n in (lost.counts or {}).items():
                     total[topic] = total.get(topic, 0) + n
             damage.lost_messages = total
-            damage.counts_exact = all(b.counts is not None for b in damage.lost)
+            damage.counts_exact = all(b.counts is not None and b.complete for b in damage.lost)
 
     def hold_places(self) -> None:
         """Keep a lost chunk's place in the layout when its message counts are known, so
