@@ -181,7 +181,7 @@ def test_random_damage_is_reported_or_harmless(tmp_path: Path) -> None:
             damaged[pos : pos + 8] = bytes(rng.randrange(256) for _ in range(8))
         bad.write_bytes(bytes(damaged))
         try:
-            rec = open_recording(bad)
+            rec = open_recording(bad, verify=case % 2 == 0)  # half trust the summary
             frames = list(rec.frames())
         except DoorbenchError:
             outcomes["refused"] += 1
