@@ -17,7 +17,7 @@ from rosbags.typesys import Stores, get_typestore
 from doorbench.commands import inspect as inspect_command
 from doorbench.data.contact_sheet import contact_sheet
 from doorbench.data.inspect import inspect
-from doorbench.data.jsonl import read_labels
+from doorbench.data.jsonl import read_labels, write_labels
 from doorbench.data.reader import open_recording
 from doorbench.data.topics import Topics
 from doorbench.records import PATTERNS
@@ -194,3 +194,12 @@ def test_reads_a_rosbag2_mcap_written_by_rosbags(tmp_path: Path) -> None:
         np.testing.assert_array_equal(f.image, img)
         assert f.labels is None and f.odom is None and f.flags == ()
     assert not rec.damage.damaged
+
+
+def test_external_labels_that_match_no_image_are_reported(tmp_path: Path) -> None:
+    written = write_recording(tmp_path / "r.mcap", 4)
+    labels = tmp_path / "l.jsonl"
+    write_labels(labels, [(written.frames[1].stamp_ns, labels_for(1)), (123, labels_for(2))])
+    report = inspect(open_recording(written.path, labels=labels))
+    assert report.unmatched_labels == 1
+    assert report.labels.frames == 2 and report.labels.source == "external JSON Lines"

@@ -61,6 +61,7 @@ class Inspection:
     damaged: bool
     frames: int
     frames_read: int
+    unmatched_labels: int | None = None  # external label records whose stamp has no image
 
 
 def _timings(recording: Recording) -> dict[int, TopicTiming]:
@@ -105,7 +106,10 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
     """Describe ``recording``; ``decode`` also decodes every frame to find bad images."""
     timings = _timings(recording)
     labels = label_stats(recording)
-    frames_read = sum(1 for _ in recording.frames()) if decode else 0
+    stamps = {f.stamp_ns for f in recording.frames()} if decode else set()
+    frames_read = len(stamps)
+    external = recording.external_labels
+    unmatched = len(set(external) - stamps) if external is not None and decode else None
     try:
         cam = recording.camera
         camera = (
@@ -123,6 +127,7 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
         damaged=recording.damage.damaged,
         frames=len(recording),
         frames_read=frames_read,
+        unmatched_labels=unmatched,
     )
 
 
@@ -169,6 +174,8 @@ def format_inspection(r: Inspection) -> str:
             f"  distractors: {_counts(s.distractors)}",
             f"  sequences: {_counts(s.sequences)}",
         ]
+    if r.unmatched_labels:
+        lines.append(f"  {r.unmatched_labels} external label records match no image stamp")
     lines.append("damage:" if r.damaged else "damage: none")
     lines += [f"  {line}" for line in r.damage] if r.damaged else []
     return "\n".join(lines)
