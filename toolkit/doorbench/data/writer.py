@@ -50,7 +50,7 @@ class RecordingWriter:
         self.image_format = image_format
         self.jpeg_quality = int(jpeg_quality)
         self._camera = camera
-        self._description = {str(k): str(v) for k, v in description.items()}
+        self._description = {str(k): str(v) for k, v in sorted(description.items())}
         self._chunk_size = chunk_size
         self._file: BinaryIO | None = None
         self._writer: Writer | None = None
