@@ -10,10 +10,10 @@ import numpy as np
 
 from doorbench.benchmarks import BenchRow
 from doorbench.camera import OmniCamera
-from doorbench.sim.rangefinder import RangeFinderParams, scan
 from doorbench.sim.labels import Labeller
+from doorbench.sim.rangefinder import RangeFinderParams, scan
 from doorbench.sim.render import Renderer
-from doorbench.sim.scenarios import corridor_runs, ScenarioParams
+from doorbench.sim.scenarios import ScenarioParams, corridor_runs
 from doorbench.sim.world import default_world
 
 
@@ -39,7 +39,12 @@ def run(recording: Path | None = None, frames: int = 200, **_: object) -> list[B
     n = len(poses)
     return [
         BenchRow("sim", "render 388x388, one core", n / t_render, "frames/s", f"{n} frames"),
-        BenchRow("sim", "render + labels + scan, one core", n / (t_render + t_rest), "frames/s",
-                 f"{n} frames"),
+        BenchRow(
+            "sim",
+            "render + labels + scan, one core",
+            n / (t_render + t_rest),
+            "frames/s",
+            f"{n} frames",
+        ),
         BenchRow("sim", "labels + scan share of the time", t_rest / (t_render + t_rest), "ratio"),
     ]

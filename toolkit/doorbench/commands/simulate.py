@@ -34,8 +34,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="MCAP file to write")
     p.add_argument("--world", type=Path, help="world YAML (default: the packaged office floor)")
     p.add_argument("--random-world", type=int, metavar="SEED", help="a random world from SEED")
-    p.add_argument("--scenario", nargs="+", choices=SCENARIOS, default=list(SCENARIOS),
-                   help="scenarios to run (default: all three)")
+    p.add_argument(
+        "--scenario",
+        nargs="+",
+        choices=SCENARIOS,
+        default=list(SCENARIOS),
+        help="scenarios to run (default: all three)",
+    )
     p.add_argument("--frames", type=int, help="frames in all (default: ~0.1 m apart)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--workers", type=int, default=1, help="rendering processes (default 1)")
@@ -49,11 +54,26 @@ def run(args: argparse.Namespace) -> int:
         raise DoorbenchError(f"--frames: expected a positive number, got {args.frames}")
     if args.world and args.random_world is not None:
         raise DoorbenchError("--world and --random-world: choose one")
-    world = (load_world(args.world) if args.world else
-             random_world(args.random_world) if args.random_world is not None else default_world())
+    world = (
+        load_world(args.world)
+        if args.world
+        else random_world(args.random_world)
+        if args.random_world is not None
+        else default_world()
+    )
     camera = OmniCamera() if args.size == 388 else OmniCamera.fitted(args.size)
-    summary = simulate(args.out, world=world, scenarios=args.scenario, frames=args.frames,
-                       seed=args.seed, workers=args.workers, progress=not args.quiet,
-                       camera=camera, default=args.default)
-    print(f"wrote {summary.path}: {summary.frames} frames, sequences {', '.join(summary.sequences)}")
+    summary = simulate(
+        args.out,
+        world=world,
+        scenarios=args.scenario,
+        frames=args.frames,
+        seed=args.seed,
+        workers=args.workers,
+        progress=not args.quiet,
+        camera=camera,
+        default=args.default,
+    )
+    print(
+        f"wrote {summary.path}: {summary.frames} frames, sequences {', '.join(summary.sequences)}"
+    )
     return 0

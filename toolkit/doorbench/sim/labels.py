@@ -21,7 +21,7 @@ points away from the robot's side: a robot in the corridor has robot_y < 0.
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -43,19 +43,27 @@ from doorbench.sim.world import World, luminance
 # The design notes' table of Fig. 3 as data: (name, posts, lintel); 'D' double, 'S' single,
 # None absent. A double line may fill a single slot. Tried in this order (§2.3).
 PATTERN_TABLE: tuple[tuple[str, tuple[str, ...], str | None], ...] = (
-    ("a", ("D", "D"), "D"), ("b", ("D", "D"), "S"), ("c", ("S", "S"), "D"),
-    ("d", ("S", "S"), "S"), ("e", ("D", "D"), None), ("f", ("D",), "D"),
-    ("g", ("D",), "S"), ("h", ("S",), "D"), ("i", ("S", "S"), None), ("j", ("S",), "S"),
+    ("a", ("D", "D"), "D"),
+    ("b", ("D", "D"), "S"),
+    ("c", ("S", "S"), "D"),
+    ("d", ("S", "S"), "S"),
+    ("e", ("D", "D"), None),
+    ("f", ("D",), "D"),
+    ("g", ("D",), "S"),
+    ("h", ("S",), "D"),
+    ("i", ("S", "S"), None),
+    ("j", ("S",), "S"),
 )
 
 
 @dataclass(frozen=True)
 class LabelParams:
-    min_part_px: float = 8.0  # a shorter part is not extractable (Posada §2.2 keeps lintels of >= 5 % of the radius = 9.3 px)
+    # a shorter part is not extractable (Posada §2.2 keeps lintels >= 5 % of the radius, 9.3 px)
+    min_part_px: float = 8.0
     double_px: float = 3.0  # case edges closer than this in the image merge into one line
     visible_fraction: float = 0.5  # a part hidden more than this is not visible
     max_distance: float = 15.0  # doors and distractors farther away are not labelled, m
-    samples: int = 24  # points per part for the occlusion tests
+    samples: int = 16  # points per part for the occlusion tests
     occlusion_height: float = 1.0  # m: height at which a door's bearing span is tested
 
 
@@ -67,8 +75,10 @@ def expected_pattern(posts: list[str], lintel: str | None) -> str:
     for name, need_posts, need_lintel in PATTERN_TABLE:
         if len(need_posts) != len(posts) or (need_lintel is None) != (lintel is None):
             continue
-        fits = all(have == "D" or need == "S"
-                   for have, need in zip(sorted(posts), sorted(need_posts), strict=True))
+        fits = all(
+            have == "D" or need == "S"
+            for have, need in zip(sorted(posts), sorted(need_posts), strict=True)
+        )
         if need_lintel is not None and not (lintel == "D" or need_lintel == "S"):
             fits = False
         if fits:
@@ -106,6 +116,18 @@ def _blockers(ox, oy, oz, pts, p0x, p0y, ex, ey, z0, z1, owner, skip):  # type: 
     return out
 
 
+@dataclass(frozen=True)
+class _Part:
+    """A post or the lintel as a perfect line extractor would see it."""
+
+    segment: Segment
+    visible: bool
+    double: bool
+    bearing: float = 0.0
+    world: np.ndarray = field(default_factory=lambda: np.zeros(2))  # a post's opening edge (xy)
+    distance: float = 0.0
+
+
 def _wrap(a: np.ndarray | float) -> np.ndarray:
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
@@ -113,12 +135,17 @@ def _wrap(a: np.ndarray | float) -> np.ndarray:
 class Labeller:
     """Computes FrameLabels for poses in one world (scene and camera fixed)."""
 
-    def __init__(self, world: World, scene: Scene, camera: OmniCamera,
-                 params: LabelParams = LabelParams()):
+    def __init__(
+        self, world: World, scene: Scene, camera: OmniCamera, params: LabelParams = LabelParams()
+    ):
         self.world, self.scene, self.camera, self.params = world, scene, camera, params
         e = scene.p1 - scene.p0
-        self._seg = (np.ascontiguousarray(scene.p0[:, 0]), np.ascontiguousarray(scene.p0[:, 1]),
-                     np.ascontiguousarray(e[:, 0]), np.ascontiguousarray(e[:, 1]))
+        self._seg = (
+            np.ascontiguousarray(scene.p0[:, 0]),
+            np.ascontiguousarray(scene.p0[:, 1]),
+            np.ascontiguousarray(e[:, 0]),
+            np.ascontiguousarray(e[:, 1]),
+        )
         self._e_min = float(camera.elevation_of_radius(camera.radius))
         self._e_max = float(camera.elevation_of_radius(camera.blind_radius))
         self._kind = np.array([o.kind for o in scene.owners])
@@ -137,8 +164,20 @@ class Labeller:
     def _hidden_by(self, pose: Pose2D, pts: np.ndarray, skip: np.ndarray) -> np.ndarray:
         p0x, p0y, ex, ey = self._seg
         s = self.scene
-        return _blockers(pose.x, pose.y, self.camera.mount_height_m, np.ascontiguousarray(pts),
-                         p0x, p0y, ex, ey, s.z0, s.z1, s.owner, skip)
+        return _blockers(
+            pose.x,
+            pose.y,
+            self.camera.mount_height_m,
+            np.ascontiguousarray(pts),
+            p0x,
+            p0y,
+            ex,
+            ey,
+            s.z0,
+            s.z1,
+            s.owner,
+            skip,
+        )
 
     def _skip(self, *owners: int) -> np.ndarray:
         skip = np.zeros(len(self.scene.owners), np.bool_)
@@ -160,7 +199,7 @@ class Labeller:
         skip = self._skip(g.owner, self.scene.owner_index("room", door.id))
         b_centre = float(self._bearing(pose, centre))
         into_corridor = -0.012 * g.frame.out  # test points just in front of the wall
-        posts = []
+        posts: list[_Part] = []
         for k in (0, 1):
             inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, door.recess)]
             inner_b = [float(self._bearing(pose, q)) for q in inner_pts]
@@ -189,29 +228,35 @@ class Labeller:
                 pts = np.column_stack([np.repeat(line[None] + into_corridor, p.samples, 0), z])
                 free = float(np.mean(self._hidden_by(pose, pts, skip) < 0))
                 visible = free >= p.visible_fraction and length * free >= p.min_part_px
-                radius_mid = (np.hypot(top[0] - cam.cx, top[1] - cam.cy)
-                              + np.hypot(bot[0] - cam.cx, bot[1] - cam.cy)) / 2
-                dbl = double_edged and abs(float(_wrap(b_outer - b_inner))) * radius_mid >= p.double_px
-            posts.append(dict(bearing=bearing, seg=seg, visible=visible, double=dbl,
-                              world=g.opening_edge(k, 0.0), d=d))
+                radius_mid = (
+                    np.hypot(top[0] - cam.cx, top[1] - cam.cy)
+                    + np.hypot(bot[0] - cam.cx, bot[1] - cam.cy)
+                ) / 2
+                dbl = (
+                    double_edged
+                    and abs(float(_wrap(b_outer - b_inner))) * radius_mid >= p.double_px
+                )
+            posts.append(_Part(seg, visible, dbl, bearing, g.opening_edge(k, 0.0), d))
         # order the posts so that post 0 -> post 1 runs counter-clockwise as seen by the robot
-        if float(_wrap(posts[1]["bearing"] - posts[0]["bearing"])) < 0:
+        if float(_wrap(posts[1].bearing - posts[0].bearing)) < 0:
             posts = posts[::-1]
         lintel = self._lintel(pose, g, posts, skip)
         occlusion, occluder = self._occlusion(pose, g, skip)
-        parts = [("D" if q["double"] else "S") for q in posts if q["visible"]]
-        pattern = expected_pattern(parts, ("D" if lintel["double"] else "S") if lintel["visible"] else None)
+        parts = [("D" if q.double else "S") for q in posts if q.visible]
+        pattern = expected_pattern(
+            parts, ("D" if lintel.double else "S") if lintel.visible else None
+        )
         edge_c = door.case_colour if "double" in door.post_edges else door.leaf_colour
         return DoorLabel(
             id=door.id,
-            post_bearing=(posts[0]["bearing"], posts[1]["bearing"]),
-            post_segment=(posts[0]["seg"], posts[1]["seg"]),
-            post_visible=(bool(posts[0]["visible"]), bool(posts[1]["visible"])),
-            post_double=(bool(posts[0]["double"]), bool(posts[1]["double"])),
+            post_bearing=(posts[0].bearing, posts[1].bearing),
+            post_segment=(posts[0].segment, posts[1].segment),
+            post_visible=(bool(posts[0].visible), bool(posts[1].visible)),
+            post_double=(bool(posts[0].double), bool(posts[1].double)),
             lintel_bearing=b_centre,
-            lintel_segment=lintel["seg"],
-            lintel_visible=bool(lintel["visible"]),
-            lintel_double=bool(lintel["double"]),
+            lintel_segment=lintel.segment,
+            lintel_visible=bool(lintel.visible),
+            lintel_double=bool(lintel.double),
             double_door=door.leaves == 2,
             pattern=pattern,
             state=door.state,
@@ -221,7 +266,7 @@ class Labeller:
             contrast=abs(luminance(edge_c) - luminance(self.world.surfaces.wall)),
             occlusion=occlusion,
             occluded_by=occluder,
-            robot_in_door=self.robot_in_door(pose, posts[0]["world"], posts[1]["world"]),
+            robot_in_door=self.robot_in_door(pose, posts[0].world, posts[1].world),
         )
 
     @staticmethod
@@ -233,20 +278,19 @@ class Labeller:
         theta = float(_wrap(pose.theta - np.arctan2(x_d[1], x_d[0])))
         return Pose2D(float(rel @ x_d), float(rel @ y_d), theta)
 
-    def _lintel(self, pose: Pose2D, g: DoorGeometry, posts: list[dict], skip: np.ndarray) -> dict:
+    def _lintel(self, pose: Pose2D, g: DoorGeometry, posts: list[_Part], skip: np.ndarray) -> _Part:
         door, p, cam = g.door, self.params, self.camera
         h = door.height
         tops = []
         for q in posts:
-            e = float(self._elev(q["d"], h))
-            tops.append(cam.pixel_of(q["bearing"], e))
+            tops.append(cam.pixel_of(q.bearing, float(self._elev(q.distance, h))))
         seg = Segment(float(tops[0][0]), float(tops[0][1]), float(tops[1][0]), float(tops[1][1]))
         chord = float(np.hypot(*(tops[0] - tops[1])))
         s = np.linspace(g.lo, g.hi, p.samples)
-        pts = np.array([g.frame.point(si, 0.0) - 0.012 * g.frame.out for si in s])
+        pts = g.frame.points(s, -0.012)
         d = np.hypot(pts[:, 0] - pose.x, pts[:, 1] - pose.y)
-        e = self._elev(d, h)  # type: ignore[arg-type]
-        in_view = (e >= self._e_min) & (e <= self._e_max)
+        elev = self._elev(d, h)  # type: ignore[arg-type]
+        in_view = (elev >= self._e_min) & (elev <= self._e_max)
         hidden = self._hidden_by(pose, np.column_stack([pts, np.full(len(s), h)]), skip) >= 0
         free = float(np.mean(in_view & ~hidden))
         visible = free >= p.visible_fraction and chord * free >= p.min_part_px
@@ -254,18 +298,24 @@ class Labeller:
         if door.lintel_edges == "double":
             mid = g.frame.point((g.lo + g.hi) / 2, 0.0)
             back = g.frame.point((g.lo + g.hi) / 2, door.recess)
-            r_out = cam.radius_of_elevation(self._elev(float(np.hypot(*(mid - [pose.x, pose.y]))), h + door.case_width))
-            r_in = cam.radius_of_elevation(self._elev(float(np.hypot(*(back - [pose.x, pose.y]))), h))
+            r_out = cam.radius_of_elevation(
+                self._elev(float(np.hypot(*(mid - [pose.x, pose.y]))), h + door.case_width)
+            )
+            r_in = cam.radius_of_elevation(
+                self._elev(float(np.hypot(*(back - [pose.x, pose.y]))), h)
+            )
             dbl = abs(float(r_out - r_in)) >= p.double_px
-        return dict(seg=seg, visible=visible, double=dbl)
+        return _Part(seg, visible, dbl)
 
     def _occlusion(self, pose: Pose2D, g: DoorGeometry, skip: np.ndarray) -> tuple[float, str]:
         """Fraction of the door's bearing span hidden by a distractor, and the main one."""
         p = self.params
         cw = g.door.case_width
         s = np.linspace(g.lo - cw, g.hi + cw, p.samples)
-        pts = np.array([g.frame.point(si, 0.0) - 0.012 * g.frame.out for si in s])
-        owners = self._hidden_by(pose, np.column_stack([pts, np.full(len(s), p.occlusion_height)]), skip)
+        pts = g.frame.points(s, -0.012)
+        owners = self._hidden_by(
+            pose, np.column_stack([pts, np.full(len(s), p.occlusion_height)]), skip
+        )
         by = [int(o) for o in owners if o >= 0 and self._kind[o] == "distractor"]
         if not by:
             return 0.0, ""
@@ -288,26 +338,42 @@ class Labeller:
             probe = np.vstack([centre, pts])
             if item.cls in ("picture", "poster", "window"):
                 probe = probe - 0.01 * wall_frame(self.world, item.side).out
-            hidden = self._hidden_by(pose, np.column_stack([probe, np.full(len(probe), zmid)]),
-                                     self._skip(own))
+            hidden = self._hidden_by(
+                pose, np.column_stack([probe, np.full(len(probe), zmid)]), self._skip(own)
+            )
             if np.all(hidden >= 0):
                 continue
             b = self._bearing(pose, pts)
             b_c = float(self._bearing(pose, centre))
             off = _wrap(b - b_c)
-            out.append(DistractorLabel(id=item.id, cls=item.cls,
-                                       bearing=(float(_wrap(b_c + off.min())), float(_wrap(b_c + off.max()))),
-                                       distance=dist))
+            out.append(
+                DistractorLabel(
+                    id=item.id,
+                    cls=item.cls,
+                    bearing=(float(_wrap(b_c + off.min())), float(_wrap(b_c + off.max()))),
+                    distance=dist,
+                )
+            )
         return out
 
     def frame_labels(self, pose: Pose2D, sequence: str, pass_index: int = 0) -> FrameLabels:
         doors = [lab for g in self.scene.doors if (lab := self.door_label(pose, g)) is not None]
-        return FrameLabels(doors=tuple(doors), distractors=tuple(self.distractor_labels(pose)),
-                           sequence=sequence, pass_index=pass_index)
+        return FrameLabels(
+            doors=tuple(doors),
+            distractors=tuple(self.distractor_labels(pose)),
+            sequence=sequence,
+            pass_index=pass_index,
+        )
 
 
-def wall_areas(world: World, scene: Scene, stamp_ns: int, sequence: str, pass_index: int,
-               scan_height: float = 0.3) -> WallAreas:
+def wall_areas(
+    world: World,
+    scene: Scene,
+    stamp_ns: int,
+    sequence: str,
+    pass_index: int,
+    scan_height: float = 0.3,
+) -> WallAreas:
     """Lee §2's areas of both side walls, cut at door-case edges and at the edges of what stands
     against the wall, with their truth. Leaves are doors (two for a double door, each beside
     one case); the case strips (< ~50 mm, Lee's "door frames") and wall stretches are not.
@@ -350,11 +416,22 @@ def wall_areas(world: World, scene: Scene, stamp_ns: int, sequence: str, pass_in
         t = ray_distances(scene, mids, np.full(len(spans), angle), scan_height)
         for i, ((a, b, info), ti) in enumerate(zip(spans, t, strict=True)):
             p0, p1 = f.point(a, 0.0), f.point(b, 0.0)
-            areas.append(WallArea(
-                id=f"{side}-{i:02d}", x0=float(p0[0]), y0=float(p0[1]), x1=float(p1[0]),
-                y1=float(p1[1]), width=float(b - a), depth=float(ti - (half - 0.05)),
-                is_door=bool(info.get("is_door", False)), door_id=str(info.get("door_id", "")),
-                state=str(info.get("state", "")) if info.get("is_door") else "",
-                frames=int(info.get("frames", 0)), knob=bool(info.get("knob", False)),
-            ))
-    return WallAreas(stamp_ns=stamp_ns, sequence=sequence, pass_index=pass_index, areas=tuple(areas))
+            areas.append(
+                WallArea(
+                    id=f"{side}-{i:02d}",
+                    x0=float(p0[0]),
+                    y0=float(p0[1]),
+                    x1=float(p1[0]),
+                    y1=float(p1[1]),
+                    width=float(b - a),
+                    depth=float(ti - (half - 0.05)),
+                    is_door=bool(info.get("is_door", False)),
+                    door_id=str(info.get("door_id", "")),
+                    state=str(info.get("state", "")) if info.get("is_door") else "",
+                    frames=int(info.get("frames", 0)),
+                    knob=bool(info.get("knob", False)),
+                )
+            )
+    return WallAreas(
+        stamp_ns=stamp_ns, sequence=sequence, pass_index=pass_index, areas=tuple(areas)
+    )

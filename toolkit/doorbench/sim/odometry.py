@@ -24,7 +24,9 @@ class OdometryParams:
     alphas: tuple[float, float, float, float] = (0.01, 0.002, 0.0025, 0.001)
 
 
-def drift(true_poses: Sequence[Pose2D], params: OdometryParams, rng: np.random.Generator) -> list[Pose2D]:
+def drift(
+    true_poses: Sequence[Pose2D], params: OdometryParams, rng: np.random.Generator
+) -> list[Pose2D]:
     """Odometry poses for a run of true poses (the first one is where odometry starts)."""
     if not true_poses:
         return []

@@ -36,8 +36,15 @@ class RangeFinderParams:
     @classmethod
     def sonar_ring(cls) -> RangeFinderParams:
         """Lee §4.1's ring of 16 sonars: 22.5 deg apart, ~20 deg wide, noisier, 5 m."""
-        return cls(beams=16, fov_deg=360.0, range_max=5.0, sigma_m=0.02, sigma_rel=0.01,
-                   dropout=0.02, beam_width_deg=20.0)
+        return cls(
+            beams=16,
+            fov_deg=360.0,
+            range_max=5.0,
+            sigma_m=0.02,
+            sigma_rel=0.01,
+            dropout=0.02,
+            beam_width_deg=20.0,
+        )
 
 
 @njit(cache=True)
@@ -64,21 +71,32 @@ def cast_rays(ox, oy, dirx, diry, p0x, p0y, ex, ey, use, out):  # type: ignore[n
         out[i] = best
 
 
-def ray_distances(scene: Scene, origins: np.ndarray, angles: np.ndarray, height: float) -> np.ndarray:
+def ray_distances(
+    scene: Scene, origins: np.ndarray, angles: np.ndarray, height: float
+) -> np.ndarray:
     """Exact distances from ``origins`` (n, 2) along world ``angles`` (n,) at ``height``."""
     use = (scene.z0 <= height) & (scene.z1 >= height)
     e = scene.p1 - scene.p0
     origins = np.broadcast_to(origins, (len(angles), 2))
     out = np.empty(len(angles))
-    cast_rays(np.ascontiguousarray(origins[:, 0]), np.ascontiguousarray(origins[:, 1]),
-              np.cos(angles), np.sin(angles), np.ascontiguousarray(scene.p0[:, 0]),
-              np.ascontiguousarray(scene.p0[:, 1]), np.ascontiguousarray(e[:, 0]),
-              np.ascontiguousarray(e[:, 1]), use, out)
+    cast_rays(
+        np.ascontiguousarray(origins[:, 0]),
+        np.ascontiguousarray(origins[:, 1]),
+        np.cos(angles),
+        np.sin(angles),
+        np.ascontiguousarray(scene.p0[:, 0]),
+        np.ascontiguousarray(scene.p0[:, 1]),
+        np.ascontiguousarray(e[:, 0]),
+        np.ascontiguousarray(e[:, 1]),
+        use,
+        out,
+    )
     return out
 
 
-def scan(scene: Scene, pose: Pose2D, stamp_ns: int, params: RangeFinderParams,
-         rng: np.random.Generator) -> Scan:
+def scan(
+    scene: Scene, pose: Pose2D, stamp_ns: int, params: RangeFinderParams, rng: np.random.Generator
+) -> Scan:
     """One noisy scan from ``pose`` (beam angles in the robot frame, LaserScan semantics)."""
     p = params
     fov = np.radians(p.fov_deg)
@@ -86,13 +104,22 @@ def scan(scene: Scene, pose: Pose2D, stamp_ns: int, params: RangeFinderParams,
     angle_min = -fov / 2 if p.fov_deg < 360.0 else -np.pi
     beam = angle_min + inc * np.arange(p.beams)
     spread = np.radians(p.beam_width_deg) * (
-        np.linspace(-0.5, 0.5, p.cone_rays) if p.beam_width_deg > 0 else np.zeros(1))
+        np.linspace(-0.5, 0.5, p.cone_rays) if p.beam_width_deg > 0 else np.zeros(1)
+    )
     ang = pose.theta + beam[:, None] + spread[None, :]
     d = ray_distances(scene, np.array([pose.x, pose.y]), ang.ravel(), p.height_m)
     d = d.reshape(ang.shape).min(axis=1)
-    d = d + rng.standard_normal(d.shape) * (p.sigma_m + p.sigma_rel * np.where(np.isfinite(d), d, 0))
+    d = d + rng.standard_normal(d.shape) * (
+        p.sigma_m + p.sigma_rel * np.where(np.isfinite(d), d, 0)
+    )
     d[(d > p.range_max) | ~np.isfinite(d)] = np.inf
     d[d < p.range_min] = p.range_min
     d[rng.random(d.shape) < p.dropout] = np.nan
-    return Scan(stamp_ns=stamp_ns, angle_min=float(angle_min), angle_increment=float(inc),
-                ranges=d.astype(np.float32), range_min=p.range_min, range_max=p.range_max)
+    return Scan(
+        stamp_ns=stamp_ns,
+        angle_min=float(angle_min),
+        angle_increment=float(inc),
+        ranges=d.astype(np.float32),
+        range_min=p.range_min,
+        range_max=p.range_max,
+    )

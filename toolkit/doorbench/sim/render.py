@@ -44,6 +44,7 @@ class RenderParams:
     vignetting: float = 0.35  # brightness lost at the outer border
     ao_strength: float = 0.45  # darkening at floor/wall junctions and under objects
     ao_range: float = 0.18  # m
+    skirting_m: float = 0.08  # height of the skirting board along the corridor walls
     blind_level: float = 12.0  # DN of the blind centre (the camera's own dark reflection)
     texture_seed: int = 7  # the procedural textures (fixed: a world's look never changes)
 
@@ -162,9 +163,40 @@ def _lamp_light(px, py, pz, nx, ny, nz, lamps, fall):  # type: ignore[no-untyped
 
 
 @njit(cache=True)
-def shade(pix, pcol, ptan, ox, oy, dcos, dsin, hd, hs, hu, hb, hn, z0, z1, kind, colour,  # type: ignore[no-untyped-def]
-          light, tex0, seglen, snx, sny, solid, decal, knob, decals, noise, lamps, prm,
-          floor_c, ceil_c, roomfloor_c, out):
+def shade(
+    pix,
+    pcol,
+    ptan,
+    ox,
+    oy,
+    dcos,
+    dsin,
+    hd,
+    hs,
+    hu,
+    hb,
+    hn,
+    z0,
+    z1,
+    kind,
+    colour,  # type: ignore[no-untyped-def]
+    light,
+    tex0,
+    seglen,
+    snx,
+    sny,
+    solid,
+    decal,
+    knob,
+    decals,
+    noise,
+    lamps,
+    prm,
+    floor_c,
+    ceil_c,
+    roomfloor_c,
+    out,
+):
     """Colour (linear, 0..1+) of every usable pixel, written to ``out[pix]``."""
     H = prm[0]
     h = prm[1]
@@ -181,6 +213,7 @@ def shade(pix, pcol, ptan, ox, oy, dcos, dsin, hd, hs, hu, hb, hn, z0, z1, kind,
     ao = prm[12]
     aor = prm[13]
     expo = prm[14]
+    skirt = prm[15]
     for i in range(pix.size):
         c = pcol[i]
         te = ptan[i]
@@ -226,10 +259,22 @@ def shade(pix, pcol, ptan, ox, oy, dcos, dsin, hd, hs, hu, hb, hn, z0, z1, kind,
                 nx = 0.0
                 ny = 0.0
             elif kd == sc.PLASTER or kd == sc.ROOM:
-                m = 1.0 + wtex * 2.0 * (_tex(noise, s * 170.0, z * 170.0)
-                                        + 0.6 * _tex(noise, s * 23.0 + 97.0, z * 23.0))
+                m = 1.0 + wtex * 2.0 * (
+                    _tex(noise, s * 170.0, z * 170.0)
+                    + 0.6 * _tex(noise, s * 23.0 + 97.0, z * 23.0)
+                    + 0.8 * _tex(noise, s * 2.1 + 31.0, z * 2.1 + 7.0)
+                )
+                if kd == sc.PLASTER and z < skirt and z0[j] <= 0.0 and seglen[j] > 0.3:
+                    cr = 0.42
+                    cg = 0.40
+                    cb = 0.38
+                    m = 1.0 + 0.03 * _tex(noise, s * 200.0, z * 200.0)
             elif kd == sc.WOOD:
-                m = 0.93 + 0.22 * _tex(noise, s * 260.0, z * 9.0) + 0.05 * _tex(noise, s * 90.0, z * 90.0)
+                m = (
+                    0.93
+                    + 0.22 * _tex(noise, s * 260.0, z * 9.0)
+                    + 0.05 * _tex(noise, s * 90.0, z * 90.0)
+                )
                 style = knob[j, 2]
                 if style > 0:
                     du = along - knob[j, 0]
@@ -237,7 +282,8 @@ def shade(pix, pcol, ptan, ox, oy, dcos, dsin, hd, hs, hu, hb, hn, z0, z1, kind,
                     hit_knob = False
                     if style == 1:  # lever on a rosette
                         hit_knob = (du > -0.12 and du < 0.015 and abs(dz) < 0.011) or (
-                            du * du + dz * dz < 0.028 * 0.028)
+                            du * du + dz * dz < 0.028 * 0.028
+                        )
                     else:  # round knob
                         hit_knob = du * du + dz * dz < 0.032 * 0.032
                     if hit_knob:
@@ -281,16 +327,23 @@ def shade(pix, pcol, ptan, ox, oy, dcos, dsin, hd, hs, hu, hb, hn, z0, z1, kind,
                     if inrow > hb_:
                         m = 0.35
                     else:
-                        cr = 0.15 + 0.7 * _hash01(book, int(row))
-                        cg = 0.15 + 0.6 * _hash01(book + 3, int(row) * 7)
-                        cb = 0.15 + 0.6 * _hash01(book * 5, int(row) + 2)
-                        m = 0.8
+                        grey = 0.2 + 0.45 * _hash01(book * 3, int(row) + 5)
+                        cr = grey + 0.25 * (_hash01(book, int(row)) - 0.5)
+                        cg = grey + 0.2 * (_hash01(book + 3, int(row) * 7) - 0.5)
+                        cb = grey + 0.2 * (_hash01(book * 5, int(row) + 2) - 0.5)
+                        m = 0.85
             elif kd == sc.WINDOW:
                 u01 = hu[c, k]
                 v01 = (z - z0[j]) / (z1[j] - z0[j] + 1e-9)
                 fu = 0.05 / (seglen[j] + 1e-9)
                 fv = 0.05 / (z1[j] - z0[j] + 1e-9)
-                if u01 < fu or u01 > 1.0 - fu or v01 < fv or v01 > 1.0 - fv or abs(u01 - 0.5) < fu * 0.5:
+                if (
+                    u01 < fu
+                    or u01 > 1.0 - fu
+                    or v01 < fv
+                    or v01 > 1.0 - fv
+                    or abs(u01 - 0.5) < fu * 0.5
+                ):
                     m = 1.0
                 else:
                     emissive = True
@@ -356,7 +409,9 @@ def shade(pix, pcol, ptan, ox, oy, dcos, dsin, hd, hs, hu, hb, hn, z0, z1, kind,
                     for mm in range(lamps.shape[0]):
                         ax = abs(qx - lamps[mm, 0]) - lamps[mm, 2] / 2
                         ay = abs(qy - lamps[mm, 1]) - lamps[mm, 3] / 2
-                        wgt = max(0.0, 1.0 - max(ax, 0.0) / 0.35) * max(0.0, 1.0 - max(ay, 0.0) / 0.2)
+                        wgt = max(0.0, 1.0 - max(ax, 0.0) / 0.35) * max(
+                            0.0, 1.0 - max(ay, 0.0) / 0.2
+                        )
                         if wgt > 0.0:
                             add = gloss * wgt * lamps[mm, 4] / (1.0 + df * 0.3)
                             r += add
@@ -407,8 +462,11 @@ class Renderer:
         s = self.scene
         e = s.p1 - s.p0
         self._seg = dict(
-            p0x=np.ascontiguousarray(s.p0[:, 0]), p0y=np.ascontiguousarray(s.p0[:, 1]),
-            ex=np.ascontiguousarray(e[:, 0]), ey=np.ascontiguousarray(e[:, 1]), full=s.full,
+            p0x=np.ascontiguousarray(s.p0[:, 0]),
+            p0y=np.ascontiguousarray(s.p0[:, 1]),
+            ex=np.ascontiguousarray(e[:, 0]),
+            ey=np.ascontiguousarray(e[:, 1]),
+            full=s.full,
         )
         self._len = np.hypot(e[:, 0], e[:, 1])
         self._nx = -e[:, 1] / np.maximum(self._len, 1e-12)
@@ -431,15 +489,35 @@ class Renderer:
         self._blind = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy) < camera.blind_radius
         self._noise = _noise_texture(params.texture_seed)
         lamps = world.lamps()
-        self._lamps = np.array([[lp.x, lp.y, lp.length, lp.width, lp.intensity,
-                                 world.corridor.height] for lp in lamps], float)
+        self._lamps = np.array(
+            [
+                [lp.x, lp.y, lp.length, lp.width, lp.intensity, world.corridor.height]
+                for lp in lamps
+            ],
+            float,
+        )
         w, li = world.surfaces, world.lighting
-        self._prm = np.array([
-            world.corridor.height, camera.mount_height_m, world.corridor.width / 2,
-            world.corridor.length, li.ambient, li.falloff, li.gradient, w.floor_gloss,
-            w.wall_texture, w.floor_tile, w.ceiling_tile, li.room, params.ao_strength,
-            params.ao_range, params.exposure,
-        ], float)
+        self._prm = np.array(
+            [
+                world.corridor.height,
+                camera.mount_height_m,
+                world.corridor.width / 2,
+                world.corridor.length,
+                li.ambient,
+                li.falloff,
+                li.gradient,
+                w.floor_gloss,
+                w.wall_texture,
+                w.floor_tile,
+                w.ceiling_tile,
+                li.room,
+                params.ao_strength,
+                params.ao_range,
+                params.exposure,
+                params.skirting_m,
+            ],
+            float,
+        )
         self._colours = (bgr(w.floor), bgr(w.ceiling), bgr(w.room_floor))
 
     def cast(self, pose: Pose2D) -> tuple[np.ndarray, ...]:
@@ -452,8 +530,23 @@ class Renderer:
         hb = np.zeros((ncol, k), np.bool_)
         hn = np.zeros(ncol, np.int64)
         q = self._seg
-        cast_columns(pose.x, pose.y, np.cos(ang), np.sin(ang), q["p0x"], q["p0y"], q["ex"],
-                     q["ey"], q["full"], k, hd, hs, hu, hb, hn)
+        cast_columns(
+            pose.x,
+            pose.y,
+            np.cos(ang),
+            np.sin(ang),
+            q["p0x"],
+            q["p0y"],
+            q["ex"],
+            q["ey"],
+            q["full"],
+            k,
+            hd,
+            hs,
+            hu,
+            hb,
+            hn,
+        )
         return hd, hs, hu, hb, hn, ang
 
     def radiance(self, pose: Pose2D) -> np.ndarray:
@@ -462,16 +555,46 @@ class Renderer:
         cam, s = self.camera, self.scene
         out = np.zeros(cam.height * cam.width * 3, np.float32)
         floor_c, ceil_c, room_c = self._colours
-        shade(self._pix, self._pcol, self._ptan, pose.x, pose.y, np.cos(ang), np.sin(ang), hd,
-              hs, hu, hb, hn, s.z0, s.z1, s.kind, s.colour, s.light, s.tex0, self._len,
-              self._nx, self._ny, s.solid, s.decal, s.knob, s.decals, self._noise, self._lamps,
-              self._prm, floor_c, ceil_c, room_c, out)
+        shade(
+            self._pix,
+            self._pcol,
+            self._ptan,
+            pose.x,
+            pose.y,
+            np.cos(ang),
+            np.sin(ang),
+            hd,
+            hs,
+            hu,
+            hb,
+            hn,
+            s.z0,
+            s.z1,
+            s.kind,
+            s.colour,
+            s.light,
+            s.tex0,
+            self._len,
+            self._nx,
+            self._ny,
+            s.solid,
+            s.decal,
+            s.knob,
+            s.decals,
+            self._noise,
+            self._lamps,
+            self._prm,
+            floor_c,
+            ceil_c,
+            room_c,
+            out,
+        )
         return out.reshape(cam.height, cam.width, 3)
 
     def render(self, pose: Pose2D, rng: np.random.Generator) -> np.ndarray:
         """A BGR uint8 frame as the camera records it (before JPEG)."""
         p = self.params
-        img = self.radiance(pose) * self._vignette[..., None] * 255.0
+        img: np.ndarray = self.radiance(pose) * self._vignette[..., None] * 255.0
         if p.blur_sigma > 0:
             img = cv2.GaussianBlur(img, (0, 0), p.blur_sigma)
         noise = rng.standard_normal(img.shape, dtype=np.float32)

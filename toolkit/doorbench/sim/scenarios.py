@@ -70,7 +70,9 @@ def variant_world(world: World, variant: str) -> World:
     return world.with_door_states(states)
 
 
-def _midline(world: World, n: int, reverse: bool, rng: np.random.Generator, p: ScenarioParams) -> list[Pose2D]:
+def _midline(
+    world: World, n: int, reverse: bool, rng: np.random.Generator, p: ScenarioParams
+) -> list[Pose2D]:
     x0, x1 = p.margin, world.corridor.length - p.margin
     xs = np.linspace(x1, x0, n) if reverse else np.linspace(x0, x1, n)
     phase = rng.uniform(0, 2 * np.pi)
@@ -80,24 +82,31 @@ def _midline(world: World, n: int, reverse: bool, rng: np.random.Generator, p: S
     return [Pose2D(float(x), float(y), float(t)) for x, y, t in zip(xs, ys, th, strict=True)]
 
 
-def corridor_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams,
-                  both_ways: bool = False) -> list[Run]:
+def corridor_runs(
+    world: World, n: int, rng: np.random.Generator, p: ScenarioParams, both_ways: bool = False
+) -> list[Run]:
     if not both_ways:
         return [Run("corridor", 0, "world", tuple(_midline(world, n, False, rng, p)))]
-    return [Run("corridor-forward", 0, "world", tuple(_midline(world, n - n // 2, False, rng, p))),
-            Run("corridor-back", 0, "world", tuple(_midline(world, n // 2, True, rng, p)))]
+    return [
+        Run("corridor-forward", 0, "world", tuple(_midline(world, n - n // 2, False, rng, p))),
+        Run("corridor-back", 0, "world", tuple(_midline(world, n // 2, True, rng, p))),
+    ]
 
 
 def approach_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
     """One approach per door (alternating the direction they are driven from), ~n frames in all."""
     if not world.doors:
         return []
-    per = max(6, n // len(world.doors))
+    used = max(1, min(len(world.doors), n // 6))
+    doors = [
+        world.doors[int(i)] for i in np.unique(np.linspace(0, len(world.doors) - 1, used).round())
+    ]
+    per = max(6, n // len(doors))
     n_turn = max(2, round(per * 0.25))
     n_creep = max(1, round(per * 0.15))
     n_drive = max(2, per - n_turn - n_creep)
     runs = []
-    for i, door in enumerate(world.doors):
+    for i, door in enumerate(doors):
         forward = (i % 2 == 0) if door.x > p.first_seen + p.margin else True
         if world.corridor.length - door.x < p.first_seen + p.margin:
             forward = True
@@ -129,9 +138,16 @@ def _duration(a: Pose2D, b: Pose2D, p: ScenarioParams) -> float:
     return max(trans / p.speed, rot / np.radians(p.turn_rate_deg), p.frame_period)
 
 
-def plan(world: World, runs: Sequence[Run], seed: int, odometry: OdometryParams = OdometryParams(),
-         params: ScenarioParams = ScenarioParams(), start_ns: int = 1_000_000_000) -> list[Shot]:
+def plan(
+    world: World,
+    runs: Sequence[Run],
+    seed: int,
+    odometry: OdometryParams | None = None,
+    params: ScenarioParams = ScenarioParams(),
+    start_ns: int = 1_000_000_000,
+) -> list[Shot]:
     """Time stamps and odometry for the runs, in order; odometry restarts at each run."""
+    odometry = OdometryParams() if odometry is None else odometry
     shots: list[Shot] = []
     t = start_ns / 1e9
     for r, run in enumerate(runs):
@@ -139,14 +155,28 @@ def plan(world: World, runs: Sequence[Run], seed: int, odometry: OdometryParams 
         for k, (pose, od) in enumerate(zip(run.poses, odom, strict=True)):
             if k > 0:
                 t += _duration(run.poses[k - 1], pose, params)
-            shots.append(Shot(len(shots), int(round(t * 1e9)), run.sequence, run.pass_index, pose,
-                              od, run.variant))
+            shots.append(
+                Shot(
+                    len(shots),
+                    int(round(t * 1e9)),
+                    run.sequence,
+                    run.pass_index,
+                    pose,
+                    od,
+                    run.variant,
+                )
+            )
         t += params.gap
     return shots
 
 
-def scenario_runs(world: World, scenarios: Sequence[str], frames: int | None, seed: int,
-                  params: ScenarioParams = ScenarioParams()) -> list[Run]:
+def scenario_runs(
+    world: World,
+    scenarios: Sequence[str],
+    frames: int | None,
+    seed: int,
+    params: ScenarioParams = ScenarioParams(),
+) -> list[Run]:
     """Runs of the named scenarios; ``frames`` in all (split evenly), or a step of ~0.1 m."""
     bad = [s for s in scenarios if s not in SCENARIOS]
     if bad:
@@ -168,6 +198,8 @@ def scenario_runs(world: World, scenarios: Sequence[str], frames: int | None, se
 def default_runs(world: World, seed: int, params: ScenarioParams = ScenarioParams()) -> list[Run]:
     """The embedded default dataset's runs: ~1100 frames over the three scenarios."""
     rng = np.random.default_rng([seed, 0])
-    return (corridor_runs(world, 440, rng, params, both_ways=True)
-            + approach_runs(world, 312, rng, params)
-            + two_pass_runs(world, 360, rng, params))
+    return (
+        corridor_runs(world, 440, rng, params, both_ways=True)
+        + approach_runs(world, 312, rng, params)
+        + two_pass_runs(world, 360, rng, params)
+    )

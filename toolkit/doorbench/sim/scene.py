@@ -46,7 +46,7 @@ class Owner:
 
 @dataclass(frozen=True)
 class WallFrame:
-    """A wall's plane: world point = origin + s * t + w * out (``out`` points away from the corridor)."""
+    """A wall plane: world point = origin + s t + w out (``out`` points out of the corridor)."""
 
     origin: np.ndarray
     t: np.ndarray
@@ -54,6 +54,10 @@ class WallFrame:
 
     def point(self, s: float, w: float) -> np.ndarray:
         return self.origin + s * self.t + w * self.out
+
+    def points(self, s: np.ndarray, w: float) -> np.ndarray:
+        """(n, 2) world points along the wall at ``s`` (n,), ``w`` behind its plane."""
+        return self.origin + np.asarray(s)[:, None] * self.t + w * self.out
 
 
 def wall_frame(world: World, side: str) -> WallFrame:
@@ -135,19 +139,49 @@ class _Builder:
         self.owners.append(Owner(kind, ident, cls))
         return len(self.owners) - 1
 
-    def add(self, p0: np.ndarray, p1: np.ndarray, z0: float, z1: float, kind: int,
-            colour: np.ndarray, owner: int, tex0: float = 0.0, decal: int = -1,
-            knob: tuple[float, float, int] = (0.0, 0.0, 0), light: float = 1.0,
-            solid: bool = False) -> None:
+    def add(
+        self,
+        p0: np.ndarray,
+        p1: np.ndarray,
+        z0: float,
+        z1: float,
+        kind: int,
+        colour: np.ndarray,
+        owner: int,
+        tex0: float = 0.0,
+        decal: int = -1,
+        knob: tuple[float, float, int] = (0.0, 0.0, 0),
+        light: float = 1.0,
+        solid: bool = False,
+    ) -> None:
         self.rows.append((p0, p1, z0, z1, kind, colour, light, owner, tex0, decal, knob, solid))
 
-    def wall_piece(self, f: WallFrame, s0: float, s1: float, w: float, z0: float, z1: float,
-                   kind: int, colour: np.ndarray, owner: int, **kw: object) -> None:
+    def wall_piece(
+        self,
+        f: WallFrame,
+        s0: float,
+        s1: float,
+        w: float,
+        z0: float,
+        z1: float,
+        kind: int,
+        colour: np.ndarray,
+        owner: int,
+        **kw: object,
+    ) -> None:
         if s1 - s0 > 1e-6:
             self.add(f.point(s0, w), f.point(s1, w), z0, z1, kind, colour, owner, tex0=s0, **kw)  # type: ignore[arg-type]
 
-    def box(self, corners: np.ndarray, z0: float, z1: float, kind: int, colour: np.ndarray,
-            owner: int, light: float = 1.0) -> None:
+    def box(
+        self,
+        corners: np.ndarray,
+        z0: float,
+        z1: float,
+        kind: int,
+        colour: np.ndarray,
+        owner: int,
+        light: float = 1.0,
+    ) -> None:
         """A prism; corners are put clockwise so the front (left) side of each face is outside."""
         x, y = corners[:, 0], corners[:, 1]
         if np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) > 0:
@@ -160,13 +194,21 @@ class _Builder:
         cols = list(zip(*self.rows, strict=True))
         decals = np.stack(self.decals) if self.decals else np.zeros((1, *DECAL_SHAPE, 3))
         return Scene(
-            p0=np.array(cols[0], float), p1=np.array(cols[1], float), z0=np.array(cols[2], float),
-            z1=np.array(cols[3], float), kind=np.array(cols[4], np.int32),
-            colour=np.array(cols[5], float), light=np.array(cols[6], float),
-            owner=np.array(cols[7], np.int32), tex0=np.array(cols[8], float),
-            decal=np.array(cols[9], np.int32), knob=np.array(cols[10], float),
+            p0=np.array(cols[0], float),
+            p1=np.array(cols[1], float),
+            z0=np.array(cols[2], float),
+            z1=np.array(cols[3], float),
+            kind=np.array(cols[4], np.int32),
+            colour=np.array(cols[5], float),
+            light=np.array(cols[6], float),
+            owner=np.array(cols[7], np.int32),
+            tex0=np.array(cols[8], float),
+            decal=np.array(cols[9], np.int32),
+            knob=np.array(cols[10], float),
             solid=np.array(cols[11], bool),
-            owners=self.owners, doors=doors, decals=decals.astype(np.float32),
+            owners=self.owners,
+            doors=doors,
+            decals=decals.astype(np.float32),
             height=self.world.corridor.height,
         )
 
@@ -179,17 +221,24 @@ def _picture(rng: np.random.Generator, frame_colour: np.ndarray, poster: bool) -
         img[:] = frame_colour
         for _ in range(int(rng.integers(2, 5))):
             r0, c0 = rng.integers(4, rows - 12), rng.integers(3, cols - 12)
-            img[r0 : r0 + rng.integers(6, 20), c0 : c0 + rng.integers(8, 30)] = rng.uniform(0.1, 0.9, 3)
+            img[r0 : r0 + rng.integers(6, 20), c0 : c0 + rng.integers(8, 30)] = rng.uniform(
+                0.1, 0.9, 3
+            )
         for r in range(int(rng.integers(rows // 2, rows - 10)), rows - 4, 4):
             img[r : r + 2, 4 : int(rng.integers(cols // 2, cols - 4))] = 0.25
         img[:4], img[:, :2] = rng.uniform(0.2, 0.6, 3), 0.8
         return img
     sky, land = rng.uniform(0.5, 0.95, 3), rng.uniform(0.15, 0.55, 3)
     horizon = rows * rng.uniform(0.35, 0.6) + 6 * np.sin(np.arange(cols) / rng.uniform(4, 9))
-    r = np.arange(rows)[:, None]
-    img[:] = np.where((r < horizon)[..., None], sky, land)
+    row = np.arange(rows)[:, None]
+    img[:] = np.where((row < horizon)[..., None], sky, land)
     b = max(3, rows // 12)
-    img[:b], img[-b:], img[:, :b], img[:, -b:] = frame_colour, frame_colour, frame_colour, frame_colour
+    img[:b], img[-b:], img[:, :b], img[:, -b:] = (
+        frame_colour,
+        frame_colour,
+        frame_colour,
+        frame_colour,
+    )
     return img
 
 
@@ -203,7 +252,9 @@ def compile_scene(world: World) -> Scene:
     doors: list[DoorGeometry] = []
     for side in ("left", "right"):
         f = wall_frame(world, side)
-        cuts = sorted((d.x - d.width / 2, d.x + d.width / 2, d) for d in world.doors if d.side == side)
+        cuts = sorted(
+            (d.x - d.width / 2, d.x + d.width / 2, d) for d in world.doors if d.side == side
+        )
         s = 0.0
         for lo, hi, door in cuts:
             b.wall_piece(f, s, lo, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
@@ -213,14 +264,25 @@ def compile_scene(world: World) -> Scene:
         b.wall_piece(f, s, world.corridor.length, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
     half = world.corridor.width / 2
     for side in ("start", "end"):
-        b.wall_piece(wall_frame(world, side), -half, half, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
+        b.wall_piece(
+            wall_frame(world, side), -half, half, 0.0, 0.0, H, PLASTER, wall_c, walls[side]
+        )
     for item in world.distractors:
         _distractor(b, world, item)
     return b.scene(doors)
 
 
-def _door(b: _Builder, world: World, f: WallFrame, door: Door, lo: float, hi: float,
-          wall_c: np.ndarray, room_c: np.ndarray, room_light: float) -> DoorGeometry:
+def _door(
+    b: _Builder,
+    world: World,
+    f: WallFrame,
+    door: Door,
+    lo: float,
+    hi: float,
+    wall_c: np.ndarray,
+    room_c: np.ndarray,
+    room_light: float,
+) -> DoorGeometry:
     H, cw, r, h = world.corridor.height, door.case_width, door.recess, door.height
     case_c = bgr(door.case_colour)
     own = b.owner("door", door.id)
@@ -231,29 +293,73 @@ def _door(b: _Builder, world: World, f: WallFrame, door: Door, lo: float, hi: fl
         double = door.post_edges[k] == "double"
         if double:
             s_out = s_edge + outward * cw
-            b.wall_piece(f, min(s_edge, s_out), max(s_edge, s_out), front, 0.0, top, CASE, case_c, own)
+            b.wall_piece(
+                f, min(s_edge, s_out), max(s_edge, s_out), front, 0.0, top, CASE, case_c, own
+            )
             # the architrave's side face (it stands proud of the wall)
             b.add(f.point(s_out, front), f.point(s_out, 0.0), 0.0, top, CASE, case_c * 0.8, own)
         if r > 0:
-            b.add(f.point(s_edge, 0.0), f.point(s_edge, r), 0.0, h, CASE if double else PLASTER,
-                  case_c if double else wall_c * 0.92, own)
+            b.add(
+                f.point(s_edge, 0.0),
+                f.point(s_edge, r),
+                0.0,
+                h,
+                CASE if double else PLASTER,
+                case_c if double else wall_c * 0.92,
+                own,
+            )
     if lintel_double:
         b.wall_piece(f, lo - cw, hi + cw, front, h, top, CASE, case_c, own)
     if r > 0:
-        b.wall_piece(f, lo, hi, r, h, H, CASE if lintel_double else PLASTER,
-                     case_c if lintel_double else wall_c * 0.92, own)
+        b.wall_piece(
+            f,
+            lo,
+            hi,
+            r,
+            h,
+            H,
+            CASE if lintel_double else PLASTER,
+            case_c if lintel_double else wall_c * 0.92,
+            own,
+        )
+    # a light switch beside the latch post, as in most offices
+    latch_out = 1.0 if door.leaves == 2 or door.hinge == "start" else -1.0
+    s_sw = (hi if latch_out > 0 else lo) + latch_out * (cw + 0.12)
+    b.wall_piece(
+        f,
+        s_sw - 0.04,
+        s_sw + 0.04,
+        -0.012,
+        1.02,
+        1.10,
+        CASE,
+        np.array([0.88, 0.9, 0.9]),
+        b.owner("wall", f"switch-{door.id}"),
+    )
     # leaves, hinged on a post, swung into the room by the door's angle
     a = np.radians(door.angle)
     leaf_c = bgr(door.leaf_colour)
-    hinges = [(lo, 1.0), (hi, -1.0)] if door.leaves == 2 else (
-        [(lo, 1.0)] if door.hinge == "start" else [(hi, -1.0)])
+    hinges = (
+        [(lo, 1.0), (hi, -1.0)]
+        if door.leaves == 2
+        else ([(lo, 1.0)] if door.hinge == "start" else [(hi, -1.0)])
+    )
     leaf_len = (hi - lo) / door.leaves
     style = KNOB_STYLE[door.knob]
     for s_h, sign in hinges:
         p0 = f.point(s_h, r)
         p1 = p0 + leaf_len * (np.cos(a) * sign * f.t + np.sin(a) * f.out)
-        b.add(p0, p1, 0.008, h - 0.004, WOOD, leaf_c, own, tex0=s_h,
-              knob=(leaf_len - 0.07, door.knob_height, style))
+        b.add(
+            p0,
+            p1,
+            0.008,
+            h - 0.004,
+            WOOD,
+            leaf_c,
+            own,
+            tex0=s_h,
+            knob=(leaf_len - 0.07, door.knob_height, style),
+        )
     # the room behind: darker walls, a window, furniture
     rng = _rng(door.id)
     room_w = max(door.width + 1.6, 2.6)
@@ -269,10 +375,21 @@ def _door(b: _Builder, world: World, f: WallFrame, door: Door, lo: float, hi: fl
         w_, d_ = rng.uniform(0.4, 1.2), rng.uniform(0.4, 0.8)
         cs = float(rng.uniform(s0 + 0.1 + w_ / 2, s1 - 0.1 - w_ / 2))
         cd = float(rng.uniform(r + 0.9, back - d_ / 2 - 0.05))
-        corners = np.array([f.point(cs + u * w_ / 2, cd + v * d_ / 2)
-                            for u, v in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
-        b.box(corners, 0.0, float(rng.uniform(0.5, 1.9)), int(rng.choice([METAL, SHELF, ROOM])),
-              rng.uniform(0.2, 0.6, 3), room, light=room_light)
+        corners = np.array(
+            [
+                f.point(cs + u * w_ / 2, cd + v * d_ / 2)
+                for u, v in ((-1, -1), (1, -1), (1, 1), (-1, 1))
+            ]
+        )
+        b.box(
+            corners,
+            0.0,
+            float(rng.uniform(0.5, 1.9)),
+            int(rng.choice([METAL, SHELF, ROOM])),
+            rng.uniform(0.2, 0.6, 3),
+            room,
+            light=room_light,
+        )
     return DoorGeometry(door, own, f, lo, hi)
 
 
@@ -289,8 +406,18 @@ def _distractor(b: _Builder, world: World, item: Distractor) -> None:
             b.wall_piece(f, s0, s1, -0.004, item.z0, item.z0 + item.height, WINDOW, colour, own)
             return
         b.decals.append(_picture(_rng(item.id), colour, item.cls == "poster"))
-        b.wall_piece(f, s0, s1, -0.006, item.z0, item.z0 + item.height, DECAL, colour, own,
-                     decal=len(b.decals) - 1)
+        b.wall_piece(
+            f,
+            s0,
+            s1,
+            -0.006,
+            item.z0,
+            item.z0 + item.height,
+            DECAL,
+            colour,
+            own,
+            decal=len(b.decals) - 1,
+        )
         return
     kind = {"pillar": CONCRETE, "cabinet": METAL, "shelf": SHELF}[item.cls]
     height = world.corridor.height if item.cls == "pillar" else item.height
@@ -313,7 +440,11 @@ def _person(b: _Builder, item: Distractor, shirt: np.ndarray, own: int) -> None:
     )
     for z0, z1, rad, colour in parts:
         across, along = rad, rad * 0.7
-        pts = np.stack([c[0] + across * np.sin(ang) * -np.sin(yaw) + along * np.cos(ang) * np.cos(yaw),
-                        c[1] + across * np.sin(ang) * np.cos(yaw) + along * np.cos(ang) * np.sin(yaw)],
-                       axis=1)
+        pts = np.stack(
+            [
+                c[0] + across * np.sin(ang) * -np.sin(yaw) + along * np.cos(ang) * np.cos(yaw),
+                c[1] + across * np.sin(ang) * np.cos(yaw) + along * np.cos(ang) * np.sin(yaw),
+            ],
+            axis=1,
+        )
         b.box(pts, z0, z1, PERSON, np.asarray(colour, float), own)

@@ -21,12 +21,12 @@ from tqdm import tqdm
 
 from doorbench.camera import OmniCamera
 from doorbench.params import to_mapping
-from doorbench.records import FrameLabels, Frame, Odometry, Scan
+from doorbench.records import Frame, FrameLabels, Odometry, Scan
 from doorbench.sim import rangefinder
 from doorbench.sim.labels import Labeller, LabelParams, wall_areas
 from doorbench.sim.odometry import OdometryParams
-from doorbench.sim.render import Renderer, RenderParams
 from doorbench.sim.rangefinder import RangeFinderParams
+from doorbench.sim.render import Renderer, RenderParams
 from doorbench.sim.scenarios import (
     SCENARIOS,
     Run,
@@ -73,7 +73,9 @@ class _Stage:
         rng = np.random.default_rng([self.seed, 2, shot.index])
         image = renderer.render(shot.pose, rng)
         labels = labeller.frame_labels(shot.pose, shot.sequence, shot.pass_index)
-        scan = rangefinder.scan(renderer.scene, shot.pose, shot.stamp_ns, self.params.rangefinder, rng)
+        scan = rangefinder.scan(
+            renderer.scene, shot.pose, shot.stamp_ns, self.params.rangefinder, rng
+        )
         return image, labels, scan
 
 
@@ -92,34 +94,57 @@ def _shoot(shot: Shot) -> tuple[np.ndarray, FrameLabels, Scan]:
 
 def _frame(shot: Shot, result: tuple[np.ndarray, FrameLabels, Scan]) -> Frame:
     image, labels, scan = result
-    return Frame(index=shot.index, stamp_ns=shot.stamp_ns, image=image, labels=labels,
-                 odom=Odometry(shot.stamp_ns, shot.odom), scan=scan, ground_truth=shot.pose)
+    return Frame(
+        index=shot.index,
+        stamp_ns=shot.stamp_ns,
+        image=image,
+        labels=labels,
+        odom=Odometry(shot.stamp_ns, shot.odom),
+        scan=scan,
+        ground_truth=shot.pose,
+    )
 
 
-def _results(shots: Sequence[Shot], stage: _Stage, workers: int) -> Iterator[tuple[np.ndarray, FrameLabels, Scan]]:
+def _results(
+    shots: Sequence[Shot], stage: _Stage, workers: int
+) -> Iterator[tuple[np.ndarray, FrameLabels, Scan]]:
     if workers <= 1:
         yield from (stage.shoot(s) for s in shots)
         return
-    with ProcessPoolExecutor(workers, initializer=_init,
-                             initargs=(stage.world, stage.camera, stage.params, stage.seed)) as ex:
+    with ProcessPoolExecutor(
+        workers, initializer=_init, initargs=(stage.world, stage.camera, stage.params, stage.seed)
+    ) as ex:
         yield from ex.map(_shoot, shots, chunksize=4)
 
 
-def frames(world: World | None = None, scenario: str = "corridor", n: int = 20, seed: int = 0,
-           camera: OmniCamera | None = None, params: SimParams = SimParams(),
-           jpeg: bool = True) -> Iterator[Frame]:
+def frames(
+    world: World | None = None,
+    scenario: str = "corridor",
+    n: int = 20,
+    seed: int = 0,
+    camera: OmniCamera | None = None,
+    params: SimParams = SimParams(),
+    jpeg: bool = True,
+) -> Iterator[Frame]:
     """``n`` simulated frames of one scenario in memory, as a reader would return them
     (JPEG round trip at the writer's quality unless ``jpeg`` is false)."""
     world = default_world() if world is None else world
     camera = OmniCamera() if camera is None else camera
-    shots = plan(world, scenario_runs(world, [scenario], n, seed, params.scenario), seed,
-                 params.odometry, params.scenario)
+    shots = plan(
+        world,
+        scenario_runs(world, [scenario], n, seed, params.scenario),
+        seed,
+        params.odometry,
+        params.scenario,
+    )
     stage = _Stage(world, camera, params, seed)
     for shot in shots:
         frame = _frame(shot, stage.shoot(shot))
         if jpeg:
-            ok, buf = cv2.imencode(".jpg", frame.image, [cv2.IMWRITE_JPEG_QUALITY, params.jpeg_quality])
-            frame.image = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+            buf = cv2.imencode(
+                ".jpg", frame.image, [cv2.IMWRITE_JPEG_QUALITY, params.jpeg_quality]
+            )[1]
+            frame.image = np.asarray(cv2.imdecode(buf, cv2.IMREAD_COLOR))
         yield frame
 
 
@@ -131,18 +156,29 @@ class SimSummary:
     counts: dict[str, int]
 
 
-def simulate(out: str | Path, world: World | None = None,
-             scenarios: Sequence[str] = SCENARIOS, frames: int | None = None, seed: int = 0,
-             workers: int = 1, progress: bool = True, camera: OmniCamera | None = None,
-             params: SimParams = SimParams(), default: bool = False) -> SimSummary:
+def simulate(
+    out: str | Path,
+    world: World | None = None,
+    scenarios: Sequence[str] = SCENARIOS,
+    frames: int | None = None,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = True,
+    camera: OmniCamera | None = None,
+    params: SimParams = SimParams(),
+    default: bool = False,
+) -> SimSummary:
     """Write a labelled recording to ``out``. ``default`` writes the embedded default dataset
     (default world, all three scenarios, ~1100 frames; ``scenarios``/``frames`` ignored)."""
     from doorbench.data.writer import RecordingWriter
 
     world = default_world() if world is None else world
     camera = OmniCamera() if camera is None else camera
-    runs: list[Run] = (default_runs(world, seed, params.scenario) if default
-                       else scenario_runs(world, scenarios, frames, seed, params.scenario))
+    runs: list[Run] = (
+        default_runs(world, seed, params.scenario)
+        if default
+        else scenario_runs(world, scenarios, frames, seed, params.scenario)
+    )
     shots = plan(world, runs, seed, params.odometry, params.scenario)
     description = {
         "simulator": "doorbench.sim",
@@ -156,19 +192,27 @@ def simulate(out: str | Path, world: World | None = None,
         "default_dataset": "true" if default else "false",
     }
     stage = _Stage(world, camera, params, seed)
-    first_of_pass = {}
+    first_of_pass: dict[int, Shot] = {}
     for s in shots:
         if s.sequence == "two-pass":
             first_of_pass.setdefault(s.pass_index, s)
-    bar: Any = tqdm(total=len(shots), desc="simulate", unit="frame", disable=not progress,
-                    file=None)
+    bar: Any = tqdm(
+        total=len(shots), desc="simulate", unit="frame", disable=not progress, file=None
+    )
     with RecordingWriter(out, camera, description, jpeg_quality=params.jpeg_quality) as writer:
         for shot, result in zip(shots, _results(shots, stage, workers), strict=True):
             first = first_of_pass.get(shot.pass_index)
             if first is not None and first.index == shot.index:
                 w = variant_world(world, shot.variant)
-                writer.write_areas(wall_areas(w, stage.tools(shot.variant)[0].scene,
-                                              shot.stamp_ns, shot.sequence, shot.pass_index))
+                writer.write_areas(
+                    wall_areas(
+                        w,
+                        stage.tools(shot.variant)[0].scene,
+                        shot.stamp_ns,
+                        shot.sequence,
+                        shot.pass_index,
+                    )
+                )
             writer.write_frame(_frame(shot, result))
             bar.update(1)
         counts = dict(writer.counts)
@@ -176,12 +220,14 @@ def simulate(out: str | Path, world: World | None = None,
     return SimSummary(Path(out), len(shots), tuple(dict.fromkeys(r.sequence for r in runs)), counts)
 
 
-def default_labels(seed: int = 0, params: SimParams = SimParams(),
-                   camera: OmniCamera | None = None) -> Iterator[tuple[Shot, FrameLabels]]:
+def default_labels(
+    seed: int = 0, params: SimParams = SimParams(), camera: OmniCamera | None = None
+) -> Iterator[tuple[Shot, FrameLabels]]:
     """The default dataset's labels without rendering a pixel (labels are pure geometry)."""
     world = default_world()
     stage = _Stage(world, OmniCamera() if camera is None else camera, params, seed)
-    for shot in plan(world, default_runs(world, seed, params.scenario), seed, params.odometry,
-                     params.scenario):
+    for shot in plan(
+        world, default_runs(world, seed, params.scenario), seed, params.odometry, params.scenario
+    ):
         labeller = stage.tools(shot.variant)[1]
         yield shot, labeller.frame_labels(shot.pose, shot.sequence, shot.pass_index)

@@ -56,7 +56,7 @@ class Surfaces:
     room_floor: str = "#6b5d4f"
     floor_tile: float = field(default=0.6, metadata=_num(gt=0.05))
     ceiling_tile: float = field(default=0.6, metadata=_num(gt=0.05))
-    wall_texture: float = field(default=0.06, metadata=_num(lo=0.0, hi=0.5))  # noise amplitude
+    wall_texture: float = field(default=0.07, metadata=_num(lo=0.0, hi=0.5))  # noise amplitude
     floor_gloss: float = field(default=0.25, metadata=_num(lo=0.0, hi=1.0))  # lamp reflections
 
 
@@ -194,8 +194,9 @@ def _check_number(value: Any, meta: Mapping[str, Any], where: str, integer: bool
         ok = (gt is None or v > gt) and (lo is None or v >= lo) and (hi is None or v <= hi)
     if not ok:
         kind = "an integer" if integer else "a number"
-        raise DoorbenchError(f"{where}: expected {_expected(meta).replace('a number', kind)}, "
-                             f"got {value!r}")
+        raise DoorbenchError(
+            f"{where}: expected {_expected(meta).replace('a number', kind)}, got {value!r}"
+        )
     return int(value) if integer else float(value)
 
 
@@ -269,10 +270,16 @@ def _validate(world: World) -> None:
     """Checks across fields: unique ids, doors inside the corridor and not overlapping."""
     length = world.corridor.length
     seen: dict[str, str] = {}
-    for kind, items in (("doors", world.doors), ("distractors", world.distractors)):
+    groups: tuple[tuple[str, tuple[Door | Distractor, ...]], ...] = (
+        ("doors", world.doors),
+        ("distractors", world.distractors),
+    )
+    for kind, items in groups:
         for i, item in enumerate(items):
             if item.id in seen:
-                raise DoorbenchError(f"{kind}[{i}].id: {item.id!r} is already used by {seen[item.id]}")
+                raise DoorbenchError(
+                    f"{kind}[{i}].id: {item.id!r} is already used by {seen[item.id]}"
+                )
             seen[item.id] = f"{kind}[{i}]"
     spans: dict[str, list[tuple[float, float, int]]] = {s: [] for s in SIDES}
     for i, d in enumerate(world.doors):
@@ -291,7 +298,9 @@ def _validate(world: World) -> None:
                 )
         spans[d.side].append((lo, hi, i))
         if d.state == "closed" and d.angle != 0.0:
-            raise DoorbenchError(f"doors[{i}].open_angle: a closed door has angle 0, got {d.angle:g}")
+            raise DoorbenchError(
+                f"doors[{i}].open_angle: a closed door has angle 0, got {d.angle:g}"
+            )
         if d.state != "closed" and d.angle <= 0.0:
             raise DoorbenchError(f"doors[{i}].open_angle: an {d.state} door needs an angle > 0")
     for i, s in enumerate(world.distractors):
@@ -375,8 +384,11 @@ def random_world(seed: int, doors: int | None = None, distractors: bool = True) 
     for i in range(n_doors):
         side = SIDES[int(rng.integers(0, 2))]
         kind = rng.choice(["standard", "standard", "standard", "assist", "double"])
-        w = {"standard": float(rng.choice(STANDARD_WIDTHS)), "assist": float(rng.uniform(0.55, 0.7)),
-             "double": float(rng.uniform(1.4, 1.8))}[str(kind)]
+        w = {
+            "standard": float(rng.choice(STANDARD_WIDTHS)),
+            "assist": float(rng.uniform(0.55, 0.7)),
+            "double": float(rng.uniform(1.4, 1.8)),
+        }[str(kind)]
         x = place(side, w / 2 + 0.06)
         if x is None:
             continue
@@ -384,37 +396,65 @@ def random_world(seed: int, doors: int | None = None, distractors: bool = True) 
         low_contrast = rng.random() < 0.25
         case = wall - int(rng.integers(5, 15)) if low_contrast else int(rng.integers(60, 150))
         edges = [str(rng.choice(EDGES, p=[0.75, 0.25])) for _ in range(2)]
-        door_list.append(Door(
-            id=f"D{i + 1}", side=side, x=round(x, 3), width=round(w, 3),
-            case_width=float(rng.uniform(0.04, 0.07)), post_edges=(edges[0], edges[1]),
-            lintel_edges="double" if "double" in edges else "single",
-            recess=float(rng.choice([0.0, 0.08, 0.12, 0.18])), state=state,
-            hinge=str(rng.choice(HINGES)), leaves=2 if kind == "double" else 1,
-            knob=str(rng.choice(KNOBS, p=[0.6, 0.3, 0.1])),
-            leaf_colour="#{:02x}{:02x}{:02x}".format(*(int(v) for v in rng.integers(70, 200, 3))),
-            case_colour=f"#{case:02x}{case:02x}{max(case - 6, 0):02x}",
-        ))
+        door_list.append(
+            Door(
+                id=f"D{i + 1}",
+                side=side,
+                x=round(x, 3),
+                width=round(w, 3),
+                case_width=float(rng.uniform(0.04, 0.07)),
+                post_edges=(edges[0], edges[1]),
+                lintel_edges="double" if "double" in edges else "single",
+                recess=float(rng.choice([0.0, 0.08, 0.12, 0.18])),
+                state=state,
+                hinge=str(rng.choice(HINGES)),
+                leaves=2 if kind == "double" else 1,
+                knob=str(rng.choice(KNOBS, p=[0.6, 0.3, 0.1])),
+                leaf_colour="#{:02x}{:02x}{:02x}".format(
+                    *(int(v) for v in rng.integers(70, 200, 3))
+                ),
+                case_colour=f"#{case:02x}{case:02x}{max(case - 6, 0):02x}",
+            )
+        )
     items = []
     if distractors:
         for i, cls in enumerate(DISTRACTOR_CLASSES):
             side = SIDES[int(rng.integers(0, 2))]
-            dims = {"pillar": (0.45, 0.3, 2.7), "cabinet": (0.9, 0.45, 1.9), "shelf": (1.0, 0.35, 1.8),
-                    "picture": (0.6, 0.0, 0.45), "poster": (0.6, 0.0, 0.85),
-                    "window": (1.2, 0.0, 1.0), "person": (0.45, 0.3, 1.75)}[cls]
+            dims = {
+                "pillar": (0.45, 0.3, 2.7),
+                "cabinet": (0.9, 0.45, 1.9),
+                "shelf": (1.0, 0.35, 1.8),
+                "picture": (0.6, 0.0, 0.45),
+                "poster": (0.6, 0.0, 0.85),
+                "window": (1.2, 0.0, 1.0),
+                "person": (0.45, 0.3, 1.75),
+            }[cls]
             x = place(side, dims[0] / 2) if cls != "person" else float(rng.uniform(2, length - 2))
             if x is None:
                 continue
-            items.append(Distractor(
-                id=f"X{i + 1}", cls=cls, side=side, x=round(x, 3),
-                y=float(rng.uniform(-0.4, 0.4) * width / 2) if cls == "person" else 0.0,
-                width=dims[0], depth=dims[1], height=dims[2],
-                z0={"picture": 1.35, "poster": 0.95, "window": 1.0}.get(cls, 0.0),
-                colour="#{:02x}{:02x}{:02x}".format(*(int(v) for v in rng.integers(60, 200, 3))),
-            ))
+            items.append(
+                Distractor(
+                    id=f"X{i + 1}",
+                    cls=cls,
+                    side=side,
+                    x=round(x, 3),
+                    y=float(rng.uniform(-0.4, 0.4) * width / 2) if cls == "person" else 0.0,
+                    width=dims[0],
+                    depth=dims[1],
+                    height=dims[2],
+                    z0={"picture": 1.35, "poster": 0.95, "window": 1.0}.get(cls, 0.0),
+                    colour="#{:02x}{:02x}{:02x}".format(
+                        *(int(v) for v in rng.integers(60, 200, 3))
+                    ),
+                )
+            )
     opened = tuple(d.id for d in door_list if d.state == "closed" and rng.random() < 0.5)
     world = World(
-        name=f"random-{seed}", corridor=Corridor(length=round(length, 2), width=round(width, 2)),
-        surfaces=Surfaces(wall=wall_hex), doors=tuple(door_list), distractors=tuple(items),
+        name=f"random-{seed}",
+        corridor=Corridor(length=round(length, 2), width=round(width, 2)),
+        surfaces=Surfaces(wall=wall_hex),
+        doors=tuple(door_list),
+        distractors=tuple(items),
         two_pass_open=opened,
     )
     _validate(world)

@@ -1,0 +1,118 @@
+"""Rendered frames agree with their labels: posts and lintel ends lie on strong image
+gradients, and what the labels call occluded is hidden in the image."""
+
+import cv2
+import numpy as np
+import pytest
+from conftest import corridor_world
+
+from doorbench.camera import OmniCamera
+from doorbench.records import Pose2D
+from doorbench.sim.labels import Labeller
+from doorbench.sim.render import Renderer
+from doorbench.sim.world import Distractor, Door, default_world
+
+CAM = OmniCamera()
+
+
+def _gradients(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    g = cv2.GaussianBlur(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY).astype(np.float32), (0, 0), 1.0)
+    return cv2.Sobel(g, cv2.CV_32F, 1, 0) / 8, cv2.Sobel(g, cv2.CV_32F, 0, 1) / 8
+
+
+def _across(gx: np.ndarray, gy: np.ndarray, p: np.ndarray, tangential: bool, r: float = 4) -> float:
+    """Largest gradient component across (tangential) or along (radial) the radial line at p,
+    within r px of p: a vertical world edge images as a radial line (design notes)."""
+    phi = np.arctan2(p[1] - CAM.cy, p[0] - CAM.cx)
+    t = (
+        np.array([-np.sin(phi), np.cos(phi)])
+        if tangential
+        else np.array([np.cos(phi), np.sin(phi)])
+    )
+    best = 0.0
+    for s in np.arange(-r, r + 0.5, 0.5):
+        u, v = np.round(p + s * t).astype(int)
+        best = max(best, abs(float(gx[v, u] * t[0] + gy[v, u] * t[1])))
+    return best
+
+
+@pytest.fixture(scope="module")
+def office() -> tuple[Renderer, Labeller]:
+    world = default_world()
+    r = Renderer(world, CAM)
+    return r, Labeller(world, r.scene, CAM)
+
+
+POSES = [
+    Pose2D(2.5, 0.0, np.pi / 2),
+    Pose2D(1.0, 0.0, 0.0),
+    Pose2D(13.0, 0.0, -np.pi / 2),
+    Pose2D(10.5, 0.0, np.pi / 2),
+    Pose2D(22.0, 0.0, -np.pi / 2),
+]
+
+
+@pytest.mark.parametrize("pose", POSES)
+def test_posts_and_lintel_ends_lie_on_strong_gradients(office, pose: Pose2D) -> None:  # type: ignore[no-untyped-def]
+    renderer, labeller = office
+    gx, gy = _gradients(renderer.render(pose, np.random.default_rng(3)))
+    checked = 0
+    for door in labeller.frame_labels(pose, "t").doors:
+        if door.distance > 3.5 or door.contrast < 0.2:
+            continue
+        mid = float(np.angle(np.exp(1j * door.post_bearing[0]) + np.exp(1j * door.post_bearing[1])))
+        for k in (0, 1):
+            if not door.post_visible[k]:
+                continue
+            seg = door.post_segment[k].as_array()
+            pts = [seg[0] + (seg[1] - seg[0]) * f for f in np.linspace(0.15, 0.85, 8)]
+            on = np.median([_across(gx, gy, p, True) for p in pts])
+            assert on > 6.0, (door.id, k, on)
+            # the top end point is the corner of post and lintel: strong either way
+            top = seg[0]
+            assert max(_across(gx, gy, top, True, 3), _across(gx, gy, top, False, 3)) > 6.0
+            # control: the middle of a closed leaf, well away from the posts, is flat
+            far = [CAM.pixel_of(mid, CAM.elevation(p)) for p in pts]
+            if (
+                door.state == "closed"
+                and min(np.hypot(*(f - p)) for f, p in zip(far, pts, strict=True)) > 15
+            ):
+                off = np.median([_across(gx, gy, f, True) for f in far])
+                assert on > 4 * off, (door.id, k, on, off)
+            checked += 1
+        if door.lintel_visible:
+            for end in door.lintel_segment.as_array():
+                assert max(_across(gx, gy, end, True, 3), _across(gx, gy, end, False, 3)) > 6.0
+    assert checked >= 2
+
+
+def test_a_door_labelled_occluded_is_hidden_in_the_render() -> None:
+    door = Door(
+        id="F",
+        side="left",
+        x=4.0,
+        width=0.9,
+        recess=0.0,
+        case_colour="#303030",
+        leaf_colour="#8a6a4a",
+    )
+    person = Distractor(
+        id="P", cls="person", x=3.775, y=0.5, height=1.8, width=0.45, colour="#2050a0"
+    )
+    pose = Pose2D(4.0, 0.0, np.pi / 2)
+    with_person = corridor_world((door,), (person,))
+    without = corridor_world((door,))
+    r1, r0 = Renderer(with_person, CAM), Renderer(without, CAM)
+    (lab,) = Labeller(with_person, r1.scene, CAM).frame_labels(pose, "t").doors
+    img1 = r1.render(pose, np.random.default_rng(5)).astype(float)
+    img0 = r0.render(pose, np.random.default_rng(5)).astype(float)
+    for k in (0, 1):
+        d = np.hypot(0.45, 1.0)  # both posts: 0.45 m to the side, 1 m ahead
+        elev = np.arctan2(np.linspace(0.3, 1.4, 12) - 1.2, d)  # along the post, below the head
+        pix = np.round(CAM.pixel_of(lab.post_bearing[k], elev)).astype(int)
+        diff = np.abs(img1[pix[:, 1], pix[:, 0]] - img0[pix[:, 1], pix[:, 0]]).mean()
+        if lab.post_visible[k]:
+            assert diff < 6.0
+        else:
+            assert diff > 25.0
+    assert lab.occluded_by == "P" and not all(lab.post_visible)
