@@ -81,7 +81,7 @@ class BayesParams:
     entropy_threshold: float = 0.5  # §3 "if the entropy is small": no value given; bits
     # --- features (§2) -----------------------------------------------------------------
     frame_width_m: float = 0.05  # §2 "the doorframe is less than about 50mm"
-    frame_width_margin_m: float = 0.02  # "about": measured frames up to 70 mm; not in the paper
+    frame_width_margin_m: float = 0.04  # "about": with the detector a 50 mm case measures 45-90
     depth_tolerance_m: float = 0.03  # D: |depth| within this is "0"; not in the paper
     oc_depth_change_m: float = 0.25  # OC "abruptly changed"; not in the paper
     knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
