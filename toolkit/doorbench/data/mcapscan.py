@@ -13,7 +13,6 @@ from __future__ import annotations
 import io
 import struct
 import zlib
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import BinaryIO
@@ -21,48 +20,31 @@ from typing import BinaryIO
 import lz4.frame
 import zstandard
 from mcap.data_stream import ReadDataStream
-from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import Channel, ChunkIndex, Metadata, MetadataIndex, Schema, Statistics
 from mcap.stream_reader import StreamReader
 
 from doorbench.data.damage import Damage, LostBlock
+from doorbench.data.mcaprecords import (
+    CHUNK_ERRORS,
+    CHUNK_HEAD,
+    FOOTER_LEN,
+    KNOWN_OPCODES,
+    MAGIC,
+    MESSAGE_HEAD,
+    RECORD_HEAD,
+    UNREADABLE,
+    Block,
+    chunk_header,
+    chunk_records,
+    inner_records,
+    parse_channel,
+    parse_schema,
+)
 from doorbench.errors import DoorbenchError
 
-MAGIC = b"\x89MCAP0\r\n"
-RECORD_HEAD = struct.Struct("<BQ")  # opcode, content length
-CHUNK_HEAD = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed crc
-MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
-FOOTER_LEN = 9 + 20
-KNOWN_OPCODES = {int(op) for op in Opcode}
 PLAIN_BLOCK_BYTES = 1 << 20  # un-chunked files are read in blocks of about this size
 PEEK_LIMIT = 64 << 20  # at most this much of a cut chunk is decompressed to count its messages
-# what parsing a damaged record that has no CRC of its own can raise
-UNREADABLE = (ValueError, UnicodeDecodeError, struct.error, McapError)
-# what reading a corrupt chunk can raise (decompressors included)
-CHUNK_ERRORS = (OSError, ValueError, struct.error, zstandard.ZstdError, RuntimeError)
-
-
-@dataclass(frozen=True)
-class RawMessage:
-    channel_id: int
-    log_time: int
-    data: memoryview
-
-
-@dataclass
-class Block:
-    """An intact run of schema/channel/message records: a chunk, or un-chunked records."""
-
-    offset: int  # file offset of the chunk record (or of the first plain record)
-    length: int  # bytes of the whole record (or of the run)
-    compression: str | None  # None for plain (un-chunked) records
-    crc: int = 0
-    start_ns: int = 0
-    end_ns: int = 0
-    counts: dict[int, int] = field(default_factory=dict)  # channel id -> messages
-    spans: dict[int, tuple[int, int]] = field(default_factory=dict)  # channel -> (min, max) time
-    lost: bool = False  # found corrupt only when read (layouts taken on trust from the summary)
 
 
 @dataclass
@@ -77,61 +59,6 @@ class Layout:
     blocks: list[Block] = field(default_factory=list)
     statistics: Statistics | None = None
     damage: Damage = field(default_factory=lambda: Damage(path=""))
-
-
-def decompress(compression: str, data: bytes, size: int) -> bytes:
-    if compression == "":
-        return data
-    if compression == "zstd":
-        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
-    if compression == "lz4":
-        return bytes(lz4.frame.decompress(data))
-    raise ValueError(f"unsupported chunk compression {compression!r}")
-
-
-def inner_records(buf: bytes | memoryview) -> Iterator[tuple[int, memoryview]]:
-    """(opcode, content) of each record in a chunk's records (or a plain run); ValueError
-    when a length runs past the end."""
-    view = memoryview(buf)
-    pos, end = 0, len(view)
-    while pos < end:
-        if pos + 9 > end:
-            raise ValueError("record header cut short")
-        opcode, length = RECORD_HEAD.unpack_from(view, pos)
-        if pos + 9 + length > end:
-            raise ValueError(f"record of {length} bytes runs past the end")
-        yield opcode, view[pos + 9 : pos + 9 + length]
-        pos += 9 + length
-
-
-def parse_schema(content: memoryview) -> Schema:
-    return Schema.read(ReadDataStream(io.BytesIO(content)))
-
-
-def parse_channel(content: memoryview) -> Channel:
-    return Channel.read(ReadDataStream(io.BytesIO(content)))
-
-
-def messages_of(buf: bytes | memoryview) -> Iterator[RawMessage]:
-    for opcode, content in inner_records(buf):
-        if opcode == Opcode.MESSAGE:
-            channel, _seq, log_time, _pub = MESSAGE_HEAD.unpack_from(content)
-            yield RawMessage(channel, log_time, content[MESSAGE_HEAD.size :])
-
-
-def block_bytes(f: BinaryIO, block: Block) -> bytes:
-    """The records of an intact block, decompressed; ValueError if its CRC no longer holds."""
-    f.seek(block.offset)
-    raw = f.read(block.length)
-    if block.compression is None:
-        return raw
-    compression_len = struct.unpack_from("<I", raw, 9 + CHUNK_HEAD.size)[0]
-    at = 9 + CHUNK_HEAD.size + 4 + compression_len + 8
-    _s, _e, size, crc = CHUNK_HEAD.unpack_from(raw, 9)
-    data = decompress(block.compression, raw[at:], size)
-    if crc and zlib.crc32(data) != crc:
-        raise ValueError("chunk CRC mismatch")
-    return data
 
 
 class _Scanner:
@@ -290,9 +217,8 @@ class _Scanner:
         content = self.f.read(min((resume or self.size) - pos - 9, PEEK_LIMIT))
         counts: dict[int, int] = {}
         try:
-            clen = struct.unpack_from("<I", content, CHUNK_HEAD.size)[0]
-            compression = content[CHUNK_HEAD.size + 4 : CHUNK_HEAD.size + 4 + clen].decode()
-            data = content[CHUNK_HEAD.size + 4 + clen + 8 :]
+            head = chunk_header(content)
+            data, compression = content[head.data_at :], head.compression
             if compression == "zstd":
                 data = zstandard.ZstdDecompressor().decompressobj().decompress(data)
             elif compression == "lz4":
@@ -366,15 +292,10 @@ class _Scanner:
     def chunk(self, pos: int, length: int) -> None:
         self.last_chunk = pos
         content = self.f.read(length)
-        start, end, size, crc = CHUNK_HEAD.unpack_from(content)
+        start, end = CHUNK_HEAD.unpack_from(content)[:2]
         try:
-            clen = struct.unpack_from("<I", content, CHUNK_HEAD.size)[0]
-            compression = content[CHUNK_HEAD.size + 4 : CHUNK_HEAD.size + 4 + clen].decode()
-            at = CHUNK_HEAD.size + 4 + clen + 8
-            data = decompress(compression, content[at:], size)
-            if crc and zlib.crc32(data) != crc:
-                raise ValueError("CRC mismatch")
-            block = Block(pos, 9 + length, compression, crc, start, end)
+            head, data = chunk_records(content)
+            block = Block(pos, 9 + length, head.compression, head.crc, start, end)
             for opcode, inner in inner_records(data):
                 self.note(opcode, inner, block)
         except CHUNK_ERRORS as exc:

@@ -25,7 +25,8 @@ from doorbench.data import messages as m
 from doorbench.data.assembly import SIDE_STREAMS, FrameAssembler, PendingImage
 from doorbench.data.damage import Damage, LostBlock, SkippedFrame
 from doorbench.data.jsonl import read_labels
-from doorbench.data.mcapscan import CHUNK_ERRORS, Block, Layout, block_bytes, messages_of, scan
+from doorbench.data.mcaprecords import CHUNK_ERRORS, Block, block_bytes, messages_of
+from doorbench.data.mcapscan import Layout, scan
 from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
 from doorbench.errors import DoorbenchError
 from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
