@@ -297,6 +297,10 @@ class Recording:
 
         for channel, log_time, payload in self.raw_messages(set(kinds), blocks, lost):
             kind = kinds[channel]
+            if kind == "image" and wanted is not None and index + 1 not in wanted:
+                index += 1  # a neighbour read only for its side messages: not decoded
+                yield from assembler.ready(log_time)
+                continue
             decoded = self._decode(kind, channel, log_time, payload)
             if kind == "image":
                 index += 1
