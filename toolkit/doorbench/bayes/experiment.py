@@ -421,7 +421,8 @@ def compare_passes(areas: pd.DataFrame) -> pd.DataFrame:
         both = one.add_suffix("_1").join(two.add_suffix("_2"), how="outer")
         both["truth"] = both["truth_1"].where(both["truth_1"].fillna("") != "", both["truth_2"])
         both["truth"] = both["truth"].fillna("")
-        both["changed"] = both["decision_1"] != both["decision_2"]
+        seen = both["decision_1"].notna() & both["decision_2"].notna()
+        both["changed"] = seen & (both["decision_1"] != both["decision_2"])
         both["group"] = both.apply(_group, axis=1)
         both.insert(0, "sequence", sequence)
         out.append(both.reset_index())

@@ -59,7 +59,7 @@ def passes_bars(comparison: pd.DataFrame) -> bytes:
         ax.set_ylim(0, 1.05)
         ax.set_ylabel(title)
         ax.grid(axis="y", alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
     axes[1].set_xticks(x, [str(a) for a in comparison["area"]], fontsize=7)
     axes[1].set_xlabel("area number (along the first pass)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in GROUP_COLOURS.values()]
