@@ -115,3 +115,16 @@ def test_match_params_reject_bad_values_naming_the_key() -> None:
         from_mapping(MatchParams, {"bearing_tolerance_deg": -1.0})
     with pytest.raises(DoorbenchError, match="tolerance_degs"):
         from_mapping(MatchParams, {"tolerance_degs": 2.0})
+
+
+def test_doors_beyond_the_range_are_neither_hits_nor_misses() -> None:
+    far = DoorLabel("F", (0.0, 0.2), pattern="a", distance=P.max_distance_m + 0.5)
+    near = DoorLabel("N", (1.0, 1.3), pattern="a", distance=P.max_distance_m - 0.5)
+    found = match_frame([det(0.0, 0.2)], [far, near], P)
+    assert [(p.det, p.door) for p in found.ignored] == [(0, 0)]
+    assert found.true_positives == () and found.false_positives == ()
+    assert found.false_negatives == (1,) and found.unseen == ()
+    missed = match_frame([], [far, near], P)
+    assert missed.false_negatives == (1,) and missed.unseen == (0,)
+    wider = MatchParams(max_distance_m=10.0)
+    assert match_frame([], [far, near], wider).false_negatives == (0, 1)

@@ -38,17 +38,18 @@ def hand_case() -> list[FrameResult]:
         # A found (d), B missed (e, near, contrasted: the detector's fault), a false e nowhere
         frame(
             0,
-            [door("A", 10, 40, "d", 1.5), door("B", 100, 130, "e", 2.5)],
+            [door("A", 10, 40, "d", 1.5), door("B", 100, 130, "e", 1.8)],
             [det(11, 39, "d"), det(-120, -100, "e")],
-        ),  # fmt: skip
+        ),
         # C missed behind an occluder, a false b on a shelf, D seen only as pattern i
         frame(
             1,
-            [door("C", 10, 40, "a", 3.5, occlusion=0.5), door("D", -60, -30, "i", 1.2)],
+            [door("C", 10, 40, "a", 2.8, occlusion=0.5), door("D", -60, -30, "i", 1.2)],
             [det(-150, -140, "b"), det(-60, -31, "i")],
             [DistractorLabel("s1", "shelf", (R(-155), R(-135)), 2.0)],
-        ),  # fmt: skip
-        frame(2),
+        ),
+        # beyond the 3 m range: E found (ignored, not a hit), F not found (unseen, not a miss)
+        frame(2, [door("E", 50, 60, "d", 4.5), door("F", 150, 160, "a", 5.0)], [det(50, 60, "d")]),
     ]
 
 
@@ -69,6 +70,7 @@ def test_hand_computed_frame_metrics() -> None:
     assert (rates["images_with_missed_door"]["k"], rates["images_with_missed_door"]["n"]) == (2, 2)
     assert out["fp_causes"] == {"other": 1, "shelf": 1}
     assert out["fn_causes"] == {"detector": 1, "occlusion": 1, "pattern": 1}
+    assert out["ignored_detections"] == 1  # E
     # per pattern from the all-pattern run: i counts there
     pp = out["per_pattern"]
     assert (pp["d"]["precision"]["k"], pp["d"]["precision"]["n"]) == (1, 1)
@@ -91,9 +93,12 @@ def test_confusion_and_distance_bins_by_hand() -> None:
     assert int(table.to_numpy().sum()) == sum(expected.values())
     conf = m[(m.extractor == "split") & (m.run == "configured")]
     dist = by_distance(conf, P.distance_bins_m).set_index("distance_m")
-    assert (dist.loc["1–2", "recall"].k, dist.loc["1–2", "recall"].n) == (1, 2)  # A hit, D missed
+    # A hit, B and D missed; C missed; beyond the range E found and F not
+    assert (dist.loc["1–2", "recall"].k, dist.loc["1–2", "recall"].n) == (1, 3)
     assert (dist.loc["2–3", "recall"].k, dist.loc["2–3", "recall"].n) == (0, 1)
-    assert (dist.loc["3–4", "recall"].k, dist.loc["3–4", "recall"].n) == (0, 1)
+    assert (dist.loc["3–4", "recall"].k, dist.loc["3–4", "recall"].n) == (0, 0)
+    assert (dist.loc["4–6", "recall"].k, dist.loc["4–6", "recall"].n) == (1, 2)
+    assert list(dist.index)[-1] == "≥ 10"
     assert dist.loc["1–2", "error_deg"] == pytest.approx(1.0)
     assert list(causes(conf, "fn").index) == ["detector", "occlusion", "pattern"]
 
@@ -161,7 +166,12 @@ def test_every_detection_and_detectable_door_has_exactly_one_outcome() -> None:
     m = matches_table(frames, ENABLED, P)
     conf = m[m.run == "configured"]
     n_det = sum(sum(d.pattern in ENABLED for d in f.detections["split"]) for f in frames)
-    n_doors = sum(d.detectable for f in frames for d in f.labels.doors)
+    near = sum(d.detectable and d.distance <= 3.0 for f in frames for d in f.labels.doors)
+    far = sum(d.detectable and d.distance > 3.0 for f in frames for d in f.labels.doors)
+    assert near > 0 and far > 0
     assert int(conf.outcome.isin(["tp", "fp", "ignored"]).sum()) == n_det
-    assert int(conf.outcome.isin(["tp", "fn"]).sum()) == n_doors
+    assert int(conf.outcome.isin(["tp", "fn"]).sum()) == near
+    found_far = (conf.outcome == "ignored") & (conf.label_pattern != "")
+    assert int(found_far.sum() + (conf.outcome == "unseen").sum()) == far
+    assert (conf.distance_m[conf.outcome.isin(["tp", "fn"])] <= 3.0).all()
     assert isinstance(conf, pd.DataFrame)

@@ -9,13 +9,15 @@ infeasible pairs cost more than any set of feasible ones, so the number of count
 maximised first (a detection that could match two doors takes the one that frees the other
 for a second detection).
 
-Outcomes: a matched detection of a *detectable* door (``label.pattern != ''``) is a true
-positive; unmatched detectable doors are false negatives; unmatched detections are false
-positives. Doors that are not detectable (nothing a perfect extractor would see) are
-matched in a second round against the detections left over: such a detection is *ignored*,
-neither a true nor a false positive, because the door is really there but the label says no
-pattern is visible, so neither finding nor missing it can be held for or against the
-detector.
+Outcomes: a matched detection of a *counted* door is a true positive; unmatched counted
+doors are false negatives; unmatched detections are false positives. A door is counted
+when it is detectable (``label.pattern != ''``: a perfect extractor would see a pattern)
+and within ``max_distance_m`` (Posada §3.2: doors are first detected at about 2-3 m; §4:
+the robot is guided to the door's vicinity, remote doors need not be detected). Doors not
+counted are matched in a second round against the detections left over: such a detection
+is *ignored*, neither a true nor a false positive (the door is really there, but finding it
+or not is not held for or against the detector); a detectable door beyond the range that
+nobody found is *unseen* (not a miss; kept for the curve of recall against distance).
 """
 
 from __future__ import annotations
@@ -37,12 +39,13 @@ class MatchParams:
 
     bearing_tolerance_deg: float = 3.0  # design notes, Metrics: "default 3°"
     confidence: float = 0.95  # level of the Wilson intervals on every rate
-    distance_bins_m: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0)
+    # Posada §3.2 "detected ... for the first time at ... about two to three meters"; §4 the
+    # robot is guided to the vicinity of the door: doors farther away are not counted.
+    max_distance_m: float = 3.0
+    distance_bins_m: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0)  # last bin open
     # False negatives by cause (first rule that applies; evaluation choices, not paper values)
     occlusion_cause: float = 0.25  # occluded fraction of the door's span from which it counts
-    far_cause_m: float = (
-        4.0  # farther than this: "distance" (Posada §3.2 first sees doors at 2-3 m)
-    )
+    far_cause_m: float = 2.0  # farther than this: "distance" (Posada §3.2: first seen at 2-3 m)
     contrast_cause: float = 0.15  # case/wall contrast below this: "contrast"
     distractor_margin_deg: float = (
         3.0  # a false door this close to a distractor's span is blamed on it
@@ -51,6 +54,8 @@ class MatchParams:
     def __post_init__(self) -> None:
         if self.bearing_tolerance_deg <= 0:
             raise ValueError("bearing_tolerance_deg must be positive")
+        if self.max_distance_m <= 0:
+            raise ValueError("max_distance_m must be positive")
         if not 0 < self.confidence < 1:
             raise ValueError("confidence must lie in (0, 1)")
         if (
@@ -107,7 +112,8 @@ class FrameMatch:
     true_positives: tuple[Pair, ...]
     false_positives: tuple[int, ...]
     false_negatives: tuple[int, ...]
-    ignored: tuple[Pair, ...]  # detections of doors that are not detectable
+    ignored: tuple[Pair, ...]  # detections of doors that are not counted
+    unseen: tuple[int, ...] = ()  # detectable doors beyond the range that nobody found
 
 
 def _assign(costs: np.ndarray, tolerance: float) -> list[tuple[int, int, float]]:
@@ -134,19 +140,25 @@ def match_frame(
     costs = np.array([[pair_cost(d, lab) for lab in doors] for d in detections]).reshape(
         len(detections), len(doors)
     )
-    real = [j for j, lab in enumerate(doors) if lab.detectable]
-    hidden = [j for j, lab in enumerate(doors) if not lab.detectable]
+    real = [j for j, lab in enumerate(doors) if counted(lab, params)]
+    hidden = [j for j, lab in enumerate(doors) if not counted(lab, params)]
     tps = [Pair(r, real[c], e) for r, c, e in _assign(costs[:, real], tol)]
     left = [i for i in range(len(detections)) if i not in {p.det for p in tps}]
     ignored = [Pair(left[r], hidden[c], e) for r, c, e in _assign(costs[np.ix_(left, hidden)], tol)]
     used = {p.det for p in tps} | {p.det for p in ignored}
-    found = {p.door for p in tps}
+    found = {p.door for p in tps} | {p.door for p in ignored}
     return FrameMatch(
         true_positives=tuple(sorted(tps, key=lambda p: p.det)),
         false_positives=tuple(i for i in range(len(detections)) if i not in used),
         false_negatives=tuple(j for j in real if j not in found),
         ignored=tuple(sorted(ignored, key=lambda p: p.det)),
+        unseen=tuple(j for j in hidden if doors[j].detectable and j not in found),
     )
+
+
+def counted(door: DoorLabel, params: MatchParams) -> bool:
+    """Does finding or missing this door count (detectable and within range)?"""
+    return door.detectable and door.distance <= params.max_distance_m
 
 
 def detection_bearing(det: Detection) -> float:

@@ -2,8 +2,9 @@
 
 The match table has one row per outcome: ``tp`` (a detection paired with a detectable door),
 ``fp`` (a detection paired with nothing), ``fn`` (a detectable door paired with nothing) and
-``ignored`` (a detection of a door that is not detectable; counts for nothing, see
-:mod:`doorbench.evaluate.matching`). Columns used here: ``frame``, ``outcome``,
+``ignored`` (a detection of a door that is not counted: not detectable, or beyond the
+range; counts for nothing) and ``unseen`` (a detectable door beyond the range that nobody
+found; no miss), see :mod:`doorbench.evaluate.matching`. Columns used here: ``frame``, ``outcome``,
 ``det_pattern``, ``label_pattern``, ``distance_m``, ``cause``.
 
 Every rate is a :class:`Rate`: value with its counts and a Wilson interval (scipy), shown
@@ -149,11 +150,11 @@ def confusion(m: pd.DataFrame) -> pd.DataFrame:
 def paper_rates(m: pd.DataFrame, frames: pd.DataFrame, confidence: float = 0.95) -> dict[str, Rate]:
     """Posada §4's rates in both readings: per detection and per image.
 
-    ``frames`` lists the labelled frames (column ``frame``) and how many detectable doors each
-    has (``n_detectable``)."""
+    ``frames`` lists the labelled frames (column ``frame``); images with a missed door are
+    counted among the images that have a counted door (a hit or a miss)."""
     fp_frames = set(m.frame[m.outcome == "fp"])
     fn_frames = set(m.frame[m.outcome == "fn"])
-    with_doors = frames[frames.n_detectable > 0]
+    with_doors = set(m.frame[m.outcome.isin(["tp", "fn"])])
     return {
         "false_positive_detections": precision(m, confidence).complement(),
         "false_negative_doors": recall(m, confidence).complement(),
@@ -168,21 +169,34 @@ def causes(m: pd.DataFrame, outcome: str) -> pd.Series:
     return counts.sort_index().sort_values(ascending=False, kind="stable")
 
 
+def distance_bins(distance: pd.Series, bins: Sequence[float]) -> pd.Series:
+    """Distance bin of each value; the last bin is open-ended (``bins`` are its left edges)."""
+    return pd.cut(distance, bins=[*bins, math.inf], right=False)
+
+
+def bin_columns(interval: pd.Interval) -> dict[str, Any]:
+    """Label and plotting position of a distance bin (an open last bin is drawn 2 m wide)."""
+    lo, hi = float(interval.left), float(interval.right)
+    if math.isfinite(hi):
+        return {"distance_m": f"{lo:g}–{hi:g}", "lo": lo, "hi": hi}
+    return {"distance_m": f"≥ {lo:g}", "lo": lo, "hi": lo + 2.0}
+
+
 def by_distance(m: pd.DataFrame, bins: Sequence[float], confidence: float = 0.95) -> pd.DataFrame:
-    """Recall and mean bearing error of matched doors per distance bin (labelled doors only;
-    a false door has no distance)."""
-    doors = m[m.outcome.isin(["tp", "fn"])]
-    cut = pd.cut(doors.distance_m, bins=list(bins), right=False)
+    """Share of detectable doors found, and mean bearing error of the hits, per distance bin.
+    Doors beyond the counting range are included here, found (``ignored`` rows with a
+    pattern) or not (``unseen``), so the curve goes on past it. A false door has no distance."""
+    pattern = (m.outcome == "ignored") & (m.label_pattern != "")
+    doors = m[m.outcome.isin(["tp", "fn", "unseen"]) | pattern]
+    found = doors.outcome.isin(["tp", "ignored"])
     rows = []
-    for interval, group in doors.groupby(cut, observed=False):
-        tp = group[group.outcome == "tp"]
+    for interval, group in doors.groupby(distance_bins(doors.distance_m, bins), observed=False):
+        hit = group[found[group.index]]
         rows.append(
             {
-                "distance_m": f"{interval.left:g}–{interval.right:g}",
-                "lo": float(interval.left),
-                "hi": float(interval.right),
-                "recall": recall(group, confidence),
-                "error_deg": float(tp.error_deg.mean()) if len(tp) else None,
+                **bin_columns(interval),
+                "recall": Rate(len(hit), len(group), confidence),
+                "error_deg": float(hit.error_deg.mean()) if len(hit) else None,
             }
         )
     return pd.DataFrame(rows)

@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from doorbench.evaluate.matching import MatchParams, match_frame
-from doorbench.evaluate.metrics import Rate
+from doorbench.evaluate.metrics import Rate, bin_columns, distance_bins
 from doorbench.evaluate.tables import FrameResult
 from doorbench.records import Detection
 from doorbench.track.tracker import TrackResult, identity_switches, track_sequence
@@ -280,14 +280,11 @@ def _median(values: pd.Series) -> float | None:
 
 def ekf_by_distance(estimates: pd.DataFrame, bins: Sequence[float]) -> pd.DataFrame:
     """Mean position and heading error of the EKF per distance bin, with counts."""
-    cut = pd.cut(estimates.distance_m, bins=list(bins), right=False)
     rows = []
-    for interval, g in estimates.groupby(cut, observed=False):
+    for interval, g in estimates.groupby(distance_bins(estimates.distance_m, bins), observed=False):
         rows.append(
             {
-                "distance_m": f"{interval.left:g}–{interval.right:g}",
-                "lo": float(interval.left),
-                "hi": float(interval.right),
+                **bin_columns(interval),
                 "n": len(g),
                 "position_m": float(g.position_error_m.mean()) if len(g) else None,
                 "heading_deg": float(g.heading_error_deg.mean()) if len(g) else None,

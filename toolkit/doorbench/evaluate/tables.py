@@ -163,6 +163,8 @@ def frame_match_rows(
         yield row("fp", i, None, None, fp_cause(dets[i], f.labels.distractors, doors, params))
     for j in result.false_negatives:
         yield row("fn", None, doors[j], None, fn_cause(doors[j], allowed, params))
+    for j in result.unseen:
+        yield row("unseen", None, doors[j], None, "beyond range")
 
 
 def matches_table(frames: Sequence[FrameResult], enabled: str, params: MatchParams) -> pd.DataFrame:

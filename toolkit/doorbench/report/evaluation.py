@@ -194,11 +194,15 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
         f"recall {r.with_interval()}. The paper reports 3 % false positives and 5 % false "
         "negatives 'in single images' on 1000 labelled images (Posada §4) without saying whether "
         "per detection or per image; both readings are given.",
-        "Matching: per frame, detections and detectable doors (label pattern not empty) are "
-        "paired by minimum cost (scipy's linear_sum_assignment; cost = the largest bearing "
-        "error over the posts both have, angles wrapped, posts paired order-free). Unmatched "
-        "detections are false positives, unmatched detectable doors false negatives. "
-        f"A detection of a door no pattern of which is visible counts as neither ({ignored} here).",
+        "Matching: per frame, detections and counted doors are paired by minimum cost "
+        "(scipy's linear_sum_assignment; cost = the largest bearing error over the posts both "
+        "have, angles wrapped, posts paired order-free). A door is counted when its label has "
+        "a pattern (a perfect extractor would see one) and it is within "
+        f"{ev.dataset.params.match.max_distance_m:g} m (Posada §3.2: doors are first detected "
+        "at about 2–3 m; §4: the robot is guided to the door's vicinity). Unmatched detections "
+        "are false positives, unmatched counted doors false negatives. A detection of a door "
+        f"that is not counted is neither ({ignored} here); the recall-against-distance curve "
+        "includes the doors beyond the range.",
         "Per-pattern precision and recall and the confusion table come from the run with all "
         "patterns a–j enabled (i and j are ambiguous, Posada §2.3, and not enabled by default); "
         "the headline figures from the configured patterns only.",
