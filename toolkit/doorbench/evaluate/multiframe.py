@@ -10,8 +10,9 @@ false hypothesis.
 
 - Track-level precision: confirmed tracks that have a door, over confirmed tracks.
 - Track-level recall: doors found by a confirmed track, over doors that could be confirmed
-  (detectable in at least ``TrackerParams.confirm_frames`` frames of the run).
-- Confirmation latency: frames and seconds from a door's first detectable frame to the
+  (counted, i.e. detectable and in range, in at least ``TrackerParams.confirm_frames``
+  frames of the run).
+- Confirmation latency: frames and seconds from a door's first counted frame to the
   confirmation of its first confirmed track.
 - Identity switches (CLEAR MOT): a door matched to a different track than the time before.
 - EKF error: estimate of every frame of a confirmed track with a door against that door's
@@ -29,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from doorbench.evaluate.matching import MatchParams, match_frame
+from doorbench.evaluate.matching import MatchParams, counted, match_frame
 from doorbench.evaluate.metrics import Rate, bin_columns, distance_bins
 from doorbench.evaluate.tables import FrameResult
 from doorbench.records import Detection
@@ -119,7 +120,7 @@ def evaluate_tracks(frames: Sequence[FrameResult], params: Params) -> Multiframe
             }
             for t in result.tracks
         ]
-        door_rows += _door_rows(r, group, result, named, params.tracker.confirm_frames)
+        door_rows += _door_rows(r, group, result, named, params)
         estimate_rows += _estimate_rows(r, group, result, named)
     return MultiframeResult(
         runs=tuple(done),
@@ -168,13 +169,14 @@ def _track_doors(
 
 
 def _door_rows(
-    run: int, group: list[FrameResult], result: TrackResult, named: dict[int, str], need: int
+    run: int, group: list[FrameResult], result: TrackResult, named: dict[int, str], params: Params
 ) -> list[dict[str, Any]]:
+    need = params.tracker.confirm_frames
     first: dict[str, FrameResult] = {}
     seen: Counter[str] = Counter()
     for f in group:
         for d in f.labels.doors if f.labels else ():
-            if d.detectable:
+            if counted(d, params.match):
                 first.setdefault(d.id, f)
                 seen[d.id] += 1
     stamp = {f.index: f.stamp_ns for f in group}
