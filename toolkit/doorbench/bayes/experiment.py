@@ -244,7 +244,11 @@ def collect(
     total: int | None = None,
     progress: bool = True,
 ) -> tuple[dict[PassKey, _Pass], int, dict[str, int]]:
-    """Fold frames into one world-frame area map per pass; count frames used and skipped."""
+    """Fold frames into one world-frame area map per pass; count frames used and skipped.
+
+    When the recording has wall-area truth, only the passes it covers are used (the other
+    sequences cannot be scored); without any, every pass is used (detector lines).
+    """
     passes: dict[PassKey, _Pass] = {}
     skipped: dict[str, int] = {}
     used = 0
@@ -258,8 +262,8 @@ def collect(
             else ""
         )
         key = _key(frame)
-        if not reason and bearings is None and key not in truth:
-            reason = "no truth areas for its pass (vertical_lines: truth)"
+        if not reason and (truth or bearings is None) and key not in truth:
+            reason = "no wall-area truth for its pass"  # scored passes only (Lee §4.3)
         if reason:
             skipped[reason] = skipped.get(reason, 0) + 1
             continue
