@@ -118,3 +118,24 @@ def test_bad_parameters_and_images_are_refused() -> None:
         EdgeParams(canny_low=40, canny_high=30)
     with pytest.raises(DoorbenchError, match="does not match the camera"):
         edge_stage(np.zeros((100, 100), np.uint8), OmniCamera(), P)
+
+
+def _bridge_once(grid: list[list[int]]) -> np.ndarray:
+    img = _img((7, 7))
+    img[2:5, 2:5] = np.array(grid)
+    return morphology(img, EdgeParams(prune_length=0))[1][2:5, 2:5]
+
+
+def test_bridge_follows_bwmorph_examples() -> None:
+    """MATLAB's documented examples of bwmorph 'bridge' (after thinning leaves them alone)."""
+    assert _bridge_once([[1, 0, 0], [1, 0, 1], [0, 0, 1]]).tolist() == [
+        [1, 1, 0],
+        [1, 1, 1],
+        [0, 1, 1],
+    ]
+    # two corners on one side are bridged by that side's middle pixel, not by the centre
+    assert _bridge_once([[1, 0, 1], [0, 0, 0], [0, 0, 0]]).tolist() == [
+        [1, 1, 1],
+        [0, 0, 0],
+        [0, 0, 0],
+    ]

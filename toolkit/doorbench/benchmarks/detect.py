@@ -71,33 +71,34 @@ def _measure(
     p = DetectorParams()
     run_stages(images[0], camera, p)  # compile / load the numba kernels
     stages = [run_stages(g, camera, p) for g in images]
-    canny = [s.edges.canny for s in stages]
-    padded = [np.pad((c > 0).astype(np.uint8), 1) for c in canny]
-    thinned = [np.pad((s.edges.thinned > 0).astype(np.uint8), 1) for s in stages]
-    bridged = [np.pad((s.edges.bridged > 0).astype(np.uint8), 1) for s in stages]
-    pruned = [np.pad((s.edges.pruned > 0).astype(np.uint8), 1) for s in stages]
-    usable, _ = E._masks(camera, p.edges.mask_margin)
     ep, lp = p.edges, p.lines
+
+    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A stage's input to the morphology kernels: padded 0/1 image and its pixels."""
+        padded = np.pad((img > 0).astype(np.uint8), 1)
+        return (padded, *E.pixels(padded))
+
+    def op(kernel: Callable[..., object], *luts: object) -> Callable[[Any], object]:
+        return lambda s: kernel(s[0].copy(), s[1], s[2], *luts)
+
+    canny_in = [state(s.edges.canny) for s in stages]
+    thinned = [state(s.edges.thinned) for s in stages]
+    bridged = [state(s.edges.bridged) for s in stages]
+    pruned = [state(s.edges.pruned) for s in stages]
+    usable, _ = E._masks(camera, p.edges.mask_margin)
     rows: list[tuple[str, float]] = [
         ("equalisation", _best(lambda g: E.equalise(g, usable), images, repeats)),
         (
             "Gaussian + Canny",
             _best(lambda g: E.canny(g, ep), [s.edges.equalised for s in stages], repeats),
         ),
-        (
-            "thinning",
-            _best(lambda b: E._thin(b.copy(), E.THIN_LUT_1, E.THIN_LUT_2), padded, repeats),
-        ),
-        ("gap bridging", _best(lambda b: E._bridge(b.copy(), E.BRIDGE_LUT), thinned, repeats)),
+        ("thinning", _best(op(E._thin, E.THIN_LUT_1, E.THIN_LUT_2), canny_in, repeats)),
+        ("gap bridging", _best(op(E._bridge, E.BRIDGE_LUT), thinned, repeats)),
         (
             "pruning",
-            _best(
-                lambda b: E._prune(b.copy(), E.END_LUT, E.JUNCTION_LUT, ep.prune_length),
-                bridged,
-                repeats,
-            ),
+            _best(op(E._prune, E.END_LUT, E.JUNCTION_LUT, ep.prune_length), bridged, repeats),
         ),
-        ("isolated pixels", _best(lambda b: E._clean(b.copy(), E.ISOLATED_LUT), pruned, repeats)),
+        ("isolated pixels", _best(op(E._clean, E.ISOLATED_LUT), pruned, repeats)),
         ("edge stage (all of §2.1)", _best(lambda g: E.edge_stage(g, camera, ep), images, repeats)),
         ("edge linking", _best(lambda s: link_contours(s.edges.cleaned), stages, repeats)),
         (
@@ -145,7 +146,7 @@ def _measure(
                 "goal <= 3" if ex == "split" else "",
             )
         )
-    edge_px = float(np.mean([(c > 0).sum() for c in canny]))
+    edge_px = float(np.mean([(s.edges.canny > 0).sum() for s in stages]))
     out.append(BenchRow(GROUP, "Canny edge pixels per frame", edge_px, "px", "mean"))
     out.append(
         BenchRow(

@@ -136,8 +136,17 @@ def _transitions(code: int) -> int:
 
 THIN_LUT_1 = np.array([_thin_deletes(c, True) for c in range(512)], dtype=np.uint8)
 THIN_LUT_2 = np.array([_thin_deletes(c, False) for c in range(512)], dtype=np.uint8)
-# bwmorph 'bridge': a background pixel is set when its neighbours form unconnected groups.
-BRIDGE_LUT = np.array([not c & _CENTRE and _ring_components(c) >= 2 for c in range(512)], np.uint8)
+def _bridges(code: int) -> bool:
+    """bwmorph 'bridge': a background pixel is set when its neighbours form unconnected
+    groups, except for two lone corners on one side (the side's middle pixel bridges them)."""
+    if code & _CENTRE or _ring_components(code) < 2:
+        return False
+    on = [(dy, dx) for dy, dx in _RING if code & _bit(dy, dx)]
+    lone_corners = len(on) == 2 and all(dy and dx for dy, dx in on)
+    return not (lone_corners and (on[0][0] == on[1][0] or on[0][1] == on[1][1]))
+
+
+BRIDGE_LUT = np.array([_bridges(c) for c in range(512)], np.uint8)
 # Kovesi's findendsjunctions: an end has one transition around it, a junction three or more.
 END_LUT = np.array([bool(c & _CENTRE) and _transitions(c) == 1 for c in range(512)], np.uint8)
 JUNCTION_LUT = np.array([bool(c & _CENTRE) and _transitions(c) >= 3 for c in range(512)], np.uint8)
@@ -158,71 +167,124 @@ def _code(img: np.ndarray, y: int, x: int) -> int:
 
 
 @njit(cache=True)
-def _foreground(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    ys, xs = np.nonzero(img)
-    return ys.astype(np.int32), xs.astype(np.int32)
+def _keep(img: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The listed pixels that are still foreground."""
+    m = 0
+    oy = np.empty_like(ys)
+    ox = np.empty_like(xs)
+    for i in range(ys.size):
+        if img[ys[i], xs[i]]:
+            oy[m] = ys[i]
+            ox[m] = xs[i]
+            m += 1
+    return oy[:m], ox[:m]
 
 
 @njit(cache=True)
-def _thin(img: np.ndarray, lut1: np.ndarray, lut2: np.ndarray) -> None:
-    """Two parallel sub-iterations, repeated until no pixel is deleted (in place)."""
-    ys, xs = _foreground(img)
-    n = ys.size
-    dele = np.empty(n, dtype=np.int32)
-    changed = True
-    while changed:
-        changed = False
+def _thin(
+    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut1: np.ndarray, lut2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lam-Lee-Suen: two parallel sub-iterations, repeated until nothing is deleted.
+
+    After the first round only pixels next to a deletion can change their verdict, so later
+    rounds visit those alone (``stamp`` de-duplicates them). Returns the remaining pixels.
+    """
+    h, w = img.shape
+    stamp = np.zeros((h, w), dtype=np.int32)
+    cand_y, cand_x = ys.copy(), xs.copy()
+    dele_y = np.empty(ys.size, dtype=np.int32)
+    dele_x = np.empty(ys.size, dtype=np.int32)
+    rnd = 0
+    while cand_y.size:
+        rnd += 1
+        m_all = 0
         for sub in range(2):
             lut = lut1 if sub == 0 else lut2
-            m = 0
-            for i in range(n):
-                y, x = ys[i], xs[i]
+            m0 = m_all
+            for i in range(cand_y.size):
+                y, x = cand_y[i], cand_x[i]
                 if img[y, x] and lut[_code(img, y, x)]:
-                    dele[m] = i
-                    m += 1
-            for j in range(m):
-                img[ys[dele[j]], xs[dele[j]]] = 0
-            if m:
-                changed = True
+                    dele_y[m_all] = y
+                    dele_x[m_all] = x
+                    m_all += 1
+            for j in range(m0, m_all):
+                img[dele_y[j], dele_x[j]] = 0
+        # next candidates: foreground neighbours of this round's deletions
+        nxt_y = np.empty(m_all * 8, dtype=np.int32)
+        nxt_x = np.empty(m_all * 8, dtype=np.int32)
+        k = 0
+        for j in range(m_all):
+            for dy in range(-1, 2):
+                for dx in range(-1, 2):
+                    y, x = dele_y[j] + dy, dele_x[j] + dx
+                    if img[y, x] and stamp[y, x] != rnd:
+                        stamp[y, x] = rnd
+                        nxt_y[k] = y
+                        nxt_x[k] = x
+                        k += 1
+        cand_y, cand_x = nxt_y[:k], nxt_x[:k]
+    return _keep(img, ys, xs)
 
 
 @njit(cache=True)
-def _bridge(img: np.ndarray, lut: np.ndarray) -> None:
+def _grow(a: np.ndarray, n: int) -> np.ndarray:
+    """``a`` with room for at least ``n`` entries (first entries kept)."""
+    if n <= a.size:
+        return a
+    b = np.empty(max(n, 2 * a.size), dtype=a.dtype)
+    b[: a.size] = a
+    return b
+
+
+@njit(cache=True)
+def _bridge(
+    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Set background pixels whose neighbours are unconnected; repeat until no change.
 
     Each pass is parallel; after the first, only the neighbours of the pixels just set can
-    change, so a pass visits those alone.
+    change, so a pass visits those alone. Returns the foreground pixels, the new ones last.
     """
     h, w = img.shape
-    fy, fx = _foreground(img)
-    while fy.size:
-        add_y = np.empty(fy.size * 8, dtype=np.int32)
-        add_x = np.empty(fy.size * 8, dtype=np.int32)
-        m = 0
-        for i in range(fy.size):
+    stamp = np.zeros((h, w), dtype=np.int32)
+    n = ys.size
+    out_y = np.empty(n + n // 4 + 16, dtype=np.int32)
+    out_x = np.empty(n + n // 4 + 16, dtype=np.int32)
+    out_y[:n] = ys
+    out_x[:n] = xs
+    start, stop = 0, n  # the pixels set in the last pass (all of them at first)
+    rnd = 0
+    while stop > start:
+        rnd += 1
+        m = stop
+        for i in range(start, stop):
             for dy in range(-1, 2):
                 for dx in range(-1, 2):
-                    y, x = fy[i] + dy, fx[i] + dx
-                    inside = 1 <= y < h - 1 and 1 <= x < w - 1
-                    if inside and not img[y, x] and lut[_code(img, y, x)]:
-                        add_y[m] = y
-                        add_x[m] = x
+                    y, x = out_y[i] + dy, out_x[i] + dx
+                    if not (1 <= y < h - 1 and 1 <= x < w - 1) or img[y, x] or stamp[y, x] == rnd:
+                        continue
+                    stamp[y, x] = rnd
+                    if lut[_code(img, y, x)]:
+                        if m >= out_y.size:
+                            out_y = _grow(out_y, m + 1)
+                            out_x = _grow(out_x, m + 1)
+                        out_y[m] = y
+                        out_x[m] = x
                         m += 1
-        k = 0
-        for j in range(m):
-            if not img[add_y[j], add_x[j]]:
-                img[add_y[j], add_x[j]] = 1
-                add_y[k] = add_y[j]
-                add_x[k] = add_x[j]
-                k += 1
-        fy, fx = add_y[:k], add_x[:k]
+        for j in range(stop, m):
+            img[out_y[j], out_x[j]] = 1
+        start, stop = stop, m
+    return out_y[:stop], out_x[:stop]
 
 
 @njit(cache=True)
-def _bridge_ends(img: np.ndarray, end_lut: np.ndarray, gap: int) -> None:
+def _bridge_ends(
+    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, end_lut: np.ndarray, gap: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Join an end point to the first edge pixel up to ``gap`` px straight ahead of it."""
     h, w = img.shape
-    ys, xs = _foreground(img)
+    out_y = [ys[i] for i in range(ys.size)]
+    out_x = [xs[i] for i in range(xs.size)]
     for i in range(ys.size):
         y, x = ys[i], xs[i]
         if not end_lut[_code(img, y, x)]:
@@ -246,13 +308,22 @@ def _bridge_ends(img: np.ndarray, end_lut: np.ndarray, gap: int) -> None:
             if img[ty, tx]:
                 for j in range(1, k):
                     img[y + j * ny, x + j * nx] = 1
+                    out_y.append(y + j * ny)
+                    out_x.append(x + j * nx)
                 break
+    return np.array(out_y, dtype=np.int32), np.array(out_x, dtype=np.int32)
 
 
 @njit(cache=True)
-def _prune(img: np.ndarray, end_lut: np.ndarray, junction_lut: np.ndarray, max_len: int) -> None:
+def _prune(
+    img: np.ndarray,
+    ys: np.ndarray,
+    xs: np.ndarray,
+    end_lut: np.ndarray,
+    junction_lut: np.ndarray,
+    max_len: int,
+) -> tuple[np.ndarray, np.ndarray]:
     """Remove branches of at most ``max_len`` px that run from an end point to a junction."""
-    ys, xs = _foreground(img)
     path_y = np.empty(max_len + 2, dtype=np.int32)
     path_x = np.empty(max_len + 2, dtype=np.int32)
     for i in range(ys.size):
@@ -260,14 +331,13 @@ def _prune(img: np.ndarray, end_lut: np.ndarray, junction_lut: np.ndarray, max_l
         if not img[y, x] or not end_lut[_code(img, y, x)]:
             continue
         n = 0
-        py, px = -1, -1
         cy, cx = y, x
         spur = False
         while n <= max_len:
             path_y[n] = cy
             path_x[n] = cx
             n += 1
-            # next pixel: an unvisited neighbour, 4-neighbours first
+            # next pixel: a neighbour not on the path yet, 4-neighbours first
             by, bx = -1, -1
             for pass4 in range(2):
                 for dy in range(-1, 2):
@@ -275,31 +345,58 @@ def _prune(img: np.ndarray, end_lut: np.ndarray, junction_lut: np.ndarray, max_l
                         if (dy == 0 and dx == 0) or ((dy != 0 and dx != 0) == (pass4 == 0)):
                             continue
                         qy, qx = cy + dy, cx + dx
-                        if img[qy, qx] and not (qy == py and qx == px):
+                        if by < 0 and img[qy, qx]:
                             seen = False
                             for j in range(n):
                                 if path_y[j] == qy and path_x[j] == qx:
                                     seen = True
-                            if not seen and by < 0:
+                            if not seen:
                                 by, bx = qy, qx
             if by < 0:
                 break  # an isolated short line: not a spur
             if junction_lut[_code(img, by, bx)]:
                 spur = True
                 break
-            py, px = cy, cx
             cy, cx = by, bx
         if spur and n <= max_len:
             for j in range(n):
                 img[path_y[j], path_x[j]] = 0
+    return _keep(img, ys, xs)
 
 
 @njit(cache=True)
-def _clean(img: np.ndarray, lut: np.ndarray) -> None:
-    ys, xs = _foreground(img)
+def _clean(
+    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     for i in range(ys.size):
         if lut[_code(img, ys[i], xs[i])]:
             img[ys[i], xs[i]] = 0
+    return _keep(img, ys, xs)
+
+
+@njit(cache=True)
+def _pixels(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    h, w = img.shape
+    n = 0
+    for y in range(h):
+        for x in range(w):
+            if img[y, x]:
+                n += 1
+    ys = np.empty(n, dtype=np.int32)
+    xs = np.empty(n, dtype=np.int32)
+    k = 0
+    for y in range(h):
+        for x in range(w):
+            if img[y, x]:
+                ys[k] = y
+                xs[k] = x
+                k += 1
+    return ys, xs
+
+
+def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) int32 of the nonzero pixels, in raster order."""
+    return _pixels(np.ascontiguousarray(binary))
 
 
 @lru_cache(maxsize=8)
@@ -362,16 +459,17 @@ def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
     Returns the four images (0/1 uint8) after each step.
     """
     img = np.pad((edges > 0).astype(np.uint8), 1)
-    _thin(img, THIN_LUT_1, THIN_LUT_2)
+    ys, xs = pixels(img)
+    ys, xs = _thin(img, ys, xs, THIN_LUT_1, THIN_LUT_2)
     thinned = img.copy()
-    _bridge(img, BRIDGE_LUT)
+    ys, xs = _bridge(img, ys, xs, BRIDGE_LUT)
     if params.bridge_gap > 1:
-        _bridge_ends(img, END_LUT, params.bridge_gap)
+        ys, xs = _bridge_ends(img, ys, xs, END_LUT, params.bridge_gap)
     bridged = img.copy()
     if params.prune_length:
-        _prune(img, END_LUT, JUNCTION_LUT, params.prune_length)
+        ys, xs = _prune(img, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
     pruned = img.copy()
-    _clean(img, ISOLATED_LUT)
+    _clean(img, ys, xs, ISOLATED_LUT)
     return tuple(a[1:-1, 1:-1] for a in (thinned, bridged, pruned, img))
 
 
