@@ -76,6 +76,8 @@ class BayesResult:
     def decided(self, threshold: float | None = None) -> pd.DataFrame:
         """Areas with a truth, their decision at ``threshold`` (default: the parameter)."""
         t = self.params.entropy_threshold if threshold is None else threshold
+        if self.areas.empty:
+            return pd.DataFrame(columns=["truth", "p_door", "entropy", "decision"])
         rows = self.areas[self.areas["truth"] != ""].copy()
         rows["decision"] = decide(rows["p_door"].to_numpy(), rows["entropy"].to_numpy(), t)
         return rows
@@ -107,6 +109,8 @@ class BayesResult:
 
     def entropy_summary(self) -> pd.DataFrame:
         """How entropy and p(door) moved from the first to the second pass, per truth group."""
+        if self.comparison.empty:
+            return pd.DataFrame()
         c = self.comparison.dropna(subset=["entropy_1", "entropy_2"])
         rows = []
         for g in GROUPS:
