@@ -1,4 +1,7 @@
-"""Small recordings built by the tests themselves: synthetic 64x64 frames with known content."""
+"""Small recordings built by the tests themselves: synthetic 64x64 frames with known content.
+
+(A module of its own, not conftest.py: other test folders have a conftest too.)
+"""
 
 from __future__ import annotations
 
@@ -6,7 +9,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from doorbench.camera import OmniCamera
 from doorbench.data.writer import RecordingWriter
@@ -103,8 +105,3 @@ def write_recording(
         for f in frames:
             w.write_frame(f)
     return Written(path, frames, dict(w.counts))
-
-
-@pytest.fixture
-def recording(tmp_path: Path) -> Written:
-    return write_recording(tmp_path / "rec.mcap", 40)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import labels_for, make_frame, write_recording
+from data_recordings import labels_for, make_frame, write_recording
 
 from doorbench.camera import OmniCamera
 from doorbench.data import messages as m

@@ -10,7 +10,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from conftest import labels_for, write_recording
+from data_recordings import labels_for, write_recording
 from mcap.writer import Writer
 from rosbags.typesys import Stores, get_typestore
 

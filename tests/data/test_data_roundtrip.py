@@ -9,7 +9,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from conftest import PERIOD_NS, Written, labels_for, make_frame, write_recording
+from data_recordings import PERIOD_NS, Written, labels_for, make_frame, write_recording
 from rosbags.highlevel import AnyReader
 
 from doorbench.camera import OmniCamera

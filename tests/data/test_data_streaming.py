@@ -5,7 +5,7 @@ from __future__ import annotations
 import tracemalloc
 from pathlib import Path
 
-from conftest import write_recording
+from data_recordings import write_recording
 
 from doorbench.data.reader import open_recording
 
