@@ -97,12 +97,12 @@ def test_recall_at_precision_by_hand() -> None:
     # scores 0.9 tp, 0.8 tp, 0.7 fp, 0.6 tp, 0.5 fp; 5 labelled doors.
     scores, matched = [0.9, 0.8, 0.7, 0.6, 0.5], [True, True, False, True, False]
     # thresholds: >=0.9 P=1 R=1/5; >=0.8 P=1 R=2/5; >=0.7 P=2/3; >=0.6 P=3/4 R=3/5; all P=3/5
-    assert recall_at_precision(scores, matched, 5, 1.0) == pytest.approx(2 / 5)
-    assert recall_at_precision(scores, matched, 5, 0.75) == pytest.approx(3 / 5)
-    assert recall_at_precision(scores, matched, 5, 0.6) == pytest.approx(3 / 5)
+    assert recall_at_precision(scores, matched, 5, [1.0, 0.75, 0.6, 0.5]) == pytest.approx(
+        [2 / 5, 3 / 5, 3 / 5, 3 / 5]
+    )
     # ties stand or fall together: both at 0.8, one tp one fp -> P 1/2 at that threshold
-    assert recall_at_precision([0.9, 0.8, 0.8], [True, True, False], 4, 0.9) == pytest.approx(1 / 4)
-    assert recall_at_precision([1.0, 1.0], [False, False], 3, 0.5) == 0.0
+    assert recall_at_precision([0.9, 0.8, 0.8], [True, True, False], 4, [0.9]) == [1 / 4]
+    assert recall_at_precision([1.0, 1.0], [False, False], 3, [0.5]) == [0.0]
 
 
 def test_objective_names() -> None:

@@ -68,16 +68,19 @@ def f1_score(tp: float, fp: float, fn: float) -> float:
 
 
 def recall_at_precision(
-    scores: Sequence[float], matched: Sequence[bool], positives: int, floor: float
-) -> float:
-    """Largest recall (over ``positives`` labelled doors) among score thresholds whose
-    precision reaches ``floor``; detections with equal scores stand or fall together."""
+    scores: Sequence[float], matched: Sequence[bool], positives: int, floors: Sequence[float]
+) -> list[float]:
+    """For each precision floor, the largest recall (over ``positives`` labelled doors) among
+    score thresholds whose precision reaches it; equal scores stand or fall together."""
     n_tp = int(np.sum(matched))
     if not positives or not n_tp:
-        return 0.0
+        return [0.0 for _ in floors]
     prec, rec, _ = precision_recall_curve(np.asarray(matched, bool), np.asarray(scores, float))
-    ok = prec >= floor
-    return float(np.max(rec[ok]) * n_tp / positives) if ok.any() else 0.0
+    out = []
+    for floor in floors:
+        ok = prec >= floor
+        out.append(float(np.max(rec[ok]) * n_tp / positives) if ok.any() else 0.0)
+    return out
 
 
 def _detections(
@@ -145,8 +148,8 @@ def detection_figures(
         "f1": f1_score(tp, fp, fn),
         "frames_evaluated": float(evaluated),
     }
-    for floor in floors:
-        figures[f"recall@p{floor:g}"] = recall_at_precision(scores, matched, tp + fn, floor)
+    at_floors = recall_at_precision(scores, matched, tp + fn, floors)
+    figures |= {f"recall@p{f:g}": r for f, r in zip(floors, at_floors, strict=True)}
     return figures, per_frame
 
 
@@ -519,7 +522,8 @@ def sections(result: TuneResult) -> list[Section]:
         f"{', '.join(result.space.names)}: {len(train) - int(train.paper_default.sum())} "
         f"configurations on {result.execution}.",
         f"Best on the training frames: {result.best_hash} with {best_train:.3f}; the paper "
-        f"defaults give {paper_train:.3f}." if best_train is not None and paper_train is not None
+        f"defaults give {paper_train:.3f}."
+        if best_train is not None and paper_train is not None
         else "",
     ]
     if held is not None and result.best_hash in held.index and paper_hash in held.index:
