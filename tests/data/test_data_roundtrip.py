@@ -209,3 +209,16 @@ def test_recording_pickles_small_for_workers(tmp_path: Path) -> None:
     assert [f.stamp_ns for f in clone.frames([4, 20])] == [
         written.frames[i].stamp_ns for i in (4, 20)
     ]
+
+
+def test_grey_and_alpha_images(tmp_path: Path) -> None:
+    """Grey frames stay grey (as stored); a PNG with alpha comes back as BGR."""
+    grey = make_frame(3).image[:, :, 1].copy()
+    bgra = np.dstack([make_frame(4).image, np.full((64, 64), 200, np.uint8)])
+    path = tmp_path / "g.mcap"
+    with RecordingWriter(path, OmniCamera.fitted(64), {}, image_format="png") as w:
+        w.write_image(1, grey)
+        w.write_image(2, bgra)
+    a, b = open_recording(path).frames()
+    np.testing.assert_array_equal(a.image, grey)
+    np.testing.assert_array_equal(b.image, bgra[:, :, :3])
