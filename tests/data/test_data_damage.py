@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import random
+import struct
 from collections import Counter
 from pathlib import Path
 
@@ -239,3 +240,17 @@ def test_cut_chunk_messages_are_counted_not_recovered(tmp_path: Path) -> None:
     assert sum(seen.values()) > 0 and seen <= contents and not lost.complete
     assert len(rec) == 0 and list(rec.frames()) == []
     assert any("at least" in line for line in rec.damage.lines())
+
+
+def test_corrupt_summary_is_ignored_and_reported(written: Written, tmp_path: Path) -> None:
+    data = bytearray(written.path.read_bytes())
+    # the footer (MCAP spec): summary_start u64, summary_offset_start u64, crc u32, then magic
+    (summary_start,) = struct.unpack_from("<Q", data, len(data) - 8 - 20)
+    assert summary_start > 0
+    data[summary_start + 20] ^= 0xFF  # inside the summary's first record
+    bad = tmp_path / "summary.mcap"
+    bad.write_bytes(bytes(data))
+    rec = open_recording(bad)
+    assert rec.damage.summary == "corrupt" and rec.damage.damaged and rec.damage.lost == []
+    assert recovered(bad) == Counter(written.counts)  # every chunk is still read
+    assert open_recording(bad, verify=False).damage.summary == "corrupt"  # never trusted
