@@ -14,6 +14,7 @@ from bayes_scenes import DOOR_HALF, DOORS, WALL_Y, bearings_of, corridor, scan_f
 
 from doorbench.bayes.experiment import (
     decision_figures,
+    readings_table,
     run_experiment,
     sections,
     truth_from_labels,
@@ -121,6 +122,12 @@ def test_door_that_opens_becomes_a_door_and_the_other_stays_possible() -> None:
     assert cov.n - cov.k == 3  # A (pass 1) and B (both passes) left "possible door"
     curve = result.threshold_curve()
     assert curve["coverage"].iloc[-1] == 1.0 and curve["coverage"].is_monotonic_increasing
+    # eq. (1) read both ways: the product leaves the three closed-door views at p = 0.37
+    # (< 0.5); the mean of the five p(door|f) puts them at (1/1.8+.6+.91+.03+.5)/5 = 0.52
+    readings = readings_table(a, params).set_index("eq. (1) read as")
+    n = len(a)
+    assert readings.loc["product (used)", "accuracy (p >= 0.5)"].endswith(f"({n - 3}/{n})")
+    assert readings.loc["mean", "accuracy (p >= 0.5)"].endswith(f"({n}/{n})")
     secs = sections(result)
     assert all(isinstance(s, Section) for s in secs)
     assert any(

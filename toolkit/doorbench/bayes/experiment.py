@@ -13,12 +13,14 @@ The result holds tidy tables; :func:`sections` turns it into the report's sectio
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 import pandas as pd
+from sklearn.metrics import log_loss
 from tqdm import tqdm
 
 from doorbench.bayes import figures
@@ -35,8 +37,8 @@ from doorbench.bayes.areas import (
     wrap,
 )
 from doorbench.bayes.features import depth_sign, detect_knob, pass_features
-from doorbench.bayes.fit import compare_with_paper
-from doorbench.bayes.network import FEATURE_NAMES, classify, decide
+from doorbench.bayes.fit import P_CLIP, compare_with_paper
+from doorbench.bayes.network import FEATURE_NAMES, classify, combine, decide, entropy
 from doorbench.bayes.params import BayesParams
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
@@ -506,6 +508,36 @@ def _readings(params: BayesParams) -> tuple[str, ...]:
     )
 
 
+def readings_table(areas: pd.DataFrame, params: BayesParams) -> pd.DataFrame:
+    """Eq. (1) read as the product (naive Bayes) and as the mean of the five p(door | f),
+    scored on the labelled areas from their stored per-feature p(door | f)."""
+    t = areas[areas["truth"].isin(["door", "wall"])]
+    if t.empty:
+        return pd.DataFrame()
+    q = t[[f"p_{name}" for name in FEATURE_NAMES]].to_numpy(float)
+    door = (t["truth"] == "door").to_numpy()
+    rows = []
+    for reading in ("product", "mean"):
+        rp = dataclasses.replace(params, combination=reading)
+        p = np.array([combine(row, rp) for row in q])
+        h = entropy(p, params.entropy_base)
+        d = decide(p, h, params.entropy_threshold)
+        sure = d != "possible door"
+        correct = int(((d == "door") == door)[sure].sum())
+        rows.append(
+            {
+                "eq. (1) read as": reading + (" (used)" if reading == params.combination else ""),
+                "accuracy (p >= 0.5)": str(Rate(int(((p >= 0.5) == door).sum()), len(p))),
+                f"accuracy at H <= {params.entropy_threshold:g}": str(
+                    Rate(correct, int(sure.sum()))
+                ),
+                "coverage": str(Rate(int(sure.sum()), len(p))),
+                "log loss": log_loss(door, np.clip(p, P_CLIP, 1 - P_CLIP), labels=[False, True]),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
 def _feature_agreement(areas: pd.DataFrame, params: BayesParams) -> pd.DataFrame:
     t = areas[areas["truth"] != ""]
     if t.empty:
@@ -653,6 +685,19 @@ def sections(result: BayesResult) -> list[Section]:
             tables=(Table(_rounded(at), "Accuracy and coverage at a few thresholds"),),
         )
     )
+    readings = readings_table(result.areas, p)
+    if not readings.empty:
+        subs.append(
+            Section(
+                "bayes-readings",
+                "Eq. (1): the product reading against the mean reading",
+                paragraphs=(
+                    "The same areas and per-feature p(door | f), combined both ways. The mean "
+                    "of five probabilities rarely leaves the middle, so its entropy stays high.",
+                ),
+                tables=(Table(_rounded(readings), "Both readings on the labelled areas"),),
+            )
+        )
     agreement = _feature_agreement(result.areas, p)
     if not agreement.empty:
         subs.append(
