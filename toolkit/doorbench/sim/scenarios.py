@@ -35,7 +35,7 @@ class ScenarioParams:
     frame_period: float = 0.1  # s: shortest time between frames (10 Hz camera)
     margin: float = 0.7  # m kept from the corridor's end walls
     first_seen: float = 3.0  # m: approaches start where doors are first seen (Posada §3.2)
-    creep: float = 0.45  # m driven towards the door after the turn (start of the traversal)
+    creep: float = 0.55  # m driven towards the door after the turn (start of the traversal)
     wobble: float = 0.03  # m: lateral deviation from the midline (path following error)
     gap: float = 2.0  # s between runs
 
@@ -103,7 +103,7 @@ def approach_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioPar
     ]
     per = max(6, n // len(doors))
     n_turn = max(2, round(per * 0.25))
-    n_creep = max(1, round(per * 0.15))
+    n_creep = max(1, round(per * 0.2))
     n_drive = max(2, per - n_turn - n_creep)
     runs = []
     for i, door in enumerate(doors):

@@ -2,7 +2,23 @@
 # doors on both sides: 790/890 mm standard doors and narrower assist doors (Lee §2, §4.3),
 # double doors, varied recess and case contrast, some single-edged cases, and distractors of
 # every class Posada §4 names (pillars, cabinets, shelves, frames; people in front of doors).
-# Posts are ordered by x; colours are "#rrggbb".
+#
+# Schema (doorbench.sim.world; lengths m, angles deg, colours "#rrggbb"; every field optional
+# except ids; a bad field fails with "<file>: doors[3].width: expected ..."):
+#   corridor: length, width, height            the corridor runs along +x from x = 0
+#   surfaces: wall floor ceiling room_wall room_floor (colours), floor_tile, ceiling_tile,
+#             wall_texture (noise amplitude), floor_gloss (lamp reflections)
+#   lighting: ambient, lamp_spacing, falloff, gradient (dimmer towards the end), room,
+#             lamps: [{x, y, length, width, intensity}]  (default: a row every lamp_spacing)
+#   doors:    id, side (left = +y | right), x (centre), width (clear opening), height (lintel),
+#             case_width, post_edges [double|single, double|single] (posts ordered by x),
+#             lintel_edges, recess, state (closed|open|ajar), open_angle, hinge (start|end),
+#             leaves (1|2), knob (lever|round|none), knob_height, leaf_colour, case_colour,
+#             room_depth
+#   distractors: id, cls (pillar|cabinet|shelf|picture|poster|window|person), side
+#             (left|right; start|end for pictures/posters/windows), x (along the wall), y
+#             (people), width, depth, height, z0 (bottom of wall-mounted ones), colour, facing
+#   two_pass_open: door ids opened for the second pass of the two-pass scenario (Lee §4.3)
 name: office
 corridor: {length: 28.0, width: 2.0, height: 2.7}
 surfaces: {wall: "#dcd6ca", floor: "#8d8a83", ceiling: "#e8e8e4", room_wall: "#b8ad99",
