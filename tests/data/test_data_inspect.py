@@ -14,6 +14,7 @@ from data_recordings import labels_for, write_recording
 from mcap.writer import Writer
 from rosbags.typesys import Stores, get_typestore
 
+from doorbench.camera import OmniCamera
 from doorbench.commands import inspect as inspect_command
 from doorbench.data.contact_sheet import contact_sheet
 from doorbench.data.inspect import inspect
@@ -203,3 +204,31 @@ def test_external_labels_that_match_no_image_are_reported(tmp_path: Path) -> Non
     report = inspect(open_recording(written.path, labels=labels))
     assert report.unmatched_labels == 1
     assert report.labels.frames == 2 and report.labels.source == "external JSON Lines"
+
+
+def test_contact_sheet_draws_labels_where_they_are(tmp_path: Path) -> None:
+    """On a black frame, a door's post is drawn green along its segment; a door with no
+    visible pattern is not drawn; a near distractor is drawn red on the horizon circle."""
+    from doorbench.data.contact_sheet import GREEN, RED, draw_frame
+    from doorbench.records import DistractorLabel, DoorLabel, Frame, FrameLabels, Segment
+
+    camera = OmniCamera.fitted(64)
+    seen = DoorLabel(
+        "d1",
+        (0.0, 0.5),
+        post_segment=(Segment(10, 10, 10, 50), Segment(54, 10, 54, 50)),
+        lintel_segment=Segment(10, 10, 54, 10),
+        pattern="d",
+    )
+    hidden = DoorLabel(
+        "d2", (2.0, 2.5), post_segment=(Segment(30, 40, 30, 60), Segment()), pattern=""
+    )
+    near = DistractorLabel("p", "person", (-2.0, -1.5), distance=1.0)
+    labels = FrameLabels(doors=(seen, hidden), distractors=(near,))
+    frame = Frame(0, 0, np.zeros((64, 64, 3), np.uint8), labels=labels)
+    tile = draw_frame(frame, camera, 128)  # scale 2
+    assert tuple(tile[60, 20]) == GREEN  # post 0 runs from (10,10) to (10,50) -> x 20, y 20..100
+    assert tuple(tile[110, 60]) == (0, 0, 0)  # the undetectable door is not drawn
+    u, v = camera.pixel_of(-1.75, 0.0) * 2
+    patch = tile[int(v) - 2 : int(v) + 3, int(u) - 2 : int(u) + 3].reshape(-1, 3)
+    assert any(tuple(p) == RED for p in patch)
