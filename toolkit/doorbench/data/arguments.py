@@ -23,6 +23,13 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="max time between an image and its odometry/scan/ground truth (default 0.05 s)",
     )
+    parser.add_argument(
+        "--max-delay",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="how late a message may be logged after its header stamp (default 1 s)",
+    )
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
     for f in fields(Topics):
         group.add_argument(
