@@ -1,32 +1,12 @@
-"""Small worlds built by the tests: geometry known by construction."""
+"""Fixtures of the simulator tests (helpers live in sim_worlds.py: conftest modules of other
+test folders would clash with an import of this one)."""
 
 import pytest
+from sim_worlds import flush_door as _flush_door
 
-from doorbench.sim.world import Corridor, Distractor, Door, World
-
-
-def corridor_world(
-    doors: tuple[Door, ...] = (), distractors: tuple[Distractor, ...] = (), length: float = 10.0
-) -> World:
-    return World(
-        name="test",
-        corridor=Corridor(length=length, width=2.0, height=2.7),
-        doors=doors,
-        distractors=distractors,
-    )
+from doorbench.sim.world import Door
 
 
 @pytest.fixture
 def flush_door() -> Door:
-    """A flush door (no architrave, no recess): its posts are exactly the opening's edges."""
-    return Door(
-        id="F",
-        side="left",
-        x=4.0,
-        width=0.9,
-        post_edges=("single", "single"),
-        lintel_edges="single",
-        recess=0.0,
-        case_colour="#303030",
-        leaf_colour="#303030",
-    )
+    return _flush_door()

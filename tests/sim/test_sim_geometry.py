@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import corridor_world
+from sim_worlds import corridor_world
 
 from doorbench.camera import OmniCamera
 from doorbench.records import Pose2D

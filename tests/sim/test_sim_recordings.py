@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import corridor_world
+from sim_worlds import corridor_world
 
 from doorbench.camera import OmniCamera
 from doorbench.data.reader import open_recording

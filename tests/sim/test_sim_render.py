@@ -4,7 +4,7 @@ gradients, and what the labels call occluded is hidden in the image."""
 import cv2
 import numpy as np
 import pytest
-from conftest import corridor_world
+from sim_worlds import corridor_world
 
 from doorbench.camera import OmniCamera
 from doorbench.records import Pose2D
