@@ -13,8 +13,10 @@ from data_recordings import PERIOD_NS, Written, labels_for, make_frame, write_re
 from rosbags.highlevel import AnyReader
 
 from doorbench.camera import OmniCamera
+from doorbench.data import messages as m
 from doorbench.data.jsonl import read_labels, write_labels
 from doorbench.data.reader import open_recording
+from doorbench.data.topics import ODOM_TYPE
 from doorbench.data.writer import RecordingWriter
 from doorbench.records import Detection, Odometry, Pose2D, Segment, WallArea, WallAreas
 
@@ -222,3 +224,20 @@ def test_grey_and_alpha_images(tmp_path: Path) -> None:
     a, b = open_recording(path).frames()
     np.testing.assert_array_equal(a.image, grey)
     np.testing.assert_array_equal(b.image, bgra[:, :, :3])
+
+
+def test_late_logged_side_message_is_paired_by_its_stamp(tmp_path: Path) -> None:
+    """Odometry stamped 10 ms after the image but logged 0.5 s later (as a real bag may log
+    it): paired within the default 1 s logging delay, missed when no delay is allowed."""
+    path = tmp_path / "late.mcap"
+    t0 = 1_000_000_000
+    with RecordingWriter(path, OmniCamera.fitted(64), {}, image_format="png") as w:
+        w.write_image(t0, make_frame(0).image)
+        w.write_image(t0 + PERIOD_NS, make_frame(1).image)
+        late = m.odometry_msg(Odometry(t0 + 10_000_000, Pose2D(7, 0, 0)))
+        w.write_message(w.topics.odom, ODOM_TYPE, t0 + 500_000_000, late)
+        w.write_image(t0 + 6 * PERIOD_NS, make_frame(2).image)
+    first = next(iter(open_recording(path).frames()))
+    assert first.odom is not None and first.odom.pose.x == 7
+    strict = next(iter(open_recording(path, max_delay_s=0.0).frames()))
+    assert strict.odom is None and strict.flags == ("no-odom-within-tolerance",)
