@@ -13,6 +13,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from doorbench.data.reader import Recording
+from doorbench.errors import DoorbenchError
 from doorbench.records import DOOR_STATES, PATTERNS
 
 GAPS_SHOWN = 3
@@ -106,8 +107,8 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
     """Describe ``recording``; ``decode`` also decodes every frame to find bad images."""
     timings = _timings(recording)
     labels = label_stats(recording)
-    stamps = {f.stamp_ns for f in recording.frames()} if decode else set()
-    frames_read = len(stamps)
+    read = [f.stamp_ns for f in recording.frames()] if decode else []
+    stamps, frames_read = set(read), len(read)
     external = recording.external_labels
     unmatched = len(set(external) - stamps) if external is not None and decode else None
     try:
@@ -115,7 +116,7 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
         camera = (
             f"{cam.width}x{cam.height} unified (Mei) model, xi={cam.xi:g}, radius {cam.radius:g} px"
         )
-    except Exception as exc:  # a missing or bad camera record is reported, not fatal here
+    except (DoorbenchError, TypeError, ValueError) as exc:  # reported here, not fatal
         camera = f"none ({exc})"
     return Inspection(
         path=str(recording.path),
