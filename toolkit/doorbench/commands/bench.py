@@ -19,7 +19,7 @@ example:
   doorbench bench data/default.mcap --only detect
 """
 
-PARTS = ("sim", "detect", "evaluate", "tune")
+PARTS = ("data", "sim", "detect", "evaluate", "tune")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
