@@ -136,6 +136,8 @@ def _transitions(code: int) -> int:
 
 THIN_LUT_1 = np.array([_thin_deletes(c, True) for c in range(512)], dtype=np.uint8)
 THIN_LUT_2 = np.array([_thin_deletes(c, False) for c in range(512)], dtype=np.uint8)
+
+
 def _bridges(code: int) -> bool:
     """bwmorph 'bridge': a background pixel is set when its neighbours form unconnected
     groups, except for two lone corners on one side (the side's middle pixel bridges them)."""
@@ -375,19 +377,15 @@ def _clean(
 
 
 @njit(cache=True)
-def _pixels(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _pixels(img: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     h, w = img.shape
-    n = 0
-    for y in range(h):
-        for x in range(w):
-            if img[y, x]:
-                n += 1
     ys = np.empty(n, dtype=np.int32)
     xs = np.empty(n, dtype=np.int32)
     k = 0
     for y in range(h):
+        row = img[y]
         for x in range(w):
-            if img[y, x]:
+            if row[x]:
                 ys[k] = y
                 xs[k] = x
                 k += 1
@@ -395,8 +393,9 @@ def _pixels(img: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(rows, columns) int32 of the nonzero pixels, in raster order."""
-    return _pixels(np.ascontiguousarray(binary))
+    """(rows, columns) int32 of the nonzero pixels of a uint8 image, in raster order."""
+    img = np.ascontiguousarray(binary, dtype=np.uint8)
+    return _pixels(img, cv2.countNonZero(img))
 
 
 @lru_cache(maxsize=8)

@@ -18,12 +18,11 @@ are chosen for the default rig and marked so.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.extractors import split_segments
@@ -77,7 +76,7 @@ class Line:
 
     @property
     def length(self) -> float:
-        return float(np.hypot(self.p1[0] - self.p0[0], self.p1[1] - self.p0[1]))
+        return math.hypot(self.p1[0] - self.p0[0], self.p1[1] - self.p0[1])
 
 
 @dataclass(frozen=True)
@@ -100,8 +99,8 @@ def radial_angle(segments: np.ndarray, camera: OmniCamera) -> np.ndarray:
     """Angle (deg, 0-90) between each segment and the radial line through its midpoint."""
     d = segments[:, 2:] - segments[:, :2]
     mid = 0.5 * (segments[:, 2:] + segments[:, :2]) - (camera.cx, camera.cy)
-    dot = np.abs(np.einsum("ij,ij->i", d, mid))
-    norm = np.linalg.norm(d, axis=1) * np.linalg.norm(mid, axis=1)
+    dot = np.abs(d[:, 0] * mid[:, 0] + d[:, 1] * mid[:, 1])
+    norm = np.hypot(d[:, 0], d[:, 1]) * np.hypot(mid[:, 0], mid[:, 1])
     with np.errstate(invalid="ignore", divide="ignore"):
         cos = np.where(norm > 0, dot / norm, 1.0)
     return np.rad2deg(np.arccos(np.clip(cos, 0.0, 1.0)))
@@ -131,7 +130,7 @@ def _pt(p: np.ndarray) -> tuple[float, float]:
 
 def _unit(segments: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     d = segments[:, 2:] - segments[:, :2]
-    length = np.linalg.norm(d, axis=1)
+    length = np.hypot(d[:, 0], d[:, 1])
     return d / np.maximum(length, 1e-12)[:, None], length
 
 
@@ -140,7 +139,7 @@ def _line_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
     u, _ = _unit(segments)
     nrm = np.stack([-u[:, 1], u[:, 0]], axis=1)
     rel = points[None, :, :, :] - segments[:, None, None, :2]
-    return np.abs(np.einsum("ijkc,ic->ijk", rel, nrm))
+    return np.abs(rel[..., 0] * nrm[:, None, None, 0] + rel[..., 1] * nrm[:, None, None, 1])
 
 
 def _angle_between(u: np.ndarray) -> np.ndarray:
@@ -157,11 +156,13 @@ def merge_verticals(
         return []
     u, length = _unit(vert)
     ends = vert.reshape(n, 2, 2)
-    off = _line_distance(ends, vert).max(axis=2)  # [i, j]: j's ends from line i
+    dist = _line_distance(ends, vert)  # [i, j, k]: end k of j from line i
+    off = np.maximum(dist[..., 0], dist[..., 1])  # (a reduction over a 2-axis is slow)
     offset = np.minimum(off, off.T)
     # extent of j along i's direction, relative to i's top end: the gap between i and j
-    s = np.einsum("ijkc,ic->ijk", ends[None, :, :, :] - vert[:, None, None, :2], u)
-    s_lo, s_hi = s.min(axis=2), s.max(axis=2)
+    rel = ends[None, :, :, :] - vert[:, None, None, :2]
+    s = rel[..., 0] * u[:, None, None, 0] + rel[..., 1] * u[:, None, None, 1]
+    s_lo, s_hi = np.minimum(s[..., 0], s[..., 1]), np.maximum(s[..., 0], s[..., 1])
     gap = np.maximum(s_lo - length[:, None], -s_hi)
     gap = np.maximum(gap, gap.T)
     ok = (
@@ -169,17 +170,42 @@ def merge_verticals(
         & (offset <= params.merge_offset)
         & (gap <= params.merge_gap_ratio * (length[:, None] + length[None, :]))
     )
-    count, label = connected_components(csr_matrix(ok), directed=False)
+    np.fill_diagonal(ok, False)
+    group = _components(n, *np.nonzero(np.triu(ok)))
+    rows = vert.tolist()
     out = []
-    for g in range(count):
-        idx = np.flatnonzero(label == g)
+    for idx in group:
+        mem = tuple(sorted(m for i in idx for m in members[i]))
+        if len(idx) == 1:  # most verticals merge with nothing: already oriented
+            r = rows[idx[0]]
+            out.append(Line((r[0], r[1]), (r[2], r[3]), "vertical", False, mem))
+            continue
         pts = ends[idx].reshape(-1, 2)
         rr = _radius(pts, camera)
         top, bottom = (rr.argmin(), rr.argmax()) if camera.centre_up else (rr.argmax(), rr.argmin())
-        mem = tuple(sorted(m for i in idx for m in members[i]))
         out.append(Line(_pt(pts[top]), _pt(pts[bottom]), "vertical", False, mem))
     out.sort(key=lambda line: line.members)
     return out
+
+
+def _components(n: int, ii: np.ndarray, jj: np.ndarray) -> list[list[int]]:
+    """Connected groups of 0..n-1 joined by the pairs (ii, jj) (union-find; pairs are few)."""
+    parent = list(range(n))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
+        ri, rj = root(i), root(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
+    groups: dict[int, list[int]] = {}
+    for i in range(n):
+        groups.setdefault(root(i), []).append(i)
+    return list(groups.values())
 
 
 def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
@@ -193,8 +219,10 @@ def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
     dist = _line_distance(mids[:, None, :], seg)[:, :, 0]
     sep = 0.5 * (dist + dist.T)
     # overlap along line i of the projections of i and j
-    s0 = np.einsum("ijc,ic->ij", seg[None, :, :2] - seg[:, None, :2], u)
-    s1 = np.einsum("ijc,ic->ij", seg[None, :, 2:] - seg[:, None, :2], u)
+    r0 = seg[None, :, :2] - seg[:, None, :2]
+    r1 = seg[None, :, 2:] - seg[:, None, :2]
+    s0 = r0[..., 0] * u[:, None, 0] + r0[..., 1] * u[:, None, 1]
+    s1 = r1[..., 0] * u[:, None, 0] + r1[..., 1] * u[:, None, 1]
     overlap = np.minimum(np.maximum(s0, s1), length[:, None]) - np.maximum(np.minimum(s0, s1), 0)
     shorter = np.minimum(length[:, None], length[None, :])
     lo, hi = params.double_distance
@@ -225,7 +253,7 @@ def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
 
 def select_lintels(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> np.ndarray:
     """Mask of horizontal segments in the lintel band with a lintel's length (Posada §2.2)."""
-    length = np.linalg.norm(seg[:, 2:] - seg[:, :2], axis=1) / camera.radius
+    length = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) / camera.radius
     mid = 0.5 * (seg[:, :2] + seg[:, 2:])
     keep = (length >= params.lintel_length[0]) & (length <= params.lintel_length[1])
     if params.lintel_band == "radius":
@@ -238,7 +266,7 @@ def select_lintels(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> n
 def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[np.ndarray, ...]:
     """(angle to radial, vertical indices, horizontal indices) of segments long enough."""
     angle = radial_angle(seg, camera)
-    long_enough = np.linalg.norm(seg[:, 2:] - seg[:, :2], axis=1) >= params.min_length
+    long_enough = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) >= params.min_length
     vertical = np.flatnonzero(long_enough & (angle <= params.vertical_max_deg))
     horizontal = np.flatnonzero(long_enough & (angle >= params.horizontal_min_deg))
     return angle, vertical, horizontal

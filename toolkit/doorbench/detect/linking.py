@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from doorbench.detect.edges import END_LUT, JUNCTION_LUT, _code
+from doorbench.detect.edges import END_LUT, JUNCTION_LUT, _code, pixels
 
 # neighbour offsets: the four 4-neighbours first, then the diagonals
 _DY = np.array([0, -1, 0, 1, -1, -1, 1, 1], dtype=np.int32)
@@ -67,9 +67,8 @@ def _trace(img, kind, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type
 
 
 @njit(cache=True)
-def _link(img, end_lut, junction_lut):  # type: ignore[no-untyped-def]
+def _link(img, ys, xs, end_lut, junction_lut):  # type: ignore[no-untyped-def]
     h, w = img.shape
-    ys, xs = np.nonzero(img)
     n = ys.size
     kind = np.zeros((h, w), dtype=np.uint8)  # 1 end, 2 junction
     for i in range(n):
@@ -143,7 +142,7 @@ class Contours:
 def link_contours(binary: np.ndarray) -> Contours:
     """Link the edge pixels of a binary image (nonzero = edge) into chains."""
     img = np.pad((binary > 0).astype(np.uint8), 1)
-    out_y, out_x, starts = _link(img, END_LUT, JUNCTION_LUT)
+    out_y, out_x, starts = _link(img, *pixels(img), END_LUT, JUNCTION_LUT)
     pts = np.stack([out_x, out_y], axis=1).astype(np.float64) - 1.0
     return Contours(pts, starts)
 

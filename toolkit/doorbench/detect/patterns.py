@@ -133,30 +133,43 @@ class _Candidates:
         p0 = np.array([lines[i].p0 for i in self.v]).reshape(-1, 2)
         p1 = np.array([lines[i].p1 for i in self.v]).reshape(-1, 2)
         self.v_top = p0
+        self.v_plane = self.on_door_plane(p0)
         self.v_bearing = camera.bearing(0.5 * (p0 + p1)) if len(p0) else np.zeros(0)
         self.v_top_r = np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius
         self.v_double = np.array([lines[i].double for i in self.v], dtype=bool)
         ends = np.array([[lines[i].p0, lines[i].p1] for i in self.h]).reshape(-1, 2, 2)
         self.h_ends = ends
+        self.h_plane = self.on_door_plane(ends)
         self.h_bearing = camera.bearing(ends) if len(ends) else np.zeros((0, 2))
         self.h_double = np.array([lines[i].double for i in self.h], dtype=bool)
+        self._corner: np.ndarray | None = None
 
-    def width_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Do corners at pixels a and b (..., 2) make a door of a plausible width?"""
+    def on_door_plane(self, uv: np.ndarray) -> np.ndarray:
+        """Floor-plane position (..., 2) of the point at door height seen at pixels ``uv``;
+        NaN where the ray does not rise to it."""
         cam, p = self.camera, self.params
-        ra, rb = cam.pixel_to_ray(a), cam.pixel_to_ray(b)
+        ray = cam.pixel_to_ray(uv)
         rise = p.door_height_m - cam.mount_height_m
         with np.errstate(divide="ignore", invalid="ignore"):
-            pa = ra[..., :2] * (rise / ra[..., 2:3])
-            pb = rb[..., :2] * (rise / rb[..., 2:3])
-            w = np.linalg.norm(pa - pb, axis=-1)
-            up = (ra[..., 2] * rise > 0) & (rb[..., 2] * rise > 0)
-        return up & (w >= p.door_width_m[0]) & (w <= p.door_width_m[1])
+            xy = ray[..., :2] * (rise / ray[..., 2:3])
+        xy[~(ray[..., 2] * rise > 0)] = np.nan
+        return xy
+
+    def width_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Do top corners at door-plane positions a and b (..., 2) make a plausible door?"""
+        lo, hi = self.params.door_width_m
+        with np.errstate(invalid="ignore"):
+            w = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+            return (w >= lo) & (w <= hi)
 
     def corner_error(self, h: int | np.integer, end: int) -> np.ndarray:
-        """(n_posts,) error of every post against end ``end`` of lintel ``h``, in tolerances."""
-        d = np.linalg.norm(self.v_top - self.h_ends[h, end], axis=1)
-        return d / (self.params.corner_distance * self.camera.radius)
+        """(n_posts,) distance of every post's top to end ``end`` of lintel ``h``, in units
+        of the tolerance (computed once for all lintels)."""
+        if self._corner is None:
+            d = self.v_top[None, None, :, :] - self.h_ends[:, :, None, :]
+            tol = self.params.corner_distance * self.camera.radius
+            self._corner = np.hypot(d[..., 0], d[..., 1]) / tol
+        return self._corner[h, end]
 
 
 def _detection(
@@ -202,13 +215,13 @@ def _with_lintel(
             for a in near[0]:
                 for b in near[1]:
                     slots_ok = (fits[0][a] and fits[1][b]) or (fits[1][a] and fits[0][b])
-                    if a != b and slots_ok and c.width_ok(c.v_top[a], c.v_top[b]):
+                    if a != b and slots_ok and c.width_ok(c.v_plane[a], c.v_plane[b]):
                         out.append((0.5 * (err[0][a] + err[1][b]), int(h), int(a), int(b)))
         else:
             for end in (0, 1):
-                other = c.h_ends[h, 1 - end]
+                other = c.h_plane[h, 1 - end]
                 for a in near[end]:
-                    if c.width_ok(c.v_top[a], other):
+                    if c.width_ok(c.v_plane[a], other):
                         posts = (int(a), -1) if end == 0 else (-1, int(a))
                         out.append((float(err[end][a]), int(h), *posts))
     return out
@@ -226,7 +239,7 @@ def _posts_only(spec: PatternSpec, c: _Candidates, free_v: np.ndarray) -> list[t
     a, b = np.meshgrid(idx, idx, indexing="ij")
     span = _wrap(c.v_bearing[b] - c.v_bearing[a])
     slots = (fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b])
-    pair = (span > 0) & slots & c.width_ok(c.v_top[a], c.v_top[b])
+    pair = (span > 0) & slots & c.width_ok(c.v_plane[a], c.v_plane[b])
     # residual: the angular span, so that neighbouring posts pair first (in [0, 1))
     return [
         (float(span[i, j] / np.pi), -1, int(a[i, j]), int(b[i, j]))
