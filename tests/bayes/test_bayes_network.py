@@ -8,13 +8,13 @@ import math
 import pytest
 
 from doorbench.bayes.network import Features, classify, entropy
-from doorbench.bayes.params import BayesParams, Tables, paper_tables
+from doorbench.bayes.params import BayesParams, Tables
 from doorbench.errors import DoorbenchError
 from doorbench.params import from_mapping, to_mapping
 
 
 def test_tables_yaml_holds_the_papers_numbers() -> None:
-    t = paper_tables()  # typed from the paper by hand, Tables 2-6
+    t = Tables()  # typed from the paper by hand, Tables 2-6 (defaults come from tables.yaml)
     assert (t.width_mean_mm, t.width_sd_mm, t.width_divisor) == (840.0, 127.4, 1.8)
     assert (t.frames_2, t.frames_1, t.frames_0) == (0.6, 0.5, 0.4)
     assert (t.depth_plus, t.depth_zero, t.depth_minus) == (0.5, 0.04, 0.91)
@@ -56,7 +56,7 @@ def test_width_far_off_gives_p_zero_and_zero_entropy() -> None:
 
 def test_maximum_entropy_is_one_bit_and_undecided() -> None:
     half = dataclasses.replace(
-        paper_tables(),
+        Tables(),
         width_divisor=2.0,
         frames_2=0.5,
         depth_minus=0.5,
@@ -95,11 +95,13 @@ def test_prior_and_mean_readings_by_hand() -> None:
 
 
 def test_bad_values_name_the_key() -> None:
-    data = to_mapping(paper_tables())
+    data = to_mapping(Tables())
     data["knob_exist"] = 1.5
     with pytest.raises(DoorbenchError, match="knob_exist"):
         from_mapping(Tables, data, "tables")
     with pytest.raises(DoorbenchError, match="DF"):
         Features(840.0, 3, "-", True, True)
+    partial = from_mapping(BayesParams, {"tables": {"knob_exist": 0.7}})  # the rest as printed
+    assert (partial.tables.knob_exist, partial.tables.depth_minus) == (0.7, 0.91)
     with pytest.raises(DoorbenchError, match="entropy_base"):
         from_mapping(BayesParams, {"entropy_base": 1.0})

@@ -14,31 +14,42 @@ from typing import Literal
 
 import yaml
 
-from doorbench.params import from_mapping
-
 
 def _check_probability(name: str, value: float) -> None:
     if not 0.0 <= value <= 1.0:
         raise ValueError(f"{name} = {value} is not a probability in [0, 1]")
 
 
+def _packaged_tables() -> dict[str, float]:
+    """Lee's Tables 2-6 as printed, from the packaged ``tables.yaml`` (package data)."""
+    text = importlib.resources.files("doorbench.bayes").joinpath("tables.yaml").read_text()
+    return {str(k): float(v) for k, v in yaml.safe_load(text).items()}
+
+
+_PAPER = _packaged_tables()
+
+
 @dataclass(frozen=True)
 class Tables:
-    """p(X_door | feature value) of Lee Tables 2-6; p(X_wall | .) = 1 - p(X_door | .)."""
+    """p(X_door | feature value) of Lee Tables 2-6; p(X_wall | .) = 1 - p(X_door | .).
 
-    width_mean_mm: float  # Table 2 (DW)
-    width_sd_mm: float  # Table 2
-    width_divisor: float  # Table 2: the Gaussian's peak is 1/divisor
-    frames_2: float  # Table 3 (DF)
-    frames_1: float
-    frames_0: float
-    depth_minus: float  # Table 4 (D; its title is printed as Table 5's)
-    depth_zero: float
-    depth_plus: float
-    knob_exist: float  # Table 5 (DK; printed under "The difference of depth")
-    knob_not_exist: float
-    oc_change: float  # Table 6 (OC)
-    oc_no_change: float
+    Defaults are ``tables.yaml``; a user file (or ``bayes.tables`` in a parameter file) may
+    give only the values it changes.
+    """
+
+    width_mean_mm: float = _PAPER["width_mean_mm"]  # Table 2 (DW)
+    width_sd_mm: float = _PAPER["width_sd_mm"]  # Table 2
+    width_divisor: float = _PAPER["width_divisor"]  # Table 2: the Gaussian's peak is 1/divisor
+    frames_2: float = _PAPER["frames_2"]  # Table 3 (DF)
+    frames_1: float = _PAPER["frames_1"]
+    frames_0: float = _PAPER["frames_0"]
+    depth_minus: float = _PAPER["depth_minus"]  # Table 4 (D; its title is printed as Table 5's)
+    depth_zero: float = _PAPER["depth_zero"]
+    depth_plus: float = _PAPER["depth_plus"]
+    knob_exist: float = _PAPER["knob_exist"]  # Table 5 (DK; printed as "difference of depth")
+    knob_not_exist: float = _PAPER["knob_not_exist"]
+    oc_change: float = _PAPER["oc_change"]  # Table 6 (OC)
+    oc_no_change: float = _PAPER["oc_no_change"]
 
     def __post_init__(self) -> None:
         if self.width_sd_mm <= 0:
@@ -60,17 +71,11 @@ class Tables:
             _check_probability(name, getattr(self, name))
 
 
-def paper_tables() -> Tables:
-    """Lee's Tables 2-6 from the packaged ``tables.yaml`` (package data, read-only)."""
-    text = importlib.resources.files("doorbench.bayes").joinpath("tables.yaml").read_text()
-    return from_mapping(Tables, yaml.safe_load(text), "tables")
-
-
 @dataclass(frozen=True)
 class BayesParams:
     """Everything the classifier needs besides the tables (Lee §2-§4)."""
 
-    tables: Tables = field(default_factory=paper_tables)  # Lee Tables 2-6
+    tables: Tables = field(default_factory=Tables)  # Lee Tables 2-6
     # --- eq. (1) and (2) ---------------------------------------------------------------
     # "product": p(X | all) ∝ prior^(1-5) * prod_f p(X | f) (naive Bayes over the five
     # features; the paper's last line of eq. 1 writes p(X|DW) five times). "mean": the
@@ -90,7 +95,7 @@ class BayesParams:
     knob_min_contrast: float = 15.0  # grey levels (scale-normalised); set on the simulator
     knob_vote_fraction: float = 0.3  # DK "exist" if a knob is seen in this share of views
     # --- areas (§2 "we divided the wall into individual areas by vertical lines") ---------
-    vertical_lines: Literal["detector", "truth"] = "detector"  # truth: label endpoints
+    vertical_lines: Literal["detector", "truth"] = "detector"  # truth: the truth areas' ends
     # a double line (Posada §2.2) gives both its lines: the frame between them is Lee's
     # narrow door-frame area; "one": one bearing per double (the detector's vertical_bearings)
     double_lines: Literal["both", "one"] = "both"

@@ -1,7 +1,7 @@
 # Lee et al., "Door detection algorithm of mobile robot in hallway using PC-camera", §4.2,
 # Tables 2-6: p(X_door | feature value). Every table's wall row is 1 - door row, as printed.
-# A user file with the same keys replaces these (doorbench bayes --tables FILE); it must give
-# all of them.
+# A user file with these keys replaces them (doorbench bayes --tables FILE, or bayes.tables in
+# a parameter file); keys it does not give keep the values below.
 
 # Table 2 (DW, width of the area, x in mm): p(door | x) = exp(-1/2 ((x - mean)/sd)^2) / divisor.
 # Peak and spread from the "Korea Standard door width" (doors of 790 or 890 mm, §2).
