@@ -130,4 +130,4 @@ def test_blocks_spread_consecutive_frames() -> None:
     assert blocks(100, n=40, block=20) == tuple(range(20)) + tuple(range(80, 100))
     assert blocks(50, n=60) is None
     idx = blocks(1000)
-    assert idx is not None and len(idx) == 120 and idx[0] == 0 and idx[-1] == 999
+    assert idx is not None and len(idx) == 30 and idx[0] == 0 and idx[-1] == 999

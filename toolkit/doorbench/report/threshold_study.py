@@ -3,11 +3,13 @@
 ``make tune`` sweeps every threshold on all frames and stores each configuration's figures in
 ``reports/tune/results.jsonl``. The eval report reads them from there when that store holds
 every configuration for this very recording (same file: size and modification time are part
-of the key), which costs nothing. Otherwise it runs a reduced sweep: the same thresholds and
-values on :data:`REDUCED_FRAMES` frames, in blocks of :data:`BLOCK` consecutive frames spread
-over the recording (blocks, so the tracker still sees sequences), and says so in the
-section. The reduced results go to the same store, so the next eval of the same recording
-reads them too.
+of the key), which costs nothing. Otherwise, to stay within the evaluation's time budget, it
+runs a reduced sweep of the detector's and the tracker's thresholds (same values) on
+:data:`REDUCED_FRAMES` frames in blocks of :data:`BLOCK` consecutive frames spread over the
+recording (blocks, so the tracker still sees sequences), and says so in the section. Lee's
+thresholds are left to ``make tune``: the classifier needs whole passes along the wall, not
+blocks of frames. The reduced results go to the same store, so the next eval of the same
+recording reads them too.
 """
 
 from __future__ import annotations
@@ -16,15 +18,15 @@ from pathlib import Path
 from typing import Any
 
 from doorbench.data.sweep_store import JsonlStore, RecordingFrames
-from doorbench.evaluate.papers_choices import pending, plan, run_papers_choices
+from doorbench.evaluate.papers_choices import PAPERS_CHOICES, pending, plan, run_papers_choices
 from doorbench.evaluate.papers_choices import sections as choices_sections
 from doorbench.evaluate.sweep import Execution
 from doorbench.report.section import Section
 
 TUNE_DIR = Path("reports/tune")  # where `make tune` writes (relative to the working folder)
 STORE = "results.jsonl"
-REDUCED_FRAMES = 120
-BLOCK = 20
+REDUCED_FRAMES = 30
+BLOCK = 10
 
 
 def blocks(n_total: int, n: int = REDUCED_FRAMES, block: int = BLOCK) -> tuple[int, ...] | None:
@@ -63,11 +65,13 @@ def sections(
     indices = blocks(n_total)
     subset = RecordingFrames(Path(recording), indices, labels)
     shown = n_total if indices is None else len(indices)
+    quick = [c for c in PAPERS_CHOICES if c.level != "bayes"]
     result = run_papers_choices(
-        base, subset, store, execution,
+        base, subset, store, execution, choices=quick,
         frames=f"{shown} of the {n_total} frames of {Path(recording).name} "
         f"(blocks of {BLOCK} consecutive frames)",
-        note=f"A reduced sweep, to keep the evaluation fast: `make tune` sweeps all frames into "
-        f"{store.path}, and the report then shows those figures.",
+        note=f"A reduced sweep, to keep the evaluation fast; Lee's thresholds need whole passes "
+        f"and are swept by `make tune`, which sweeps every threshold on all frames into "
+        f"{store.path}; the report then shows those figures.",
     )  # fmt: skip
     return choices_sections(result)
