@@ -58,8 +58,9 @@ PATTERN_TABLE: tuple[tuple[str, tuple[str, ...], str | None], ...] = (
 
 @dataclass(frozen=True)
 class LabelParams:
-    # a shorter part is not extractable (Posada §2.2 keeps lintels >= 5 % of the radius, 9.3 px)
-    min_part_px: float = 8.0
+    # a part shorter than this fraction of the image radius is not a line: Posada §2.2 keeps
+    # horizontal lines of 5-20 % of the radius (9.3 px at 388x388); the same floor for posts
+    min_part_fraction: float = 0.05
     double_px: float = 3.0  # case edges closer than this in the image merge into one line
     visible_fraction: float = 0.5  # a part hidden more than this is not visible
     max_distance: float = 15.0  # doors and distractors farther away are not labelled, m
@@ -227,7 +228,9 @@ class Labeller:
                 z = cam.mount_height_m + d * np.tan(e)
                 pts = np.column_stack([np.repeat(line[None] + into_corridor, p.samples, 0), z])
                 free = float(np.mean(self._hidden_by(pose, pts, skip) < 0))
-                visible = free >= p.visible_fraction and length * free >= p.min_part_px
+                visible = (
+                    free >= p.visible_fraction and length * free >= p.min_part_fraction * cam.radius
+                )
                 radius_mid = (
                     np.hypot(top[0] - cam.cx, top[1] - cam.cy)
                     + np.hypot(bot[0] - cam.cx, bot[1] - cam.cy)
@@ -293,7 +296,7 @@ class Labeller:
         in_view = (elev >= self._e_min) & (elev <= self._e_max)
         hidden = self._hidden_by(pose, np.column_stack([pts, np.full(len(s), h)]), skip) >= 0
         free = float(np.mean(in_view & ~hidden))
-        visible = free >= p.visible_fraction and chord * free >= p.min_part_px
+        visible = free >= p.visible_fraction and chord * free >= p.min_part_fraction * cam.radius
         dbl = False
         if door.lintel_edges == "double":
             mid = g.frame.point((g.lo + g.hi) / 2, 0.0)
