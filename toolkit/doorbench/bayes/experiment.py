@@ -640,7 +640,11 @@ def sections(result: BayesResult) -> list[Section]:
                 paragraphs=(
                     f"p(door) (solid) and entropy (hatched) per area, first pass over "
                     f"second; {hidden} areas with p(door) <= {SHOWN_P} in both passes are "
-                    "left out, as Lee left out the wall areas.",
+                    "left out, as Lee left out the wall areas. OC compares an area's depth "
+                    "with its record on the previous pass (first pass: no change). Lee also "
+                    "reports that an area with the same features as an opened one rose; "
+                    "eq. (1) gives an area's p(door) from its own features only and the "
+                    "paper names no mechanism, so that is not reproduced.",
                 ),
                 figures=(
                     Figure(
