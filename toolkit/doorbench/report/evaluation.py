@@ -78,6 +78,11 @@ def _ci(r: Rate) -> str:
     return f"[{ci[0]:.2f}, {ci[1]:.2f}]" if ci else "–"
 
 
+def _shorten(text: str, limit: int = 160) -> str:
+    """A long metadata value (a whole world file) cut for the table, saying how long it was."""
+    return text if len(text) <= limit else f"{text[:limit]}… ({len(text)} characters in all)"
+
+
 # ---- overview -------------------------------------------------------------------------------
 def overview(inp: ReportInput) -> list[Section]:
     ev = inp.evaluation
@@ -100,7 +105,8 @@ def overview(inp: ReportInput) -> list[Section]:
         columns=["topic", "messages"],
     )
     description = pd.DataFrame(
-        [{"key": k, "value": v} for k, v in sorted(r.description.items())], columns=["key", "value"]
+        [{"key": k, "value": _shorten(v)} for k, v in sorted(r.description.items())],
+        columns=["key", "value"],
     )
     has = ev.frames
     sensors = pd.DataFrame(
