@@ -7,8 +7,9 @@ from pathlib import Path
 
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
+from doorbench.sim.rangefinder import RangeFinderParams
 from doorbench.sim.scenarios import SCENARIOS
-from doorbench.sim.simulate import simulate
+from doorbench.sim.simulate import SimParams, simulate
 from doorbench.sim.world import default_world, load_world, random_world
 
 HELP = "write a simulated labelled recording (omni frames, scans, odometry, door labels)"
@@ -45,6 +46,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--workers", type=int, default=1, help="rendering processes (default 1)")
     p.add_argument("--size", type=int, default=388, help="image width = height in px (default 388)")
+    p.add_argument(
+        "--range-finder",
+        choices=("laser", "sonar"),
+        default="laser",
+        help="laser (720 beams, default) or a ring of 16 sonars (Lee §4.1)",
+    )
+    p.add_argument("--jpeg-quality", type=int, default=90, help="JPEG quality 1-100 (default 90)")
     p.add_argument("--default", action="store_true", help="write the embedded default dataset")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -61,7 +69,13 @@ def run(args: argparse.Namespace) -> int:
         if args.random_world is not None
         else default_world()
     )
+    if not 1 <= args.jpeg_quality <= 100:
+        raise DoorbenchError(f"--jpeg-quality: expected 1..100, got {args.jpeg_quality}")
+    if args.size < 32:
+        raise DoorbenchError(f"--size: expected at least 32 px, got {args.size}")
     camera = OmniCamera() if args.size == 388 else OmniCamera.fitted(args.size)
+    ranges = RangeFinderParams.sonar_ring() if args.range_finder == "sonar" else RangeFinderParams()
+    params = SimParams(rangefinder=ranges, jpeg_quality=args.jpeg_quality)
     summary = simulate(
         args.out,
         world=world,
@@ -71,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         progress=not args.quiet,
         camera=camera,
+        params=params,
         default=args.default,
     )
     print(
