@@ -45,7 +45,9 @@ class LineParams:
     merge_angle_deg: float = 3.0  # collinear: directions within this (not in the paper)
     merge_offset: float = 2.0  # px, collinear: end points within this of the other line
     merge_gap_ratio: float = 0.5  # gap at most this times the sum of the two lengths
-    double_angle_deg: float = 6.0  # parallel: directions within this (not in the paper)
+    # parallel: directions within this (not in the paper); the two radial lines of a double
+    # post differ in direction by their bearing difference, several degrees at 1-2 m
+    double_angle_deg: float = 10.0
     double_distance: tuple[float, float] = (2.0, 12.0)  # px, separation of a double line
     double_length_ratio: float = 0.5  # similar length: shorter / longer at least this
     double_overlap: float = 0.5  # the pair overlaps along its direction by this of the shorter
