@@ -19,8 +19,7 @@ from doorbench.evaluate.papers_choices import (
     sections,
     verdict,
 )
-from doorbench.evaluate.sweep import Execution, MemoryStore
-from doorbench.report.threshold_study import blocks
+from doorbench.evaluate.sweep import Execution, MemoryStore, frame_blocks
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_tuning import _frames  # noqa: E402
@@ -127,7 +126,8 @@ def test_section_has_a_figure_per_threshold() -> None:
 
 
 def test_blocks_spread_consecutive_frames() -> None:
-    assert blocks(100, n=40, block=20) == tuple(range(20)) + tuple(range(80, 100))
-    assert blocks(50, n=60) is None
-    idx = blocks(1000)
-    assert idx is not None and len(idx) == 30 and idx[0] == 0 and idx[-1] == 999
+    assert frame_blocks(100, 40, 20) == tuple(range(20)) + tuple(range(80, 100))
+    assert frame_blocks(100, 3) == (0, 50, 99)
+    assert frame_blocks(50, 60, 10) is None and frame_blocks(50, 0) is None
+    idx = frame_blocks(1000, 30, 10)
+    assert idx == tuple(range(10)) + tuple(range(495, 505)) + tuple(range(990, 1000))

@@ -27,6 +27,7 @@ from doorbench.evaluate.sweep import (
     SearchSpace,
     StageCache,
     apply,
+    frame_blocks,
     release_worker_state,
     run_sweep,
 )
@@ -45,11 +46,10 @@ GOAL_S = 300.0  # 1000 configurations x 1000 frames on 2 cores
 def run(
     recording: Path, frames: int = 200, configs: int = 24, sweep_configs: int = 40
 ) -> list[BenchRow]:
-    from doorbench.commands.tune import spread
     from doorbench.data.reader import open_recording
     from doorbench.detect.pipeline import downstream, upstream
 
-    indices = spread(len(open_recording(recording)), frames)
+    indices = frame_blocks(len(open_recording(recording)), frames)
     source = RecordingFrames(Path(recording), indices)
     data = source.load()
     n = len(data.frames)

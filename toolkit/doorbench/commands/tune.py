@@ -12,11 +12,12 @@ from doorbench import config
 from doorbench.data.sweep_store import JsonlStore, RecordingFrames
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate import papers_choices, tuning
-from doorbench.evaluate.sweep import Execution, SearchSpace
+from doorbench.evaluate.sweep import Execution, SearchSpace, frame_blocks
 from doorbench.report.html import write_html
 from doorbench.report.pdf import write_pdf
 from doorbench.report.section import Section
 
+FRAME_BLOCK = 20  # --frames takes blocks of consecutive frames: the tracker needs sequences
 HELP = "tune thresholds (grid, random, Optuna) and sweep the papers' choices"
 DESCRIPTION = """\
 Search detector, tracker or classifier thresholds on a labelled recording, check the best
@@ -59,19 +60,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of random and Optuna searches")
     p.add_argument("--params", type=Path, help="base parameters YAML (default: the papers')")
     p.add_argument("--papers-choices", action="store_true", help="sweep the papers' thresholds")
-    p.add_argument("--frames", type=int, default=0, help="use N evenly spread frames (0: all)")
+    p.add_argument(
+        "--frames", type=int, default=0, help=f"use about N frames, in blocks of {FRAME_BLOCK} "
+        "consecutive frames spread over the recording (0: all)"
+    )  # fmt: skip
     p.add_argument("--out", type=Path, required=True, help="output folder (or NAME.yaml)")
     p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
     p.add_argument("--batch-size", type=int, default=0, help="configurations per task (0: auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-
-
-def spread(n_total: int, n: int) -> tuple[int, ...] | None:
-    """``n`` frame indices spread evenly over ``n_total`` (None: all)."""
-    if n <= 0 or n >= n_total:
-        return None
-    return tuple(int(i) for i in sorted({round(k * (n_total - 1) / (n - 1)) for k in range(n)}))
 
 
 def _source(path: Path, labels: Path | None, frames: int) -> RecordingFrames:
@@ -83,7 +80,7 @@ def _source(path: Path, labels: Path | None, frames: int) -> RecordingFrames:
     if frames:
         from doorbench.data.reader import open_recording
 
-        indices = spread(len(open_recording(path, labels=labels)), frames)
+        indices = frame_blocks(len(open_recording(path, labels=labels)), frames, FRAME_BLOCK)
     return RecordingFrames(path, indices, labels)
 
 
@@ -139,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
             score = result.score(result.best_hash, "holdout")
             lines.insert(1, f"  held-out ({args.holdout.name}): {score:.3f}")
     if args.papers_choices:
-        frames = "all" if train.indices is None else f"{len(train.indices)} evenly spread"
+        frames = "all" if train.indices is None else f"{len(train.indices)} (in blocks)"
         pc = papers_choices.run_papers_choices(
             config.Params(match=base.match), train, store, execution,
             frames=f"{frames} frames of {args.recording.name}",

@@ -80,6 +80,18 @@ def apply(base: Any, assignment: Mapping[str, Any]) -> Any:
     return base
 
 
+def frame_blocks(n_total: int, n: int, block: int = 1) -> tuple[int, ...] | None:
+    """About ``n`` frame indices out of ``n_total``: blocks of ``block`` consecutive frames
+    spread evenly (``block`` 1: single frames; blocks keep sequences for the tracker and
+    the classifier). None when ``n`` covers everything."""
+    if n <= 0 or n >= n_total:
+        return None
+    block = max(1, min(block, n))
+    k = max(1, n // block)
+    starts = [round(i * (n_total - block) / (k - 1)) for i in range(k)] if k > 1 else [0]
+    return tuple(sorted({s + j for s in starts for j in range(block)}))
+
+
 # ---- search spaces -------------------------------------------------------------------------
 
 Kind = Literal["grid", "choice", "uniform", "loguniform", "int"]

@@ -20,22 +20,13 @@ from typing import Any
 from doorbench.data.sweep_store import JsonlStore, RecordingFrames
 from doorbench.evaluate.papers_choices import PAPERS_CHOICES, pending, plan, run_papers_choices
 from doorbench.evaluate.papers_choices import sections as choices_sections
-from doorbench.evaluate.sweep import Execution
+from doorbench.evaluate.sweep import Execution, frame_blocks
 from doorbench.report.section import Section
 
 TUNE_DIR = Path("reports/tune")  # where `make tune` writes (relative to the working folder)
 STORE = "results.jsonl"
 REDUCED_FRAMES = 30
 BLOCK = 10
-
-
-def blocks(n_total: int, n: int = REDUCED_FRAMES, block: int = BLOCK) -> tuple[int, ...] | None:
-    """``n`` frame indices as blocks of ``block`` consecutive frames spread evenly (None: all)."""
-    if n >= n_total:
-        return None
-    k = max(1, n // block)
-    starts = [round(i * (n_total - block) / max(1, k - 1)) for i in range(k)] if k > 1 else [0]
-    return tuple(sorted({s + j for s in starts for j in range(block)}))
 
 
 def sections(
@@ -62,7 +53,7 @@ def sections(
         )  # fmt: skip
         return choices_sections(result)
     n_total = len(open_recording(recording, labels=labels))
-    indices = blocks(n_total)
+    indices = frame_blocks(n_total, REDUCED_FRAMES, BLOCK)
     subset = RecordingFrames(Path(recording), indices, labels)
     shown = n_total if indices is None else len(indices)
     quick = [c for c in PAPERS_CHOICES if c.level != "bayes"]
