@@ -67,7 +67,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder (or NAME.yaml)")
     p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
-    p.add_argument("--batch-size", type=int, default=0, help="configurations per task (0: auto)")
+    p.add_argument("--batch-size", type=int, default=1, help="configurations per task (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 

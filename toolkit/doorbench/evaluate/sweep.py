@@ -413,11 +413,13 @@ def run_batch(batch: Batch) -> list[Outcome]:
 @dataclass(frozen=True)
 class Execution:
     """Where batches run: ``workers`` local processes (1: this process), or the Dask
-    scheduler at ``scheduler`` (``tcp://HOST:PORT``); ``batch_size`` 0 chooses one."""
+    scheduler at ``scheduler`` (``tcp://HOST:PORT``). ``batch_size`` configurations go in one
+    task; 1 (the default) stores each configuration the moment it is done, and costs little:
+    workers keep their frames and caches from task to task."""
 
     workers: int = 1
     scheduler: str | None = None
-    batch_size: int = 0
+    batch_size: int = 1
     progress: bool = True
     cache_entries: int = 0  # stage outputs a worker keeps; 0: four per frame
 
@@ -501,9 +503,7 @@ def run_sweep(
         if h not in todo and store.get(context, h) is None:
             todo[h] = p
     ordered = sorted(todo.items(), key=lambda hp: evaluator.group_key(hp[1]))
-    parallel = 1 if execution.scheduler is None and execution.workers <= 1 else execution.workers
-    size = execution.batch_size or max(1, min(16, math.ceil(len(ordered) / (4 * max(parallel, 2)))))
-    entries = execution.cache_entries
+    size, entries = max(1, execution.batch_size), execution.cache_entries
     batches = [Batch(source, evaluator, c, entries) for c in _batches(ordered, size)]
     unique = len(set(hashes))
     bar = tqdm(
