@@ -34,6 +34,7 @@ from doorbench.evaluate.metrics import (
 from doorbench.evaluate.multiframe import ekf_by_distance
 from doorbench.evaluate.summary import Evaluation
 from doorbench.evaluate.tables import EXTRACTORS
+from doorbench.records import PATTERNS
 from doorbench.report import figures
 from doorbench.report.section import Figure, Section, Table
 
@@ -210,8 +211,8 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
         f"that is not counted is neither ({ignored} here); the recall-against-distance curve "
         "includes the doors beyond the range.",
         "Per-pattern precision and recall and the confusion table come from the run with all "
-        "patterns a–j enabled (i and j are ambiguous, Posada §2.3, and not enabled by default); "
-        "the headline figures from the configured patterns only.",
+        "patterns a–j enabled; the headline figures from the configured patterns only.",
+        ambiguous_verdict(every, ev.dataset.enabled, c),
         "False positives by cause: the class of the distractor whose bearing span the false "
         "door falls on (Posada §4 names shelves, pillars, cabinets); 'door-offset' when it falls "
         "on a door's span beyond the tolerance; 'other' when nothing labelled is there (noise, "
@@ -262,6 +263,27 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
             subsections=(examples,),
         )
     ]
+
+
+def ambiguous_verdict(every: pd.DataFrame, enabled: str, confidence: float) -> str:
+    """Posada §2.3 leaves out i and j as "ambiguous", producing "too many false positives":
+    their precision against that of the patterns enabled, from the all-pattern run."""
+    left_out = "".join(p for p in PATTERNS if p not in enabled)
+    if not left_out:
+        return "All patterns a–j are enabled."
+    out = precision(every[every.det_pattern.isin(list(left_out))], confidence)
+    kept = precision(every[every.det_pattern.isin(list(enabled))], confidence)
+    text = (
+        f"Posada §2.3 leaves out patterns i and j as ambiguous ('too many false positives'). "
+        f"Here the patterns not enabled ({', '.join(left_out)}) have precision {out} against "
+        f"{kept} for the enabled ones"
+    )
+    a, b = out.interval, kept.interval
+    if a is None or b is None:
+        return text + "."
+    if a[1] < b[0]:
+        return text + ": leaving them out is borne out (the 95 % intervals do not overlap)."
+    return text + ": on this data the difference is not clear (the 95 % intervals overlap)."
 
 
 def example_frames(inp: ReportInput) -> Section:
@@ -430,9 +452,9 @@ def multiframe(inp: ReportInput) -> list[Section]:
         f"odometry; a hypothesis is confirmed after {p.tracker.confirm_frames} frames and an "
         f"unconfirmed one is rejected after {p.tracker.max_missed} missed frames. A track's "
         "door is the labelled door its matched detections name most often.",
-        "Doors counted for recall are those detectable in at least as many frames of a run as "
-        "confirmation needs. Latency runs from a door's first detectable frame to its "
-        "confirmation.",
+        "Doors counted for recall are those counted (detectable, in range) in at least as many "
+        "frames of a run as confirmation needs. Latency runs from a door's first counted frame "
+        "to its confirmation.",
     )
     return [
         Section(

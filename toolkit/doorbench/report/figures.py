@@ -116,7 +116,7 @@ def example_frame(
 ) -> bytes:
     """One omni frame with door posts drawn as radial lines: ``marks`` are (outcome, post
     bearings); true positives green, false positives red, missed doors orange dashed."""
-    fig, ax = plt.subplots(figsize=(3.6, 3.6))
+    fig, ax = plt.subplots(figsize=(2.9, 2.9))
     if image.ndim == 3:
         ax.imshow(image[..., ::-1])  # BGR -> RGB
     else:
