@@ -64,7 +64,7 @@ def _noise_texture(seed: int, size: int = 512) -> np.ndarray:
 
 @njit(cache=True)
 def cast_columns(ox, oy, dcos, dsin, p0x, p0y, ex, ey, full, max_hits, hd, hs, hu, hb, hn):  # type: ignore[no-untyped-def]
-    """Per column: nearest hits (distance, segment, metres from p0, from behind), sorted,
+    """Per column: nearest hits (distance, segment, fraction along it, from behind), sorted,
     up to and including the first full-height face."""
     ncol = dcos.size
     nseg = p0x.size
