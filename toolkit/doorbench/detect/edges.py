@@ -9,6 +9,15 @@ looked up in a 512-entry table (the tables are built once below from their defin
 passes visit only edge pixels (numba), and every pass is parallel: decisions are taken on the
 image before the pass, then applied together.
 
+* thinning: Lam, Lee & Suen's two sub-iterations (``bwmorph 'thin'``), until no change;
+* gap bridging: ``bwmorph 'bridge'`` (its 119 patterns), repeated until no change as the
+  paper says; it closes one-pixel gaps; ``bridge_gap > 1`` additionally joins an end point
+  to an edge pixel up to that many pixels straight ahead (not in the paper);
+* pruning: branches of at most ``prune_length`` px running from an end point to a junction
+  are removed (the textbook spur removal; main lines keep their length, unlike iterated
+  end-point removal);
+* isolated pixel removal: ``bwmorph 'clean'``.
+
 Canny mapping. OpenCV's ``Canny`` has no sigma, so the paper's smoothing is done explicitly
 with ``cv2.GaussianBlur(9x9, 1.85)`` and Canny then runs with its 3x3 Sobel aperture. The
 paper's thresholds 15 and 30 are integers on the grey-level scale: MATLAB's ``edge(...,
