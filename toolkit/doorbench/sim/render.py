@@ -38,6 +38,7 @@ class RenderParams:
     columns: int = 2048  # azimuth columns (0.18 deg; 0.6 px at the 186 px rim)
     max_hits: int = 14  # hits kept per column up to the first full-height face
     exposure: float = 0.74
+    exposure_jitter: float = 0.04  # frame-to-frame auto-exposure wander (relative)
     blur_sigma: float = 0.75  # px, slight defocus of the mirror image
     read_noise: float = 2.0  # DN (of 255)
     shot_noise: float = 0.45  # DN per sqrt(DN)
@@ -264,6 +265,10 @@ def shade(
                     + 0.6 * _tex(noise, s * 23.0 + 97.0, z * 23.0)
                     + 0.8 * _tex(noise, s * 2.1 + 31.0, z * 2.1 + 7.0)
                 )
+                if z < 0.5:  # scuffs low on the walls
+                    m *= 1.0 - 0.12 * (1.0 - z / 0.5) * max(
+                        0.0, _tex(noise, s * 6.0 + 211.0, z * 9.0)
+                    )
                 if kd == sc.PLASTER and z < skirt and z0[j] <= 0.0 and seglen[j] > 0.3:
                     cr = 0.42
                     cg = 0.40
@@ -594,7 +599,8 @@ class Renderer:
     def render(self, pose: Pose2D, rng: np.random.Generator) -> np.ndarray:
         """A BGR uint8 frame as the camera records it (before JPEG)."""
         p = self.params
-        img: np.ndarray = self.radiance(pose) * self._vignette[..., None] * 255.0
+        gain = 255.0 * (1.0 + p.exposure_jitter * float(rng.standard_normal()))  # auto exposure
+        img: np.ndarray = self.radiance(pose) * self._vignette[..., None] * gain
         if p.blur_sigma > 0:
             img = cv2.GaussianBlur(img, (0, 0), p.blur_sigma)
         noise = rng.standard_normal(img.shape, dtype=np.float32)
