@@ -90,3 +90,34 @@ def test_bad_space_and_missing_recording_are_clear_errors(tmp_path: Path, capsys
     assert "nope.mcap: no such recording" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["tune", str(rec), "--out", str(tmp_path / "o"), "--method", "annealing"])
+
+
+def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Path) -> None:
+    """Workers of a real LocalCluster (own processes, loopback TCP) open the recording
+    themselves and run the detector: the same figures as this process."""
+    distributed = pytest.importorskip("distributed")
+    from doorbench.data.sweep_store import RecordingFrames
+    from doorbench.evaluate.sweep import Execution, MemoryStore, apply, run_sweep
+    from doorbench.evaluate.tuning import DoorbenchEvaluator
+
+    source = RecordingFrames(_recording(tmp_path / "r.mcap", 8))
+    configs = [
+        apply(
+            config.Params(), {"detector.lines.vertical_max_deg": v, "detector.edges.canny_sigma": s}
+        )
+        for v in (10.0, 20.0)
+        for s in (1.4, 1.85)
+    ]
+    local = run_sweep(
+        configs, source, DoorbenchEvaluator(), MemoryStore(), Execution(progress=False)
+    )
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
+        dashboard_address=None,
+    ) as cluster:  # fmt: skip
+        remote = run_sweep(
+            configs, source, DoorbenchEvaluator(), MemoryStore(),
+            Execution(scheduler=cluster.scheduler_address, progress=False),
+        )  # fmt: skip
+    assert remote == local
+    assert len({f["tp"] for f in local} | {f["fn"] for f in local}) > 1  # configurations differ
