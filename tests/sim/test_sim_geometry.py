@@ -164,3 +164,29 @@ def test_sonar_ring_returns_the_nearest_echo_in_its_cone() -> None:
     assert len(s.ranges) == 16
     k = int(np.argmin(np.abs(s.angles() - np.pi / 2)))
     assert s.ranges[k] == pytest.approx(1.0, abs=1e-6)  # the perpendicular ray is in the cone
+
+
+@pytest.mark.parametrize("x", [4.0, 4.6, 5.2, 5.7, 6.2])
+def test_lintel_ends_of_doors_1_to_3_m_away_lie_at_17_to_28_percent_of_the_radius(
+    flush_door: Door, x: float
+) -> None:
+    """Posada §2.2 selects lintels 17-28 % of the radius from the centre: the default rig
+    puts the lintel of a door 1-3 m away there (design notes, Camera model)."""
+    (lab,) = _labels(corridor_world((flush_door,)), Pose2D(x, 0.0, 0.0)).doors
+    seg = lab.lintel_segment.as_array()
+    assert all(1.0 <= np.hypot(edge - x, 1.0) <= 3.0 for edge in (3.55, 4.45))
+    fractions = np.hypot(seg[:, 0] - CAM.cx, seg[:, 1] - CAM.cy) / CAM.radius
+    assert np.all((fractions > 0.169) & (fractions < 0.28)), fractions
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_robot_in_the_corridor_has_negative_y_in_every_door_frame(side: str) -> None:
+    door = Door(id="D", side=side, x=5.0, width=0.89)
+    world = corridor_world((door,))
+    for pose in (Pose2D(2.0, 0.3, 0.1), Pose2D(5.0, -0.2, 2.5), Pose2D(8.0, 0.0, -1.0)):
+        (lab,) = _labels(world, pose).doors
+        assert lab.robot_in_door.y < 0
+        assert np.sin(lab.post_bearing[1] - lab.post_bearing[0]) > 0
+        # |y| is the distance to the wall plane (1 m from the midline)
+        wall_y = 1.0 if side == "left" else -1.0
+        assert -lab.robot_in_door.y == pytest.approx(abs(wall_y - pose.y), abs=1e-9)
