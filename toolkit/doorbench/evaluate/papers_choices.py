@@ -398,9 +398,12 @@ def _fmt(x: float) -> str:
     return "–" if math.isnan(x) else f"{x:.3f}"
 
 
-def stored_sections(recording: Any, params: Any) -> list[Section]:
+def stored_sections(
+    recording: Any, params: Any, labels: Any = None, progress: bool = False, workers: int = 2
+) -> list[Section]:
     """The eval report's hook: the section from ``make tune``'s stored sweep, or a reduced
-    sweep (file access lives in :mod:`doorbench.report.threshold_study`)."""
+    sweep (file access lives in :mod:`doorbench.report.threshold_study`). Pass the eval's
+    external ``labels`` when it has them: the sweep must score against the same truth."""
     from doorbench.report.threshold_study import sections as study
 
-    return study(recording, params)
+    return study(recording, params, labels=labels, workers=workers, progress=progress)
