@@ -50,9 +50,13 @@ def test_flush_door_in_clear_view_is_found(pose: Pose2D) -> None:
     assert any(p == label.pattern and e < 2.0 for p, e in found), found
 
 
-def test_door_with_a_contrasting_case_gives_double_posts() -> None:
-    kw = dict(case_colour="#2a2622", leaf_colour="#c9b48f", case_width=0.08)
-    image, label = _shot(kw, Pose2D(4.8, 0.0, 0.0))
-    assert 1.5 <= label.distance <= 3.0 and label.pattern == "b"
+DOUBLE_POSES = [Pose2D(5.4, -0.7, 0.0), Pose2D(7.0, -0.7, 0.0), Pose2D(4.8, -0.3, 0.0)]
+
+
+@pytest.mark.parametrize("pose", DOUBLE_POSES, ids=lambda p: f"x{p.x}y{p.y}")
+def test_door_with_a_contrasting_case_gives_double_lines(pose: Pose2D) -> None:
+    kw = dict(case_colour="#2a2622", leaf_colour="#c9b48f", case_width=0.10)
+    image, label = _shot(kw, pose)
+    assert 1.5 <= label.distance <= 3.0 and label.pattern == "a" and label.occlusion == 0
     found = _found(image, label)
     assert any(p == label.pattern and e < 2.0 for p, e in found), found

@@ -73,13 +73,13 @@ def _measure(
     stages = [run_stages(g, camera, p) for g in images]
     ep, lp = p.edges, p.lines
 
-    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """A stage's input to the morphology kernels: padded 0/1 image and its pixels."""
+    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A stage's input to the morphology kernels: padded 0/1 image, codes, pixels."""
         padded = np.pad((img > 0).astype(np.uint8), 1)
-        return (padded, *E.pixels(padded))
+        return (padded, E.codes(padded), *E.pixels(padded))
 
     def op(kernel: Callable[..., object], *luts: object) -> Callable[[Any], object]:
-        return lambda s: kernel(s[0].copy(), s[1], s[2], *luts)
+        return lambda s: kernel(s[0].copy(), s[1].copy(), s[2], s[3], *luts)
 
     canny_in = [state(s.edges.canny) for s in stages]
     thinned = [state(s.edges.thinned) for s in stages]
@@ -92,6 +92,7 @@ def _measure(
             "Gaussian + Canny",
             _best(lambda g: E.canny(g, ep), [s.edges.equalised for s in stages], repeats),
         ),
+        ("neighbourhood codes (filter2D)", _best(lambda s: E.codes(s[0]), canny_in, repeats)),
         ("thinning", _best(op(E._thin, E.THIN_LUT_1, E.THIN_LUT_2), canny_in, repeats)),
         ("gap bridging", _best(op(E._bridge, E.BRIDGE_LUT), thinned, repeats)),
         (

@@ -5,9 +5,10 @@ Pipeline: histogram equalisation -> Gaussian (9 px, sigma 1.85) -> Canny (15, 30
 
 The morphology is hit-or-miss on 3x3 neighbourhoods, as in MATLAB's ``bwmorph`` (whose
 operation names the paper uses): each pixel's neighbourhood is packed into a 9-bit code and
-looked up in a 512-entry table (the tables are built once below from their definitions). The
-passes visit only edge pixels (numba), and every pass is parallel: decisions are taken on the
-image before the pass, then applied together.
+looked up in a 512-entry table (the tables are built once below from their definitions). The codes
+of all pixels come from one ``cv2.filter2D`` with powers of two and are then kept in step as
+pixels flip; the passes visit only edge pixels (numba), and every pass is parallel:
+decisions are taken on the image before the pass, then applied together.
 
 * thinning: Lam, Lee & Suen's two sub-iterations (``bwmorph 'thin'``), until no change;
 * gap bridging: ``bwmorph 'bridge'`` (its 119 patterns), repeated until no change as the
@@ -177,6 +178,19 @@ def _code(img: np.ndarray, y: int, x: int) -> int:
     return c
 
 
+@njit(cache=True, inline="always")
+def _set(img: np.ndarray, code: np.ndarray, y: int, x: int, value: int) -> None:
+    """Set pixel (y, x) and keep the neighbourhood codes of its 8 neighbours in step."""
+    if img[y, x] == value:
+        return
+    img[y, x] = value
+    k = 0
+    for dy in range(-1, 2):
+        for dx in range(-1, 2):
+            code[y - dy, x - dx] ^= 1 << k  # (y, x) is at offset (dy, dx) from that pixel
+            k += 1
+
+
 @njit(cache=True)
 def _keep(img: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The listed pixels that are still foreground."""
@@ -193,7 +207,12 @@ def _keep(img: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, 
 
 @njit(cache=True)
 def _thin(
-    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut1: np.ndarray, lut2: np.ndarray
+    img: np.ndarray,
+    code: np.ndarray,
+    ys: np.ndarray,
+    xs: np.ndarray,
+    lut1: np.ndarray,
+    lut2: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Lam-Lee-Suen: two parallel sub-iterations, repeated until nothing is deleted.
 
@@ -214,12 +233,12 @@ def _thin(
             m0 = m_all
             for i in range(cand_y.size):
                 y, x = cand_y[i], cand_x[i]
-                if img[y, x] and lut[_code(img, y, x)]:
+                if img[y, x] and lut[code[y, x]]:
                     dele_y[m_all] = y
                     dele_x[m_all] = x
                     m_all += 1
             for j in range(m0, m_all):
-                img[dele_y[j], dele_x[j]] = 0
+                _set(img, code, dele_y[j], dele_x[j], 0)
         # next candidates: foreground neighbours of this round's deletions
         nxt_y = np.empty(m_all * 8, dtype=np.int32)
         nxt_x = np.empty(m_all * 8, dtype=np.int32)
@@ -249,7 +268,7 @@ def _grow(a: np.ndarray, n: int) -> np.ndarray:
 
 @njit(cache=True)
 def _bridge(
-    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
+    img: np.ndarray, code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Set background pixels whose neighbours are unconnected; repeat until no change.
 
@@ -275,7 +294,7 @@ def _bridge(
                     if not (1 <= y < h - 1 and 1 <= x < w - 1) or img[y, x] or stamp[y, x] == rnd:
                         continue
                     stamp[y, x] = rnd
-                    if lut[_code(img, y, x)]:
+                    if lut[code[y, x]]:
                         if m >= out_y.size:
                             out_y = _grow(out_y, m + 1)
                             out_x = _grow(out_x, m + 1)
@@ -283,14 +302,19 @@ def _bridge(
                         out_x[m] = x
                         m += 1
         for j in range(stop, m):
-            img[out_y[j], out_x[j]] = 1
+            _set(img, code, out_y[j], out_x[j], 1)
         start, stop = stop, m
     return out_y[:stop], out_x[:stop]
 
 
 @njit(cache=True)
 def _bridge_ends(
-    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, end_lut: np.ndarray, gap: int
+    img: np.ndarray,
+    code: np.ndarray,
+    ys: np.ndarray,
+    xs: np.ndarray,
+    end_lut: np.ndarray,
+    gap: int,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Join an end point to the first edge pixel up to ``gap`` px straight ahead of it."""
     h, w = img.shape
@@ -298,7 +322,7 @@ def _bridge_ends(
     out_x = [xs[i] for i in range(xs.size)]
     for i in range(ys.size):
         y, x = ys[i], xs[i]
-        if not end_lut[_code(img, y, x)]:
+        if not end_lut[code[y, x]]:
             continue
         # direction: away from the mean of the neighbours
         sy = 0
@@ -318,7 +342,7 @@ def _bridge_ends(
                 break
             if img[ty, tx]:
                 for j in range(1, k):
-                    img[y + j * ny, x + j * nx] = 1
+                    _set(img, code, y + j * ny, x + j * nx, 1)
                     out_y.append(y + j * ny)
                     out_x.append(x + j * nx)
                 break
@@ -328,6 +352,7 @@ def _bridge_ends(
 @njit(cache=True)
 def _prune(
     img: np.ndarray,
+    code: np.ndarray,
     ys: np.ndarray,
     xs: np.ndarray,
     end_lut: np.ndarray,
@@ -339,7 +364,7 @@ def _prune(
     path_x = np.empty(max_len + 2, dtype=np.int32)
     for i in range(ys.size):
         y, x = ys[i], xs[i]
-        if not img[y, x] or not end_lut[_code(img, y, x)]:
+        if not img[y, x] or not end_lut[code[y, x]]:
             continue
         n = 0
         cy, cx = y, x
@@ -365,24 +390,32 @@ def _prune(
                                 by, bx = qy, qx
             if by < 0:
                 break  # an isolated short line: not a spur
-            if junction_lut[_code(img, by, bx)]:
+            if junction_lut[code[by, bx]]:
                 spur = True
                 break
             cy, cx = by, bx
         if spur and n <= max_len:
             for j in range(n):
-                img[path_y[j], path_x[j]] = 0
+                _set(img, code, path_y[j], path_x[j], 0)
     return _keep(img, ys, xs)
 
 
 @njit(cache=True)
 def _clean(
-    img: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
+    img: np.ndarray, code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     for i in range(ys.size):
-        if lut[_code(img, ys[i], xs[i])]:
-            img[ys[i], xs[i]] = 0
+        if img[ys[i], xs[i]] and lut[code[ys[i], xs[i]]]:
+            _set(img, code, ys[i], xs[i], 0)
     return _keep(img, ys, xs)
+
+
+_CODE_KERNEL = (2 ** np.arange(9, dtype=np.float32)).reshape(3, 3)  # bit k at (dy, dx) + 1
+
+
+def codes(img: np.ndarray) -> np.ndarray:
+    """The 9-bit neighbourhood code of every pixel of a 0/1 uint8 image (int16)."""
+    return cv2.filter2D(img, cv2.CV_16S, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
 
 
 @njit(cache=True)
@@ -467,17 +500,18 @@ def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
     Returns the four images (0/1 uint8) after each step.
     """
     img = np.pad((edges > 0).astype(np.uint8), 1)
+    code = codes(img)  # kept in step with img by every kernel
     ys, xs = pixels(img)
-    ys, xs = _thin(img, ys, xs, THIN_LUT_1, THIN_LUT_2)
+    ys, xs = _thin(img, code, ys, xs, THIN_LUT_1, THIN_LUT_2)
     thinned = img.copy()
-    ys, xs = _bridge(img, ys, xs, BRIDGE_LUT)
+    ys, xs = _bridge(img, code, ys, xs, BRIDGE_LUT)
     if params.bridge_gap > 1:
-        ys, xs = _bridge_ends(img, ys, xs, END_LUT, params.bridge_gap)
+        ys, xs = _bridge_ends(img, code, ys, xs, END_LUT, params.bridge_gap)
     bridged = img.copy()
     if params.prune_length:
-        ys, xs = _prune(img, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
+        ys, xs = _prune(img, code, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
     pruned = img.copy()
-    _clean(img, ys, xs, ISOLATED_LUT)
+    _clean(img, code, ys, xs, ISOLATED_LUT)
     return tuple(a[1:-1, 1:-1] for a in (thinned, bridged, pruned, img))
 
 
