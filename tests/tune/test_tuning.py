@@ -78,7 +78,9 @@ def test_cached_path_equals_recomputing_and_the_detector_itself() -> None:
     fresh = [evaluator(p, source.load(), NoCache()) for p in configs]
     assert cached == fresh
     # upstream ran once per frame for all six configurations; lines once per line setting
-    assert cache.misses == 3 * (1 + 3 + 6) and cache.hits > 0
+    assert cache.entries("upstream") == 3 and cache.entries("lines") == 3 * 3
+    assert cache.entries("detections") == 3 * 6 and 3 <= cache.entries("match") <= 3 * 6
+    assert cache.hits > 0
     # the figures are those of the detector called directly, matched by the evaluation
     for p, f in zip(configs, cached, strict=True):
         tp = fp = fn = 0

@@ -30,7 +30,7 @@ import math
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
@@ -237,18 +237,19 @@ class SearchSpace:
 class StageCache:
     """A bounded least-recently-used cache of stage outputs within one worker process.
 
-    Keys are ``(stage, parameter digest, frame index)``: an output is reused by every
-    configuration whose parameters up to that stage are the same.
+    Keys are ``(stage, inputs, frame index)``, the inputs being the digest of the parameters
+    up to that stage (or the stage's inputs themselves): an output is reused by every
+    configuration whose inputs to that stage are the same.
     """
 
     def __init__(self, max_entries: int = 4096) -> None:
         self.max_entries = max_entries
-        self._data: OrderedDict[tuple[str, str, int], Any] = OrderedDict()
+        self._data: OrderedDict[tuple[str, Hashable, int], Any] = OrderedDict()
         self._lock = threading.Lock()  # a Dask worker may run several tasks in threads
         self.hits = 0
         self.misses = 0
 
-    def get_or_compute(self, key: tuple[str, str, int], compute: Callable[[], Any]) -> Any:
+    def get_or_compute(self, key: tuple[str, Hashable, int], compute: Callable[[], Any]) -> Any:
         with self._lock:
             if key in self._data:
                 self.hits += 1
@@ -265,11 +266,16 @@ class StageCache:
     def __len__(self) -> int:
         return len(self._data)
 
+    def entries(self, stage: str) -> int:
+        """How many outputs of ``stage`` the cache holds."""
+        with self._lock:
+            return sum(1 for k in self._data if k[0] == stage)
+
 
 class NoCache(StageCache):
     """Recompute everything (the reference the cached path is checked and timed against)."""
 
-    def get_or_compute(self, key: tuple[str, str, int], compute: Callable[[], Any]) -> Any:
+    def get_or_compute(self, key: tuple[str, Hashable, int], compute: Callable[[], Any]) -> Any:
         self.misses += 1
         return compute()
 

@@ -23,7 +23,7 @@ Objectives (all maximised):
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any, Literal
@@ -105,40 +105,49 @@ def _detections(
     return [m.detection for m in recognise_matches(lines, camera, det.patterns)]
 
 
+def _outcome(
+    dets: Sequence[Detection], frame: Frame, match: Any
+) -> tuple[int, int, int, list[tuple[float, bool]]]:
+    """(TP, FP, FN, (score, is TP) of every counted detection) of one frame."""
+    assert frame.labels is not None
+    m = match_frame(dets, frame.labels.doors, match)
+    scored = [(dets[p.det].score, True) for p in m.true_positives]
+    scored += [(dets[i].score, False) for i in m.false_positives]
+    return len(m.true_positives), len(m.false_positives), len(m.false_negatives), scored
+
+
 def detection_figures(
     params: Any,
     camera: OmniCamera,
     frames: Sequence[Frame],
     cache: StageCache,
     floors: Sequence[float] = DEFAULT_FLOORS,
-    detect: Callable[[Any, OmniCamera, Frame, StageCache], list[Detection]] = _detections,
 ) -> tuple[Figures, list[list[Detection]]]:
     """Frame-by-frame figures (design notes, Metrics: Match) and each frame's detections.
 
-    Only labelled frames count; ``frames_evaluated`` says how many there were."""
-    det_key = digest(params.detector)
+    A frame's match is reused when its detections are the same as for an earlier
+    configuration (frequent when only a few lines change). Only labelled frames count;
+    ``frames_evaluated`` says how many there were."""
+    det_key, match_key = digest(params.detector), digest(params.match)
     tp = fp = fn = 0
-    scores: list[float] = []
-    matched: list[bool] = []
+    scored: list[tuple[float, bool]] = []
     per_frame: list[list[Detection]] = []
     evaluated = 0
     for frame in frames:
         dets: list[Detection] = cache.get_or_compute(
-            ("detections", det_key, frame.index), partial(detect, params, camera, frame, cache)
+            ("detections", det_key, frame.index), partial(_detections, params, camera, frame, cache)
         )
         per_frame.append(dets)
         if frame.labels is None:
             continue
         evaluated += 1
-        m = match_frame(dets, frame.labels.doors, params.match)
-        tp += len(m.true_positives)
-        fp += len(m.false_positives)
-        fn += len(m.false_negatives)
-        for i, is_tp in [(p.det, True) for p in m.true_positives] + [
-            (i, False) for i in m.false_positives
-        ]:
-            scores.append(dets[i].score)
-            matched.append(is_tp)
+        t, f, n, s = cache.get_or_compute(
+            ("match", (match_key, *dets), frame.index), partial(_outcome, dets, frame, params.match)
+        )
+        tp, fp, fn = tp + t, fp + f, fn + n
+        scored += s
+    scores = [x for x, _ in scored]
+    matched = [y for _, y in scored]
     figures: Figures = {
         "tp": float(tp),
         "fp": float(fp),
