@@ -2,7 +2,12 @@
 
 ``upstream`` (image processing and edge linking, or a baseline's segments) depends only on
 ``DetectorParams.edges``, ``extractor`` and ``baselines``, so tuning can cache it and vary
-the ``downstream`` parameters (lines, patterns) alone.
+the ``downstream`` parameters (lines, patterns) alone. Its contours are a
+:class:`~doorbench.detect.linking.Contours` (iterable of (n, 2) arrays of (u, v); the
+baselines give two-point contours, which the split leaves as they are).
+
+Detections order their posts counter-clockwise: post 0 is the clockwise one (as the
+simulator's labels do); a missing post's bearing is that of the lintel's end.
 """
 
 from __future__ import annotations
