@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numba import njit
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.extractors import split_segments
@@ -130,23 +131,86 @@ def _pt(p: np.ndarray) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
 
-def _unit(segments: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    d = segments[:, 2:] - segments[:, :2]
-    length = np.hypot(d[:, 0], d[:, 1])
-    return d / np.maximum(length, 1e-12)[:, None], length
+@njit(cache=True, inline="always")
+def _axis(seg: np.ndarray, i: int) -> tuple[float, float, float]:
+    """Unit direction and length of segment i."""
+    dx, dy = seg[i, 2] - seg[i, 0], seg[i, 3] - seg[i, 1]
+    length = np.hypot(dx, dy)
+    if length < 1e-12:
+        return 0.0, 0.0, 0.0
+    return dx / length, dy / length, length
 
 
-def _line_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """[i, j, k]: distance of point k of row j to the infinite line of segment i."""
-    u, _ = _unit(segments)
-    nrm = np.stack([-u[:, 1], u[:, 0]], axis=1)
-    rel = points[None, :, :, :] - segments[:, None, None, :2]
-    return np.abs(rel[..., 0] * nrm[:, None, None, 0] + rel[..., 1] * nrm[:, None, None, 1])
+@njit(cache=True, inline="always")
+def _on_axis(
+    seg: np.ndarray, i: int, ux: float, uy: float, x: float, y: float
+) -> tuple[float, float]:
+    """(along, across) coordinates of point (x, y) in segment i's frame (origin its p0)."""
+    rx, ry = x - seg[i, 0], y - seg[i, 1]
+    return rx * ux + ry * uy, abs(-rx * uy + ry * ux)
 
 
-def _angle_between(u: np.ndarray) -> np.ndarray:
-    cos = np.abs(u @ u.T)
-    return np.rad2deg(np.arccos(np.clip(cos, 0.0, 1.0)))
+@njit(cache=True)
+def _collinear_pairs(seg: np.ndarray, max_angle: float, max_offset: float, gap_ratio: float):  # type: ignore[no-untyped-def]
+    """Pairs i < j of collinear segments whose gap is small against their lengths."""
+    n = seg.shape[0]
+    ii = []
+    jj = []
+    cos_max = np.cos(np.deg2rad(max_angle))
+    for i in range(n):
+        uxi, uyi, li = _axis(seg, i)
+        for j in range(i + 1, n):
+            uxj, uyj, lj = _axis(seg, j)
+            if abs(uxi * uxj + uyi * uyj) < cos_max:
+                continue
+            # offset: the farther end of one from the other's line, the smaller of the two ways
+            # gap: along one's axis, between its extent and the other's ends
+            off = 1e300
+            gap = -1e300
+            for a, b, ux, uy, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
+                s0, d0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])
+                s1, d1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])
+                off = min(off, max(d0, d1))
+                gap = max(gap, max(min(s0, s1) - la, -max(s0, s1)))
+            if off <= max_offset and gap <= gap_ratio * (li + lj):
+                ii.append(i)
+                jj.append(j)
+    return np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
+
+
+@njit(cache=True)
+def _parallel_pairs(
+    seg: np.ndarray, max_angle: float, lo: float, hi: float, ratio: float, overlap: float
+):  # type: ignore[no-untyped-def]
+    """Pairs i < j of parallel, nearby, overlapping segments of similar length, with their
+    separation (mean distance of each midpoint from the other's line)."""
+    n = seg.shape[0]
+    ii = []
+    jj = []
+    sep = []
+    cos_max = np.cos(np.deg2rad(max_angle))
+    for i in range(n):
+        uxi, uyi, li = _axis(seg, i)
+        for j in range(i + 1, n):
+            uxj, uyj, lj = _axis(seg, j)
+            if abs(uxi * uxj + uyi * uyj) < cos_max:
+                continue
+            shorter, longer = min(li, lj), max(li, lj)
+            if shorter < ratio * longer:
+                continue
+            d = 0.0
+            ov = 1e300
+            for a, b, ux, uy, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
+                mx, my = 0.5 * (seg[b, 0] + seg[b, 2]), 0.5 * (seg[b, 1] + seg[b, 3])
+                d += 0.5 * _on_axis(seg, a, ux, uy, mx, my)[1]
+                s0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])[0]
+                s1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])[0]
+                ov = min(ov, min(max(s0, s1), la) - max(min(s0, s1), 0.0))
+            if lo <= d <= hi and ov >= overlap * shorter:
+                ii.append(i)
+                jj.append(j)
+                sep.append(d)
+    return np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64), np.array(sep)
 
 
 def merge_verticals(
@@ -156,24 +220,10 @@ def merge_verticals(
     n = len(vert)
     if n == 0:
         return []
-    u, length = _unit(vert)
     ends = vert.reshape(n, 2, 2)
-    dist = _line_distance(ends, vert)  # [i, j, k]: end k of j from line i
-    off = np.maximum(dist[..., 0], dist[..., 1])  # (a reduction over a 2-axis is slow)
-    offset = np.minimum(off, off.T)
-    # extent of j along i's direction, relative to i's top end: the gap between i and j
-    rel = ends[None, :, :, :] - vert[:, None, None, :2]
-    s = rel[..., 0] * u[:, None, None, 0] + rel[..., 1] * u[:, None, None, 1]
-    s_lo, s_hi = np.minimum(s[..., 0], s[..., 1]), np.maximum(s[..., 0], s[..., 1])
-    gap = np.maximum(s_lo - length[:, None], -s_hi)
-    gap = np.maximum(gap, gap.T)
-    ok = (
-        (_angle_between(u) <= params.merge_angle_deg)
-        & (offset <= params.merge_offset)
-        & (gap <= params.merge_gap_ratio * (length[:, None] + length[None, :]))
-    )
-    np.fill_diagonal(ok, False)
-    group = _components(n, *np.nonzero(np.triu(ok)))
+    p = params
+    pairs = _collinear_pairs(vert, p.merge_angle_deg, p.merge_offset, p.merge_gap_ratio)
+    group = _components(n, *pairs)
     rows = vert.tolist()
     out = []
     for idx in group:
@@ -216,30 +266,13 @@ def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
     if n < 2:
         return list(lines)
     seg = np.array([[*ln.p0, *ln.p1] for ln in lines], dtype=float)
-    u, length = _unit(seg)
-    mids = 0.5 * (seg[:, :2] + seg[:, 2:])
-    dist = _line_distance(mids[:, None, :], seg)[:, :, 0]
-    sep = 0.5 * (dist + dist.T)
-    # overlap along line i of the projections of i and j
-    r0 = seg[None, :, :2] - seg[:, None, :2]
-    r1 = seg[None, :, 2:] - seg[:, None, :2]
-    s0 = r0[..., 0] * u[:, None, 0] + r0[..., 1] * u[:, None, 1]
-    s1 = r1[..., 0] * u[:, None, 0] + r1[..., 1] * u[:, None, 1]
-    overlap = np.minimum(np.maximum(s0, s1), length[:, None]) - np.maximum(np.minimum(s0, s1), 0)
-    shorter = np.minimum(length[:, None], length[None, :])
-    lo, hi = params.double_distance
-    ok = (
-        (_angle_between(u) <= params.double_angle_deg)
-        & (sep >= lo)
-        & (sep <= hi)
-        & (shorter >= params.double_length_ratio * np.maximum(length[:, None], length[None, :]))
-        & (np.minimum(overlap, overlap.T) >= params.double_overlap * shorter)
+    p = params
+    ii, jj, sep = _parallel_pairs(
+        seg, p.double_angle_deg, *p.double_distance, p.double_length_ratio, p.double_overlap
     )
-    np.fill_diagonal(ok, False)
     used = np.zeros(n, dtype=bool)
     out: list[Line] = []
-    ii, jj = np.nonzero(np.triu(ok))
-    for k in np.lexsort((jj, ii, sep[ii, jj])):  # nearest pairs first, ties by index
+    for k in np.lexsort((jj, ii, sep)):  # nearest pairs first, ties by index
         i, j = ii[k], jj[k]
         if used[i] or used[j]:
             continue
