@@ -257,16 +257,6 @@ def _thin(
 
 
 @njit(cache=True)
-def _grow(a: np.ndarray, n: int) -> np.ndarray:
-    """``a`` with room for at least ``n`` entries (first entries kept)."""
-    if n <= a.size:
-        return a
-    b = np.empty(max(n, 2 * a.size), dtype=a.dtype)
-    b[: a.size] = a
-    return b
-
-
-@njit(cache=True)
 def _bridge(
     img: np.ndarray, code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -278,8 +268,8 @@ def _bridge(
     h, w = img.shape
     stamp = np.zeros((h, w), dtype=np.int32)
     n = ys.size
-    out_y = np.empty(n + n // 4 + 16, dtype=np.int32)
-    out_x = np.empty(n + n // 4 + 16, dtype=np.int32)
+    out_y = np.empty(h * w, dtype=np.int32)  # room for every pixel: no growing in the loop
+    out_x = np.empty(h * w, dtype=np.int32)
     out_y[:n] = ys
     out_x[:n] = xs
     start, stop = 0, n  # the pixels set in the last pass (all of them at first)
@@ -288,16 +278,16 @@ def _bridge(
         rnd += 1
         m = stop
         for i in range(start, stop):
+            yi, xi = out_y[i], out_x[i]
             for dy in range(-1, 2):
                 for dx in range(-1, 2):
-                    y, x = out_y[i] + dy, out_x[i] + dx
-                    if not (1 <= y < h - 1 and 1 <= x < w - 1) or img[y, x] or stamp[y, x] == rnd:
+                    y, x = yi + dy, xi + dx
+                    if y < 1 or y >= h - 1 or x < 1 or x >= w - 1:
+                        continue
+                    if img[y, x] or stamp[y, x] == rnd:
                         continue
                     stamp[y, x] = rnd
                     if lut[code[y, x]]:
-                        if m >= out_y.size:
-                            out_y = _grow(out_y, m + 1)
-                            out_x = _grow(out_x, m + 1)
                         out_y[m] = y
                         out_x[m] = x
                         m += 1
