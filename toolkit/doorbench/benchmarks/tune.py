@@ -58,14 +58,16 @@ def run(
     cfgs = [apply(base, a) for a in space.sample(configs, seed=1)]
     evaluator = DoorbenchEvaluator()
     camera, det = data.camera, base.detector
+    # (the cached path below also reuses a configuration's lines when only patterns change)
 
     t0 = time.perf_counter()
     contours = [upstream(f.image, camera, det)[1] for f in data.frames]
     t_up = (time.perf_counter() - t0) / n
     t0 = time.perf_counter()
-    for c in contours:
-        downstream(c, camera, det)
-    t_down = (time.perf_counter() - t0) / n
+    for p in cfgs:
+        for c in contours:
+            downstream(c, camera, p.detector)
+    t_down = (time.perf_counter() - t0) / (len(cfgs) * n)
 
     cache = StageCache(8 * n)
     evaluator(base, data, cache)  # warm: upstream of every frame in the cache
@@ -90,9 +92,11 @@ def run(
     return [
         BenchRow("tune", "upstream (edges, contours) per frame", t_up * 1e3, "ms", note),
         BenchRow("tune", "downstream (lines, patterns) per frame", t_down * 1e3, "ms",
-                 "the detector alone; the goal needs about 0.6 ms"),
+                 "the detector alone, same configurations; the goal needs about 0.6 ms"),
         BenchRow("tune", "cached: one configuration on one frame", t_cached * 1e3, "ms",
-                 "downstream + matching, upstream from the cache"),
+                 "downstream + matching + figures, upstream from the cache"),
+        BenchRow("tune", "tuning's own cost per (configuration, frame)",
+                 (t_cached - t_down) * 1e3, "ms", "cached minus the detector's downstream"),
         BenchRow("tune", "recomputed: one configuration on one frame", t_fresh * 1e3, "ms",
                  "everything from the image"),
         BenchRow("tune", "speed-up of reuse", t_fresh / t_cached, "x", "recomputed / cached"),

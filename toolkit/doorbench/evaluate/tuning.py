@@ -83,24 +83,36 @@ def recall_at_precision(
     return out
 
 
+@dataclass(frozen=True)
+class StageKeys:
+    """Digests of the detector parameters each stage depends on (computed once per
+    configuration): ``upstream`` (edges, extractor, baselines, Posada §2.1), ``lines`` (plus
+    the line stage, §2.2), ``detector`` (everything, with recognition, §2.3)."""
+
+    upstream: str
+    lines: str
+    detector: str
+
+    @classmethod
+    def of(cls, det: Any) -> StageKeys:
+        up = digest((det.edges, det.extractor, det.baselines))
+        return cls(up, up + digest(det.lines), digest(det))
+
+
 def _detections(
-    params: Any, camera: OmniCamera, frame: Frame, cache: StageCache
+    det: Any, keys: StageKeys, camera: OmniCamera, frame: Frame, cache: StageCache
 ) -> list[Detection]:
     """The configured detector on one frame, each stage reused from the cache when the
-    parameters it depends on are unchanged: ``upstream`` (edges, extractor, baselines,
-    Posada §2.1), then the line stage (§2.2), then recognition (§2.3)."""
+    parameters it depends on are unchanged (see :class:`StageKeys`)."""
     from doorbench.detect.lines import line_stage
     from doorbench.detect.patterns import recognise_matches
     from doorbench.detect.pipeline import upstream
 
-    det = params.detector
-    up_key = digest((det.edges, det.extractor, det.baselines))
     contours = cache.get_or_compute(
-        ("upstream", up_key, frame.index), lambda: upstream(frame.image, camera, det)[1]
+        ("upstream", keys.upstream, frame.index), lambda: upstream(frame.image, camera, det)[1]
     )
     lines = cache.get_or_compute(
-        ("lines", up_key + digest(det.lines), frame.index),
-        lambda: line_stage(contours, camera, det.lines),
+        ("lines", keys.lines, frame.index), lambda: line_stage(contours, camera, det.lines)
     )
     return [m.detection for m in recognise_matches(lines, camera, det.patterns)]
 
@@ -128,14 +140,15 @@ def detection_figures(
     A frame's match is reused when its detections are the same as for an earlier
     configuration (frequent when only a few lines change). Only labelled frames count;
     ``frames_evaluated`` says how many there were."""
-    det_key, match_key = digest(params.detector), digest(params.match)
+    keys, match_key = StageKeys.of(params.detector), digest(params.match)
     tp = fp = fn = 0
     scored: list[tuple[float, bool]] = []
     per_frame: list[list[Detection]] = []
     evaluated = 0
     for frame in frames:
         dets: list[Detection] = cache.get_or_compute(
-            ("detections", det_key, frame.index), partial(_detections, params, camera, frame, cache)
+            ("detections", keys.detector, frame.index),
+            partial(_detections, params.detector, keys, camera, frame, cache),
         )
         per_frame.append(dets)
         if frame.labels is None:
@@ -224,8 +237,8 @@ class DoorbenchEvaluator:
         return f"doorbench/{'+'.join(self.levels)}/floors={','.join(f'{f:g}' for f in self.floors)}"
 
     def group_key(self, params: Any) -> str:
-        det = params.detector
-        return digest((det.edges, det.extractor, det.baselines)) + digest(det.lines) + digest(det)
+        keys = StageKeys.of(params.detector)
+        return keys.lines + keys.detector
 
     def __call__(self, params: Any, data: SweepData, cache: StageCache) -> Figures:
         figures, detections = detection_figures(
