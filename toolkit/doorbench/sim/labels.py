@@ -2,8 +2,9 @@
 
 Per frame and door: the posts' bearings and image segments, the lintel's chord, which parts a
 perfect line extractor would see (in the usable annulus, not hidden by anything nearer, long
-enough) and whether each is a resolvable double line, hence the expected pattern a–j (design
-notes table: double lines first, a before j; '' when fewer than two parts are visible).
+enough) and whether each is a resolvable double line, hence the expected pattern a–j (the
+detector's table, ``doorbench.detect.patterns.PATTERN_TABLE``: double lines first, a before j;
+'' when fewer than two parts are visible).
 
 A post's line lies where a perfect extractor finds the strong edges: a double-edged post
 (architrave) has its outer edge against the wall and its inner edge where the case meets the
@@ -27,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from doorbench.camera import OmniCamera
+from doorbench.detect.patterns import PATTERN_TABLE
 from doorbench.records import (
     DistractorLabel,
     DoorLabel,
@@ -39,21 +41,6 @@ from doorbench.records import (
 from doorbench.sim.rangefinder import ray_distances
 from doorbench.sim.scene import DoorGeometry, Scene, wall_frame
 from doorbench.sim.world import World, luminance
-
-# The design notes' table of Fig. 3 as data: (name, posts, lintel); 'D' double, 'S' single,
-# None absent. A double line may fill a single slot. Tried in this order (§2.3).
-PATTERN_TABLE: tuple[tuple[str, tuple[str, ...], str | None], ...] = (
-    ("a", ("D", "D"), "D"),
-    ("b", ("D", "D"), "S"),
-    ("c", ("S", "S"), "D"),
-    ("d", ("S", "S"), "S"),
-    ("e", ("D", "D"), None),
-    ("f", ("D",), "D"),
-    ("g", ("D",), "S"),
-    ("h", ("S",), "D"),
-    ("i", ("S", "S"), None),
-    ("j", ("S",), "S"),
-)
 
 
 @dataclass(frozen=True)
@@ -69,21 +56,21 @@ class LabelParams:
 
 
 def expected_pattern(posts: list[str], lintel: str | None) -> str:
-    """First pattern of the table the visible parts satisfy ('' if fewer than two parts).
-    ``posts`` holds 'D'/'S' for each visible post, ``lintel`` 'D'/'S' or None."""
+    """First pattern of the detector's table (``doorbench.detect.patterns.PATTERN_TABLE``, in
+    its priority order, Posada §2.3) the visible parts satisfy ('' if fewer than two parts).
+    ``posts`` holds 'D'/'S' for each visible post, ``lintel`` 'D'/'S' or None; a double line
+    may fill a single slot."""
     if len(posts) + (lintel is not None) < 2:
         return ""
-    for name, need_posts, need_lintel in PATTERN_TABLE:
-        if len(need_posts) != len(posts) or (need_lintel is None) != (lintel is None):
+    have_lintel = lintel or ""
+    for spec in PATTERN_TABLE:
+        if len(spec.posts) != len(posts) or bool(spec.lintel) != bool(have_lintel):
             continue
-        fits = all(
-            have == "D" or need == "S"
-            for have, need in zip(sorted(posts), sorted(need_posts), strict=True)
-        )
-        if need_lintel is not None and not (lintel == "D" or need_lintel == "S"):
-            fits = False
-        if fits:
-            return name
+        pairs = list(zip(sorted(posts), sorted(spec.posts), strict=True))
+        if spec.lintel:
+            pairs.append((have_lintel, spec.lintel))
+        if all(have == "D" or need == "S" for have, need in pairs):
+            return spec.name
     return ""
 
 
