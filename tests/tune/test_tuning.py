@@ -129,3 +129,7 @@ def test_tune_with_holdout(method: str) -> None:
     assert set(t[t.split == "holdout"].config) >= {result.best_hash}
     assert t.paper_default.any()  # the paper's configuration is in the table on both splits
     assert len(t[(t.split == "holdout") & t.paper_default]) == 1
+    # resumed: the same search (Optuna asks the same trials again) computes nothing new
+    n = len(store.records)
+    again = tune(SPACE, Objective.parse("f1"), Params(), train, store, held, settings, QUIET)
+    assert len(store.records) == n and again.table.equals(t)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import partial
 from typing import Any, Literal
 
@@ -32,6 +32,7 @@ import numpy as np
 import optuna
 import pandas as pd
 from sklearn.metrics import precision_recall_curve
+from tqdm import tqdm
 
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
@@ -318,11 +319,15 @@ class TuneResult:
     best_hash: str
     has_holdout: bool
     execution: str = ""
-    notes: list[str] = field(default_factory=list)
 
     def score(self, config: str, split: str) -> float | None:
         rows = self.table[(self.table.config == config) & (self.table.split == split)]
         return None if rows.empty else float(rows[self.objective.figure].iloc[0])
+
+
+def _ranked(score: float) -> float:
+    """An objective value for ranking: not measurable (NaN) ranks below everything."""
+    return -math.inf if math.isnan(score) else score
 
 
 def _rows(
@@ -386,8 +391,6 @@ def _optuna(
     assignments: list[dict[str, Any]] = []
     figures: list[Figures] = []
     quiet = replace(execution, progress=False)
-    from tqdm import tqdm
-
     with tqdm(
         total=settings.trials, desc="tune (optuna)", unit="trial", disable=not execution.progress
     ) as bar:
@@ -400,7 +403,7 @@ def _optuna(
             batch = [apply(base, a) for a in batch_assign]
             batch_figs = run_sweep(batch, source, evaluator, store, quiet)
             for t, f in zip(trials, batch_figs, strict=True):
-                study.tell(t, f[objective.figure])
+                study.tell(t, _ranked(f[objective.figure]))
             configs += batch
             assignments += batch_assign
             figures += batch_figs
@@ -432,12 +435,16 @@ def tune(
         [base], train, objective.evaluator(), store, replace(execution, progress=False)
     )
     rows += _rows([base], [base_assign], base_figs, "train", names)
-    scores = [f[objective.figure] for f in figures]
+    scores = [_ranked(f[objective.figure]) for f in figures]
+    if all(math.isinf(x) for x in scores):
+        raise DoorbenchError(
+            f"objective {objective.name}: not measurable on these frames for any configuration "
+            f"(e.g. no labelled doors, or no wall-area truth for bayes_accuracy)"
+        )
     # Best by the objective; ties go to the earliest configuration (deterministic).
-    best_i = int(np.argmax(scores))
-    best = configs[best_i]
+    order = sorted(range(len(configs)), key=lambda i: (-scores[i], i))
+    best = configs[order[0]]
     if holdout is not None:
-        order = sorted(range(len(configs)), key=lambda i: (-scores[i], i))
         top: list[int] = []
         for i in order:  # distinct configurations only
             if config_hash(configs[i]) not in {config_hash(configs[j]) for j in top}:
@@ -487,7 +494,7 @@ def _figures(result: TuneResult) -> list[Figure]:
     fig, ax = plt.subplots(figsize=(5.5, 3.0))
     y = train[obj].astype(float).to_numpy()
     ax.plot(np.arange(1, len(y) + 1), y, "o", markersize=3, label="configuration")
-    ax.plot(np.arange(1, len(y) + 1), np.maximum.accumulate(y), "-", label="best so far")
+    ax.plot(np.arange(1, len(y) + 1), np.fmax.accumulate(y), "-", label="best so far")
     paper = result.score(config_hash(result.base)[:12], "train")
     if paper is not None:
         ax.axhline(paper, color="k", linestyle="--", linewidth=1, label="paper defaults")
