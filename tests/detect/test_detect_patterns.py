@@ -127,3 +127,20 @@ def test_bad_pattern_tables_are_refused() -> None:
         PatternSpec("x", "DX", "")
     with pytest.raises(DoorbenchError, match="two parts"):
         PatternSpec("x", "D", "")
+
+
+def test_overlapping_doors_are_reported_once() -> None:
+    """Two overlapping lintel fragments, each closing on one post, are one door, not two."""
+    door = Door(bearing_deg=20.0, distance_m=1.8, width_m=1.4)
+    c = door.corners()
+    at = [c[1] + t * (c[2] - c[1]) for t in (0.3, 0.7)]
+    lines = [
+        _post(c[1], False),
+        _post(c[2], False),
+        Line(_px(c[1]), _px(at[1]), "horizontal", True),  # 0 .. 70 %
+        Line(_px(at[0]), _px(c[2]), "horizontal", True),  # 30 .. 100 %
+    ]
+    both = recognise_matches(_stage(lines), CAM, PatternParams(max_overlap=1.0))
+    assert [m.detection.pattern for m in both] == ["h", "h"]
+    (one,) = recognise_matches(_stage(lines), CAM, PatternParams())
+    assert one.detection.pattern == "h"

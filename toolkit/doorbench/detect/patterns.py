@@ -20,7 +20,10 @@ Reconstruction of the geometry (the paper gives no tolerances):
   above the floor, must be ``door_width_m`` apart (camera mount height from the camera).
 
 Within a pattern all admissible combinations are ranked by their corner residual (in units
-of the tolerance) and accepted greedily; a line used by an accepted door is not used again;
+of the tolerance) and accepted greedily; a line used by an accepted door is not used again,
+and doors do not overlap: a candidate covering more than ``max_overlap`` of an accepted
+door's bearing span (or it of the candidate's) is dropped (two lintel fragments and one post
+each would otherwise report one door twice);
 patterns are tried in table order, skipping those not in ``patterns_enabled``. Post 0 is the
 clockwise one: the door spans counter-clockwise from post 0 to post 1 (less than 180 deg).
 """
@@ -85,6 +88,7 @@ class PatternParams:
     post_top_radius: tuple[float, float] = (0.12, 0.33)  # lintel band (§2.2) +- corner_distance
     door_height_m: float = 2.05  # height of the top corners (design notes' lintel)
     door_width_m: tuple[float, float] = (0.6, 1.6)  # plausible door widths
+    max_overlap: float = 0.5  # a door may cover at most this of an accepted door's bearings
 
     def __post_init__(self) -> None:
         names = [p.name for p in self.table]
@@ -266,12 +270,30 @@ def recognise_matches(
             posts = [v for v in (a, b) if v >= 0]
             if any(used_v[posts]) or (h >= 0 and used_h[h]):
                 continue
+            det = _detection(spec, c, (a, b), h, residual)
+            if any(_overlap(det, m.detection) > params.max_overlap for m in out):
+                continue
             used_v[posts] = True
             if h >= 0:
                 used_h[h] = True
             used = tuple(sorted([int(c.v[v]) for v in posts] + ([int(c.h[h])] if h >= 0 else [])))
-            out.append(DoorMatch(_detection(spec, c, (a, b), h, residual), used))
+            out.append(DoorMatch(det, used))
     return out
+
+
+def _overlap(a: Detection, b: Detection) -> float:
+    """Fraction of the narrower door's bearing span that the other door covers."""
+
+    def span(d: Detection) -> tuple[float, float]:
+        return d.post_bearing[0], float(np.mod(d.post_bearing[1] - d.post_bearing[0], 2 * np.pi))
+
+    (a0, wa), (b0, wb) = span(a), span(b)
+    start = float(np.mod(b0 - a0, 2 * np.pi))  # b's start, counter-clockwise from a's
+    if start > wa and start + wb < 2 * np.pi:  # b starts after a ends and ends before a
+        return 0.0
+    # b starts inside a, or b wraps over a's start
+    inter = min(wa - start, wb) if start <= wa else min(start + wb - 2 * np.pi, wa)
+    return inter / max(min(wa, wb), 1e-9)
 
 
 def recognise(lines: LineStage, camera: OmniCamera, params: PatternParams) -> list[Detection]:
