@@ -37,6 +37,10 @@ results.csv (every configuration's figures, both splits), best.yaml (takes
 after an interruption and finished configurations are not computed again),
 papers_choices.csv, report.html and report.pdf.
 
+Local worker processes by default (--workers). With --scheduler the configurations run on
+an existing Dask cluster; its workers open the recording themselves, at the same path (a
+shared file system), and keep their frames and stage caches between configurations.
+
 examples:
   doorbench tune data/default.mcap --space space.yaml --objective f1 --out tuned.yaml
   doorbench tune train.mcap --holdout held.mcap --space space.yaml --method optuna \\
