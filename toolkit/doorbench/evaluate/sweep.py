@@ -13,8 +13,8 @@ Why it is shaped like this:
 - Finished configurations are handed to a :class:`ResultStore` as each batch returns; the
   store decides how they persist (``doorbench.data.sweep_store`` appends JSON lines), and
   what it already holds is not computed again.
-- Local processes by default (joblib's reusable ``concurrent.futures`` pool), or an
-  existing Dask cluster (``distributed.Client``) with a scheduler address; nothing
+- Local processes by default (a ``concurrent.futures`` process pool kept for the run), or
+  an existing Dask cluster (``distributed.Client``) with a scheduler address; nothing
   home-made.
 
 This module does no file I/O: frames come from a :class:`FrameSource` and results go to a
@@ -27,11 +27,13 @@ import hashlib
 import itertools
 import json
 import math
+import multiprocessing
 import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -439,7 +441,25 @@ def _batches(todo: list[tuple[str, Any]], size: int) -> list[tuple[tuple[str, An
     return [tuple(todo[i : i + size]) for i in range(0, len(todo), size)]
 
 
-IDLE_S = 300  # local workers (and their loaded frames and caches) live this long between sweeps
+# Local worker pools, kept for the life of this process: workers start once and keep their
+# loaded frames and stage caches across the sweeps of one run (e.g. the levels of the
+# papers' choices). (joblib's reusable loky pool does the same but restarts a worker whose
+# memory grows by 300 MB, which is what a warm stage cache does.)
+_POOLS: dict[int, ProcessPoolExecutor] = {}
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    if workers not in _POOLS:
+        # spawn: no inherited threads or locks (OpenCV, tqdm) in the workers
+        context = multiprocessing.get_context("spawn")
+        _POOLS[workers] = ProcessPoolExecutor(workers, mp_context=context)
+    return _POOLS[workers]
+
+
+def shutdown_workers() -> None:
+    """Stop this process's local worker pools (they otherwise live until it exits)."""
+    while _POOLS:
+        _POOLS.popitem()[1].shutdown(cancel_futures=True)
 
 
 def _run_local(batches: list[Batch], workers: int) -> Iterator[list[Outcome]]:
@@ -447,18 +467,16 @@ def _run_local(batches: list[Batch], workers: int) -> Iterator[list[Outcome]]:
         for b in batches:
             yield run_batch(b)
         return
-    # joblib's reusable process pool (loky): workers start once and keep their loaded frames
-    # and stage caches across the sweeps of one run (e.g. the levels of the papers' choices);
-    # loky starts them fresh (no inherited threads or locks of OpenCV or tqdm).
-    from joblib.externals.loky import get_reusable_executor
-
-    pool = get_reusable_executor(max_workers=workers, timeout=IDLE_S)
+    pool = _pool(workers)
     pending: set[Future[list[Outcome]]] = {pool.submit(run_batch, b) for b in batches}
     try:
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for f in done:
                 yield f.result()
+    except BrokenProcessPool:
+        _POOLS.pop(workers, None)  # a worker died (killed, out of memory): start afresh next time
+        raise
     finally:
         for f in pending:
             f.cancel()
