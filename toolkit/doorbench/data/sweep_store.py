@@ -12,7 +12,7 @@ import hashlib
 import json
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -107,9 +107,12 @@ class RecordingFrames:
         return hashlib.sha256("|".join(parts).encode()).hexdigest()[:20]
 
     def load(self) -> SweepData:
+        """The frames with grey images: every stage a sweep runs (detector, knob finder)
+        converts to grey the same way first, and a worker holds a third of the memory."""
         from doorbench.data.reader import open_recording
+        from doorbench.detect.edges import to_grey
 
         recording = open_recording(self.path, labels=self.labels)
         indices: Sequence[int] | None = self.indices
-        frames = list(recording.frames(indices))
+        frames = [replace(f, image=to_grey(f.image)) for f in recording.frames(indices)]
         return SweepData(recording.camera, frames, tuple(recording.areas()))

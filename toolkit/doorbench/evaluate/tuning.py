@@ -184,7 +184,7 @@ def tracking_figures(
 
     :func:`~doorbench.evaluate.multiframe.evaluate_tracks` tracks the ``split`` entry of each
     frame's detections: the configured extractor's detections are put there."""
-    from doorbench.evaluate.multiframe import evaluate_tracks, track_metrics
+    from doorbench.evaluate.multiframe import evaluate_tracks
     from doorbench.evaluate.tables import FrameResult
 
     results = [
@@ -200,18 +200,21 @@ def tracking_figures(
         )
         for f, d in zip(frames, detections, strict=True)
     ]
-    metrics = track_metrics(evaluate_tracks(results, params), params.match)
-    p, r = metrics["precision"], metrics["recall"]
-    tp_p, n_p, tp_r, n_r = p["k"], p["n"], r["k"], r["n"]
-    ekf = metrics["ekf"]
+    mf = evaluate_tracks(results, params)
+    # the evaluation's definitions (multiframe.track_metrics), read off its tables
+    confirmed = mf.tracks[mf.tracks.status == "confirmed"]
+    tp_p, n_p = int((confirmed.door_id != "").sum()), len(confirmed)
+    tp_r, n_r = int(mf.doors.found.astype(bool).sum()), len(mf.doors)
+    errors = mf.estimates.position_error_m.astype(float)
+    headings = mf.estimates.heading_error_deg.astype(float)
     return {
         "confirmed_tracks": float(n_p),
         "confirmed_precision": _ratio(tp_p, n_p),
         "confirmed_recall": _ratio(tp_r, n_r),
         "confirmed_f1": _ratio(2 * tp_p * tp_r, tp_p * n_r + tp_r * n_p),
-        "identity_switches": float(metrics["identity_switches"]),
-        "ekf_position_error_m": float(ekf.get("position_error_m_mean", math.nan)),
-        "ekf_heading_error_deg": float(ekf.get("heading_error_deg_mean", math.nan)),
+        "identity_switches": float(mf.switches),
+        "ekf_position_error_m": float(errors.mean()) if len(errors) else math.nan,
+        "ekf_heading_error_deg": float(headings.mean()) if len(headings) else math.nan,
     }
 
 
