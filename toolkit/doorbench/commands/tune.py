@@ -62,7 +62,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", choices=("grid", "random", "optuna"), default="grid")
     p.add_argument("--trials", type=int, default=50, help="configurations for random/optuna")
     p.add_argument("--seed", type=int, default=0, help="seed of random and Optuna searches")
-    p.add_argument("--params", type=Path, help="base parameters YAML (default: the papers')")
+    p.add_argument(
+        "--params", type=Path, help="base parameters of the search (default: the papers'); the "
+        "papers' choices always sweep around the papers' values, with its matching settings"
+    )  # fmt: skip
     p.add_argument("--papers-choices", action="store_true", help="sweep the papers' thresholds")
     p.add_argument(
         "--frames", type=int, default=0, help=f"use about N frames, in blocks of {FRAME_BLOCK} "
