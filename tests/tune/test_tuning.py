@@ -133,3 +133,40 @@ def test_tune_with_holdout(method: str) -> None:
     n = len(store.records)
     again = tune(SPACE, Objective.parse("f1"), Params(), train, store, held, settings, QUIET)
     assert len(store.records) == n and again.table.equals(t)
+
+
+def test_confirmed_door_figures_agree_with_the_evaluations_metrics() -> None:
+    """Tracking level: the same precision and recall as ``multiframe.track_metrics`` on a
+    static robot seeing the same two doors in six frames."""
+    from doorbench.evaluate.multiframe import evaluate_tracks, track_metrics
+    from doorbench.evaluate.tables import FrameResult
+    from doorbench.evaluate.tuning import tracking_figures
+
+    doors = [Door(40.0, 1.8, frame_m=0.06), Door(-120.0, 2.2, frame_m=0.06)]
+    labels = FrameLabels(
+        doors=tuple(
+            DoorLabel(id=f"d{k}", post_bearing=d.post_bearings(), pattern="a")
+            for k, d in enumerate(doors)
+        ),
+        sequence="static",
+    )
+    frames = tuple(
+        Frame(index=i, stamp_ns=i * 50_000_000, image=render(CAMERA, doors, seed=i), labels=labels)
+        for i in range(6)
+    )
+    data = InMemoryFrames(CAMERA, frames).load()
+    for confirm in (2, 3, 7):
+        p = apply(Params(), {"tracker.confirm_frames": confirm})
+        dets = [detect(f.image, CAMERA, p.detector) for f in frames]
+        ours = tracking_figures(p, data.frames, dets)
+        if confirm == 7:  # nothing can be confirmed in six frames
+            assert ours["confirmed_tracks"] == 0 and ours["confirmed_recall"] == 0
+            continue
+        results = [
+            FrameResult(f.index, f.stamp_ns, f.labels, None, None, False, (), {"split": tuple(d)})
+            for f, d in zip(frames, dets, strict=True)
+        ]
+        theirs = track_metrics(evaluate_tracks(results, p), p.match)
+        assert ours["confirmed_precision"] == pytest.approx(theirs["precision"]["value"] or 0.0)
+        assert ours["confirmed_recall"] == pytest.approx(theirs["recall"]["value"] or 0.0)
+        assert ours["confirmed_tracks"] == theirs["confirmed_tracks"] > 0
