@@ -145,3 +145,23 @@ def test_verticals_on_opposite_sides_of_the_centre_are_not_merged() -> None:
     cv2.line(img, _polar(40, 30), _polar(150, 30), 1, 1)
     cv2.line(img, _polar(40, 210), _polar(150, 210), 1, 1)
     assert len(_stage(img).merged) == 2
+
+
+def test_lintel_band_is_measured_on_the_lintel_not_inside_its_arc() -> None:
+    """A broadside lintel of a door 1.05 m away: all its points lie at >= 17 % of the radius
+    (Posada §2.2's band), its chord's midpoint inside the arc below 17 %; it is selected."""
+    rise = 2.05
+    xs = np.linspace(-0.45, 0.45, 41)
+    arc = CAM.point_to_pixel(np.stack([np.full_like(xs, 1.05), xs, np.full_like(xs, rise)], 1))
+    r_arc = np.hypot(arc[:, 0] - CAM.cx, arc[:, 1] - CAM.cy) / CAM.radius
+    chord = np.array([[*arc[0], *arc[-1]]])
+    mid = 0.5 * (chord[0, :2] + chord[0, 2:])
+    r_mid = np.hypot(mid[0] - CAM.cx, mid[1] - CAM.cy) / CAM.radius
+    assert r_arc.min() >= 0.17 > r_mid  # the premise: the midpoint is off the lintel
+    contours = Contours(chord.reshape(-1, 2), np.array([0, 2]))
+    for params in (P, LineParams(lintel_band="elevation")):
+        assert list(line_stage(contours, CAM, params).selected) == [0]
+    # the same door 0.8 m away is nearer than the band: not selected
+    arc = CAM.point_to_pixel(np.stack([np.full_like(xs, 0.8), xs, np.full_like(xs, rise)], 1))
+    near = Contours(np.array([arc[0], arc[-1]]), np.array([0, 2]))
+    assert len(line_stage(near, CAM, P).selected) == 0

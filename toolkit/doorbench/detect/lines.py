@@ -5,9 +5,9 @@
    point and the segment's midpoint: vertical (a post candidate: vertical world lines image
    as radial lines) within 15 deg, horizontal beyond 45 deg, the rest discarded.
 3. Selection of horizontal candidates (lintels): length 5-20 % of the image radius, distance
-   of the midpoint to the centre 17-28 % of the radius; or, with ``lintel_band="elevation"``,
-   the same band as elevation angles of the midpoint's ray (defaults: the default rig's
-   elevations at 28 % and 17 %), so other rigs can keep the meaning of the band.
+   to the centre (mean over the end points, see :func:`select_lintels`) 17-28 % of the
+   radius; or, with ``lintel_band="elevation"``, the same band as elevation angles (defaults:
+   the default rig's elevations at 28 % and 17 %), so other rigs keep the band's meaning.
 4. Merging of collinear vertical segments whose gap is small against their length.
 5. Double lines: parallel, nearby lines of similar length, paired and represented by their
    centre line.
@@ -287,14 +287,20 @@ def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
 
 
 def select_lintels(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> np.ndarray:
-    """Mask of horizontal segments in the lintel band with a lintel's length (Posada §2.2)."""
+    """Mask of horizontal segments in the lintel band with a lintel's length (Posada §2.2).
+
+    A segment's distance to the centre is the mean distance of its two end points, which
+    lie on the imaged lintel. Its midpoint does not: a lintel images as an arc about the
+    centre and its chord's midpoint lies inside the arc by the sagitta (a broadside lintel of
+    a door 1 m away has every point at >= 17 % of the radius but its chord's midpoint at 16 %).
+    The elevation band likewise uses the mean elevation of the end points."""
     length = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) / camera.radius
-    mid = 0.5 * (seg[:, :2] + seg[:, 2:])
+    ends = seg.reshape(-1, 2, 2)
     keep = (length >= params.lintel_length[0]) & (length <= params.lintel_length[1])
     if params.lintel_band == "radius":
-        r = _radius(mid, camera) / camera.radius
+        r = _radius(ends, camera).mean(axis=1) / camera.radius
         return keep & (r >= params.lintel_radius[0]) & (r <= params.lintel_radius[1])
-    e = np.rad2deg(camera.elevation(mid))
+    e = np.rad2deg(camera.elevation(ends)).mean(axis=1)
     return keep & (e >= params.lintel_elevation_deg[0]) & (e <= params.lintel_elevation_deg[1])
 
 
