@@ -6,7 +6,13 @@ from detect_scenes import Door
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.lines import Line, LineStage
-from doorbench.detect.patterns import PATTERN_TABLE, PatternParams, PatternSpec, recognise_matches
+from doorbench.detect.patterns import (
+    PATTERN_TABLE,
+    PatternParams,
+    PatternSpec,
+    _Candidates,
+    recognise_matches,
+)
 from doorbench.errors import DoorbenchError
 
 CAM = OmniCamera()
@@ -144,3 +150,45 @@ def test_overlapping_doors_are_reported_once() -> None:
     assert [m.detection.pattern for m in both] == ["h", "h"]
     (one,) = recognise_matches(_stage(lines), CAM, PatternParams())
     assert one.detection.pattern == "h"
+
+
+def _shorten(line: Line, px: float) -> Line:
+    """The post with its top moved ``px`` down its own line (a post that stops short)."""
+    top, bottom = np.array(line.p0), np.array(line.p1)
+    u = (bottom - top) / np.linalg.norm(bottom - top)
+    return Line(_px_tuple(top + px * u), line.p1, line.kind, line.double)
+
+
+def _px_tuple(p: np.ndarray) -> tuple[float, float]:
+    return float(p[0]), float(p[1])
+
+
+def test_width_is_measured_at_the_lintel_when_posts_stop_short() -> None:
+    """Posts whose tops stop short of the corners (within the tolerance) see the door at the
+    lintel's height through the lintel's ends: a 0.9 m door measures 0.9 m, not wider."""
+    door = Door(bearing_deg=-35.0, distance_m=1.6, width_m=0.9)
+    post0, post1, lintel = door_lines(door, "S", "S", "S")
+    short = 0.04 * CAM.radius  # within corner_gap
+    lines = [_shorten(post0, short), _shorten(post1, short), lintel]
+    tight = PatternParams(door_width_m=(0.85, 0.95))
+    assert [m.detection.pattern for m in recognise_matches(_stage(lines), CAM, tight)] == ["d"]
+    # cut at door height from the shortened tops, the same posts would be wider than 0.95 m
+    c = _Candidates(lines, CAM, tight)
+    assert not c.width_ok(c.v_plane[0], c.v_plane[1])
+
+
+def test_a_post_may_stop_short_of_the_corner_by_corner_gap_only() -> None:
+    door = Door(bearing_deg=60.0, distance_m=2.0)
+    post0, post1, lintel = door_lines(door, "S", "S", "S")
+    lines = [_shorten(post0, 0.08 * CAM.radius), post1, lintel]
+    assert [m.detection.pattern for m in recognise_matches(_stage(lines), CAM, ALL)] != ["d"]
+    loose = PatternParams(patterns_enabled="abcdefghij", corner_gap=0.10)
+    assert [m.detection.pattern for m in recognise_matches(_stage(lines), CAM, loose)] == ["d"]
+    # but across the post's line the tolerance stays corner_distance: a post shifted
+    # sideways by 0.08 of the radius does not close the corner even with the loose gap
+    top, bottom = np.array(post0.p0), np.array(post0.p1)
+    u = (bottom - top) / np.linalg.norm(bottom - top)
+    side = 0.08 * CAM.radius * np.array([-u[1], u[0]])
+    shifted = Line(_px_tuple(top + side), _px_tuple(bottom + side), "vertical")
+    found = recognise_matches(_stage([shifted, post1, lintel]), CAM, loose)
+    assert "d" not in [m.detection.pattern for m in found]

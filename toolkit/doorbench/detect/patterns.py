@@ -10,14 +10,21 @@ Reconstruction of the geometry (the paper gives no tolerances):
 
 * a post is a vertical line of at least ``min_post_length`` of the radius; its bearing is
   the bearing of its midpoint's ray; its top end is ``Line.p0``;
-* a post "coincides" with a lintel end when its top end lies within ``corner_distance`` (a
-  fraction of the image radius) of the lintel's end in the image (an image distance, not a
-  bearing: near the centre a pixel is many degrees of bearing, and Canny's smoothing
-  rounds corners by a few pixels);
+* a post "coincides" with a lintel end when the lintel's end lies within ``corner_distance``
+  (a fraction of the image radius) of the post's line, across it, and the post's top is not
+  beyond the end by more than that nor short of it by more than ``corner_gap``, along it.
+  Image distances, not bearings: near the centre a pixel is many degrees of bearing. The
+  two are separate because they fail differently: a post's top is where its line breaks up
+  (Canny's smoothing rounds the corner and the corner's junctions cut the chain: on the
+  default dataset one true corner in five has the post's top 10-20 px short of the lintel's
+  end but only 2-3 px across it), so ``corner_gap`` is the one to loosen for recall;
 * without a lintel both post tops must lie in ``post_top_radius`` (the lintel band widened
   by the corner distance: the tops of posts are the ends of a lintel);
-* the door must be plausibly wide: the rays of its two top corners, cut at ``door_height_m``
-  above the floor, must be ``door_width_m`` apart (camera mount height from the camera).
+* the door must be plausibly wide: its two top corners, cut at ``door_height_m`` above the
+  floor, must be ``door_width_m`` apart (camera mount height from the camera). A corner is
+  seen along its post's bearing at the elevation of the lintel's end when there is a
+  lintel (the lintel is at door height wherever it ends; a post's top is not, when the post
+  stops short), else at the elevation of the post's top.
 
 Within a pattern all admissible combinations are ranked by their corner residual (in units
 of the tolerance) and accepted greedily; a line used by an accepted door is not used again,
@@ -83,11 +90,14 @@ class PatternParams:
 
     patterns_enabled: str = "abcdefgh"  # Posada §2.3: i and j are ambiguous
     table: tuple[PatternSpec, ...] = PATTERN_TABLE  # Posada Fig. 3 (design notes)
-    corner_distance: float = 0.05  # post top to lintel end, fraction of the image radius
+    corner_distance: float = 0.05  # lintel end off the post's line, fraction of the radius
+    corner_gap: float = 0.05  # post top short of the lintel end, fraction of the radius
     min_post_length: float = 0.08  # fraction of the image radius
     post_top_radius: tuple[float, float] = (0.12, 0.33)  # lintel band (§2.2) +- corner_distance
     door_height_m: float = 2.05  # height of the top corners (design notes' lintel)
-    door_width_m: tuple[float, float] = (0.6, 1.6)  # plausible door widths
+    # plausible widths: single doors 0.6-1.0 m, double doors to 1.8 m, with a margin for
+    # the measurement (not in the paper)
+    door_width_m: tuple[float, float] = (0.5, 2.0)
     max_overlap: float = 0.5  # a door may cover at most this of an accepted door's bearings
 
     def __post_init__(self) -> None:
@@ -137,27 +147,35 @@ class _Candidates:
         p0 = np.array([lines[i].p0 for i in self.v]).reshape(-1, 2)
         p1 = np.array([lines[i].p1 for i in self.v]).reshape(-1, 2)
         self.v_top = p0
-        self.v_plane = self.on_door_plane(p0)
+        down = p1 - p0
+        self.v_down = down / np.maximum(np.hypot(down[:, 0], down[:, 1]), 1e-12)[:, None]
         self.v_bearing = camera.bearing(0.5 * (p0 + p1)) if len(p0) else np.zeros(0)
+        self.v_plane = self.on_door_plane(self.v_bearing, self._elevation(p0))
         self.v_top_r = np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius
         self.v_double = np.array([lines[i].double for i in self.v], dtype=bool)
         ends = np.array([[lines[i].p0, lines[i].p1] for i in self.h]).reshape(-1, 2, 2)
         self.h_ends = ends
-        self.h_plane = self.on_door_plane(ends)
         self.h_bearing = camera.bearing(ends) if len(ends) else np.zeros((0, 2))
+        self.h_elevation = self._elevation(ends)
+        self.h_plane = self.on_door_plane(self.h_bearing, self.h_elevation)
         self.h_double = np.array([lines[i].double for i in self.h], dtype=bool)
         self._corner: np.ndarray | None = None
 
-    def on_door_plane(self, uv: np.ndarray) -> np.ndarray:
-        """Floor-plane position (..., 2) of the point at door height seen at pixels ``uv``;
-        NaN where the ray does not rise to it."""
-        cam, p = self.camera, self.params
-        ray = cam.pixel_to_ray(uv)
-        rise = p.door_height_m - cam.mount_height_m
+    def _elevation(self, uv: np.ndarray) -> np.ndarray:
+        return self.camera.elevation(uv) if uv.size else np.zeros(uv.shape[:-1])
+
+    def on_door_plane(self, bearing: np.ndarray, elevation: np.ndarray) -> np.ndarray:
+        """Floor-plane position (..., 2) of the point at door height seen along ``bearing``
+        at ``elevation``; NaN where that ray does not rise (or fall) to door height."""
+        rise = self.params.door_height_m - self.camera.mount_height_m
         with np.errstate(divide="ignore", invalid="ignore"):
-            xy = ray[..., :2] * (rise / ray[..., 2:3])
-        xy[~(ray[..., 2] * rise > 0)] = np.nan
-        return xy
+            dist = np.where(np.sin(elevation) * rise > 0, rise / np.tan(elevation), np.nan)
+        return np.stack([dist * np.cos(bearing), dist * np.sin(bearing)], axis=-1)
+
+    def corner(self, v: int | np.integer, h: int | np.integer, end: int) -> np.ndarray:
+        """Door-plane position of the top corner of post ``v`` closing end ``end`` of lintel
+        ``h``: the post's bearing at the lintel end's elevation."""
+        return self.on_door_plane(self.v_bearing[v], self.h_elevation[h, end])
 
     def width_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Do top corners at door-plane positions a and b (..., 2) make a plausible door?"""
@@ -167,12 +185,20 @@ class _Candidates:
             return (w >= lo) & (w <= hi)
 
     def corner_error(self, h: int | np.integer, end: int) -> np.ndarray:
-        """(n_posts,) distance of every post's top to end ``end`` of lintel ``h``, in units
-        of the tolerance (computed once for all lintels)."""
+        """(n_posts,) how far every post misses end ``end`` of lintel ``h``, in units of the
+        tolerances (<= 1: the corner closes): across the post's line and beyond its top in
+        units of ``corner_distance``, short of its top in units of ``corner_gap`` (computed
+        once for all lintels)."""
         if self._corner is None:
-            d = self.v_top[None, None, :, :] - self.h_ends[:, :, None, :]
-            tol = self.params.corner_distance * self.camera.radius
-            self._corner = np.hypot(d[..., 0], d[..., 1]) / tol
+            p, r = self.params, self.camera.radius
+            rel = self.h_ends[:, :, None, :] - self.v_top[None, None, :, :]
+            ux, uy = self.v_down[:, 0], self.v_down[:, 1]
+            along = rel[..., 0] * ux + rel[..., 1] * uy  # > 0: the post passes the end
+            across = np.abs(rel[..., 0] * uy - rel[..., 1] * ux)
+            self._corner = np.maximum(
+                np.maximum(across, np.maximum(along, 0.0)) / (p.corner_distance * r),
+                np.maximum(-along, 0.0) / (p.corner_gap * r),
+            )
         return self._corner[h, end]
 
 
@@ -219,13 +245,13 @@ def _with_lintel(
             for a in near[0]:
                 for b in near[1]:
                     slots_ok = (fits[0][a] and fits[1][b]) or (fits[1][a] and fits[0][b])
-                    if a != b and slots_ok and c.width_ok(c.v_plane[a], c.v_plane[b]):
+                    if a != b and slots_ok and c.width_ok(c.corner(a, h, 0), c.corner(b, h, 1)):
                         out.append((0.5 * (err[0][a] + err[1][b]), int(h), int(a), int(b)))
         else:
             for end in (0, 1):
                 other = c.h_plane[h, 1 - end]
                 for a in near[end]:
-                    if c.width_ok(c.v_plane[a], other):
+                    if c.width_ok(c.corner(a, h, end), other):
                         posts = (int(a), -1) if end == 0 else (-1, int(a))
                         out.append((float(err[end][a]), int(h), *posts))
     return out
