@@ -165,3 +165,13 @@ def test_lintel_band_is_measured_on_the_lintel_not_inside_its_arc() -> None:
     arc = CAM.point_to_pixel(np.stack([np.full_like(xs, 0.8), xs, np.full_like(xs, rise)], 1))
     near = Contours(np.array([arc[0], arc[-1]]), np.array([0, 2]))
     assert len(line_stage(near, CAM, P).selected) == 0
+
+
+def test_a_double_line_spans_both_of_its_edges() -> None:
+    """A double post whose inner edge stops short at the top keeps the outer edge's top:
+    the centre line lies half-way between the edges and spans them both."""
+    a = Line((100.0, 100.0), (100.0, 200.0), "vertical", members=(0,))
+    b = Line((106.0, 130.0), (106.0, 200.0), "vertical", members=(1,))  # 30 px short on top
+    (d,) = pair_doubles([a, b], P)
+    assert d.double and d.members == (0, 1)
+    assert d.p0 == pytest.approx((103.0, 100.0)) and d.p1 == pytest.approx((103.0, 200.0))

@@ -260,6 +260,16 @@ def _components(n: int, ii: np.ndarray, jj: np.ndarray) -> list[list[int]]:
     return list(groups.values())
 
 
+def _centre_line(a: np.ndarray, b: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Centre line of two parallel segments (u0, v0, u1, v1) oriented alike: the line
+    half-way between them, spanning both (a pair's top is the higher of the two tops, so a
+    double whose one edge stops short keeps the other's extent)."""
+    c0, c1 = 0.5 * (a[:2] + b[:2]), 0.5 * (a[2:] + b[2:])
+    u = (c1 - c0) / max(float(np.hypot(*(c1 - c0))), 1e-12)
+    s = (np.concatenate([a, b]).reshape(4, 2) - c0) @ u
+    return _pt(c0 + s.min() * u), _pt(c0 + s.max() * u)
+
+
 def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
     """Group parallel, nearby lines of similar length into double lines (their centre line)."""
     n = len(lines)
@@ -278,8 +288,7 @@ def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
             continue
         used[i] = used[j] = True
         a, b = lines[i], lines[j]
-        p0 = ((a.p0[0] + b.p0[0]) / 2, (a.p0[1] + b.p0[1]) / 2)
-        p1 = ((a.p1[0] + b.p1[0]) / 2, (a.p1[1] + b.p1[1]) / 2)
+        p0, p1 = _centre_line(seg[i], seg[j])
         out.append(Line(p0, p1, a.kind, True, tuple(sorted(a.members + b.members))))
     out.extend(ln for ln, u_ in zip(lines, used, strict=True) if not u_)
     out.sort(key=lambda line: line.members)
