@@ -1,6 +1,7 @@
 """Wall time of ``doorbench eval``'s frame work (detection with the three extractors, door
 state, matching, tracking, metrics) with 1 and with 2 worker processes, measured in one run.
-Goal (issue 5): the 1000-frame default dataset in at most 60 s on 2 cores."""
+Goal (issue 5): the 1000-frame default dataset in at most 60 s on 2 cores. The report's
+figures and the other parts' sections (Bayes, papers' choices) are not included."""
 
 from __future__ import annotations
 
@@ -36,23 +37,11 @@ def run(recording: Path, frames: int = 0, **_: object) -> list[BenchRow]:
             start = time.perf_counter()
             summarise(run_dataset(path, Params(), workers=workers, progress=False))
             seconds[workers] = time.perf_counter() - start
-            rows.append(
-                BenchRow(
-                    "evaluate",
-                    f"eval {n} frames, {workers} worker(s)",
-                    seconds[workers],
-                    "s",
-                    f"{n / seconds[workers]:.1f} frames/s",
-                )
-            )
+            rate = f"{n / seconds[workers]:.1f} frames/s"
+            what = f"eval {n} frames, {workers} worker(s)"
+            rows.append(BenchRow("evaluate", what, seconds[workers], "s", rate))
         rows.append(BenchRow("evaluate", "speed-up 2 workers vs 1", seconds[1] / seconds[2], "x"))
-        rows.append(
-            BenchRow(
-                "evaluate",
-                "projected 1000 frames, 2 workers",
-                seconds[2] / n * 1000,
-                "s",
-                "goal <= 60 s",
-            )
-        )
+        projected = seconds[2] / n * 1000
+        rows.append(BenchRow("evaluate", "projected 1000 frames, 2 workers", projected, "s",
+                             "goal <= 60 s"))  # fmt: skip
     return rows

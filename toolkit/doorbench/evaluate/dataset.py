@@ -7,18 +7,22 @@ approach, LSD and Hough, Posada §2.2) with *all* patterns a–j enabled; which 
 configuration enables is kept as a flag, so the configured run is the all-pattern run
 filtered (the detector tries patterns in priority order and a–h come before i and j, so
 leaving out i and j does not change what a–h find). Results are put back in frame order, so
-every number is the same whatever the number of workers.
+every number is the same whatever the number of workers. Workers are forked (so scripts
+and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so each worker
+runs it single-threaded: the parallelism is the processes, not oversubscribed threads.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import multiprocessing
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import cv2
 import pandas as pd
 from tqdm import tqdm
 
@@ -146,10 +150,18 @@ def run_dataset(
         _init_worker(path, lab, camera, params)
         results, skipped = _collect(map(_run_chunk, chunks), bar)
     else:
-        with ProcessPoolExecutor(
-            max_workers=workers, initializer=_init_worker, initargs=(path, lab, camera, params)
-        ) as pool:
-            results, skipped = _collect(pool.map(_run_chunk, chunks), bar)
+        threads = cv2.getNumThreads()
+        cv2.setNumThreads(1)  # inherited by the forked workers
+        try:
+            with ProcessPoolExecutor(
+                max_workers=workers,
+                mp_context=multiprocessing.get_context("fork"),
+                initializer=_init_worker,
+                initargs=(path, lab, camera, params),
+            ) as pool:
+                results, skipped = _collect(pool.map(_run_chunk, chunks), bar)
+        finally:
+            cv2.setNumThreads(threads)
     bar.close()
     results.sort(key=lambda r: r.index)
     lost = rec.damage.lines() if rec.damage.damaged else []
