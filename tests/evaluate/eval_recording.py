@@ -70,21 +70,30 @@ def label_at(robot_x: float) -> DoorLabel:
     )
 
 
-def write_recording(path: Path, frames: int = 8, odometry: bool = True, seed: int = 0) -> Path:
+def stamp(i: int) -> int:
+    return 10**9 + i * 10**8
+
+
+def labels(i: int) -> FrameLabels:
+    return FrameLabels((label_at(0.2 + 0.12 * i),), sequence="corridor <a>")
+
+
+def write_recording(
+    path: Path, frames: int = 8, odometry: bool = True, labelled: bool = True, seed: int = 0
+) -> Path:
     rng = np.random.default_rng(seed)
     description = {"name": "test <script>alert(1)</script>", "seed": str(seed)}
     with RecordingWriter(path, CAMERA, description, image_format="png") as w:
         for i in range(frames):
             x = 0.2 + 0.12 * i
-            stamp = 10**9 + i * 10**8
             pose = Pose2D(x, 0.0, 0.0)
             w.write_frame(
                 Frame(
                     index=i,
-                    stamp_ns=stamp,
+                    stamp_ns=stamp(i),
                     image=image_at(x, rng),
-                    labels=FrameLabels((label_at(x),), sequence="corridor <a>"),
-                    odom=Odometry(stamp, pose) if odometry else None,
+                    labels=labels(i) if labelled else None,
+                    odom=Odometry(stamp(i), pose) if odometry else None,
                     ground_truth=pose if odometry else None,
                 )
             )

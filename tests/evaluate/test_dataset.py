@@ -5,10 +5,11 @@ import math
 from pathlib import Path
 
 import pytest
-from eval_recording import label_at, write_recording
+from eval_recording import label_at, labels, stamp, write_recording
 
 from doorbench.commands.eval import _jsonable
 from doorbench.config import Params
+from doorbench.data.jsonl import write_labels
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.summary import summarise
 
@@ -53,3 +54,15 @@ def test_recording_without_odometry_still_gets_frame_by_frame(tmp_path: Path) ->
         "frame_by_frame" in ev.metrics and ev.metrics["frame_by_frame"]["split"]["recall"]["n"] == 3
     )
     assert ev.metrics["skipped"]["ekf"] == ev.skipped["ekf"]
+
+
+def test_images_only_recording_with_external_labels(tmp_path: Path) -> None:
+    rec = write_recording(tmp_path / "images.mcap", frames=3, odometry=False, labelled=False)
+    bare = summarise(run_dataset(rec, Params(), workers=1, progress=False))
+    assert "no door labels" in bare.skipped["frame-by-frame"]
+    assert "frame_by_frame" not in bare.metrics
+    jsonl = tmp_path / "labels.jsonl"
+    write_labels(jsonl, [(stamp(i), labels(i)) for i in range(3)])
+    ev = summarise(run_dataset(rec, Params(), labels=jsonl, workers=1, progress=False))
+    assert "frame-by-frame" not in ev.skipped and "ekf" in ev.skipped
+    assert ev.metrics["frame_by_frame"]["split"]["recall"]["n"] == 3
