@@ -1,6 +1,8 @@
 """Rendered frames agree with their labels: posts and lintel ends lie on strong image
 gradients, and what the labels call occluded is hidden in the image."""
 
+import dataclasses
+
 import cv2
 import numpy as np
 import pytest
@@ -58,7 +60,9 @@ def test_posts_and_lintel_ends_lie_on_strong_gradients(office, pose: Pose2D) -> 
     gx, gy = _gradients(renderer.render(pose, np.random.default_rng(3)))
     checked = 0
     for door in labeller.frame_labels(pose, "t").doors:
-        if door.distance > 3.5 or door.contrast < 0.2:
+        # ``contrast`` is the case's (or leaf's) against the wall: it describes the edges of a
+        # closed door; an open one's posts stand against whatever its room shows behind them
+        if door.distance > 3.5 or door.contrast < 0.2 or door.state != "closed":
             continue
         mid = float(np.angle(np.exp(1j * door.post_bearing[0]) + np.exp(1j * door.post_bearing[1])))
         for k in (0, 1):
@@ -116,3 +120,35 @@ def test_a_door_labelled_occluded_is_hidden_in_the_render() -> None:
         else:
             assert diff > 25.0
     assert lab.occluded_by == "P" and not all(lab.post_visible)
+
+
+def _wall_region(pose: Pose2D, s: tuple[float, float], z: tuple[float, float]) -> np.ndarray:
+    """Pixels whose ray meets the left wall plane (y = 1) at s[0] < x < s[1], z[0] < h < z[1]."""
+    ray = CAM.pixel_to_ray(CAM.pixel_grid())
+    c, sn = np.cos(pose.theta), np.sin(pose.theta)
+    wx, wy = c * ray[..., 0] - sn * ray[..., 1], sn * ray[..., 0] + c * ray[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (1.0 - pose.y) / wy  # along the ray, per unit of its direction
+        x, h = pose.x + t * wx, CAM.mount_height_m + t * ray[..., 2]
+        return (t > 0) & (x > s[0]) & (x < s[1]) & (h > z[0]) & (h < z[1]) & CAM.usable_mask()
+
+
+@pytest.mark.parametrize("name", ["office-a", "office-b", "office-c", "office-d"])
+def test_an_open_doorway_is_more_textured_than_the_closed_leaf(name: str) -> None:
+    """Posada §3.2's premise: between the posts a closed door shows a homogeneous leaf, an open
+    one the random texture of the room behind it (furniture, shelves, windows). The region is
+    the opening from the geometry the test builds (x 3.55..4.45 m on the wall 1.3 m ahead,
+    floor to lintel), less 0.1 m at each side; texture is the mean gradient magnitude."""
+    door = Door(id="F", side="left", x=4.0, width=0.9, recess=0.0, leaf_colour="#a47a52")
+    pose = Pose2D(4.0, -0.3, np.pi / 2)
+    region = _wall_region(pose, (3.65, 4.35), (0.1, 1.95))
+    assert region.sum() > 2000
+    texture = {}
+    for state in ("closed", "open"):
+        world = dataclasses.replace(corridor_world((door.with_state(state),)), name=name)
+        r = Renderer(world, CAM)
+        img = r.render(pose, np.random.default_rng(1))
+        assert np.array_equal(img, Renderer(world, CAM).render(pose, np.random.default_rng(1)))
+        gx, gy = _gradients(img)
+        texture[state] = float(np.hypot(gx, gy)[region].mean())
+    assert texture["open"] > 2.5 * texture["closed"], texture

@@ -128,12 +128,12 @@ class Labeller:
     ):
         self.world, self.scene, self.camera, self.params = world, scene, camera, params
         e = scene.p1 - scene.p0
-        self._seg = (
-            np.ascontiguousarray(scene.p0[:, 0]),
-            np.ascontiguousarray(scene.p0[:, 1]),
-            np.ascontiguousarray(e[:, 0]),
-            np.ascontiguousarray(e[:, 1]),
-        )
+        cols = (scene.p0[:, 0], scene.p0[:, 1], e[:, 0], e[:, 1], scene.z0, scene.z1, scene.owner)
+        # Seen from inside the (convex) corridor, nothing in a room can hide a point of the
+        # corridor, so those tests leave the rooms' faces out.
+        in_room = np.array([scene.owners[o].kind == "room" for o in scene.owner], bool)
+        self._faces = tuple(np.ascontiguousarray(c) for c in cols)
+        self._corridor_faces = tuple(np.ascontiguousarray(c[~in_room]) for c in cols)
         self._e_min = float(camera.elevation_of_radius(camera.radius))
         self._e_max = float(camera.elevation_of_radius(camera.blind_radius))
         self._kind = np.array([o.kind for o in scene.owners])
@@ -150,8 +150,9 @@ class Labeller:
         return np.arctan2(r[..., 1], r[..., 0])
 
     def _hidden_by(self, pose: Pose2D, pts: np.ndarray, skip: np.ndarray) -> np.ndarray:
-        p0x, p0y, ex, ey = self._seg
-        s = self.scene
+        c = self.world.corridor
+        in_corridor = 0.0 < pose.x < c.length and abs(pose.y) < c.width / 2
+        p0x, p0y, ex, ey, z0, z1, owner = self._corridor_faces if in_corridor else self._faces
         return _blockers(
             pose.x,
             pose.y,
@@ -161,9 +162,9 @@ class Labeller:
             p0y,
             ex,
             ey,
-            s.z0,
-            s.z1,
-            s.owner,
+            z0,
+            z1,
+            owner,
             skip,
         )
 

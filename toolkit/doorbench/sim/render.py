@@ -7,7 +7,12 @@ segments, keeping the nearest hits up to the first floor-to-ceiling face, each w
 range [z0, z1]. A pixel then takes the first hit whose range contains the height of its ray
 there, ``mount + d * tan(elevation)``; if the ray leaves [0, H] first it sees the floor or the
 ceiling where it meets them. Cabinets and people are not full height: above them the ray
-goes on to what is behind.
+goes on to what is behind. A room's faces are cast only in the columns that look through its
+doorway (from the corridor nothing else of a room can be seen), so furnished rooms cost
+little.
+
+Each room is a lighting zone: its faces, floor and ceiling are lit by its own ceiling lamps
+and the daylight of its windows (plus its ambient), the corridor's by the corridor's lamps.
 
 Image formation: lamp lighting with distance falloff and a corridor gradient, ambient
 occlusion near floor/wall junctions and under objects, lamp reflections on the floor,
@@ -36,7 +41,7 @@ class RenderParams:
     """Image formation (simulator choices, not paper values)."""
 
     columns: int = 2048  # azimuth columns (0.18 deg; 0.6 px at the 186 px rim)
-    max_hits: int = 14  # hits kept per column up to the first full-height face
+    max_hits: int = 24  # hits kept per column up to the first full-height face (rooms: clutter)
     exposure: float = 0.74
     exposure_jitter: float = 0.04  # frame-to-frame auto-exposure wander (relative)
     blur_sigma: float = 0.75  # px, slight defocus of the mirror image
@@ -64,19 +69,30 @@ def _noise_texture(seed: int, size: int = 512) -> np.ndarray:
 
 
 @njit(cache=True)
-def cast_columns(ox, oy, dcos, dsin, p0x, p0y, ex, ey, full, max_hits, hd, hs, hu, hb, hn):  # type: ignore[no-untyped-def]
+def cast_columns(  # type: ignore[no-untyped-def]
+    ox, oy, dcos, dsin, p0x, p0y, ex, ey, full, base, rows, seen, max_hits, hd, hs, hu, hb, hn
+):
     """Per column: nearest hits (distance, segment, fraction along it, from behind), sorted,
-    up to and including the first full-height face."""
+    up to and including the first full-height face. ``base`` segments are always tried, a
+    room's ``rows`` only in the columns that look through its doorway (``seen``)."""
     ncol = dcos.size
-    nseg = p0x.size
+    cand = np.empty(p0x.size, np.int64)
     for c in range(ncol):
         dx = dcos[c]
         dy = dsin[c]
+        m = base.size
+        cand[:m] = base
+        for r in range(rows.shape[0]):
+            if seen[r, c]:
+                for j in range(rows[r, 0], rows[r, 1]):
+                    cand[m] = j
+                    m += 1
         dfull = 1e30
         jfull = -1
         ufull = 0.0
         bfull = False
-        for j in range(nseg):
+        for q in range(m):
+            j = cand[q]
             if not full[j]:
                 continue
             denom = dx * ey[j] - dy * ex[j]
@@ -95,7 +111,8 @@ def cast_columns(ox, oy, dcos, dsin, p0x, p0y, ex, ey, full, max_hits, hd, hs, h
             ufull = u
             bfull = denom < 0.0
         n = 0
-        for j in range(nseg):
+        for q in range(m):
+            j = cand[q]
             if full[j]:
                 continue
             denom = dx * ey[j] - dy * ex[j]
@@ -141,6 +158,15 @@ def _tex(noise, a, b):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _room_at(x, y, rooms):  # type: ignore[no-untyped-def]
+    """Index of the room whose floor contains (x, y), -1 if none."""
+    for k in range(rooms.shape[0]):
+        if rooms[k, 0] <= x <= rooms[k, 1] and rooms[k, 2] <= y <= rooms[k, 3]:
+            return k
+    return -1
+
+
+@njit(cache=True)
 def _hash01(i, j):  # type: ignore[no-untyped-def]
     h = (i * 374761393 + j * 668265263) & 0xFFFFFFFF
     h = ((h ^ (h >> 13)) * 1274126177) & 0xFFFFFFFF
@@ -148,10 +174,10 @@ def _hash01(i, j):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _lamp_light(px, py, pz, nx, ny, nz, lamps, fall):  # type: ignore[no-untyped-def]
-    """Sum over lamps of intensity * max(cos, 0) / (1 + (r / falloff)^2)."""
+def _lamp_light(px, py, pz, nx, ny, nz, lamps, lo, hi, fall):  # type: ignore[no-untyped-def]
+    """Sum over the lamps lo..hi (one zone's) of intensity * max(cos, 0) / (1 + (r / falloff)^2)."""
     total = 0.0
-    for m in range(lamps.shape[0]):
+    for m in range(lo, hi):
         lx = lamps[m, 0] - px
         ly = lamps[m, 1] - py
         lz = lamps[m, 5] - pz
@@ -190,8 +216,13 @@ def shade(
     decal,
     knob,
     decals,
+    zone,
+    aux,
+    rooms,
     noise,
     lamps,
+    lamp_lo,
+    lamp_hi,
     prm,
     floor_c,
     ceil_c,
@@ -243,6 +274,8 @@ def shade(
             along = hu[c, k] * seglen[j]
             s = tex0[j] + along
             kd = kind[j]
+            zn = zone[j]
+            a0 = amb if zn == 0 else rooms[zn - 1, 4]
             back = hb[c, k]
             nx = snx[j]
             ny = sny[j]
@@ -337,6 +370,67 @@ def shade(
                         cg = grey + 0.2 * (_hash01(book + 3, int(row) * 7) - 0.5)
                         cb = grey + 0.2 * (_hash01(book * 5, int(row) + 2) - 0.5)
                         m = 0.85
+            elif kd == sc.FABRIC:
+                m = 0.92 + 0.16 * _tex(noise, s * 300.0, z * 300.0)
+            elif kd == sc.FOLIAGE:  # leaves: light and dark blotches a few cm across
+                v = _tex(noise, s * 45.0 + tex0[j] * 7.0, z * 45.0) + 0.5 * _tex(
+                    noise, s * 130.0 + 17.0, z * 130.0
+                )
+                m = 0.35 + 2.2 * max(v + 0.1, 0.0)
+                cg = colour[j, 1] * (0.8 + 0.6 * _tex(noise, s * 20.0 + 5.0, z * 20.0))
+            elif kd == sc.SCREEN:  # bezel, then a desktop of windows and text lines
+                u01 = hu[c, k]
+                v01 = (z1[j] - z) / (z1[j] - z0[j] + 1e-9)
+                if u01 < 0.04 or u01 > 0.96 or v01 < 0.05 or v01 > 0.95 or aux[j] < 0.5:
+                    m = 1.0 if aux[j] < 0.5 or u01 < 0.04 or u01 > 0.96 else 0.6
+                else:
+                    emissive = True
+                    cell = int(tex0[j]) + int(u01 * 3.0) * 7 + int(v01 * 2.0) * 13
+                    shade_ = 0.35 + 0.55 * _hash01(cell, 3)
+                    cr = shade_ * (0.6 + 0.4 * _hash01(cell, 5))
+                    cg = shade_ * (0.6 + 0.4 * _hash01(cell, 7))
+                    cb = shade_ * (0.7 + 0.3 * _hash01(cell, 9))
+                    line = v01 * 24.0
+                    if line - np.floor(line) < 0.45 and _hash01(int(line), cell) > 0.3:
+                        cr *= 0.35
+                        cg *= 0.35
+                        cb *= 0.35
+            elif kd == sc.OUTSIDE:  # a room's window: frame, daylight, buildings, blinds
+                u01 = hu[c, k]
+                v01 = (z - z0[j]) / (z1[j] - z0[j] + 1e-9)
+                fu = 0.05 / (seglen[j] + 1e-9)
+                fv = 0.05 / (z1[j] - z0[j] + 1e-9)
+                if u01 < fu or u01 > 1.0 - fu or v01 < fv or v01 > 1.0 - fv:
+                    cr = 0.85
+                    cg = 0.85
+                    cb = 0.85
+                elif z > aux[j]:  # venetian blinds, lit from behind
+                    slat = (z1[j] - z) / 0.05
+                    cr = 0.8
+                    cg = 0.78
+                    cb = 0.72
+                    if slat - np.floor(slat) < 0.18:
+                        emissive = True
+                        cr = 1.1
+                        cg = 1.1
+                        cb = 1.15
+                else:
+                    emissive = True
+                    col = int(np.floor((s + tex0[j]) / 0.22))
+                    roof = 0.25 + 0.5 * _hash01(col, 17)
+                    if v01 < roof:  # a building across the street, with its windows
+                        gx = (s + tex0[j]) / 0.07
+                        gz = z / 0.09
+                        lit = gx - np.floor(gx) < 0.5 and gz - np.floor(gz) < 0.5
+                        base_ = 0.35 + 0.25 * _hash01(col, 19)
+                        cr = base_ * (1.3 if lit else 1.0)
+                        cg = base_ * (1.3 if lit else 1.0)
+                        cb = base_ * (1.45 if lit else 1.1)
+                    else:
+                        gl = 1.05 + 0.25 * v01 + 0.05 * _tex(noise, s * 40.0, z * 40.0)
+                        cr = 0.9 * gl
+                        cg = 0.95 * gl
+                        cb = 1.05 * gl
             elif kd == sc.WINDOW:
                 u01 = hu[c, k]
                 v01 = (z - z0[j]) / (z1[j] - z0[j] + 1e-9)
@@ -359,10 +453,12 @@ def shade(
             if emissive:
                 lt = 1.0
             else:
+                llo = lamp_lo[zn]
+                lhi = lamp_hi[zn]
                 if top:
-                    lt = amb + _lamp_light(px, py, z1[j], 0.0, 0.0, 1.0, lamps, fall)
+                    lt = a0 + _lamp_light(px, py, z1[j], 0.0, 0.0, 1.0, lamps, llo, lhi, fall)
                 else:
-                    lt = amb + _lamp_light(px, py, z, nx, ny, 0.0, lamps, fall)
+                    lt = a0 + _lamp_light(px, py, z, nx, ny, 0.0, lamps, llo, lhi, fall)
                 lt *= 1.0 - grad * px / length
                 lt *= light[j]
                 if z0[j] <= 0.01 and not top:
@@ -377,6 +473,9 @@ def shade(
             fx = ox + df * dx
             fy = oy + df * dy
             inside = abs(fy) <= half and fx >= 0.0 and fx <= length
+            room = -1 if inside else _room_at(fx, fy, rooms)
+            zn = room + 1
+            a0 = amb
             if inside:
                 ti = int(np.floor(fx / ftile))
                 tj = int(np.floor(fy / ftile))
@@ -391,13 +490,28 @@ def shade(
                 cg = floor_c[1]
                 cb = floor_c[0]
                 lf = 1.0
-            else:
-                m = 0.9 + 0.25 * _tex(noise, fx * 400.0, fy * 8.0)  # parquet in rooms
+            else:  # rooms: parquet, planks 0.9 x 0.12 m in staggered rows, each its own shade
+                m = 0.9 + 0.25 * _tex(noise, fx * 400.0, fy * 8.0)
+                row = np.floor(fy / 0.12)
+                along = fx / 0.9 + 0.37 * row
+                if fy / 0.12 - row < 0.08 or along - np.floor(along) < 0.012:
+                    m *= 0.6
+                m *= 0.75 + 0.5 * _hash01(int(np.floor(along)), int(row))
                 cr = roomfloor_c[2]
                 cg = roomfloor_c[1]
                 cb = roomfloor_c[0]
+                if room >= 0:
+                    cb = rooms[room, 5]
+                    cg = rooms[room, 6]
+                    cr = rooms[room, 7]
+                    a0 = rooms[room, 4]
                 lf = roomf
-            lt = (amb + _lamp_light(fx, fy, 0.0, 0.0, 0.0, 1.0, lamps, fall)) * lf
+            lt = a0 * lf
+            if inside or room >= 0:
+                lt += (
+                    _lamp_light(fx, fy, 0.0, 0.0, 0.0, 1.0, lamps, lamp_lo[zn], lamp_hi[zn], fall)
+                    * lf
+                )
             lt *= 1.0 - grad * fx / length
             for k in range(n):  # contact shadows: darker near what stands on the floor
                 if hd[c, k] > df and z0[hs[c, k]] <= 0.01:
@@ -411,7 +525,7 @@ def shade(
                 if dm < hd[c, n - 1]:
                     qx = ox + dm * dx
                     qy = oy + dm * dy
-                    for mm in range(lamps.shape[0]):
+                    for mm in range(lamp_lo[0], lamp_hi[0]):
                         ax = abs(qx - lamps[mm, 0]) - lamps[mm, 2] / 2
                         ay = abs(qy - lamps[mm, 1]) - lamps[mm, 3] / 2
                         wgt = max(0.0, 1.0 - max(ax, 0.0) / 0.35) * max(
@@ -427,6 +541,8 @@ def shade(
             qx = ox + dc * dx
             qy = oy + dc * dy
             inside = abs(qy) <= half and qx >= 0.0 and qx <= length
+            room = -1 if inside else _room_at(qx, qy, rooms)
+            zn = room + 1
             m = 1.0 + 0.05 * _tex(noise, qx * 80.0, qy * 80.0)
             if inside:
                 gx = qx / ctile - np.floor(qx / ctile)
@@ -434,16 +550,17 @@ def shade(
                 gl = min(min(gx, 1.0 - gx), min(gy, 1.0 - gy)) * ctile
                 if gl < 0.012:
                     m *= 0.86
-            lt = amb * 0.9
-            for mm in range(lamps.shape[0]):
-                ax = abs(qx - lamps[mm, 0])
-                ay = abs(qy - lamps[mm, 1])
-                if ax < lamps[mm, 2] / 2 and ay < lamps[mm, 3] / 2:
-                    lt = 1.6 * lamps[mm, 4] / expo
-                    m = 1.0
-                    break
-                rr2 = ax * ax + ay * ay
-                lt += 0.35 * lamps[mm, 4] / (1.0 + rr2 / (fall * fall))
+            lt = 0.9 * (amb if room < 0 else rooms[room, 4])
+            if inside or room >= 0:
+                for mm in range(lamp_lo[zn], lamp_hi[zn]):
+                    ax = abs(qx - lamps[mm, 0])
+                    ay = abs(qy - lamps[mm, 1])
+                    if ax < lamps[mm, 2] / 2 and ay < lamps[mm, 3] / 2:  # a panel (on or off)
+                        lt = max(1.6 * lamps[mm, 4] / expo, 0.5)
+                        m = 1.0
+                        break
+                    rr2 = ax * ax + ay * ay + (H - lamps[mm, 5]) ** 2
+                    lt += 0.35 * lamps[mm, 4] / (1.0 + rr2 / (fall * fall))
             if not inside:
                 lt *= roomf
             lt *= 1.0 - grad * qx / length
@@ -493,14 +610,22 @@ class Renderer:
         self._usable = usable
         self._blind = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy) < camera.blind_radius
         self._noise = _noise_texture(params.texture_seed)
-        lamps = world.lamps()
-        self._lamps = np.array(
-            [
-                [lp.x, lp.y, lp.length, lp.width, lp.intensity, world.corridor.height]
-                for lp in lamps
-            ],
-            float,
-        )
+        H = world.corridor.height
+        corridor = [
+            [lp.x, lp.y, lp.length, lp.width, lp.intensity, H, 0, 0] for lp in world.lamps()
+        ]
+        lamps = np.array(corridor + s.lamps.tolist(), float).reshape(-1, 8)
+        lamps = lamps[np.argsort(lamps[:, 6], kind="stable")]  # by zone: each zone a slice
+        zones = np.arange(len(s.rooms) + 1)
+        self._lamps = np.ascontiguousarray(lamps[:, :6])
+        self._lamp_lo = np.searchsorted(lamps[:, 6], zones, "left").astype(np.int64)
+        self._lamp_hi = np.searchsorted(lamps[:, 6], zones, "right").astype(np.int64)
+        # rooms are cast only through their doorways; everything else always
+        self._rows = s.rooms[:, 8:10].astype(np.int64)
+        in_room = np.zeros(len(s.p0), bool)
+        for a, b in self._rows:
+            in_room[a:b] = True
+        self._base = np.flatnonzero(~in_room).astype(np.int64)
         w, li = world.surfaces, world.lighting
         self._prm = np.array(
             [
@@ -545,6 +670,9 @@ class Renderer:
             q["ex"],
             q["ey"],
             q["full"],
+            self._base,
+            self._rows,
+            self._seen(pose, ang),
             k,
             hd,
             hs,
@@ -553,6 +681,23 @@ class Renderer:
             hn,
         )
         return hd, hs, hu, hb, hn, ang
+
+    def _seen(self, pose: Pose2D, ang: np.ndarray) -> np.ndarray:
+        """(rooms, columns): does the column look through the room's doorway? A robot not in
+        front of the doorway's wall plane sees the room in every column."""
+        ap = self.scene.apertures
+        seen = np.ones((len(ap), ang.size), np.bool_)
+        o = np.array([pose.x, pose.y])
+        for r, (ax, ay, bx, by, nx, ny) in enumerate(ap):
+            if (o - (ax, ay)) @ (nx, ny) > -0.02:
+                continue
+            a0 = np.arctan2(ay - o[1], ax - o[0])
+            width = np.remainder(np.arctan2(by - o[1], bx - o[0]) - a0, 2 * np.pi)
+            if width > np.pi:  # the doorway spans clockwise from a to b
+                a0, width = a0 + width, 2 * np.pi - width
+            pad = 4 * np.pi / ang.size  # two columns either side
+            seen[r] = np.remainder(ang - a0 + pad, 2 * np.pi) <= width + 2 * pad
+        return seen
 
     def radiance(self, pose: Pose2D) -> np.ndarray:
         """Noise-free linear image (h, w, 3) float32, 0..1+, black outside the annulus."""
@@ -586,8 +731,13 @@ class Renderer:
             s.decal,
             s.knob,
             s.decals,
+            s.zone,
+            s.aux,
+            np.ascontiguousarray(s.rooms),
             self._noise,
             self._lamps,
+            self._lamp_lo,
+            self._lamp_hi,
             self._prm,
             floor_c,
             ceil_c,

@@ -16,23 +16,47 @@ Door anatomy (Posada §2.2: the inner and outer edge of the door case give doubl
   is exactly a ray that meets the soffit.
 Boxes (cabinets, shelves, people) have all four faces; a face hit from behind is the box's top
 seen from above.
+
+Rooms (seen through open doors) are furnished like offices: a window with daylight (and
+blinds), bookshelves, desks with monitors and papers, chairs, filing cabinets, plants,
+posters and whiteboards, and their own ceiling lamps; the layout is drawn from the world's
+name and the door's id, so a world always looks the same. Each room is a lighting *zone*
+(its own lamps and ambient) and its faces are contiguous rows, so the renderer only casts
+them through the room's doorway. The door's swing and the way in are kept clear.
 """
 
 from __future__ import annotations
 
 import zlib
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from doorbench.sim.world import WALL_MOUNTED, Distractor, Door, World, bgr
 
 # surface kinds (shading in render.py)
-PLASTER, WOOD, CASE, DECAL, WINDOW, PERSON, METAL, SHELF, ROOM, CONCRETE = range(10)
+(
+    PLASTER,
+    WOOD,
+    CASE,
+    DECAL,
+    WINDOW,
+    PERSON,
+    METAL,
+    SHELF,
+    ROOM,
+    CONCRETE,
+    SCREEN,
+    FOLIAGE,
+    FABRIC,
+    OUTSIDE,
+) = range(14)
 KNOB_STYLE = {"none": 0, "lever": 1, "round": 2}
 DECAL_SHAPE = (64, 48)  # rows (down the decal), columns
 SKIN = "#c99a7a"
 ARCHITRAVE_OFFSET = 0.008  # m in front of the wall (a proud case)
+ROOM_HALF_WIDTH = 2.2  # m: a room's largest extent either side of its door's centre
 
 
 @dataclass(frozen=True)
@@ -103,7 +127,7 @@ class Scene:
     z1: np.ndarray
     kind: np.ndarray  # int32
     colour: np.ndarray  # (n, 3) BGR 0..1
-    light: np.ndarray  # lighting factor (rooms are darker)
+    light: np.ndarray  # lighting factor (``Lighting.room`` in rooms)
     owner: np.ndarray  # int32 index into owners
     tex0: np.ndarray  # texture coordinate of p0 along the wall
     decal: np.ndarray  # int32 index into decals, -1
@@ -113,6 +137,11 @@ class Scene:
     solid: np.ndarray  # bool: a face of a box (hit from behind = its top seen from above)
     decals: np.ndarray  # (k, rows, cols, 3) BGR 0..1
     height: float
+    zone: np.ndarray  # int32: 0 the corridor, k + 1 room k (whose lamps light the face)
+    aux: np.ndarray  # a kind's own parameter: blinds' lower edge (OUTSIDE), on (SCREEN)
+    rooms: np.ndarray  # (k, 10): x0 x1 y0 y1 (floor rectangle), ambient, floor BGR, rows
+    apertures: np.ndarray  # (k, 6): doorway edges a, b (wall plane) and the wall's out normal
+    lamps: np.ndarray  # (m, 8) room lamps: x y length width intensity z zone is_window
 
     @property
     def full(self) -> np.ndarray:
@@ -134,6 +163,10 @@ class _Builder:
         self.rows: list[tuple] = []
         self.owners: list[Owner] = []
         self.decals: list[np.ndarray] = []
+        self.zone = 0  # lighting zone of the faces added now
+        self.rooms: list[list[float]] = []
+        self.apertures: list[list[float]] = []
+        self.lamps: list[list[float]] = []
 
     def owner(self, kind: str, ident: str, cls: str = "") -> int:
         self.owners.append(Owner(kind, ident, cls))
@@ -153,8 +186,11 @@ class _Builder:
         knob: tuple[float, float, int] = (0.0, 0.0, 0),
         light: float = 1.0,
         solid: bool = False,
+        aux: float = 0.0,
     ) -> None:
-        self.rows.append((p0, p1, z0, z1, kind, colour, light, owner, tex0, decal, knob, solid))
+        self.rows.append(
+            (p0, p1, z0, z1, kind, colour, light, owner, tex0, decal, knob, solid, self.zone, aux)
+        )
 
     def wall_piece(
         self,
@@ -181,6 +217,7 @@ class _Builder:
         colour: np.ndarray,
         owner: int,
         light: float = 1.0,
+        aux: float = 0.0,
     ) -> None:
         """A prism; corners are put clockwise so the front (left) side of each face is outside."""
         x, y = corners[:, 0], corners[:, 1]
@@ -188,7 +225,9 @@ class _Builder:
             corners = corners[::-1]
         for i in range(len(corners)):
             a, b = corners[i], corners[(i + 1) % len(corners)]
-            self.add(a, b, z0, z1, kind, colour, owner, tex0=float(i), light=light, solid=True)
+            self.add(
+                a, b, z0, z1, kind, colour, owner, tex0=float(i), light=light, solid=True, aux=aux
+            )
 
     def scene(self, doors: list[DoorGeometry]) -> Scene:
         cols = list(zip(*self.rows, strict=True))
@@ -210,6 +249,11 @@ class _Builder:
             doors=doors,
             decals=decals.astype(np.float32),
             height=self.world.corridor.height,
+            zone=np.array(cols[12], np.int32),
+            aux=np.array(cols[13], float),
+            rooms=np.array(self.rooms, float).reshape(-1, 10),
+            apertures=np.array(self.apertures, float).reshape(-1, 6),
+            lamps=np.array(self.lamps, float).reshape(-1, 8),
         )
 
 
@@ -256,11 +300,23 @@ def compile_scene(world: World) -> Scene:
             (d.x - d.width / 2, d.x + d.width / 2, d) for d in world.doors if d.side == side
         )
         s = 0.0
-        for lo, hi, door in cuts:
+        for i, (lo, hi, door) in enumerate(cuts):
             b.wall_piece(f, s, lo, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
             b.wall_piece(f, lo, hi, 0.0, door.height, H, PLASTER, wall_c, walls[side])
             s = hi
-            doors.append(_door(b, world, f, door, lo, hi, wall_c, room_c, room_light))
+            doors.append(_door(b, world, f, door, lo, hi, wall_c))
+            # the room spans at most ROOM_HALF_WIDTH either side, up to halfway to its neighbours
+            half = max(door.width / 2 + 1.3, ROOM_HALF_WIDTH)
+            s0, s1 = door.x - half, door.x + half
+            if i > 0:
+                s0 = max(
+                    s0, (cuts[i - 1][1] + cuts[i - 1][2].case_width + lo - door.case_width) / 2
+                )
+            if i + 1 < len(cuts):
+                s1 = min(
+                    s1, (hi + door.case_width + cuts[i + 1][0] - cuts[i + 1][2].case_width) / 2
+                )
+            _room(b, world, f, door, lo, hi, s0, s1, room_c, room_light)
         b.wall_piece(f, s, world.corridor.length, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
     half = world.corridor.width / 2
     for side in ("start", "end"):
@@ -280,8 +336,6 @@ def _door(
     lo: float,
     hi: float,
     wall_c: np.ndarray,
-    room_c: np.ndarray,
-    room_light: float,
 ) -> DoorGeometry:
     H, cw, r, h = world.corridor.height, door.case_width, door.recess, door.height
     case_c = bgr(door.case_colour)
@@ -360,37 +414,423 @@ def _door(
             tex0=s_h,
             knob=(leaf_len - 0.07, door.knob_height, style),
         )
-    # the room behind: darker walls, a window, furniture
-    rng = _rng(door.id)
-    room_w = max(door.width + 1.6, 2.6)
-    s0, s1 = door.x - room_w / 2, door.x + room_w / 2
-    back = r + door.room_depth
-    room = b.owner("room", door.id)
-    b.wall_piece(f, s0, s1, back, 0.0, H, ROOM, room_c, room, light=room_light)
-    b.add(f.point(s0, r), f.point(s0, back), 0.0, H, ROOM, room_c * 0.95, room, light=room_light)
-    b.add(f.point(s1, r), f.point(s1, back), 0.0, H, ROOM, room_c * 0.95, room, light=room_light)
-    wx = float(rng.uniform(s0 + 0.4, s1 - 1.6))
-    b.wall_piece(f, wx, wx + 1.2, back - 0.01, 0.9, 2.1, WINDOW, np.full(3, 0.85), room)
-    for _ in range(int(rng.integers(2, 4))):
-        w_, d_ = rng.uniform(0.4, 1.2), rng.uniform(0.4, 0.8)
-        cs = float(rng.uniform(s0 + 0.1 + w_ / 2, s1 - 0.1 - w_ / 2))
-        cd = float(rng.uniform(r + 0.9, back - d_ / 2 - 0.05))
-        corners = np.array(
-            [
-                f.point(cs + u * w_ / 2, cd + v * d_ / 2)
-                for u, v in ((-1, -1), (1, -1), (1, 1), (-1, 1))
-            ]
-        )
-        b.box(
-            corners,
-            0.0,
-            float(rng.uniform(0.5, 1.9)),
-            int(rng.choice([METAL, SHELF, ROOM])),
-            rng.uniform(0.2, 0.6, 3),
-            room,
-            light=room_light,
-        )
     return DoorGeometry(door, own, f, lo, hi)
+
+
+Rect = tuple[float, float, float, float]  # s0, s1, w0, w1 in a wall's frame
+
+
+class _Room:
+    """Furnishes the office behind one door, in its wall's (s, w) frame: free spots along the
+    back and side walls, kept out of the door's swing and of what is already there."""
+
+    def __init__(
+        self,
+        b: _Builder,
+        f: WallFrame,
+        own: int,
+        s0: float,
+        s1: float,
+        w0: float,
+        w1: float,
+        rng: np.random.Generator,
+        light: float,
+    ):
+        self.b, self.f, self.own, self.rng, self.light = b, f, own, rng, light
+        self.s0, self.s1, self.w0, self.w1 = s0, s1, w0, w1
+        self.taken: list[tuple[Rect, float, float]] = []  # footprints and their height range
+
+    def corners(self, r: Rect) -> np.ndarray:
+        sa, sb, wa, wb = r
+        return np.array([self.f.point(s, w) for s, w in ((sa, wa), (sb, wa), (sb, wb), (sa, wb))])
+
+    def free(self, r: Rect, z0: float, z1: float) -> bool:
+        """Is footprint ``r`` inside the room and clear of what is there over [z0, z1]?"""
+        sa, sb, wa, wb = r
+        if sa < self.s0 - 1e-9 or sb > self.s1 + 1e-9 or wa < self.w0 or wb > self.w1 + 1e-9:
+            return False
+        return not any(
+            sa < t[1] + 0.03 and t[0] - 0.03 < sb and wa < t[3] + 0.03 and t[2] - 0.03 < wb
+            for t, lo, hi in self.taken
+            if lo < z1 and z0 < hi
+        )
+
+    def spot(self, wall: str, length: float, depth: float, z1: float) -> Rect | None:
+        """A free footprint ``length`` along ``wall`` ('back', 's0', 's1') and ``depth`` deep."""
+        for _ in range(30):
+            if wall == "back":
+                c = self.rng.uniform(
+                    self.s0 + length / 2, max(self.s1 - length / 2, self.s0 + length / 2)
+                )
+                r: Rect = (c - length / 2, c + length / 2, self.w1 - depth, self.w1)
+            else:
+                c = self.rng.uniform(
+                    self.w0 + length / 2, max(self.w1 - length / 2, self.w0 + length / 2)
+                )
+                sa = self.s0 if wall == "s0" else self.s1 - depth
+                r = (sa, sa + depth, c - length / 2, c + length / 2)
+            if self.free(r, 0.0, z1):
+                self.taken.append((r, 0.0, z1))
+                return r
+        return None
+
+    def front(self, r: Rect, wall: str, proud: float = 0.004) -> tuple[np.ndarray, np.ndarray]:
+        """The face of footprint ``r`` that looks into the room (just in front of it)."""
+        sa, sb, wa, wb = r
+        if wall == "back":
+            return self.f.point(sb, wa - proud), self.f.point(sa, wa - proud)
+        if wall == "s0":
+            return self.f.point(sb + proud, wb), self.f.point(sb + proud, wa)
+        return self.f.point(sa - proud, wa), self.f.point(sa - proud, wb)
+
+    def box(self, r: Rect, z0: float, z1: float, kind: int, colour: np.ndarray) -> None:
+        self.b.box(self.corners(r), z0, z1, kind, colour, self.own, light=self.light)
+
+    def face(
+        self,
+        ends: tuple[np.ndarray, np.ndarray],
+        z0: float,
+        z1: float,
+        kind: int,
+        colour: np.ndarray,
+        **kw: Any,
+    ) -> None:
+        self.b.add(ends[0], ends[1], z0, z1, kind, colour, self.own, light=self.light, **kw)
+
+    def on_wall(self, wall: str, length: float, z0: float, z1: float) -> Rect | None:
+        """A free stretch of wall from height z0 (for windows, posters, whiteboards)."""
+        for _ in range(30):
+            if wall == "back":
+                c = self.rng.uniform(
+                    self.s0 + length / 2 + 0.1,
+                    max(self.s1 - length / 2 - 0.1, self.s0 + length / 2 + 0.1),
+                )
+                r: Rect = (c - length / 2, c + length / 2, self.w1 - 0.02, self.w1)
+            else:
+                c = self.rng.uniform(
+                    self.w0 + length / 2 + 0.1,
+                    max(self.w1 - length / 2 - 0.1, self.w0 + length / 2 + 0.1),
+                )
+                sa = self.s0 if wall == "s0" else self.s1 - 0.02
+                r = (sa, sa + 0.02, c - length / 2, c + length / 2)
+            if self.free(r, z0, z1):
+                self.taken.append((r, z0, z1))
+                return r
+        return None
+
+    # ---- furniture -------------------------------------------------------------------------
+    def bookshelf(self, wall: str) -> None:
+        rng = self.rng
+        h = float(rng.uniform(1.4, 2.2))
+        r = self.spot(wall, float(rng.uniform(0.8, 1.3)), 0.32, h)
+        if r is not None:
+            self.box(r, 0.0, h, CASE, rng.uniform(0.25, 0.75) * np.array([0.8, 0.9, 1.0]))
+            self.face(
+                self.front(r, wall), 0.0, h, SHELF, np.zeros(3), tex0=float(rng.uniform(0, 50))
+            )
+
+    def cabinet(self, wall: str) -> None:
+        rng = self.rng
+        h = float(rng.choice([0.72, 1.02, 1.32]))
+        r = self.spot(wall, 0.47, 0.62, h)
+        if r is not None:
+            self.box(r, 0.0, h, METAL, np.full(3, rng.uniform(0.35, 0.8)))
+
+    def local(self, wall: str, r: Rect, u: float, v: float) -> tuple[float, float]:
+        """(s, w) of the point ``u`` along footprint ``r``'s wall side and ``v`` out from the
+        wall (into the room)."""
+        sa, sb, wa, wb = r
+        if wall == "back":
+            return sa + u, wb - v
+        return (sa + v, wa + u) if wall == "s0" else (sb - v, wa + u)
+
+    def local_rect(self, wall: str, r: Rect, u0: float, u1: float, v0: float, v1: float) -> Rect:
+        (sa, wa), (sb, wb) = self.local(wall, r, u0, v0), self.local(wall, r, u1, v1)
+        return min(sa, sb), max(sa, sb), min(wa, wb), max(wa, wb)
+
+    def desk(self, wall: str) -> None:
+        """A desk against ``wall`` with a monitor, keyboard, papers and books, and its chair."""
+        rng = self.rng
+        n, deep = float(rng.uniform(1.2, 1.7)), 0.75
+        space = self.spot(wall, n, 1.5, 0.76)  # the desk and the chair in front of it
+        if space is None:
+            return
+
+        def part(
+            u0: float,
+            u1: float,
+            v0: float,
+            v1: float,
+            z0: float,
+            z1: float,
+            kind: int,
+            colour: np.ndarray,
+        ) -> Rect:
+            r = self.local_rect(wall, space, u0, u1, v0, v1)
+            self.box(r, z0, z1, kind, colour)
+            return r
+
+        tops = [[0.35, 0.5, 0.65], [0.8, 0.8, 0.78], [0.25, 0.33, 0.45]]
+        part(0.0, n, 0.0, deep, 0.71, 0.75, WOOD, rng.choice(tops) * rng.uniform(0.85, 1.1))
+        frame = np.full(3, rng.uniform(0.3, 0.75))
+        # a drawer pedestal or a panel leg at each end, a modesty panel at the back
+        for u0 in (0.02, n - 0.44):
+            if rng.random() < 0.5:
+                part(u0, u0 + 0.42, 0.05, deep - 0.05, 0.0, 0.71, METAL, frame)
+            else:
+                edge = 0.02 if u0 < n / 2 else n - 0.05
+                part(edge, edge + 0.03, 0.02, deep - 0.02, 0.0, 0.71, CASE, frame)
+        part(0.05, n - 0.05, 0.02, 0.04, 0.3, 0.71, CASE, frame)
+        # a monitor on its stand, a keyboard, papers and a pile of books on the top
+        u = float(rng.uniform(0.35, 0.65)) * n
+        w = float(rng.uniform(0.5, 0.65))
+        part(u - 0.04, u + 0.04, 0.11, 0.19, 0.75, 0.93, METAL, np.full(3, 0.15))
+        mon = part(
+            u - w / 2,
+            u + w / 2,
+            0.13,
+            0.18,
+            0.93,
+            0.93 + float(rng.uniform(0.3, 0.38)),
+            CASE,
+            np.full(3, 0.08),
+        )
+        on = float(rng.random() < 0.7)
+        self.face(
+            self.front(mon, wall, 0.006),
+            0.95,
+            1.21,
+            SCREEN,
+            np.full(3, 0.1),
+            aux=on,
+            tex0=float(rng.uniform(0, 100)),
+        )
+        part(u - 0.22, u + 0.22, deep - 0.33, deep - 0.17, 0.75, 0.775, CASE, np.full(3, 0.12))
+        for _ in range(int(rng.integers(1, 4))):
+            a, b = float(rng.uniform(0.05, n - 0.35)), float(rng.uniform(0.2, 0.5))
+            part(
+                a,
+                a + 0.3,
+                b,
+                b + 0.22,
+                0.75,
+                0.75 + float(rng.uniform(0.005, 0.06)),
+                CASE,
+                np.full(3, 0.93),
+            )
+        if rng.random() < 0.6:
+            a = 0.05 if rng.random() < 0.5 else n - 0.27
+            part(
+                a,
+                a + 0.22,
+                0.1,
+                0.38,
+                0.75,
+                0.75 + float(rng.uniform(0.08, 0.25)),
+                SHELF,
+                rng.uniform(0.2, 0.7, 3),
+            )
+        # the chair, pulled out and turned a little
+        cs, cw = self.local(
+            wall, space, u + float(rng.uniform(-0.2, 0.2)), deep + float(rng.uniform(0.1, 0.4))
+        )
+        self.chair(self.f.point(cs, cw), float(rng.uniform(-np.pi, np.pi)))
+
+    def table(self) -> None:
+        """A small meeting table standing free, with chairs around it."""
+        rng = self.rng
+        a, b = float(rng.uniform(0.7, 1.2)), float(rng.uniform(0.7, 0.9))
+        for _ in range(30):
+            s = float(rng.uniform(self.s0 + 0.6 + a / 2, max(self.s1 - 0.6 - a / 2, self.s0 + 1)))
+            w = float(rng.uniform(self.w0 + 0.6 + b / 2, max(self.w1 - 0.6 - b / 2, self.w0 + 1)))
+            r: Rect = (s - a / 2, s + a / 2, w - b / 2, w + b / 2)
+            room: Rect = (r[0] - 0.55, r[1] + 0.55, r[2] - 0.55, r[3] + 0.55)
+            if self.free(room, 0.0, 1.2):
+                break
+        else:
+            return
+        self.taken.append((room, 0.0, 1.2))
+        self.box(r, 0.71, 0.75, WOOD, rng.uniform(0.3, 0.8) * np.array([0.75, 0.85, 0.95]))
+        self.box((s - 0.04, s + 0.04, w - 0.04, w + 0.04), 0.0, 0.71, METAL, np.full(3, 0.2))
+        for k in rng.permutation(4)[: int(rng.integers(2, 5))]:
+            ds, dw = [(0.0, -1.0), (0.0, 1.0), (-1.0, 0.0), (1.0, 0.0)][k]
+            c = self.f.point(s + ds * (a / 2 + 0.3), w + dw * (b / 2 + 0.3))
+            out = ds * self.f.t + dw * self.f.out
+            self.chair(c, float(np.arctan2(out[1], out[0])) + float(rng.uniform(-0.4, 0.4)))
+
+    def bin(self) -> None:
+        """A waste-paper basket by a wall."""
+        r = self.spot(str(self.rng.choice(["back", "s0", "s1"])), 0.3, 0.3, 0.35)
+        if r is not None:
+            self.box(r, 0.0, 0.35, METAL, self.rng.uniform(0.1, 0.6, 3))
+
+    def chair(self, c: np.ndarray, yaw: float) -> None:
+        rng = self.rng
+        fabric = rng.choice(
+            [[0.15, 0.15, 0.15], [0.45, 0.25, 0.1], [0.1, 0.1, 0.45], [0.3, 0.35, 0.3]]
+        )
+        t = np.array([np.cos(yaw), np.sin(yaw)])
+        n = np.array([-t[1], t[0]])
+
+        def quad(a: float, b: float, off: float) -> np.ndarray:
+            m = c + off * n
+            return np.array(
+                [
+                    m + sa * a / 2 * t + sb * b / 2 * n
+                    for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))
+                ]
+            )
+
+        self.b.box(
+            quad(0.6, 0.6, 0.0), 0.02, 0.08, METAL, np.full(3, 0.1), self.own, light=self.light
+        )
+        self.b.box(
+            quad(0.06, 0.06, 0.0), 0.08, 0.42, METAL, np.full(3, 0.2), self.own, light=self.light
+        )
+        self.b.box(quad(0.48, 0.46, 0.0), 0.42, 0.5, FABRIC, fabric, self.own, light=self.light)
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        self.b.box(
+            quad(0.46, 0.07, side * 0.24),
+            0.55,
+            float(rng.uniform(0.9, 1.15)),
+            FABRIC,
+            fabric * 0.9,
+            self.own,
+            light=self.light,
+        )
+
+    def plant(self) -> None:
+        rng = self.rng
+        for _ in range(10):
+            s = float(rng.choice([self.s0 + 0.3, self.s1 - 0.3]))
+            w = float(rng.uniform(self.w0 + 0.3, self.w1 - 0.3))
+            if self.free((s - 0.3, s + 0.3, w - 0.3, w + 0.3), 0.0, 1.7):
+                break
+        else:
+            return
+        self.taken.append(((s - 0.3, s + 0.3, w - 0.3, w + 0.3), 0.0, 1.7))
+        c = self.f.point(s, w)
+        ang = np.arange(8) * np.pi / 4 + np.pi / 8
+        ring = np.column_stack([np.cos(ang), np.sin(ang)])
+        self.b.box(
+            c + 0.16 * ring, 0.0, 0.34, CASE, np.array([0.2, 0.35, 0.6]), self.own, light=self.light
+        )
+        h = float(rng.uniform(0.9, 1.7))
+        self.b.box(
+            c + float(rng.uniform(0.22, 0.32)) * ring,
+            0.34,
+            h,
+            FOLIAGE,
+            np.array([0.15, 0.45, 0.2]),
+            self.own,
+            light=self.light,
+        )
+
+    def wall_face(
+        self, r: Rect, wall: str, z0: float, z1: float, kind: int, colour: np.ndarray, **kw: Any
+    ) -> None:
+        self.face(self.front(r, wall, 0.006 + 0.0), z0, z1, kind, colour, **kw)
+
+
+def _room(
+    b: _Builder,
+    world: World,
+    f: WallFrame,
+    door: Door,
+    lo: float,
+    hi: float,
+    s0: float,
+    s1: float,
+    room_c: np.ndarray,
+    light: float,
+) -> None:
+    """The office behind ``door``: its walls, window, lamps and furniture (one lighting zone)."""
+    rng = _rng(f"{world.name}/{door.id}")
+    H, r = world.corridor.height, door.recess
+    back = r + door.room_depth
+    own = b.owner("room", door.id)
+    b.zone = len(b.rooms) + 1
+    first = len(b.rows)
+    wall_c = np.clip(room_c * rng.uniform(0.95, 1.2) + rng.uniform(-0.06, 0.06, 3), 0.0, 1.0)
+    b.wall_piece(f, s0, s1, back, 0.0, H, ROOM, wall_c, own, light=light)
+    b.add(f.point(s0, r), f.point(s0, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
+    b.add(f.point(s1, r), f.point(s1, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
+    room = _Room(b, f, own, s0, s1, r, back, rng, light)
+    leaf = (hi - lo) / door.leaves  # the swing and the way in stay clear
+    room.taken.append(
+        ((lo - 0.6 * leaf - 0.15, hi + 0.6 * leaf + 0.15, r, r + leaf + 0.35), 0.0, H)
+    )
+    # daylight through windows in the back wall (blinds part-lowered or up)
+    daylight = 0.0
+    for _ in range(int(rng.choice([0, 1, 1, 1, 2]))):
+        z0, z1 = float(rng.uniform(0.75, 1.0)), min(H - 0.2, float(rng.uniform(2.0, 2.3)))
+        spot = room.on_wall("back", float(rng.uniform(0.9, 1.7)), z0, z1)
+        if spot is None:
+            continue
+        blinds = float(rng.uniform(z0, z1)) if rng.random() < 0.5 else z1
+        room.wall_face(
+            spot,
+            "back",
+            z0,
+            z1,
+            OUTSIDE,
+            np.full(3, 0.9),
+            aux=blinds,
+            tex0=float(rng.uniform(0, 100)),
+        )
+        sun = float(rng.uniform(0.7, 1.3))
+        daylight += sun
+        p = f.point((spot[0] + spot[1]) / 2, back - 0.3)
+        b.lamps.append([p[0], p[1], 0.0, 0.0, sun, (z0 + z1) / 2, b.zone, 1.0])
+    for _ in range(int(rng.integers(1, 3))):
+        room.desk(str(rng.choice(["back", "s0", "s1"])))
+    for _ in range(int(rng.integers(2, 5))):
+        room.bookshelf(str(rng.choice(["back", "s0", "s1", "s0", "s1"])))
+    for _ in range(int(rng.integers(1, 3))):
+        room.cabinet(str(rng.choice(["back", "s0", "s1"])))
+    if rng.random() < 0.6:
+        room.table()
+    if rng.random() < 0.6:
+        room.plant()
+    room.bin()
+    # posters, pictures and a whiteboard on the walls
+    for _ in range(int(rng.integers(2, 5))):
+        wall = str(rng.choice(["back", "s0", "s1"]))
+        kind = int(rng.integers(0, 3))
+        width, height = [(0.5, 0.7), (0.6, 0.45), (1.2, 0.9)][kind]
+        z0 = float(rng.uniform(1.0, 1.35))
+        spot = room.on_wall(wall, width * float(rng.uniform(0.8, 1.3)), z0, z0 + height)
+        if spot is None:
+            continue
+        paper = np.full(3, 0.95) if kind == 2 else rng.uniform(0.3, 0.95, 3)
+        b.decals.append(_picture(rng, paper, kind != 1))
+        room.wall_face(spot, wall, z0, z0 + height, DECAL, paper, decal=len(b.decals) - 1)
+    # ceiling lamps (sometimes off), the floor and the doorway the room is seen through
+    n_lamps = 1 if door.room_depth < 2.5 else 2
+    on = rng.random() < 0.85 or daylight == 0.0
+    for i in range(n_lamps):
+        p = f.point(door.x, r + door.room_depth * (i + 0.5) / n_lamps)
+        b.lamps.append([p[0], p[1], 1.2, 0.3, float(rng.uniform(0.8, 1.2)) * on, H, b.zone, 0.0])
+    a, c = f.point(s0, r), f.point(s1, back)
+    floor_c = rng.choice(
+        [[0.3, 0.33, 0.36], [0.45, 0.35, 0.3], [0.25, 0.4, 0.55], [0.4, 0.45, 0.5]]
+    )
+    ambient = 0.2 + 0.12 * min(daylight, 1.5) + float(rng.uniform(0.0, 0.1))
+    b.rooms.append(
+        [
+            min(a[0], c[0]),
+            max(a[0], c[0]),
+            min(a[1], c[1]),
+            max(a[1], c[1]),
+            ambient,
+            *(floor_c * rng.uniform(0.8, 1.2)),
+            first,
+            len(b.rows),
+        ]
+    )
+    pa, pb = f.point(lo, 0.0), f.point(hi, 0.0)
+    b.apertures.append([pa[0], pa[1], pb[0], pb[1], f.out[0], f.out[1]])
+    b.zone = 0
 
 
 def _distractor(b: _Builder, world: World, item: Distractor) -> None:

@@ -75,7 +75,7 @@ class Lighting:
     lamp_spacing: float = field(default=3.2, metadata=_num(gt=0.5))  # used when no lamps listed
     falloff: float = field(default=2.2, metadata=_num(gt=0.1))  # m, half-brightness distance
     gradient: float = field(default=0.25, metadata=_num(lo=0.0, hi=1.0))  # dimmer towards end
-    room: float = field(default=0.55, metadata=_num(lo=0.0, hi=2.0))  # rooms are darker
+    room: float = field(default=0.9, metadata=_num(lo=0.0, hi=2.0))  # scale of rooms' own light
     lamps: tuple[Lamp, ...] = ()
 
 

@@ -24,7 +24,7 @@ corridor: {length: 28.0, width: 2.0, height: 2.7}
 surfaces: {wall: "#dcd6ca", floor: "#8d8a83", ceiling: "#e8e8e4", room_wall: "#b8ad99",
            room_floor: "#6b5d4f", floor_tile: 0.6, ceiling_tile: 0.6, wall_texture: 0.07,
            floor_gloss: 0.25}
-lighting: {ambient: 0.42, lamp_spacing: 3.2, falloff: 2.2, gradient: 0.25, room: 0.55}
+lighting: {ambient: 0.42, lamp_spacing: 3.2, falloff: 2.2, gradient: 0.25, room: 0.9}
 doors:
   # left wall (y = +1)
   - {id: D1, side: left, x: 2.5, width: 0.89, recess: 0.15, case_colour: "#5c5852", leaf_colour: "#a47a52"}
