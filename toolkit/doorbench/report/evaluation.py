@@ -440,9 +440,12 @@ def multiframe(inp: ReportInput) -> list[Section]:
             },
             {
                 "figure": "median confirmation latency (frames)",
-                "value": mt["latency_frames_median"],
+                "value": _over(mt["latency_frames_median"], mt["recall"]["k"], ".0f"),
             },
-            {"figure": "median confirmation latency (s)", "value": mt["latency_s_median"]},
+            {
+                "figure": "median confirmation latency (s)",
+                "value": _over(mt["latency_s_median"], mt["recall"]["k"], ".2f"),
+            },
             {"figure": "identity switches", "value": mt["identity_switches"]},
             {"figure": "tracks (confirmed)", "value": f"{mt['tracks']} ({mt['confirmed_tracks']})"},
         ]
@@ -465,6 +468,10 @@ def multiframe(inp: ReportInput) -> list[Section]:
             subsections=(ekf_section(ev),),
         )
     ]
+
+
+def _over(value: float | None, n: int, fmt: str) -> str:
+    return "–" if value is None else f"{value:{fmt}} (median over {n} doors found)"
 
 
 def _fmt_rate(j: dict[str, Any]) -> str:
