@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import cv2
 import numpy as np
 import pytest
 from detect_scenes import Door, render
@@ -15,6 +16,7 @@ from doorbench.detect.pipeline import (
     upstream,
     vertical_bearings,
 )
+from doorbench.errors import DoorbenchError
 
 CAM = OmniCamera()
 DOOR = Door(bearing_deg=-60.0, distance_m=2.5, frame_m=0.15)
@@ -65,3 +67,39 @@ def test_vertical_bearings_include_the_door_posts() -> None:
     for t in truth:
         assert np.min(np.abs(np.rad2deg(np.angle(np.exp(1j * (bearings - t)))))) < 2.0
     assert np.all(np.diff(bearings) >= 0)
+
+
+def _near(bearings: np.ndarray, t: float, deg: float) -> bool:
+    return bool(np.min(np.abs(np.rad2deg(np.angle(np.exp(1j * (bearings - t))))), initial=99) < deg)
+
+
+def test_vertical_bearings_give_both_edges_of_a_double_line_on_request() -> None:
+    """A framed door's posts are double lines: 'one' gives their centre lines, 'both' the
+    leaf's edge and the frame's outer edge of each post (Lee's door-frame area lies between)."""
+    image = render(CAM, [DOOR])
+    one = vertical_bearings(image, CAM)
+    both = vertical_bearings(image, CAM, double_lines="both")
+    inner = Door(DOOR.bearing_deg, DOOR.distance_m, DOOR.width_m).post_bearings()
+    outer = Door(DOOR.bearing_deg, DOOR.distance_m, DOOR.width_m + 2 * DOOR.frame_m)
+    edges = (*inner, *outer.post_bearings())
+    nearest = [int(np.argmin(np.abs(np.angle(np.exp(1j * (both - t)))))) for t in edges]
+    assert len(set(nearest)) == 4  # four distinct lines, one at each edge
+    assert all(_near(both, t, 1.5) for t in edges)
+    assert len(both) >= len(one) + 2 and np.all(np.diff(both) >= 0)
+    with pytest.raises(DoorbenchError, match="double_lines"):
+        vertical_bearings(image, CAM, double_lines="two")  # type: ignore[arg-type]
+
+
+def test_vertical_bearings_leave_out_lines_of_small_elevation_span() -> None:
+    """A radial stroke (a picture's edge: 1.0-1.35 m high, 1.5 m away, 13 deg of elevation)
+    is a vertical line but spans too little elevation to bound a wall area."""
+    image = render(CAM, [DOOR])
+    b = np.deg2rad(150.0)
+    x, y = 1.5 * np.cos(b), 1.5 * np.sin(b)
+    ends = [CAM.point_to_pixel(np.array([x, y, z])) for z in (1.0, 1.35)]
+    cv2.line(image, *[(round(float(u)), round(float(v))) for u, v in ends], 0, 2)
+    assert _near(vertical_bearings(image, CAM), b, 3.0)  # nothing else within 30 deg
+    kept = vertical_bearings(image, CAM, min_span_deg=15.0)
+    assert not _near(kept, b, 3.0)
+    truth = Door(DOOR.bearing_deg, DOOR.distance_m, DOOR.width_m + DOOR.frame_m).post_bearings()
+    assert all(_near(kept, t, 2.0) for t in truth)

@@ -161,29 +161,21 @@ def detector_bearings(detector_params: Any, params: BayesParams) -> Bearings:
     texture) cut no area. "one" is the detector's ``vertical_bearings`` as it is.
     """
     try:
-        from doorbench.detect.lines import line_stage
-        from doorbench.detect.pipeline import DetectorParams, upstream, vertical_bearings
+        from doorbench.detect.pipeline import DetectorParams, vertical_bearings
     except ImportError as exc:  # the detector is another part of the toolkit
         raise DoorbenchError(
             f"the omni detector's line stage is not available ({exc}); use vertical_lines: truth"
         ) from exc
     dp = DetectorParams() if detector_params is None else detector_params
-    if params.double_lines == "one":
-        return lambda frame, camera: np.asarray(vertical_bearings(frame.image, camera, dp), float)
-    min_span = np.radians(params.min_line_span_deg)
+    both = params.double_lines == "both"
+    span = params.min_line_span_deg if both else 0.0
 
-    def both(frame: Frame, camera: OmniCamera) -> np.ndarray:
-        _, contours = upstream(frame.image, camera, dp)
-        lines = [
-            ln for ln in line_stage(contours, camera, dp.lines).merged if ln.kind == "vertical"
-        ]
-        if not lines:
-            return np.zeros(0)
-        ends = np.array([[ln.p0, ln.p1] for ln in lines], float)  # (n, 2, 2)
-        span = np.abs(np.diff(camera.elevation(ends), axis=1))[:, 0]
-        return np.sort(camera.bearing(ends.mean(axis=1))[span >= min_span])
+    def bearings(frame: Frame, camera: OmniCamera) -> np.ndarray:
+        return vertical_bearings(
+            frame.image, camera, dp, double_lines="both" if both else "one", min_span_deg=span
+        )
 
-    return both
+    return bearings
 
 
 def truth_line_points(truth: WallAreas, pose: Pose2D) -> np.ndarray:

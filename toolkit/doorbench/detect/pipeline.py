@@ -28,6 +28,7 @@ from doorbench.detect.extractors import (
 from doorbench.detect.lines import LineParams, LineStage, line_stage
 from doorbench.detect.linking import Contours, link_contours
 from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
+from doorbench.errors import DoorbenchError
 from doorbench.records import Detection
 
 
@@ -107,17 +108,31 @@ def detect(
 
 
 def vertical_bearings(
-    image: np.ndarray, camera: OmniCamera, params: DetectorParams | None = None
+    image: np.ndarray,
+    camera: OmniCamera,
+    params: DetectorParams | None = None,
+    *,
+    double_lines: Literal["one", "both"] = "one",
+    min_span_deg: float = 0.0,
 ) -> np.ndarray:
-    """Sorted bearings (rad) of the frame's vertical lines after merging and double-line
-    grouping (a double line counted once), for the wall areas of Lee et al."""
-    _, contours = upstream(image, camera, params or DetectorParams())
-    lines = line_stage(contours, camera, (params or DetectorParams()).lines)
-    mids = np.array(
-        [
-            [(ln.p0[0] + ln.p1[0]) / 2, (ln.p0[1] + ln.p1[1]) / 2]
-            for ln in lines.doubles
-            if ln.kind == "vertical"
-        ]
-    ).reshape(-1, 2)
-    return np.sort(camera.bearing(mids)) if len(mids) else np.zeros(0)
+    """Sorted bearings (rad) of the frame's vertical lines after merging (Posada §2.2), for
+    the wall areas of Lee et al.
+
+    ``double_lines="one"`` counts a double line once (its centre line); ``"both"`` gives
+    both its edges (the merged verticals before pairing): a door frame's two edges bound
+    the narrow area Lee's door-frame feature counts. Verticals whose two ends are less than
+    ``min_span_deg`` of elevation apart (a lever, a picture's edge, texture) are left out.
+    """
+    if double_lines not in ("one", "both"):
+        raise DoorbenchError(f"double_lines: expected 'one' or 'both', got {double_lines!r}")
+    p = params or DetectorParams()
+    _, contours = upstream(image, camera, p)
+    stage = line_stage(contours, camera, p.lines)
+    lines = stage.merged if double_lines == "both" else stage.doubles
+    ends = np.array([[ln.p0, ln.p1] for ln in lines if ln.kind == "vertical"], float)
+    if not len(ends):
+        return np.zeros(0)
+    if min_span_deg > 0:
+        span = np.abs(np.diff(camera.elevation(ends), axis=1))[:, 0]
+        ends = ends[span >= np.radians(min_span_deg)]
+    return np.sort(camera.bearing(ends.mean(axis=1))) if len(ends) else np.zeros(0)
