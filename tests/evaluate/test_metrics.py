@@ -175,3 +175,17 @@ def test_every_detection_and_detectable_door_has_exactly_one_outcome() -> None:
     assert int(found_far.sum() + (conf.outcome == "unseen").sum()) == far
     assert (conf.distance_m[conf.outcome.isin(["tp", "fn"])] <= 3.0).all()
     assert isinstance(conf, pd.DataFrame)
+
+
+def test_hits_never_decrease_as_the_tolerance_widens() -> None:
+    from doorbench.camera import OmniCamera
+    from doorbench.config import Params
+    from doorbench.evaluate.dataset import DatasetResult
+    from doorbench.evaluate.summary import TOLERANCES_DEG, tolerance_sensitivity
+
+    result = DatasetResult("r.mcap", OmniCamera(), {}, Params(), random_frames(3))
+    rows = tolerance_sensitivity(result)
+    assert [r["tolerance_deg"] for r in rows] == list(TOLERANCES_DEG)
+    # the assignment maximises the pairs within tolerance: a wider one can only add hits
+    hits = [r["recall"]["k"] for r in rows]
+    assert hits == sorted(hits) and hits[0] < hits[-1]

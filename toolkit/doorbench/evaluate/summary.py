@@ -7,6 +7,7 @@ counts, nothing that depends on timing or on the number of workers).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +18,8 @@ from doorbench.evaluate.metrics import (
     PAPER_FALSE_NEGATIVES,
     PAPER_FALSE_POSITIVES,
     frame_metrics,
+    precision,
+    recall,
 )
 from doorbench.evaluate.multiframe import (
     MultiframeResult,
@@ -24,7 +27,7 @@ from doorbench.evaluate.multiframe import (
     state_metrics,
     track_metrics,
 )
-from doorbench.evaluate.tables import EXTRACTORS
+from doorbench.evaluate.tables import EXTRACTORS, MATCH_COLUMNS, frame_match_rows
 from doorbench.params import to_mapping
 
 
@@ -85,6 +88,32 @@ def summarise(result: DatasetResult) -> Evaluation:
     return ev
 
 
+TOLERANCES_DEG = (1.0, 2.0, 3.0, 4.0, 6.0, 8.0)  # around the design notes' 3°
+
+
+def tolerance_sensitivity(r: DatasetResult) -> list[dict[str, Any]]:
+    """Precision and recall of the configured split detector as the matching tolerance
+    varies: how much the headline depends on the 3° choice."""
+    out = []
+    for tol in TOLERANCES_DEG:
+        match = dataclasses.replace(r.params.match, bearing_tolerance_deg=tol)
+        rows = [
+            row
+            for f in r.frames
+            for row in frame_match_rows(f, "split", "configured", r.enabled, match)
+        ]
+        m = pd.DataFrame(rows, columns=MATCH_COLUMNS)
+        c = match.confidence
+        out.append(
+            {
+                "tolerance_deg": tol,
+                "precision": precision(m, c).to_json(),
+                "recall": recall(m, c).to_json(),
+            }
+        )
+    return out
+
+
 def _metrics(ev: Evaluation) -> dict[str, Any]:
     r, p = ev.dataset, ev.dataset.params
     out: dict[str, Any] = {
@@ -107,6 +136,7 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         }
         split = ev.matches[(ev.matches.extractor == "split") & (ev.matches.run == "configured")]
         out["state"] = state_metrics(split, p.match)
+        out["tolerance_sensitivity"] = tolerance_sensitivity(r)
     if ev.multiframe is not None:
         out["multiframe"] = track_metrics(ev.multiframe, p.match)
     return out

@@ -258,6 +258,19 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
                 ),
                 Table(cause_table, "False positives and false negatives by cause"),
                 Table(dist_table, "Recall against distance to the door"),
+                Table(
+                    pd.DataFrame(
+                        [
+                            {
+                                "tolerance (°)": t["tolerance_deg"],
+                                "precision": _fmt_rate(t["precision"]),
+                                "recall": _fmt_rate(t["recall"]),
+                            }
+                            for t in ev.metrics["tolerance_sensitivity"]
+                        ]
+                    ),
+                    "Sensitivity to the matching tolerance (split extractor, configured patterns)",
+                ),
             ),
             tuple(figs),
             subsections=(examples,),
