@@ -9,7 +9,7 @@ from doorbench.records import Pose2D
 from doorbench.sim.labels import Labeller, expected_pattern
 from doorbench.sim.rangefinder import RangeFinderParams, scan
 from doorbench.sim.scene import compile_scene
-from doorbench.sim.world import Distractor, Door
+from doorbench.sim.world import Distractor, Door, default_world
 
 CAM = OmniCamera()
 
@@ -190,3 +190,16 @@ def test_robot_in_the_corridor_has_negative_y_in_every_door_frame(side: str) -> 
         # |y| is the distance to the wall plane (1 m from the midline)
         wall_y = 1.0 if side == "left" else -1.0
         assert -lab.robot_in_door.y == pytest.approx(abs(wall_y - pose.y), abs=1e-9)
+
+
+def test_leaving_room_faces_out_of_the_occlusion_tests_changes_no_label() -> None:
+    """From inside the convex corridor nothing in a room can hide a corridor point, so the
+    labeller's short cut must give the labels that testing every face gives."""
+    world = default_world()
+    scene = compile_scene(world)
+    fast = Labeller(world, scene, CAM)
+    slow = Labeller(world, scene, CAM)
+    slow._corridor_faces = slow._faces
+    assert len(fast._corridor_faces[0]) < len(fast._faces[0])
+    for pose in (Pose2D(2.5, 0.1, 0.3), Pose2D(6.0, 0.5, 1.57), Pose2D(17.5, -0.5, -1.6)):
+        assert fast.frame_labels(pose, "t") == slow.frame_labels(pose, "t")

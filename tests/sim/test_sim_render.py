@@ -152,3 +152,17 @@ def test_an_open_doorway_is_more_textured_than_the_closed_leaf(name: str) -> Non
         gx, gy = _gradients(img)
         texture[state] = float(np.hypot(gx, gy)[region].mean())
     assert texture["open"] > 2.5 * texture["closed"], texture
+
+
+@pytest.mark.parametrize("pose", [*POSES, Pose2D(6.0, 0.4, 1.2), Pose2D(17.5, -0.5, -1.9)])
+def test_casting_rooms_only_through_their_doorways_changes_no_hit(office, pose: Pose2D) -> None:  # type: ignore[no-untyped-def]
+    """The renderer casts a room's faces only in the columns that look through its doorway;
+    casting every face in every column must give exactly the same hits."""
+    renderer, _ = office
+    culled = renderer.cast(pose)
+    everything = Renderer(default_world(), CAM)
+    everything._seen = lambda pose, ang: np.ones((len(everything.scene.rooms), ang.size), bool)  # type: ignore[method-assign]
+    full = everything.cast(pose)
+    for a, b in zip(culled, full, strict=True):
+        assert np.array_equal(a, b)
+    assert np.any(renderer._seen(pose, culled[-1]).sum(axis=1) < culled[-1].size)

@@ -316,7 +316,8 @@ def compile_scene(world: World) -> Scene:
                 s1 = min(
                     s1, (hi + door.case_width + cuts[i + 1][0] - cuts[i + 1][2].case_width) / 2
                 )
-            _room(b, world, f, door, lo, hi, s0, s1, room_c, room_light)
+            # (1 cm apart, so that neighbouring rooms' side walls are not one plane)
+            _room(b, world, f, door, lo, hi, s0 + 0.005, s1 - 0.005, room_c, room_light)
         b.wall_piece(f, s, world.corridor.length, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
     half = world.corridor.width / 2
     for side in ("start", "end"):
@@ -753,8 +754,10 @@ def _room(
     first = len(b.rows)
     wall_c = np.clip(room_c * rng.uniform(0.95, 1.2) + rng.uniform(-0.06, 0.06, 3), 0.0, 1.0)
     b.wall_piece(f, s0, s1, back, 0.0, H, ROOM, wall_c, own, light=light)
-    b.add(f.point(s0, r), f.point(s0, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
-    b.add(f.point(s1, r), f.point(s1, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
+    # the side walls start at the corridor's wall plane: they close the wall's thickness too,
+    # which a ray grazing the doorway would otherwise run along to the next door
+    b.add(f.point(s0, 1e-3), f.point(s0, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
+    b.add(f.point(s1, 1e-3), f.point(s1, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
     room = _Room(b, f, own, s0, s1, r, back, rng, light)
     leaf = (hi - lo) / door.leaves  # the swing and the way in stay clear
     room.taken.append(
