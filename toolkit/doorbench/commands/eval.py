@@ -115,6 +115,9 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
             f"  tracks: precision {_rate(mf['precision'])}, recall {_rate(mf['recall'])}, "
             f"{mf['identity_switches']} identity switches"
         )
+    lines.append(
+        "  time: " + ", ".join(f"{k} {v:.1f} s" for k, v in ev.seconds.items() if v >= 0.5)
+    )
     for part, reason in m["skipped"].items():
         lines.append(f"  skipped {part}: {reason}")
     lines += [
@@ -143,15 +146,24 @@ def evaluate(
         raise DoorbenchError(f"{recording}: no such recording")
     if workers < 1:
         raise DoorbenchError(f"--workers: expected at least 1, got {workers}")
+    start = time.perf_counter()
     result = run_dataset(recording, params, labels=labels, workers=workers, progress=progress)
     ev = summarise(result)
+    ev.seconds["detection and metrics"] = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
     rec = open_recording(recording, labels=labels)
 
     def images(indices: Sequence[int]) -> dict[int, np.ndarray]:
         return {f.index: f.image for f in rec.frames(list(indices))}
 
-    sections = build_sections(ReportInput(ev, recording, labels, images, progress), providers)
+    inp = ReportInput(ev, recording, labels, images, progress)
+    sections = []
+    for provider in providers:
+        start = time.perf_counter()
+        sections += build_sections(inp, [provider])
+        ev.seconds[f"section {sections[-1].id}" if sections else "section"] = (
+            time.perf_counter() - start
+        )
     ev.metrics["figures"] = figure_index(sections)
     ev.metrics["sections"] = [
         {"id": s.id, "title": s.title, "skipped": s.skipped} for s in sections

@@ -41,6 +41,7 @@ class Evaluation:
     multiframe: MultiframeResult | None
     skipped: dict[str, str]  # part -> reason it could not be evaluated
     metrics: dict[str, Any] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)  # wall time per part (not in metrics)
 
     @property
     def labelled_frames(self) -> pd.DataFrame:
