@@ -62,18 +62,6 @@ def _conf(ev: Evaluation, extractor: str = "split", run: str = "configured") -> 
     return m[(m.extractor == extractor) & (m.run == run)]
 
 
-def _rate_table(rates: dict[str, Rate], caption: str) -> Table:
-    return Table(
-        pd.DataFrame(
-            [
-                {"figure": k, "value (k/n)": str(r), "95 % interval": _ci(r)}
-                for k, r in rates.items()
-            ]
-        ),
-        caption,
-    )
-
-
 def _ci(r: Rate) -> str:
     ci = r.interval
     return f"[{ci[0]:.2f}, {ci[1]:.2f}]" if ci else "–"
