@@ -10,11 +10,14 @@ only line and pattern parameters (the case the cache is for):
   per second;
 - the projection to the goal, 1000 configurations over 1000 frames on 2 cores (<= 5 min),
   from the cached per-(configuration, frame) cost, plus each worker's upstream pass.
+
+Single-process timings are the best of three rounds (the machines are shared).
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from doorbench.benchmarks import BenchRow
@@ -28,7 +31,6 @@ from doorbench.evaluate.sweep import (
     StageCache,
     apply,
     frame_blocks,
-    release_worker_state,
     run_sweep,
 )
 from doorbench.evaluate.tuning import DoorbenchEvaluator
@@ -40,11 +42,29 @@ SPACE = {  # line and pattern parameters only (Posada §2.2, §2.3)
     "detector.lines.merge_gap_ratio": {"uniform": [0.1, 1.0]},
     "detector.patterns.patterns_enabled": {"choice": ["abcdefgh", "abcdefghij"]},
 }
+PATTERNS_ONLY = {  # recognition only (Posada §2.3): the line stage is reused as well
+    "detector.patterns.patterns_enabled": {"choice": ["abcdefgh", "abcdefghij"]},
+    "detector.patterns.min_post_length": {"uniform": [0.05, 0.12]},
+}
 GOAL_S = 300.0  # 1000 configurations x 1000 frames on 2 cores
 
 
+REPEATS = 3  # each timing is the best of this many rounds (the machine is shared and noisy)
+
+
+def _clock(fn: Callable[[], object]) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def _best(round_seconds: Callable[[], float], pairs: int) -> float:
+    """Best of ``REPEATS`` rounds (each returns the seconds it timed), per pair."""
+    return min(round_seconds() for _ in range(REPEATS)) / pairs
+
+
 def run(
-    recording: Path, frames: int = 200, configs: int = 24, sweep_configs: int = 40
+    recording: Path, frames: int = 200, configs: int = 12, sweep_configs: int = 40
 ) -> list[BenchRow]:
     from doorbench.data.reader import open_recording
     from doorbench.detect.pipeline import downstream, upstream
@@ -56,32 +76,30 @@ def run(
     base = Params()
     space = SearchSpace.from_mapping(SPACE, base=base)
     cfgs = [apply(base, a) for a in space.sample(configs, seed=1)]
+    only = [apply(base, a) for a in SearchSpace.from_mapping(PATTERNS_ONLY).sample(configs, 3)]
     evaluator = DoorbenchEvaluator()
     camera, det = data.camera, base.detector
-    # (the cached path below also reuses a configuration's lines when only patterns change)
-
-    t0 = time.perf_counter()
     contours = [upstream(f.image, camera, det)[1] for f in data.frames]
-    t_up = (time.perf_counter() - t0) / n
-    t0 = time.perf_counter()
-    for p in cfgs:
-        for c in contours:
-            downstream(c, camera, p.detector)
-    t_down = (time.perf_counter() - t0) / (len(cfgs) * n)
 
-    cache = StageCache(8 * n)
-    evaluator(base, data, cache)  # warm: upstream of every frame in the cache
-    t0 = time.perf_counter()
-    for p in cfgs:
-        evaluator(p, data, cache)
-    t_cached = (time.perf_counter() - t0) / (len(cfgs) * n)
-    few = cfgs[:3]
-    t0 = time.perf_counter()
-    for p in few:
-        evaluator(p, data, NoCache())
-    t_fresh = (time.perf_counter() - t0) / (len(few) * n)
+    def warm() -> StageCache:
+        """A cache holding every frame's upstream and the paper's lines (not timed)."""
+        cache = StageCache(8 * n)
+        evaluator(base, data, cache)
+        return cache
 
-    release_worker_state()
+    def sweep_round(configs: list[Params], make_cache: Callable[[], StageCache]) -> float:
+        cache = make_cache()
+        return _clock(lambda: [evaluator(p, data, cache) for p in configs])
+
+    t_up = _best(lambda: _clock(lambda: [upstream(f.image, camera, det) for f in data.frames]), n)
+    t_down = _best(
+        lambda: _clock(lambda: [downstream(c, camera, p.detector) for p in cfgs for c in contours]),
+        len(cfgs) * n,
+    )
+    t_cached = _best(lambda: sweep_round(cfgs, warm), len(cfgs) * n)
+    t_patterns = _best(lambda: sweep_round(only, warm), len(only) * n)
+    t_fresh = _best(lambda: sweep_round(cfgs[:3], NoCache), 3 * n)
+
     many = [apply(base, a) for a in space.sample(sweep_configs, seed=2)]
     t0 = time.perf_counter()
     run_sweep(many, source, evaluator, MemoryStore(), Execution(workers=2, progress=False))
@@ -97,6 +115,8 @@ def run(
                  "downstream + matching + figures, upstream from the cache"),
         BenchRow("tune", "tuning's own cost per (configuration, frame)",
                  (t_cached - t_down) * 1e3, "ms", "cached minus the detector's downstream"),
+        BenchRow("tune", "cached, only pattern parameters vary", t_patterns * 1e3, "ms",
+                 "recognition + matching, lines from the cache too"),
         BenchRow("tune", "recomputed: one configuration on one frame", t_fresh * 1e3, "ms",
                  "everything from the image"),
         BenchRow("tune", "speed-up of reuse", t_fresh / t_cached, "x", "recomputed / cached"),
