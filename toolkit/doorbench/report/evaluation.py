@@ -85,7 +85,8 @@ def overview(inp: ReportInput) -> list[Section]:
         f"'{r.enabled}' (Posada §2.3 uses a–h); every frame is also run with all patterns a–j "
         f"and with the LSD and Hough extractors. A detection matches a labelled door when the "
         f"largest bearing error over the posts both have is within "
-        f"{p.match.bearing_tolerance_deg:g}° (design notes, Metrics).",
+        f"{p.match.bearing_tolerance_deg:g}° (design notes, Metrics). Rates are shown as value "
+        f"(k/n) with Wilson score intervals at {p.match.confidence:.0%} confidence.",
     ]
     if r.damage:
         paras.append("Damage found by the reader: " + "; ".join(r.damage))
@@ -137,25 +138,25 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
             {
                 "figure": "false positives per detection (1 − precision)",
                 "measured": str(rates["false_positive_detections"]),
-                "95 % interval": _ci(rates["false_positive_detections"]),
+                "interval": _ci(rates["false_positive_detections"]),
                 "paper (§4)": f"{PAPER_FALSE_POSITIVES:.0%}",
             },
             {
                 "figure": "false negatives per door (1 − recall)",
                 "measured": str(rates["false_negative_doors"]),
-                "95 % interval": _ci(rates["false_negative_doors"]),
+                "interval": _ci(rates["false_negative_doors"]),
                 "paper (§4)": f"{PAPER_FALSE_NEGATIVES:.0%}",
             },
             {
                 "figure": "images with a false door",
                 "measured": str(rates["images_with_false_door"]),
-                "95 % interval": _ci(rates["images_with_false_door"]),
+                "interval": _ci(rates["images_with_false_door"]),
                 "paper (§4)": f"{PAPER_FALSE_POSITIVES:.0%}",
             },
             {
                 "figure": "images with a missed door",
                 "measured": str(rates["images_with_missed_door"]),
-                "95 % interval": _ci(rates["images_with_missed_door"]),
+                "interval": _ci(rates["images_with_missed_door"]),
                 "paper (§4)": f"{PAPER_FALSE_NEGATIVES:.0%}",
             },
         ]
@@ -166,9 +167,9 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
             "pattern": pp.pattern,
             "enabled": pp.enabled,
             "precision": [str(r) for r in pp.precision],
-            "precision 95 %": [_ci(r) for r in pp.precision],
+            "precision interval": [_ci(r) for r in pp.precision],
             "recall": [str(r) for r in pp.recall],
-            "recall 95 %": [_ci(r) for r in pp.recall],
+            "recall interval": [_ci(r) for r in pp.recall],
         }
     )
     conf_table = confusion(every)
@@ -178,7 +179,7 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
         {
             "distance (m)": dist.distance_m,
             "recall": [str(r) for r in dist.recall],
-            "95 %": [_ci(r) for r in dist.recall],
+            "interval": [_ci(r) for r in dist.recall],
             "bearing error of hits (°)": dist.error_deg,
         }
     )
@@ -215,7 +216,7 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
     figs = [
         Figure(
             figures.pr_per_pattern(pp),
-            "Precision and recall per pattern with 95 % Wilson intervals",
+            "Precision and recall per pattern with Wilson intervals",
         ),
         Figure(
             figures.confusion_heatmap(conf_table),
@@ -283,8 +284,8 @@ def ambiguous_verdict(every: pd.DataFrame, enabled: str, confidence: float) -> s
     if a is None or b is None:
         return text + "."
     if a[1] < b[0]:
-        return text + ": leaving them out is borne out (the 95 % intervals do not overlap)."
-    return text + ": on this data the difference is not clear (the 95 % intervals overlap)."
+        return text + ": leaving them out is borne out (the intervals do not overlap)."
+    return text + ": on this data the difference is not clear (the intervals overlap)."
 
 
 def example_frames(inp: ReportInput) -> Section:
@@ -358,14 +359,10 @@ def hough_verdict(split: Rate, hough: Rate) -> str:
     assert a is not None and b is not None
     numbers = f"Recall with Hough {hough} against {split} with the split approach"
     if b[1] < a[0]:
-        return (
-            claim + numbers + ": the claim holds on this data (the 95 % intervals do not overlap)."
-        )
+        return claim + numbers + ": the claim holds on this data (the intervals do not overlap)."
     if (hough.value or 0.0) < (split.value or 0.0):
         return (
-            claim
-            + numbers
-            + ": lower, but the 95 % intervals overlap, so this data does not settle it."
+            claim + numbers + ": lower, but the intervals overlap, so this data does not settle it."
         )
     return claim + numbers + ": the claim does not hold on this data."
 
@@ -410,7 +407,7 @@ def baselines(inp: ReportInput) -> list[Section]:
             (
                 Figure(
                     figures.baselines(frame),
-                    "Precision and recall per line extractor, 95 % intervals",
+                    "Precision and recall per line extractor, Wilson intervals",
                 ),
             ),
         )
