@@ -1,5 +1,7 @@
 """Labels and range scans against geometry the tests construct, and against the camera model."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from sim_worlds import corridor_world
@@ -9,7 +11,7 @@ from doorbench.records import Pose2D
 from doorbench.sim.labels import Labeller, expected_pattern
 from doorbench.sim.rangefinder import RangeFinderParams, scan
 from doorbench.sim.scene import compile_scene
-from doorbench.sim.world import Distractor, Door, default_world
+from doorbench.sim.world import Distractor, Door, default_world, random_world
 
 CAM = OmniCamera()
 
@@ -203,3 +205,32 @@ def test_leaving_room_faces_out_of_the_occlusion_tests_changes_no_label() -> Non
     assert len(fast._corridor_faces[0]) < len(fast._faces[0])
     for pose in (Pose2D(2.5, 0.1, 0.3), Pose2D(6.0, 0.5, 1.57), Pose2D(17.5, -0.5, -1.6)):
         assert fast.frame_labels(pose, "t") == slow.frame_labels(pose, "t")
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_furniture_stays_in_its_room_and_out_of_the_door_swing(seed: int) -> None:
+    """Every face of a room lies on its floor rectangle, and no furniture is in the sector a
+    leaf sweeps (up to 120 deg, the schema's largest angle; a neighbour's wall may be nearer)."""
+    world = random_world(seed)
+    world = dataclasses.replace(world, doors=tuple(d.with_state("open") for d in world.doors))
+    scene = compile_scene(world)
+    for k, g in enumerate(scene.doors):
+        x0, x1, y0, y1 = scene.rooms[k, :4]
+        a, b = (int(v) for v in scene.rooms[k, 8:10])
+        pts = np.concatenate([scene.p0[a:b], scene.p1[a:b]])
+        assert np.all((pts[:, 0] >= x0 - 1e-9) & (pts[:, 0] <= x1 + 1e-9))
+        assert np.all((pts[:, 1] >= y0 - 1e-9) & (pts[:, 1] <= y1 + 1e-9))
+        door = g.door
+        leaf = door.width / door.leaves
+        hinges = [(g.lo, 1.0), (g.hi, -1.0)] if door.leaves == 2 else []
+        if door.leaves == 1:
+            hinges = [(g.lo, 1.0)] if door.hinge == "start" else [(g.hi, -1.0)]
+        t = np.linspace(0.0, 1.0, 50)[:, None]
+        a += 3  # the room's back and side walls come first
+        samples = scene.p0[a:b][None] + t[..., None] * (scene.p1[a:b] - scene.p0[a:b])[None]
+        rel = samples.reshape(-1, 2) - g.frame.origin
+        s, w = rel @ g.frame.t, rel @ g.frame.out - door.recess
+        for h, sign in hinges:
+            angle = np.degrees(np.arctan2(w, sign * (s - h)))
+            swept = (np.hypot(s - h, w) < leaf) & (angle > 1e-6) & (angle <= 120.0)
+            assert not np.any(swept), (seed, door.id)

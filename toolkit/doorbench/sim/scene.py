@@ -641,9 +641,11 @@ class _Room:
         """A small meeting table standing free, with chairs around it."""
         rng = self.rng
         a, b = float(rng.uniform(0.7, 1.2)), float(rng.uniform(0.7, 0.9))
+        if self.s1 - self.s0 < a + 1.2 or self.w1 - self.w0 < b + 1.2:
+            return
         for _ in range(30):
-            s = float(rng.uniform(self.s0 + 0.6 + a / 2, max(self.s1 - 0.6 - a / 2, self.s0 + 1)))
-            w = float(rng.uniform(self.w0 + 0.6 + b / 2, max(self.w1 - 0.6 - b / 2, self.w0 + 1)))
+            s = float(rng.uniform(self.s0 + 0.6 + a / 2, self.s1 - 0.6 - a / 2))
+            w = float(rng.uniform(self.w0 + 0.6 + b / 2, self.w1 - 0.6 - b / 2))
             r: Rect = (s - a / 2, s + a / 2, w - b / 2, w + b / 2)
             room: Rect = (r[0] - 0.55, r[1] + 0.55, r[2] - 0.55, r[3] + 0.55)
             if self.free(room, 0.0, 1.2):
@@ -702,6 +704,8 @@ class _Room:
 
     def plant(self) -> None:
         rng = self.rng
+        if self.w1 - self.w0 < 0.6:
+            return
         for _ in range(10):
             s = float(rng.choice([self.s0 + 0.3, self.s1 - 0.3]))
             w = float(rng.uniform(self.w0 + 0.3, self.w1 - 0.3))
@@ -814,7 +818,7 @@ def _room(
     for i in range(n_lamps):
         p = f.point(door.x, r + door.room_depth * (i + 0.5) / n_lamps)
         b.lamps.append([p[0], p[1], 1.2, 0.3, float(rng.uniform(0.8, 1.2)) * on, H, b.zone, 0.0])
-    a, c = f.point(s0, r), f.point(s1, back)
+    a, c = f.point(s0, 0.0), f.point(s1, back)
     floor_c = rng.choice(
         [[0.3, 0.33, 0.36], [0.45, 0.35, 0.3], [0.25, 0.4, 0.55], [0.4, 0.45, 0.5]]
     )
