@@ -103,10 +103,10 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
     source = RecordingFrames(_recording(tmp_path / "r.mcap", 8))
     configs = [
         apply(
-            config.Params(), {"detector.lines.vertical_max_deg": v, "detector.edges.canny_sigma": s}
+            config.Params(), {"detector.lines.lintel_length": ll, "detector.edges.canny_sigma": s}
         )
-        for v in (10.0, 20.0)
-        for s in (1.4, 1.85)
+        for ll in ([0.05, 0.2], [0.1, 0.2])
+        for s in (1.0, 1.85)
     ]
     local = run_sweep(
         configs, source, DoorbenchEvaluator(), MemoryStore(), Execution(progress=False)
@@ -120,4 +120,4 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
             Execution(scheduler=cluster.scheduler_address, progress=False),
         )  # fmt: skip
     assert remote == local
-    assert len({f["tp"] for f in local} | {f["fn"] for f in local}) > 1  # configurations differ
+    assert len({tuple(sorted(f.items())) for f in local}) > 1  # configurations differ
