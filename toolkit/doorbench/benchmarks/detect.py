@@ -1,9 +1,11 @@
 """Speed of the omni door detector (Posada §2), stage by stage, on one core.
 
 Each stage is timed over the same frames (decoded and converted to grey beforehand), best
-of ``repeats`` passes, after a warm-up that compiles the numba kernels. The floor is
-equalisation + Gaussian + Canny alone, measured in the same run; the detector's goal is to
-stay within 3x of it and above 250 frames/s on one core.
+of ``repeats`` passes, after a warm-up that compiles the numba kernels. Times are the
+process's CPU time (OpenCV held to one thread, numba kernels are serial), so other work on a
+shared machine does not count. The floor is equalisation + Gaussian + Canny alone, measured
+in the same run, its passes taking turns with the whole detector's; the detector's goal is
+to stay within 3x of it and above 250 frames/s on one core.
 """
 
 from __future__ import annotations
@@ -33,14 +35,23 @@ EXTRACTORS = ("split", "lsd", "hough")
 
 
 def _best(fn: Callable[[Any], object], items: Sequence[Any], repeats: int) -> float:
-    """Best seconds per item over ``repeats`` passes."""
-    best = float("inf")
+    """Best CPU seconds per item over ``repeats`` passes."""
+    return _interleaved({"": fn}, items, repeats)[""]
+
+
+def _interleaved(
+    fns: dict[str, Callable[[Any], object]], items: Sequence[Any], repeats: int
+) -> dict[str, float]:
+    """Best CPU seconds per item of each function, their passes taking turns, so that a
+    ratio between them compares passes made under the same load."""
+    best = dict.fromkeys(fns, float("inf"))
     for _ in range(repeats):
-        t = time.perf_counter()
-        for it in items:
-            fn(it)
-        best = min(best, time.perf_counter() - t)
-    return best / max(len(items), 1)
+        for name, fn in fns.items():
+            t = time.process_time()
+            for it in items:
+                fn(it)
+            best[name] = min(best[name], time.process_time() - t)
+    return {name: t / max(len(items), 1) for name, t in best.items()}
 
 
 def _detect(camera: OmniCamera, extractor: str, grey: np.ndarray) -> object:
@@ -123,8 +134,13 @@ def _measure(
             _best(lambda s: hough_segments(s.edges.cleaned, p.baselines), stages, repeats),
         ),
     ]
-    floor = _best(_floor(camera, ep), images, repeats)
-    whole = {ex: _best(partial(_detect, camera, ex), images, repeats) for ex in EXTRACTORS}
+    timed = _interleaved(
+        {"floor": _floor(camera, ep)} | {ex: partial(_detect, camera, ex) for ex in EXTRACTORS},
+        images,
+        repeats,
+    )
+    floor = timed.pop("floor")
+    whole = timed
     out = [BenchRow(GROUP, f"stage: {name}", t * 1e3, "ms/frame", "") for name, t in rows]
     out.append(BenchRow(GROUP, "floor: equalise + Gaussian + Canny", floor * 1e3, "ms/frame", note))
     for ex, t in whole.items():

@@ -409,25 +409,32 @@ def codes(img: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _pixels(img: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    h, w = img.shape
-    ys = np.empty(n, dtype=np.int32)
-    xs = np.empty(n, dtype=np.int32)
+def _pixels(flat: np.ndarray, n: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of the ``n`` nonzero bytes of a flattened image ``w`` wide. Eight
+    bytes are tested at once (edges are sparse) and inside a nonzero word the pixel is
+    written whatever its value, the count advancing only on edges (no branch to mispredict)."""
+    ys = np.empty(n + 8, dtype=np.int32)
+    xs = np.empty(n + 8, dtype=np.int32)
+    words = flat.size // 8
+    packed = flat[: words * 8].view(np.uint64)
     k = 0
-    for y in range(h):
-        row = img[y]
-        for x in range(w):
-            if row[x]:
-                ys[k] = y
-                xs[k] = x
-                k += 1
-    return ys, xs
+    for j in range(words):
+        if packed[j]:
+            for i in range(j * 8, j * 8 + 8):
+                ys[k] = i // w
+                xs[k] = i - ys[k] * w
+                k += flat[i] != 0
+    for i in range(words * 8, flat.size):
+        ys[k] = i // w
+        xs[k] = i - ys[k] * w
+        k += flat[i] != 0
+    return ys[:n], xs[:n]
 
 
 def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(rows, columns) int32 of the nonzero pixels of a uint8 image, in raster order."""
     img = np.ascontiguousarray(binary, dtype=np.uint8)
-    return _pixels(img, cv2.countNonZero(img))
+    return _pixels(img.ravel(), cv2.countNonZero(img), img.shape[1])
 
 
 @lru_cache(maxsize=8)

@@ -260,14 +260,20 @@ def _components(n: int, ii: np.ndarray, jj: np.ndarray) -> list[list[int]]:
     return list(groups.values())
 
 
-def _centre_line(a: np.ndarray, b: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+def _centre_line(a: list[float], b: list[float]) -> tuple[tuple[float, float], tuple[float, float]]:
     """Centre line of two parallel segments (u0, v0, u1, v1) oriented alike: the line
     half-way between them, spanning both (a pair's top is the higher of the two tops, so a
     double whose one edge stops short keeps the other's extent)."""
-    c0, c1 = 0.5 * (a[:2] + b[:2]), 0.5 * (a[2:] + b[2:])
-    u = (c1 - c0) / max(float(np.hypot(*(c1 - c0))), 1e-12)
-    s = (np.concatenate([a, b]).reshape(4, 2) - c0) @ u
-    return _pt(c0 + s.min() * u), _pt(c0 + s.max() * u)
+    x0, y0 = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
+    dx, dy = 0.5 * (a[2] + b[2]) - x0, 0.5 * (a[3] + b[3]) - y0
+    n = max(math.hypot(dx, dy), 1e-12)
+    ux, uy = dx / n, dy / n
+    s = [
+        (x - x0) * ux + (y - y0) * uy
+        for x, y in ((a[0], a[1]), (a[2], a[3]), (b[0], b[1]), (b[2], b[3]))
+    ]
+    lo, hi = min(s), max(s)
+    return (x0 + lo * ux, y0 + lo * uy), (x0 + hi * ux, y0 + hi * uy)
 
 
 def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
@@ -282,13 +288,14 @@ def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
     )
     used = np.zeros(n, dtype=bool)
     out: list[Line] = []
+    rows = seg.tolist()
     for k in np.lexsort((jj, ii, sep)):  # nearest pairs first, ties by index
         i, j = ii[k], jj[k]
         if used[i] or used[j]:
             continue
         used[i] = used[j] = True
         a, b = lines[i], lines[j]
-        p0, p1 = _centre_line(seg[i], seg[j])
+        p0, p1 = _centre_line(rows[i], rows[j])
         out.append(Line(p0, p1, a.kind, True, tuple(sorted(a.members + b.members))))
     out.extend(ln for ln, u_ in zip(lines, used, strict=True) if not u_)
     out.sort(key=lambda line: line.members)

@@ -158,8 +158,13 @@ class _Candidates:
         self.h_bearing = camera.bearing(ends) if len(ends) else np.zeros((0, 2))
         self.h_elevation = self._elevation(ends)
         self.h_plane = self.on_door_plane(self.h_bearing, self.h_elevation)
+        # corners[h, end, v]: the top corner of post v closing end ``end`` of lintel h, seen
+        # along the post's bearing at the lintel end's elevation
+        self.corners = self.on_door_plane(self.v_bearing, self.h_elevation[..., None])
         self.h_double = np.array([lines[i].double for i in self.h], dtype=bool)
         self._corner: np.ndarray | None = None
+        self._triples: tuple[np.ndarray, ...] | None = None
+        self._pairs: tuple[np.ndarray, ...] | None = None
 
     def _elevation(self, uv: np.ndarray) -> np.ndarray:
         return self.camera.elevation(uv) if uv.size else np.zeros(uv.shape[:-1])
@@ -172,11 +177,6 @@ class _Candidates:
             dist = np.where(np.sin(elevation) * rise > 0, rise / np.tan(elevation), np.nan)
         return np.stack([dist * np.cos(bearing), dist * np.sin(bearing)], axis=-1)
 
-    def corner(self, v: int | np.integer, h: int | np.integer, end: int) -> np.ndarray:
-        """Door-plane position of the top corner of post ``v`` closing end ``end`` of lintel
-        ``h``: the post's bearing at the lintel end's elevation."""
-        return self.on_door_plane(self.v_bearing[v], self.h_elevation[h, end])
-
     def width_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Do top corners at door-plane positions a and b (..., 2) make a plausible door?"""
         lo, hi = self.params.door_width_m
@@ -184,22 +184,45 @@ class _Candidates:
             w = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
             return (w >= lo) & (w <= hi)
 
-    def corner_error(self, h: int | np.integer, end: int) -> np.ndarray:
-        """(n_posts,) how far every post misses end ``end`` of lintel ``h``, in units of the
-        tolerances (<= 1: the corner closes): across the post's line and beyond its top in
-        units of ``corner_distance``, short of its top in units of ``corner_gap`` (computed
-        once for all lintels)."""
-        if self._corner is None:
-            p, r = self.params, self.camera.radius
-            rel = self.h_ends[:, :, None, :] - self.v_top[None, None, :, :]
-            ux, uy = self.v_down[:, 0], self.v_down[:, 1]
-            along = rel[..., 0] * ux + rel[..., 1] * uy  # > 0: the post passes the end
-            across = np.abs(rel[..., 0] * uy - rel[..., 1] * ux)
-            self._corner = np.maximum(
-                np.maximum(across, np.maximum(along, 0.0)) / (p.corner_distance * r),
-                np.maximum(-along, 0.0) / (p.corner_gap * r),
-            )
-        return self._corner[h, end]
+    def corner_error(self) -> np.ndarray:
+        """(n_lintels, 2, n_posts) how far every post misses each end of every lintel, in
+        units of the tolerances (<= 1: the corner closes): across the post's line and beyond
+        its top in units of ``corner_distance``, short of its top in units of ``corner_gap``."""
+        if self._corner is not None:
+            return self._corner
+        p, r = self.params, self.camera.radius
+        rel = self.h_ends[:, :, None, :] - self.v_top[None, None, :, :]
+        ux, uy = self.v_down[:, 0], self.v_down[:, 1]
+        along = rel[..., 0] * ux + rel[..., 1] * uy  # > 0: the post passes the end
+        across = np.abs(rel[..., 0] * uy - rel[..., 1] * ux)
+        self._corner = np.maximum(
+            np.maximum(across, np.maximum(along, 0.0)) / (p.corner_distance * r),
+            np.maximum(-along, 0.0) / (p.corner_gap * r),
+        )
+        return self._corner
+
+    def closed_frames(self) -> tuple[np.ndarray, ...]:
+        """Every (lintel h, post a at its end 0, post b at its end 1) whose corners close and
+        whose width is plausible, with its residual (the mean corner error): (h, a, b, res).
+        Computed once per frame; patterns then pick the triples whose lines fit their slots."""
+        if self._triples is None:
+            err = self.corner_error()
+            h, a, b = np.nonzero((err[:, 0, :, None] <= 1.0) & (err[:, 1, None, :] <= 1.0))
+            ok = (a != b) & self.width_ok(self.corners[h, 0, a], self.corners[h, 1, b])
+            h, a, b = h[ok], a[ok], b[ok]
+            self._triples = (h, a, b, 0.5 * (err[h, 0, a] + err[h, 1, b]))
+        return self._triples
+
+    def closed_corners(self) -> tuple[np.ndarray, ...]:
+        """Every (lintel h, end, post a) whose corner closes, the door from post a to the
+        lintel's other end being plausibly wide, with its corner error: (h, end, a, res)."""
+        if self._pairs is None:
+            err = self.corner_error()
+            h, end, a = np.nonzero(err <= 1.0)
+            ok = self.width_ok(self.corners[h, end, a], self.h_plane[h, 1 - end])
+            h, end, a = h[ok], end[ok], a[ok]
+            self._pairs = (h, end, a, err[h, end, a])
+        return self._pairs
 
 
 def _detection(
@@ -235,26 +258,18 @@ def _with_lintel(
     spec: PatternSpec, c: _Candidates, free_v: np.ndarray, free_h: np.ndarray
 ) -> list[tuple]:
     """Admissible (residual, h, post0, post1) combinations of a pattern with a lintel."""
-    out: list[tuple] = []
     fits = [free_v & _fits(slot, c.v_double) for slot in spec.posts]
-    post_ok = np.logical_or.reduce(fits)
-    for h in np.flatnonzero(free_h & _fits(spec.lintel, c.h_double)):
-        err = [c.corner_error(h, 0), c.corner_error(h, 1)]
-        near = [np.flatnonzero(post_ok & (e <= 1.0)) for e in err]
-        if len(spec.posts) == 2:
-            for a in near[0]:
-                for b in near[1]:
-                    slots_ok = (fits[0][a] and fits[1][b]) or (fits[1][a] and fits[0][b])
-                    if a != b and slots_ok and c.width_ok(c.corner(a, h, 0), c.corner(b, h, 1)):
-                        out.append((0.5 * (err[0][a] + err[1][b]), int(h), int(a), int(b)))
-        else:
-            for end in (0, 1):
-                other = c.h_plane[h, 1 - end]
-                for a in near[end]:
-                    if c.width_ok(c.corner(a, h, end), other):
-                        posts = (int(a), -1) if end == 0 else (-1, int(a))
-                        out.append((float(err[end][a]), int(h), *posts))
-    return out
+    lintel_ok = free_h & _fits(spec.lintel, c.h_double)
+    if len(spec.posts) == 2:
+        h, a, b, res = c.closed_frames()
+        ok = lintel_ok[h] & ((fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b]))
+        cols = (res[ok].tolist(), h[ok].tolist(), a[ok].tolist(), b[ok].tolist())
+        return list(zip(*cols, strict=True))
+    h, end, a, res = c.closed_corners()
+    ok = lintel_ok[h] & fits[0][a]
+    post0 = np.where(end == 0, a, -1)[ok].tolist()
+    post1 = np.where(end == 1, a, -1)[ok].tolist()
+    return list(zip(res[ok].tolist(), h[ok].tolist(), post0, post1, strict=True))
 
 
 def _posts_only(spec: PatternSpec, c: _Candidates, free_v: np.ndarray) -> list[tuple]:
