@@ -17,7 +17,8 @@ Single-process timings are the best of three rounds (the machines are shared).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections import deque
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from doorbench.benchmarks import BenchRow
@@ -52,9 +53,11 @@ GOAL_S = 300.0  # 1000 configurations x 1000 frames on 2 cores
 REPEATS = 3  # each timing is the best of this many rounds (the machine is shared and noisy)
 
 
-def _clock(fn: Callable[[], object]) -> float:
+def _clock(calls: Callable[[], Iterable[object]]) -> float:
+    """Seconds to run the calls ``calls()`` yields, keeping none of their results (a list of
+    them all would cost the timed code garbage-collection time)."""
     t0 = time.perf_counter()
-    fn()
+    deque(calls(), maxlen=0)
     return time.perf_counter() - t0
 
 
@@ -89,11 +92,11 @@ def run(
 
     def sweep_round(configs: list[Params], make_cache: Callable[[], StageCache]) -> float:
         cache = make_cache()
-        return _clock(lambda: [evaluator(p, data, cache) for p in configs])
+        return _clock(lambda: (evaluator(p, data, cache) for p in configs))
 
-    t_up = _best(lambda: _clock(lambda: [upstream(f.image, camera, det) for f in data.frames]), n)
+    t_up = _best(lambda: _clock(lambda: (upstream(f.image, camera, det) for f in data.frames)), n)
     t_down = _best(
-        lambda: _clock(lambda: [downstream(c, camera, p.detector) for p in cfgs for c in contours]),
+        lambda: _clock(lambda: (downstream(c, camera, p.detector) for p in cfgs for c in contours)),
         len(cfgs) * n,
     )
     t_cached = _best(lambda: sweep_round(cfgs, warm), len(cfgs) * n)
