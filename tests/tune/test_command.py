@@ -121,3 +121,32 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
         )  # fmt: skip
     assert remote == local
     assert len({tuple(sorted(f.items())) for f in local}) > 1  # configurations differ
+
+
+def test_eval_report_section_reads_the_stored_sweep(tmp_path: Path) -> None:
+    """The eval report's papers' choices: without `make tune`'s store a reduced sweep runs
+    (and is stored); with every configuration stored, nothing is computed again."""
+    from doorbench.evaluate.papers_choices import PAPERS_CHOICES
+    from doorbench.report.threshold_study import sections
+
+    rec = _recording(tmp_path / "r.mcap", 9, n=3)
+    chosen = [c for c in PAPERS_CHOICES if c.path in ("detector.lines.vertical_max_deg",
+                                                       "bayes.entropy_threshold")]  # fmt: skip
+    tune_dir = tmp_path / "reports" / "tune"
+    (first,) = sections(rec, config.Params(), workers=1, tune_dir=tune_dir, progress=False,
+                        choices=chosen)  # fmt: skip
+    assert "reduced sweep" in " ".join(first.paragraphs)
+    assert len(first.figures) == 1  # Lee's threshold is left to make tune
+    store = tune_dir / "results.jsonl"
+    assert len(store.read_text().splitlines()) == 6  # the vertical-angle values
+
+    out = tmp_path / "tuned"  # `make tune` on the same recording
+    args = ["tune", str(rec), "--papers-choices", "--out", str(out), "--workers", "1",
+            "--no-progress"]  # fmt: skip
+    assert main(args) == 0
+    store.write_text((out / "results.jsonl").read_text())
+    n = len(store.read_text().splitlines())
+    (second,) = sections(rec, config.Params(), workers=1, tune_dir=tune_dir, progress=False,
+                         choices=chosen)  # fmt: skip
+    assert "written by `make tune`" in " ".join(second.paragraphs)
+    assert len(second.figures) == 2 and len(store.read_text().splitlines()) == n

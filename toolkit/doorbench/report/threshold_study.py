@@ -14,11 +14,18 @@ recording reads them too.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from doorbench.data.sweep_store import JsonlStore, RecordingFrames
-from doorbench.evaluate.papers_choices import PAPERS_CHOICES, pending, plan, run_papers_choices
+from doorbench.evaluate.papers_choices import (
+    PAPERS_CHOICES,
+    PaperChoice,
+    pending,
+    plan,
+    run_papers_choices,
+)
 from doorbench.evaluate.papers_choices import sections as choices_sections
 from doorbench.evaluate.sweep import Execution, frame_blocks
 from doorbench.report.section import Section
@@ -36,6 +43,7 @@ def sections(
     workers: int = 2,
     tune_dir: Path = TUNE_DIR,
     progress: bool = True,
+    choices: Sequence[PaperChoice] = PAPERS_CHOICES,
 ) -> list[Section]:
     """The papers' choices around the paper defaults (matching as in ``params``)."""
     from doorbench.config import Params
@@ -45,10 +53,10 @@ def sections(
     store = JsonlStore(tune_dir / STORE)
     execution = Execution(workers=workers, progress=progress)
     full = RecordingFrames(Path(recording), None, labels)
-    plans = plan(base)
-    if pending(plans, full, store) == 0:
+    if pending(plan(base, choices), full, store) == 0:
         result = run_papers_choices(
-            base, full, store, execution, frames=f"all frames of {Path(recording).name}",
+            base, full, store, execution, choices=choices,
+            frames=f"all frames of {Path(recording).name}",
             note=f"Figures read from {store.path} (written by `make tune`).",
         )  # fmt: skip
         return choices_sections(result)
@@ -56,7 +64,7 @@ def sections(
     indices = frame_blocks(n_total, REDUCED_FRAMES, BLOCK)
     subset = RecordingFrames(Path(recording), indices, labels)
     shown = n_total if indices is None else len(indices)
-    quick = [c for c in PAPERS_CHOICES if c.level != "bayes"]
+    quick = [c for c in choices if c.level != "bayes"]
     result = run_papers_choices(
         base, subset, store, execution, choices=quick,
         frames=f"{shown} of the {n_total} frames of {Path(recording).name} "
