@@ -34,7 +34,7 @@ of the frame's largest gradient magnitude (MATLAB's normalisation), for comparis
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Literal
 
 import cv2
@@ -80,15 +80,37 @@ class EdgeParams:
 
 @dataclass(frozen=True)
 class EdgeStage:
-    """Every image of the stage (uint8; binary images are 0/255), for Fig. 2 a-b."""
+    """Every image of the stage (uint8; binary images are 0/255), for Fig. 2 a-b.
+
+    The binary images after each morphological step are kept as their pixel lists
+    (``steps``: rows and columns after thinning, bridging, pruning, cleaning; the last in
+    raster order, as edge linking reads it) and drawn when asked for."""
 
     grey: np.ndarray
     equalised: np.ndarray
     canny: np.ndarray
-    thinned: np.ndarray
-    bridged: np.ndarray
-    pruned: np.ndarray
-    cleaned: np.ndarray
+    steps: tuple[tuple[np.ndarray, np.ndarray], ...]
+
+    def _draw(self, step: int) -> np.ndarray:
+        img = np.zeros_like(self.grey)
+        img[self.steps[step]] = 255
+        return img
+
+    @cached_property
+    def thinned(self) -> np.ndarray:
+        return self._draw(0)
+
+    @cached_property
+    def bridged(self) -> np.ndarray:
+        return self._draw(1)
+
+    @cached_property
+    def pruned(self) -> np.ndarray:
+        return self._draw(2)
+
+    @cached_property
+    def cleaned(self) -> np.ndarray:
+        return self._draw(3)
 
 
 # ---- 3x3 neighbourhood codes and hit-or-miss tables ----------------------------------------
@@ -439,14 +461,14 @@ def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @lru_cache(maxsize=8)
 def _masks(camera: OmniCamera, margin: int) -> tuple[np.ndarray, np.ndarray]:
-    """(usable mask for the histogram, usable mask shrunk by ``margin`` for edges), uint8."""
+    """(usable mask for the histogram, 0/1; usable mask shrunk by ``margin`` for edges, 0/255)."""
     usable = camera.usable_mask().astype(np.uint8)
     inner = camera.usable_mask()
     if margin:
         g = camera.pixel_grid()
         r = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy)
         inner = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
-    return usable, inner.astype(np.uint8)
+    return usable, inner.astype(np.uint8) * np.uint8(255)
 
 
 def equalise(grey: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
@@ -491,25 +513,40 @@ def to_grey(image: np.ndarray) -> np.ndarray:
     raise DoorbenchError(f"image: expected a grey (H, W) or BGR (H, W, 3) array, got {image.shape}")
 
 
-def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
+def morphology_steps(
+    edges: np.ndarray, params: EdgeParams
+) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     """Thinning, bridging, pruning, isolated-pixel removal on a binary image (nonzero = edge).
 
-    Returns the four images (0/1 uint8) after each step.
+    Returns the (rows, columns) of the edge pixels after each step; the last in raster order.
     """
     img = np.pad((edges > 0).astype(np.uint8), 1)
     code = codes(img)  # kept in step with img by every kernel
     ys, xs = pixels(img)
+    steps = []
     ys, xs = _thin(img, code, ys, xs, THIN_LUT_1, THIN_LUT_2)
-    thinned = img.copy()
+    steps.append((ys, xs))
     ys, xs = _bridge(img, code, ys, xs, BRIDGE_LUT)
     if params.bridge_gap > 1:
         ys, xs = _bridge_ends(img, code, ys, xs, END_LUT, params.bridge_gap)
-    bridged = img.copy()
+    steps.append((ys, xs))
     if params.prune_length:
         ys, xs = _prune(img, code, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
-    pruned = img.copy()
-    _clean(img, code, ys, xs, ISOLATED_LUT)
-    return tuple(a[1:-1, 1:-1] for a in (thinned, bridged, pruned, img))
+    steps.append((ys, xs))
+    ys, xs = _clean(img, code, ys, xs, ISOLATED_LUT)
+    order = np.argsort(ys.astype(np.int64) * img.shape[1] + xs, kind="stable")
+    steps.append((ys[order], xs[order]))
+    return tuple((y - 1, x - 1) for y, x in steps)  # without the padding
+
+
+def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
+    """The four images (0/1 uint8) of :func:`morphology_steps`."""
+    out = []
+    for step in morphology_steps(edges, params):
+        img = np.zeros(edges.shape, np.uint8)
+        img[step] = 1
+        out.append(img)
+    return tuple(out)
 
 
 def edge_stage(image: np.ndarray, camera: OmniCamera, params: EdgeParams) -> EdgeStage:
@@ -526,8 +563,5 @@ def edge_stage(image: np.ndarray, camera: OmniCamera, params: EdgeParams) -> Edg
     else:
         equalised = equalise(grey, usable if params.equalize == "mask" else None)
     edges = canny(equalised, params)
-    edges &= inner * 255
-    thinned, bridged, pruned, cleaned = morphology(edges, params)
-    return EdgeStage(
-        grey, equalised, edges, thinned * 255, bridged * 255, pruned * 255, cleaned * 255
-    )
+    np.bitwise_and(edges, inner, out=edges)
+    return EdgeStage(grey, equalised, edges, morphology_steps(edges, params))

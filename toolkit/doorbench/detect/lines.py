@@ -216,7 +216,8 @@ def _parallel_pairs(
 def merge_verticals(
     vert: np.ndarray, members: list[tuple[int, ...]], camera: OmniCamera, params: LineParams
 ) -> list[Line]:
-    """Merge collinear verticals (oriented top first) whose gap is small against their length."""
+    """Merge collinear verticals (oriented top first) whose gap is small against their length.
+    ``members[i]`` are the (sorted) segment indices of vertical i."""
     n = len(vert)
     if n == 0:
         return []
@@ -227,11 +228,11 @@ def merge_verticals(
     rows = vert.tolist()
     out = []
     for idx in group:
-        mem = tuple(sorted(m for i in idx for m in members[i]))
         if len(idx) == 1:  # most verticals merge with nothing: already oriented
             r = rows[idx[0]]
-            out.append(Line((r[0], r[1]), (r[2], r[3]), "vertical", False, mem))
+            out.append(Line((r[0], r[1]), (r[2], r[3]), "vertical", False, members[idx[0]]))
             continue
+        mem = tuple(sorted(m for i in idx for m in members[i]))
         pts = ends[idx].reshape(-1, 2)
         rr = _radius(pts, camera)
         top, bottom = (rr.argmin(), rr.argmax()) if camera.centre_up else (rr.argmax(), rr.argmin())
@@ -242,6 +243,8 @@ def merge_verticals(
 
 def _components(n: int, ii: np.ndarray, jj: np.ndarray) -> list[list[int]]:
     """Connected groups of 0..n-1 joined by the pairs (ii, jj) (union-find; pairs are few)."""
+    if not len(ii):
+        return [[i] for i in range(n)]
     parent = list(range(n))
 
     def root(a: int) -> int:

@@ -141,8 +141,16 @@ class Contours:
 
 def link_contours(binary: np.ndarray) -> Contours:
     """Link the edge pixels of a binary image (nonzero = edge) into chains."""
-    img = np.pad((binary > 0).astype(np.uint8), 1)
-    out_y, out_x, starts = _link(img, *pixels(img), END_LUT, JUNCTION_LUT)
+    return link_pixels(*pixels(binary), binary.shape)
+
+
+def link_pixels(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> Contours:
+    """Link edge pixels given as rows and columns in raster order (as
+    :func:`doorbench.detect.edges.pixels` lists them) in an image of ``shape``."""
+    img = np.zeros((shape[0] + 2, shape[1] + 2), np.uint8)
+    ys, xs = ys.astype(np.int32) + 1, xs.astype(np.int32) + 1
+    img[ys, xs] = 1
+    out_y, out_x, starts = _link(img, ys, xs, END_LUT, JUNCTION_LUT)
     pts = np.stack([out_x, out_y], axis=1).astype(np.float64) - 1.0
     return Contours(pts, starts)
 

@@ -26,7 +26,7 @@ from doorbench.detect.extractors import (
     segments_as_contours,
 )
 from doorbench.detect.lines import LineParams, LineStage, line_stage
-from doorbench.detect.linking import Contours, link_contours
+from doorbench.detect.linking import Contours, link_pixels
 from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
 from doorbench.errors import DoorbenchError
 from doorbench.records import Detection
@@ -71,7 +71,7 @@ def upstream(
     """Image processing (§2.1) and linked contours, or a baseline's segments as contours."""
     edges = edge_stage(image, camera, params.edges)
     if params.extractor == "split":
-        return edges, link_contours(edges.cleaned)
+        return edges, link_pixels(*edges.steps[-1], edges.grey.shape)
     if params.extractor == "lsd":
         seg = lsd_segments(edges.equalised, params.baselines)
     else:
