@@ -116,12 +116,14 @@ def _radius(p: np.ndarray, camera: OmniCamera) -> np.ndarray:
 def _orient(segments: np.ndarray, kind: str, camera: OmniCamera) -> np.ndarray:
     """Verticals top end first; horizontals counter-clockwise in bearing."""
     a, b = segments[:, :2], segments[:, 2:]
+    if not len(segments):
+        return segments.copy()
     if kind == "vertical":
         ra, rb = _radius(a, camera), _radius(b, camera)
         swap = rb < ra if camera.centre_up else rb > ra
     else:
-        diff = np.angle(np.exp(1j * (camera.bearing(b) - camera.bearing(a))))
-        swap = diff < 0
+        ba, bb = camera.bearing(segments.reshape(-1, 2, 2)).T  # one lift for both ends
+        swap = np.angle(np.exp(1j * (bb - ba))) < 0
     out = segments.copy()
     out[swap] = np.concatenate([b[swap], a[swap]], axis=1)
     return out

@@ -149,14 +149,19 @@ class _Candidates:
         self.v_top = p0
         down = p1 - p0
         self.v_down = down / np.maximum(np.hypot(down[:, 0], down[:, 1]), 1e-12)[:, None]
-        self.v_bearing = camera.bearing(0.5 * (p0 + p1)) if len(p0) else np.zeros(0)
-        self.v_plane = self.on_door_plane(self.v_bearing, self._elevation(p0))
+        ends = np.array([[lines[i].p0, lines[i].p1] for i in self.h]).reshape(-1, 2, 2)
+        # bearings and elevations of post midpoints, post tops and lintel ends: one lift
+        nv = len(p0)
+        ray = camera.pixel_to_ray(np.concatenate([0.5 * (p0 + p1), p0, ends.reshape(-1, 2)]))
+        bearing = np.arctan2(ray[:, 1], ray[:, 0])
+        elevation = np.arcsin(np.clip(ray[:, 2], -1.0, 1.0))
+        self.v_bearing = bearing[:nv]
+        self.v_plane = self.on_door_plane(self.v_bearing, elevation[nv : 2 * nv])
         self.v_top_r = np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius
         self.v_double = np.array([lines[i].double for i in self.v], dtype=bool)
-        ends = np.array([[lines[i].p0, lines[i].p1] for i in self.h]).reshape(-1, 2, 2)
         self.h_ends = ends
-        self.h_bearing = camera.bearing(ends) if len(ends) else np.zeros((0, 2))
-        self.h_elevation = self._elevation(ends)
+        self.h_bearing = bearing[2 * nv :].reshape(-1, 2)
+        self.h_elevation = elevation[2 * nv :].reshape(-1, 2)
         self.h_plane = self.on_door_plane(self.h_bearing, self.h_elevation)
         # corners[h, end, v]: the top corner of post v closing end ``end`` of lintel h, seen
         # along the post's bearing at the lintel end's elevation
@@ -165,9 +170,6 @@ class _Candidates:
         self._corner: np.ndarray | None = None
         self._triples: tuple[np.ndarray, ...] | None = None
         self._pairs: tuple[np.ndarray, ...] | None = None
-
-    def _elevation(self, uv: np.ndarray) -> np.ndarray:
-        return self.camera.elevation(uv) if uv.size else np.zeros(uv.shape[:-1])
 
     def on_door_plane(self, bearing: np.ndarray, elevation: np.ndarray) -> np.ndarray:
         """Floor-plane position (..., 2) of the point at door height seen along ``bearing``
