@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from doorbench.camera import OmniCamera
-from doorbench.detect.edges import EdgeParams, edge_stage, equalise, morphology
+from doorbench.detect.edges import EdgeParams, codes, edge_stage, equalise, morphology, pixels
 from doorbench.errors import DoorbenchError
 
 P = EdgeParams()
@@ -139,3 +139,16 @@ def test_bridge_follows_bwmorph_examples() -> None:
         [0, 0, 0],
         [0, 0, 0],
     ]
+
+
+def test_neighbourhood_codes_pack_the_3x3_neighbourhood() -> None:
+    """Bit k of a pixel's code is its neighbour at (dy, dx) = divmod(k, 3) - 1, built here by
+    shifting the image, independently of the kernel's scatter."""
+    rng = np.random.default_rng(5)
+    img = np.pad((rng.random((40, 50)) < 0.3).astype(np.uint8), 1)
+    truth = np.zeros(img.shape, np.int32)
+    padded = np.pad(img, 1)
+    for k in range(9):
+        dy, dx = divmod(k, 3)
+        truth += padded[dy : dy + img.shape[0], dx : dx + img.shape[1]].astype(np.int32) << k
+    assert np.array_equal(codes(img, *pixels(img)), truth)

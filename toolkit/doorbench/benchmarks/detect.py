@@ -87,7 +87,8 @@ def _measure(
     def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """A stage's input to the morphology kernels: padded 0/1 image, codes, pixels."""
         padded = np.pad((img > 0).astype(np.uint8), 1)
-        return (padded, E.codes(padded), *E.pixels(padded))
+        ys, xs = E.pixels(padded)
+        return (padded, E.codes(padded, ys, xs), ys, xs)
 
     def op(kernel: Callable[..., object], *luts: object) -> Callable[[Any], object]:
         return lambda s: kernel(s[0].copy(), s[1].copy(), s[2], s[3], *luts)
@@ -103,7 +104,7 @@ def _measure(
             "Gaussian + Canny",
             _best(lambda g: E.canny(g, ep), [s.edges.equalised for s in stages], repeats),
         ),
-        ("neighbourhood codes (filter2D)", _best(lambda s: E.codes(s[0]), canny_in, repeats)),
+        ("neighbourhood codes", _best(lambda s: E.codes(*s[:1], *s[2:]), canny_in, repeats)),
         ("thinning", _best(op(E._thin, E.THIN_LUT_1, E.THIN_LUT_2), canny_in, repeats)),
         ("gap bridging", _best(op(E._bridge, E.BRIDGE_LUT), thinned, repeats)),
         (

@@ -5,10 +5,11 @@ Pipeline: histogram equalisation -> Gaussian (9 px, sigma 1.85) -> Canny (15, 30
 
 The morphology is hit-or-miss on 3x3 neighbourhoods, as in MATLAB's ``bwmorph`` (whose
 operation names the paper uses): each pixel's neighbourhood is packed into a 9-bit code and
-looked up in a 512-entry table (the tables are built once below from their definitions). The codes
-of all pixels come from one ``cv2.filter2D`` with powers of two and are then kept in step as
-pixels flip; the passes visit only edge pixels (numba), and every pass is parallel:
-decisions are taken on the image before the pass, then applied together.
+looked up in a 512-entry table (the tables are built once below from their definitions).
+The codes of all pixels are set once from the edge pixels (each sets its bit in its 9
+neighbours) and then kept in step as pixels flip; the passes visit only edge pixels (numba),
+and every pass is parallel: decisions are taken on the image before the pass, then applied
+together.
 
 * thinning: Lam, Lee & Suen's two sub-iterations (``bwmorph 'thin'``), until no change;
 * gap bridging: ``bwmorph 'bridge'`` (its 119 patterns), repeated until no change as the
@@ -422,12 +423,18 @@ def _clean(
     return _keep(img, ys, xs)
 
 
-_CODE_KERNEL = (2 ** np.arange(9, dtype=np.float32)).reshape(3, 3)  # bit k at (dy, dx) + 1
-
-
-def codes(img: np.ndarray) -> np.ndarray:
-    """The 9-bit neighbourhood code of every pixel of a 0/1 uint8 image (int16)."""
-    return cv2.filter2D(img, cv2.CV_16S, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
+@njit(cache=True)
+def codes(img: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
+    """The 9-bit neighbourhood code of every pixel (int16) of a 0/1 image with a background
+    border, from its foreground pixels ``ys, xs``: each sets its bit in its 9 neighbours."""
+    code = np.zeros(img.shape, dtype=np.int16)
+    for i in range(ys.size):
+        k = 0
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                code[ys[i] - dy, xs[i] - dx] |= 1 << k  # (y, x) at offset (dy, dx) from there
+                k += 1
+    return code
 
 
 @njit(cache=True)
@@ -521,8 +528,8 @@ def morphology_steps(
     Returns the (rows, columns) of the edge pixels after each step; the last in raster order.
     """
     img = np.pad((edges > 0).astype(np.uint8), 1)
-    code = codes(img)  # kept in step with img by every kernel
     ys, xs = pixels(img)
+    code = codes(img, ys, xs)  # kept in step with img by every kernel
     steps = []
     ys, xs = _thin(img, code, ys, xs, THIN_LUT_1, THIN_LUT_2)
     steps.append((ys, xs))
