@@ -72,3 +72,15 @@ def test_door_state_accuracy_counts_ajar_as_open() -> None:
     assert (out["accuracy"]["k"], out["accuracy"]["n"]) == (3, 4)
     assert out["confusion"]["open"] == {"closed": 1, "open": 2}
     assert out["confusion"]["closed"] == {"closed": 1, "open": 0}
+
+
+def test_no_confirmable_door_gives_empty_figures_not_a_crash() -> None:
+    # a drive shorter than confirmation needs: no door is counted in enough frames, so the
+    # doors table is empty (and nothing is found, no latency)
+    n = PARAMS.tracker.confirm_frames - 1
+    mf = evaluate_tracks(drive(n=n), PARAMS)
+    assert mf.doors.empty
+    m = track_metrics(mf, PARAMS.match)
+    assert (m["recall"]["k"], m["recall"]["n"]) == (0, 0)
+    assert m["latency_frames_median"] is None and m["latency_s_median"] is None
+    assert m["confirmed_tracks"] == 0

@@ -22,6 +22,7 @@ they are paired by overlap along the wall (:func:`match_by_overlap`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import cv2
@@ -200,12 +201,18 @@ def segment_areas(
 
 
 def _ordered_distance(a: np.ndarray, b: np.ndarray) -> float:
-    return float(max(np.linalg.norm(a[0] - b[0]), np.linalg.norm(a[1] - b[1])))
+    return max(math.dist(a[0], b[0]), math.dist(a[1], b[1]))
 
 
-def end_distance(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest end-to-end distance of two segments (2, 2), whichever way round they are."""
-    return min(_ordered_distance(a, b), _ordered_distance(a, b[::-1]))
+def end_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Largest end-to-end distance of each pair of segments ``a`` (n, 2, 2) and ``b``
+    (m, 2, 2), whichever way round they are: (n, m), in one array operation (association
+    runs on every frame of a pass)."""
+    d = a[:, None, :, None, :] - b[None, :, None, :, :]  # (n, m, end of a, end of b, xy)
+    e = np.sqrt((d * d).sum(axis=-1))
+    same = np.maximum(e[..., 0, 0], e[..., 1, 1])
+    swapped = np.maximum(e[..., 0, 1], e[..., 1, 0])
+    return np.minimum(same, swapped)
 
 
 def associate(
@@ -214,7 +221,7 @@ def associate(
     """Pairs (existing index, new index) by minimum total end distance, each within ``gate``."""
     if not existing or not new:
         return []
-    cost = np.array([[end_distance(a, b) for b in new] for a in existing])
+    cost = end_distances(np.asarray(existing, float), np.asarray(new, float))
     rows, cols = linear_sum_assignment(np.where(cost <= gate, cost, 1e6))
     return [(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] <= gate]
 
@@ -229,8 +236,12 @@ class TrackedArea:
     depths: list[float] = field(default_factory=list)
     knobs: list[bool] = field(default_factory=list)
 
+    _mean: np.ndarray | None = field(default=None, repr=False, compare=False)
+
     def mean_ends(self) -> np.ndarray:
-        return np.mean(self.ends, axis=0)
+        if self._mean is None:  # association asks on every frame: computed once per change
+            self._mean = np.mean(self.ends, axis=0)
+        return self._mean
 
     def width(self) -> float:
         return float(np.median(self.widths))
@@ -255,6 +266,7 @@ class TrackedArea:
         ):
             e = e[::-1]  # keep every observation's ends in the first one's order
         self.ends.append(e)
+        self._mean = None
         self.widths.append(width)
         self.depths.append(depth)
         self.knobs.append(knob)

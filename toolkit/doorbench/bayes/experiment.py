@@ -26,6 +26,7 @@ from tqdm import tqdm
 from doorbench.bayes import figures
 from doorbench.bayes.areas import (
     AreaMap,
+    AreaObservation,
     TrackedArea,
     match_by_overlap,
     overlap_iou,
@@ -178,6 +179,19 @@ def detector_bearings(detector_params: Any, params: BayesParams) -> Bearings:
     return bearings
 
 
+def stage_bearings(stage: Any, camera: OmniCamera, params: BayesParams) -> np.ndarray:
+    """The bearings :func:`detector_bearings` gives, from a frame's line stage already
+    computed (``detect.lines.LineStage``; the evaluation's workers have it from the
+    detector): the same selection as ``detect.pipeline.vertical_bearings``."""
+    both = params.double_lines == "both"
+    lines = stage.merged if both else stage.doubles
+    ends = np.array([[ln.p0, ln.p1] for ln in lines if ln.kind == "vertical"], float)
+    if both and len(ends) and params.min_line_span_deg > 0:
+        span = np.abs(np.diff(camera.elevation(ends), axis=1))[:, 0]
+        ends = ends[span >= np.radians(params.min_line_span_deg)]
+    return np.sort(camera.bearing(ends.mean(axis=1))) if len(ends) else np.zeros(0)
+
+
 def truth_line_points(truth: WallAreas, pose: Pose2D) -> np.ndarray:
     """World points of the truth's vertical lines: the areas' ends on the wall plane, except
     where two leaves of a closed double door meet: that edge lies at the leaves' depth."""
@@ -233,48 +247,63 @@ class _Pass:
     path: list[tuple[float, float]] = field(default_factory=list)
 
 
-def collect(
-    frames: Iterable[Frame],
+@dataclass(frozen=True)
+class FrameAreas:
+    """What one frame adds to its pass's area map: the areas it sees, whether each shows a
+    knob, and where the robot was (the pass's path numbers the areas)."""
+
+    key: PassKey
+    position: tuple[float, float]
+    observations: tuple[AreaObservation, ...]
+    knobs: tuple[bool, ...]
+
+
+def observe(
+    frame: Frame,
     camera: OmniCamera,
     truth: dict[PassKey, WallAreas],
     params: BayesParams,
     bearings: Bearings | None = None,
-    total: int | None = None,
-    progress: bool = True,
-) -> tuple[dict[PassKey, _Pass], int, dict[str, int]]:
-    """Fold frames into one world-frame area map per pass; count frames used and skipped.
+) -> FrameAreas | str:
+    """One frame's areas and knobs, or the reason the frame is not used.
 
-    When the recording has wall-area truth, only the passes it covers are used (the other
-    sequences cannot be scored); without any, every pass is used (detector lines).
+    Frames are independent here (only :func:`fold` is sequential), so the evaluation's
+    workers run this beside the detector. When there is wall-area truth, only the passes it
+    covers are used (the other sequences cannot be scored); without any, every pass is used
+    (detector lines).
     """
+    pose = _pose(frame, params)
+    if pose is None:
+        return f"no {params.pose_source} pose"
+    if frame.scan is None:
+        return "no scan"
+    key = _key(frame)
+    if (truth or bearings is None) and key not in truth:
+        return "no wall-area truth for its pass"  # scored passes only (Lee §4.3)
+    if bearings is None:
+        lines = truth_bearings(truth[key], pose, frame, params)
+    else:
+        lines = bearings(frame, camera)
+    obs = segment_areas(lines, frame.scan, pose, params)
+    knobs = tuple(detect_knob(frame.image, camera, o, params) is not None for o in obs)
+    return FrameAreas(key, (pose.x, pose.y), tuple(obs), knobs)
+
+
+def fold(
+    observed: Iterable[FrameAreas | str], params: BayesParams
+) -> tuple[dict[PassKey, _Pass], int, dict[str, int]]:
+    """Fold frames' areas, in frame order, into one world-frame area map per pass; count the
+    frames used and those skipped (by reason)."""
     passes: dict[PassKey, _Pass] = {}
     skipped: dict[str, int] = {}
     used = 0
-    for frame in tqdm(frames, total=total, desc="bayes areas", disable=not progress):
-        pose = _pose(frame, params)
-        reason = (
-            f"no {params.pose_source} pose"
-            if pose is None
-            else "no scan"
-            if frame.scan is None
-            else ""
-        )
-        key = _key(frame)
-        if not reason and (truth or bearings is None) and key not in truth:
-            reason = "no wall-area truth for its pass"  # scored passes only (Lee §4.3)
-        if reason:
-            skipped[reason] = skipped.get(reason, 0) + 1
+    for o in observed:
+        if isinstance(o, str):
+            skipped[o] = skipped.get(o, 0) + 1
             continue
-        assert pose is not None and frame.scan is not None
-        if bearings is None:
-            lines = truth_bearings(truth[key], pose, frame, params)
-        else:
-            lines = bearings(frame, camera)
-        obs = segment_areas(lines, frame.scan, pose, params)
-        knobs = [detect_knob(frame.image, camera, o, params) is not None for o in obs]
-        p = passes.setdefault(key, _Pass(AreaMap(params)))
-        p.amap.add(obs, knobs)
-        p.path.append((pose.x, pose.y))
+        p = passes.setdefault(o.key, _Pass(AreaMap(params)))
+        p.amap.add(list(o.observations), list(o.knobs))
+        p.path.append(o.position)
         used += 1
     return passes, used, skipped
 
@@ -445,8 +474,25 @@ def run_experiment(
     ``bearings``: the vertical-line source; None uses the truth areas' ends
     (``vertical_lines: truth``), which isolates the classifier from the line detector.
     """
-    by_pass = {(t.sequence, t.pass_index): t for t in truth}
-    passes, used, skipped = collect(frames, camera, by_pass, params, bearings, total, progress)
+    by_pass = truth_by_pass(truth)
+    bar = tqdm(frames, total=total, desc="bayes areas", disable=not progress)
+    observed = (observe(f, camera, by_pass, params, bearings) for f in bar)
+    return run_observed(observed, truth, params, "truth" if bearings is None else "detector")
+
+
+def truth_by_pass(truth: Sequence[WallAreas]) -> dict[PassKey, WallAreas]:
+    return {(t.sequence, t.pass_index): t for t in truth}
+
+
+def run_observed(
+    observed: Iterable[FrameAreas | str],
+    truth: Sequence[WallAreas],
+    params: BayesParams,
+    vertical_lines: str,
+) -> BayesResult:
+    """Lee §4.3 from frames' areas already observed (:func:`observe`), in frame order."""
+    by_pass = truth_by_pass(truth)
+    passes, used, skipped = fold(observed, params)
     areas = classify_passes(passes, by_pass, params)
     return BayesResult(
         params=params,
@@ -454,7 +500,7 @@ def run_experiment(
         comparison=compare_passes(areas),
         frames_used=used,
         frames_skipped=skipped,
-        vertical_lines="truth" if bearings is None else "detector",
+        vertical_lines=vertical_lines,
     )
 
 

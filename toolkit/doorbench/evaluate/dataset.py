@@ -6,7 +6,11 @@ process boundary. Every frame is detected with the three line extractors (the pa
 approach, LSD and Hough, Posada §2.2) with *all* patterns a–j enabled; which patterns the
 configuration enables is kept as a flag, so the configured run is the all-pattern run
 filtered (the detector tries patterns in priority order and a–h come before i and j, so
-leaving out i and j does not change what a–h find). Results are put back in frame order, so
+leaving out i and j does not change what a–h find). The frame is made grey once for all of
+it. When the recording has wall-area truth, the workers also observe the frame's wall areas
+for Lee's classifier (:func:`doorbench.bayes.experiment.observe`) from the vertical lines the
+configured extractor has just found, so the report's Bayes section only folds them in
+order instead of reading and detecting every frame again. Results are put back in frame order, so
 every number is the same whatever the number of workers. Workers are forked (so scripts
 and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so each worker
 runs it single-threaded: the parallelism is the processes, not oversubscribed threads.
@@ -26,9 +30,12 @@ import cv2
 import pandas as pd
 from tqdm import tqdm
 
+from doorbench.bayes.experiment import PassKey, observe, stage_bearings, truth_by_pass
 from doorbench.camera import OmniCamera
 from doorbench.data.reader import Recording, open_recording
-from doorbench.detect.pipeline import detect
+from doorbench.detect.edges import to_grey
+from doorbench.detect.lines import LineStage
+from doorbench.detect.pipeline import downstream_matches, upstream
 from doorbench.evaluate.tables import (
     EXTRACTORS,
     FrameResult,
@@ -37,7 +44,7 @@ from doorbench.evaluate.tables import (
     labels_table,
     matches_table,
 )
-from doorbench.records import PATTERNS, Detection, Frame
+from doorbench.records import PATTERNS, Detection, Frame, WallAreas
 from doorbench.track.state import door_state
 
 if TYPE_CHECKING:
@@ -56,6 +63,7 @@ class DatasetResult:
     frames: list[FrameResult]
     topics: dict[str, int] = field(default_factory=dict)  # message count per topic
     damage: tuple[str, ...] = ()  # the reader's account of what was lost or skipped
+    wall_areas: tuple[WallAreas, ...] = ()  # the recording's wall-area truth (Lee), per pass
 
     @property
     def enabled(self) -> str:
@@ -75,21 +83,41 @@ class DatasetResult:
 
 
 # ---- per-frame work (runs in the workers) ---------------------------------------------------
-def detect_frame(frame: Frame, camera: OmniCamera, params: Params) -> FrameResult:
-    """Detections of one frame with every extractor, all patterns enabled."""
-
+def detect_frame(
+    frame: Frame,
+    camera: OmniCamera,
+    params: Params,
+    wall_areas: dict[PassKey, WallAreas] | None = None,
+) -> FrameResult:
+    """Detections of one frame with every extractor, all patterns enabled; door states of the
+    split detections; and, when there is wall-area truth, the frame's areas for Lee's
+    classifier from the configured extractor's vertical lines (detected once, used twice)."""
+    grey = to_grey(frame.image)  # once: every extractor, the door state and the knobs read it
     everything = dataclasses.replace(params.detector.patterns, patterns_enabled=PATTERNS)
     found: dict[str, tuple[Detection, ...]] = {}
+    lines: dict[str, LineStage] = {}
     for extractor in EXTRACTORS:
         p = dataclasses.replace(params.detector, extractor=extractor, patterns=everything)
-        found[extractor] = tuple(detect(frame.image, camera, p))
+        _, contours = upstream(grey, camera, p)
+        lines[extractor], matches = downstream_matches(contours, camera, p)
+        found[extractor] = tuple(m.detection for m in matches)
     enabled = params.detector.patterns.patterns_enabled
     states = tuple(
-        door_state(frame.image, camera, d, frame.scan, params.state)[0]
+        door_state(grey, camera, d, frame.scan, params.state)[0]
         if d.pattern in enabled and all(d.post_present)
         else ""
         for d in found["split"]
     )
+    areas = None
+    if wall_areas:
+        stage = lines[params.detector.extractor]
+        bearings = (
+            (lambda _f, c: stage_bearings(stage, c, params.bayes))
+            if params.bayes.vertical_lines == "detector"
+            else None
+        )
+        seen = dataclasses.replace(frame, image=grey)
+        areas = observe(seen, camera, wall_areas, params.bayes, bearings)
     return FrameResult(
         index=frame.index,
         stamp_ns=frame.stamp_ns,
@@ -100,6 +128,7 @@ def detect_frame(frame: Frame, camera: OmniCamera, params: Params) -> FrameResul
         flags=tuple(frame.flags),
         detections=found,
         states=states,
+        bayes=areas,
     )
 
 
@@ -110,15 +139,22 @@ def _open(path: str, labels: str | None, camera: OmniCamera | None) -> Recording
     return open_recording(Path(path), labels=Path(labels) if labels else None, camera=camera)
 
 
-def _init_worker(path: str, labels: str | None, camera: OmniCamera | None, params: Params) -> None:
+def _init_worker(
+    path: str,
+    labels: str | None,
+    camera: OmniCamera | None,
+    params: Params,
+    wall_areas: Sequence[WallAreas],
+) -> None:
     rec = _open(path, labels, camera)
-    _worker.update(recording=rec, camera=rec.camera, params=params)
+    truth = truth_by_pass(wall_areas) if wall_areas else None
+    _worker.update(recording=rec, camera=rec.camera, params=params, truth=truth)
 
 
 def _run_chunk(indices: Sequence[int]) -> tuple[list[FrameResult], list[str]]:
     """Frame results of a slice of indices, and the frames of it the reader skipped (why)."""
-    rec, camera, params = _worker["recording"], _worker["camera"], _worker["params"]
-    results = [detect_frame(f, camera, params) for f in rec.frames(list(indices))]
+    rec, camera, params, truth = (_worker[k] for k in ("recording", "camera", "params", "truth"))
+    results = [detect_frame(f, camera, params, truth) for f in rec.frames(list(indices))]
     wanted = set(indices)
     skipped = [
         f"skipped frame {s.index} (stamp {s.stamp_ns} ns, {s.topic}): {s.reason}"
@@ -144,10 +180,11 @@ def run_dataset(
     path, lab = str(recording_path), (str(labels) if labels else None)
     rec = _open(path, lab, camera)
     n = len(rec)
+    wall_areas = tuple(rec.areas()) if rec.has_topic(rec.topics.areas) else ()
     bar = tqdm(total=n, desc="detect", unit="frame", disable=not progress, leave=False)
     chunks = _chunks(n, CHUNK)
     if workers <= 1:
-        _init_worker(path, lab, camera, params)
+        _init_worker(path, lab, camera, params, wall_areas)
         results, skipped = _collect(map(_run_chunk, chunks), bar)
     else:
         threads = cv2.getNumThreads()
@@ -157,7 +194,7 @@ def run_dataset(
                 max_workers=workers,
                 mp_context=multiprocessing.get_context("fork"),
                 initializer=_init_worker,
-                initargs=(path, lab, camera, params),
+                initargs=(path, lab, camera, params, wall_areas),
             ) as pool:
                 results, skipped = _collect(pool.map(_run_chunk, chunks), bar)
         finally:
@@ -174,6 +211,7 @@ def run_dataset(
         frames=results,
         topics=dict(rec.topic_counts()),
         damage=damage,
+        wall_areas=wall_areas,
     )
 
 

@@ -258,7 +258,7 @@ def track_metrics(mf: MultiframeResult, params: MatchParams) -> dict[str, Any]:
     confirmed = mf.tracks[mf.tracks.status == "confirmed"]
     precision = Rate(int((confirmed.door_id != "").sum()), len(confirmed), c)
     recall = Rate(int(mf.doors.found.sum()), len(mf.doors), c)
-    found = mf.doors[mf.doors.found]
+    found = mf.doors[mf.doors.found.astype(bool)]  # an empty column is object: a column pick
     false = mf.tracks[mf.tracks.door_id == ""]
     return {
         "tracks": len(mf.tracks),

@@ -10,13 +10,16 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import pandas as pd
 
 from doorbench.evaluate.matching import MatchParams, match_frame
 from doorbench.evaluate.metrics import bearing_error_deg, fn_cause, fp_cause
 from doorbench.records import PATTERNS, Detection, DoorLabel, FrameLabels, Pose2D
+
+if TYPE_CHECKING:
+    from doorbench.bayes.experiment import FrameAreas
 
 EXTRACTORS: tuple[Literal["split", "lsd", "hough"], ...] = (
     "split",
@@ -38,6 +41,9 @@ class FrameResult:
     flags: tuple[str, ...]
     detections: dict[str, tuple[Detection, ...]]  # extractor -> detections (all patterns)
     states: tuple[str, ...] = ()  # door_state of each split detection ('' if not assessed)
+    # Lee's wall areas seen in the frame (doorbench.bayes.experiment.observe), or why the
+    # frame is not used; None when the recording has no wall-area truth to score them on
+    bayes: FrameAreas | str | None = None
 
 
 DETECTION_COLUMNS = [

@@ -577,7 +577,8 @@ CHOICES_TITLE = "The papers' threshold choices on measured curves"
 
 def bayes(inp: ReportInput) -> list[Section]:
     """Lee §4.3 on this recording (``doorbench.bayes.experiment``); it needs range scans and
-    the wall-area truth (``/doors/areas``)."""
+    the wall-area truth (``/doors/areas``). The frames' areas were observed by the
+    evaluation's workers beside the detector; here they are folded in frame order."""
     ev = inp.evaluation
     if not ev.frames.has_scan.any():
         return [
@@ -588,7 +589,7 @@ def bayes(inp: ReportInput) -> list[Section]:
                 "measures area depth and width with the range sensor)",
             )
         ]
-    if not ev.dataset.topics.get("/doors/areas"):
+    if not ev.dataset.wall_areas:
         return [
             Section(
                 "bayes",
@@ -597,17 +598,17 @@ def bayes(inp: ReportInput) -> list[Section]:
                 "(/doors/areas) to score the classifier against",
             )
         ]
-    run, why = _hook("doorbench.bayes.experiment", "evaluate_recording")
-    make, why2 = _hook("doorbench.bayes.experiment", "sections")
-    if run is None or make is None:
-        return [Section("bayes", BAYES_TITLE, skipped=why or why2)]
-    from doorbench.data.reader import open_recording
+    make, why = _hook("doorbench.bayes.experiment", "sections")
+    if make is None:
+        return [Section("bayes", BAYES_TITLE, skipped=why)]
+    from doorbench.bayes.experiment import run_observed
 
-    params = ev.dataset.params
+    params = ev.dataset.params.bayes
+    observed = [f.bayes for f in ev.dataset.frames if f.bayes is not None]
+    lines = "detector" if params.vertical_lines == "detector" else "truth"
 
     def build() -> list[Section]:
-        rec = open_recording(inp.recording, labels=inp.labels)
-        return make(run(rec, params.bayes, params.detector, progress=inp.progress))
+        return make(run_observed(observed, ev.dataset.wall_areas, params, lines))
 
     return _guarded("bayes", BAYES_TITLE, build)
 
