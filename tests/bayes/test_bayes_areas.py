@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from bayes_scenes import DOOR_HALF, RECESS, WALL_Y, bearings_of, door_wall, scan_from
 
-from doorbench.bayes.areas import AreaMap, segment_areas
+from doorbench.bayes.areas import AreaMap, end_distances, segment_areas
 from doorbench.bayes.params import BayesParams
 from doorbench.records import Pose2D
 
@@ -72,3 +74,17 @@ def test_same_areas_found_again_from_another_pose() -> None:
     assert len(kept) == 3
     assert all(len(a.widths) == 3 for a in kept)
     assert sorted(a.width() for a in kept) == pytest.approx([0.84, 1.08, 1.08], abs=WIDTH_TOL)
+
+
+def test_end_distances_by_hand_either_way_round() -> None:
+    a = np.array([[[0.0, 0.0], [1.0, 0.0]], [[5.0, 5.0], [5.0, 6.0]]])
+    # b0: a0 reversed, one end 0.3 off along y: 0.3 whichever way round
+    # b1: a0 shifted 0.4 along x: both ends 0.4 off (same order), reversed 1.4 and 0.6
+    b = np.array([[[1.0, 0.3], [0.0, 0.0]], [[0.4, 0.0], [1.4, 0.0]]])
+    d = end_distances(a, b)
+    assert d.shape == (2, 2)
+    assert d[0, 0] == pytest.approx(0.3) and d[0, 1] == pytest.approx(0.4)
+    # a1 to b0: ends (5,5)-(1,0.3) and (5,6)-(0,0), or reversed (5,5)-(0,0) and (5,6)-(1,0.3)
+    same = max(math.hypot(4, 4.7), math.hypot(5, 6))
+    swapped = max(math.hypot(5, 5), math.hypot(4, 5.7))
+    assert d[1, 0] == pytest.approx(min(same, swapped))
