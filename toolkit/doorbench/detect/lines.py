@@ -100,13 +100,19 @@ class LineStage:
 
 def radial_angle(segments: np.ndarray, camera: OmniCamera) -> np.ndarray:
     """Angle (deg, 0-90) between each segment and the radial line through its midpoint."""
-    d = segments[:, 2:] - segments[:, :2]
-    mid = 0.5 * (segments[:, 2:] + segments[:, :2]) - (camera.cx, camera.cy)
-    dot = np.abs(d[:, 0] * mid[:, 0] + d[:, 1] * mid[:, 1])
-    norm = np.hypot(d[:, 0], d[:, 1]) * np.hypot(mid[:, 0], mid[:, 1])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.where(norm > 0, dot / norm, 1.0)
-    return np.rad2deg(np.arccos(np.clip(cos, 0.0, 1.0)))
+    return _radial_angle(np.ascontiguousarray(segments, dtype=np.float64), camera.cx, camera.cy)
+
+
+@njit(cache=True)
+def _radial_angle(seg: np.ndarray, cx: float, cy: float) -> np.ndarray:
+    out = np.empty(seg.shape[0])
+    for i in range(seg.shape[0]):
+        dx, dy = seg[i, 2] - seg[i, 0], seg[i, 3] - seg[i, 1]
+        mx, my = 0.5 * (seg[i, 0] + seg[i, 2]) - cx, 0.5 * (seg[i, 1] + seg[i, 3]) - cy
+        norm = np.hypot(dx, dy) * np.hypot(mx, my)
+        cos = min(abs(dx * mx + dy * my) / norm, 1.0) if norm > 0 else 1.0
+        out[i] = np.rad2deg(np.arccos(cos))
+    return out
 
 
 def _radius(p: np.ndarray, camera: OmniCamera) -> np.ndarray:

@@ -25,9 +25,9 @@ _DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int32)
 
 
 @njit(cache=True)
-def _trace(img, kind, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type: ignore[no-untyped-def]
+def _trace(img, kind, near, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type: ignore[no-untyped-def]
     """Follow a chain from (y0, x0) (next to junction (oy, ox) or -1); append its pixels to
-    out_* from index m; return the new m."""
+    out_* from index m; return the new m. ``near`` marks the pixels next to a junction."""
     owner[y0, x0] = chain_id
     out_y[m] = y0
     out_x[m] = x0
@@ -37,7 +37,7 @@ def _trace(img, kind, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type
     while True:
         # a neighbouring junction ends the chain (it joins the chain if nobody has it yet);
         # the junction the chain started from counts only once the chain has left it
-        for k in range(8):
+        for k in range(8 if near[y, x] else 0):
             qy, qx = y + _DY[k], x + _DX[k]
             if kind[qy, qx] == 2 and not (qy == y0 and qx == x0):
                 if qy == oy and qx == ox and n < 3:
@@ -77,6 +77,10 @@ def _link(img, ys, xs, end_lut, junction_lut):  # type: ignore[no-untyped-def]
             kind[ys[i], xs[i]] = 2
         elif end_lut[c]:
             kind[ys[i], xs[i]] = 1
+    near = np.zeros((h, w), dtype=np.uint8)
+    for i in range(n):
+        if kind[ys[i], xs[i]] == 2:
+            near[ys[i] - 1 : ys[i] + 2, xs[i] - 1 : xs[i] + 2] = 1
     owner = np.full((h, w), -1, dtype=np.int32)
     out_y = np.empty(n, dtype=np.int32)
     out_x = np.empty(n, dtype=np.int32)
@@ -89,7 +93,7 @@ def _link(img, ys, xs, end_lut, junction_lut):  # type: ignore[no-untyped-def]
             if phase == 0:
                 if kind[y, x] == 1 and owner[y, x] < 0:
                     starts[chains] = m
-                    m = _trace(img, kind, owner, chains, y, x, -1, -1, out_y, out_x, m)
+                    m = _trace(img, kind, near, owner, chains, y, x, -1, -1, out_y, out_x, m)
                     chains += 1
             elif phase == 1:
                 if kind[y, x] == 2:
@@ -104,11 +108,13 @@ def _link(img, ys, xs, end_lut, junction_lut):  # type: ignore[no-untyped-def]
                         qy, qx = y + _DY[k], x + _DX[k]
                         if img[qy, qx] and owner[qy, qx] < 0:
                             starts[chains] = m
-                            m = _trace(img, kind, owner, chains, qy, qx, y, x, out_y, out_x, m)
+                            m = _trace(
+                                img, kind, near, owner, chains, qy, qx, y, x, out_y, out_x, m
+                            )
                             chains += 1
             elif owner[y, x] < 0:
                 starts[chains] = m
-                m = _trace(img, kind, owner, chains, y, x, -1, -1, out_y, out_x, m)
+                m = _trace(img, kind, near, owner, chains, y, x, -1, -1, out_y, out_x, m)
                 chains += 1
     starts[chains] = m
     return out_y, out_x, starts[: chains + 1]
