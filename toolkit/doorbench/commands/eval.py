@@ -156,7 +156,7 @@ def evaluate(
     def images(indices: Sequence[int]) -> dict[int, np.ndarray]:
         return {f.index: f.image for f in rec.frames(list(indices))}
 
-    inp = ReportInput(ev, recording, labels, images, progress)
+    inp = ReportInput(ev, recording, labels, images, progress, workers, out)
     sections = []
     for provider in providers:
         start = time.perf_counter()

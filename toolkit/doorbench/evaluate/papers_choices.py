@@ -399,11 +399,19 @@ def _fmt(x: float) -> str:
 
 
 def stored_sections(
-    recording: Any, params: Any, labels: Any = None, progress: bool = False, workers: int = 2
+    recording: Any,
+    params: Any,
+    labels: Any = None,
+    progress: bool = False,
+    workers: int = 2,
+    store_dir: Any = None,
 ) -> list[Section]:
     """The eval report's hook: the section from ``make tune``'s stored sweep, or a reduced
     sweep (file access lives in :mod:`doorbench.report.threshold_study`). Pass the eval's
-    external ``labels`` when it has them: the sweep must score against the same truth."""
+    external ``labels`` when it has them: the sweep must score against the same truth;
+    ``store_dir`` (the eval's output folder) keeps the reduced sweep's results."""
     from doorbench.report.threshold_study import sections as study
 
-    return study(recording, params, labels=labels, workers=workers, progress=progress)
+    return study(
+        recording, params, labels=labels, workers=workers, progress=progress, store_dir=store_dir
+    )

@@ -52,6 +52,8 @@ class ReportInput:
     labels: Path | None = None
     images: ImageLoader | None = None
     progress: bool = False
+    workers: int = 2  # for providers that run their own computation
+    out: Path | None = None  # the report's folder, where providers may keep what they computed
 
 
 SectionProvider = Callable[[ReportInput], list[Section]]
@@ -615,12 +617,24 @@ def bayes(inp: ReportInput) -> list[Section]:
 
 def papers_choices(inp: ReportInput) -> list[Section]:
     """The threshold study of ``doorbench.evaluate.papers_choices.stored_sections`` (the
-    figures of ``make tune``'s sweep, or a reduced sweep)."""
+    figures of ``make tune``'s sweep, or a reduced sweep kept in the report's folder),
+    scored against the same labels as the evaluation."""
     stored, why = _hook("doorbench.evaluate.papers_choices", "stored_sections")
     if stored is None:
         return [Section("papers-choices", CHOICES_TITLE, skipped=why)]
     params = inp.evaluation.dataset.params
-    found = _guarded("papers-choices", CHOICES_TITLE, lambda: stored(inp.recording, params))
+    found = _guarded(
+        "papers-choices",
+        CHOICES_TITLE,
+        lambda: stored(
+            inp.recording,
+            params,
+            labels=inp.labels,
+            progress=inp.progress,
+            workers=inp.workers,
+            store_dir=inp.out,
+        ),
+    )
     return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]
 
 

@@ -8,8 +8,9 @@ runs a reduced sweep of the detector's and the tracker's thresholds (same values
 :data:`REDUCED_FRAMES` frames in blocks of :data:`BLOCK` consecutive frames spread over the
 recording (blocks, so the tracker still sees sequences), and says so in the section. Lee's
 thresholds are left to ``make tune``: the classifier needs whole passes along the wall, not
-blocks of frames. The reduced results go to the same store, so the next eval of the same
-recording reads them too.
+blocks of frames. The reduced results go to ``store_dir`` (the eval's own output folder:
+never a path relative to the working folder), so the next eval into it reads them back;
+without one, to the tune store.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from doorbench.report.section import Section
 
 TUNE_DIR = Path("reports/tune")  # where `make tune` writes (relative to the working folder)
 STORE = "results.jsonl"
+REDUCED_STORE = "papers-choices.jsonl"  # in the eval's output folder
 REDUCED_FRAMES = 30
 BLOCK = 10
 
@@ -44,6 +46,7 @@ def sections(
     tune_dir: Path = TUNE_DIR,
     progress: bool = True,
     choices: Sequence[PaperChoice] = PAPERS_CHOICES,
+    store_dir: Path | None = None,
 ) -> list[Section]:
     """The papers' choices around the paper defaults (matching as in ``params``)."""
     from doorbench.config import Params
@@ -65,8 +68,9 @@ def sections(
     subset = RecordingFrames(Path(recording), indices, labels)
     shown = n_total if indices is None else len(indices)
     quick = [c for c in choices if c.level != "bayes"]
+    reduced = store if store_dir is None else JsonlStore(Path(store_dir) / REDUCED_STORE)
     result = run_papers_choices(
-        base, subset, store, execution, choices=quick,
+        base, subset, reduced, execution, choices=quick,
         frames=f"{shown} of the {n_total} frames of {Path(recording).name} "
         f"(blocks of {BLOCK} consecutive frames)",
         note=f"A reduced sweep, to keep the evaluation fast; Lee's thresholds need whole passes "
