@@ -12,6 +12,7 @@ from doorbench.detect.pipeline import (
     DetectorParams,
     detect,
     downstream,
+    line_bearings,
     run_stages,
     upstream,
     vertical_bearings,
@@ -103,3 +104,11 @@ def test_vertical_bearings_leave_out_lines_of_small_elevation_span() -> None:
     assert not _near(kept, b, 3.0)
     truth = Door(DOOR.bearing_deg, DOOR.distance_m, DOOR.width_m + DOOR.frame_m).post_bearings()
     assert all(_near(kept, t, 2.0) for t in truth)
+
+
+def test_line_bearings_of_a_computed_stage_equal_vertical_bearings() -> None:
+    image = render(CAM, [DOOR])
+    lines = run_stages(image, CAM, DetectorParams()).lines
+    for mode in ("one", "both"):
+        kw = dict(double_lines=mode, min_span_deg=15.0)
+        assert np.array_equal(line_bearings(lines, CAM, **kw), vertical_bearings(image, CAM, **kw))  # type: ignore[arg-type]

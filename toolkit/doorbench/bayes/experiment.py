@@ -183,13 +183,11 @@ def stage_bearings(stage: Any, camera: OmniCamera, params: BayesParams) -> np.nd
     """The bearings :func:`detector_bearings` gives, from a frame's line stage already
     computed (``detect.lines.LineStage``; the evaluation's workers have it from the
     detector): the same selection as ``detect.pipeline.vertical_bearings``."""
+    from doorbench.detect.pipeline import line_bearings
+
     both = params.double_lines == "both"
-    lines = stage.merged if both else stage.doubles
-    ends = np.array([[ln.p0, ln.p1] for ln in lines if ln.kind == "vertical"], float)
-    if both and len(ends) and params.min_line_span_deg > 0:
-        span = np.abs(np.diff(camera.elevation(ends), axis=1))[:, 0]
-        ends = ends[span >= np.radians(params.min_line_span_deg)]
-    return np.sort(camera.bearing(ends.mean(axis=1))) if len(ends) else np.zeros(0)
+    span = params.min_line_span_deg if both else 0.0
+    return line_bearings(stage, camera, double_lines="both" if both else "one", min_span_deg=span)
 
 
 def truth_line_points(truth: WallAreas, pose: Pose2D) -> np.ndarray:

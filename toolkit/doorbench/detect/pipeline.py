@@ -123,11 +123,22 @@ def vertical_bearings(
     the narrow area Lee's door-frame feature counts. Verticals whose two ends are less than
     ``min_span_deg`` of elevation apart (a lever, a picture's edge, texture) are left out.
     """
-    if double_lines not in ("one", "both"):
-        raise DoorbenchError(f"double_lines: expected 'one' or 'both', got {double_lines!r}")
     p = params or DetectorParams()
     _, contours = upstream(image, camera, p)
     stage = line_stage(contours, camera, p.lines)
+    return line_bearings(stage, camera, double_lines=double_lines, min_span_deg=min_span_deg)
+
+
+def line_bearings(
+    stage: LineStage,
+    camera: OmniCamera,
+    *,
+    double_lines: Literal["one", "both"] = "one",
+    min_span_deg: float = 0.0,
+) -> np.ndarray:
+    """:func:`vertical_bearings` from a line stage already computed."""
+    if double_lines not in ("one", "both"):
+        raise DoorbenchError(f"double_lines: expected 'one' or 'both', got {double_lines!r}")
     lines = stage.merged if double_lines == "both" else stage.doubles
     ends = np.array([[ln.p0, ln.p1] for ln in lines if ln.kind == "vertical"], float)
     if not len(ends):
