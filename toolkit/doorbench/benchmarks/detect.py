@@ -26,7 +26,7 @@ from doorbench.data.reader import open_recording
 from doorbench.detect import edges as E
 from doorbench.detect.extractors import hough_segments, lsd_segments, split_segments
 from doorbench.detect.lines import line_stage
-from doorbench.detect.linking import link_contours
+from doorbench.detect.linking import link_pixels
 from doorbench.detect.patterns import recognise_matches
 from doorbench.detect.pipeline import DetectorParams, detect, run_stages
 
@@ -113,7 +113,10 @@ def _measure(
         ),
         ("isolated pixels", _best(op(E._clean, E.ISOLATED_LUT), pruned, repeats)),
         ("edge stage (all of §2.1)", _best(lambda g: E.edge_stage(g, camera, ep), images, repeats)),
-        ("edge linking", _best(lambda s: link_contours(s.edges.cleaned), stages, repeats)),
+        (
+            "edge linking",
+            _best(lambda s: link_pixels(*s.edges.steps[-1], s.edges.grey.shape), stages, repeats),
+        ),
         (
             "split segmentation",
             _best(lambda s: split_segments(s.contours, lp.split_tolerance), stages, repeats),
