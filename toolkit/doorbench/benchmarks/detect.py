@@ -28,7 +28,7 @@ from doorbench.detect.extractors import hough_segments, lsd_segments, split_segm
 from doorbench.detect.lines import line_stage
 from doorbench.detect.linking import link_pixels
 from doorbench.detect.patterns import recognise_matches
-from doorbench.detect.pipeline import DetectorParams, detect, run_stages
+from doorbench.detect.pipeline import DetectorParams, Stages, detect, run_stages
 
 GROUP = "detect"
 EXTRACTORS = ("split", "lsd", "hough")
@@ -56,6 +56,12 @@ def _interleaved(
 
 def _detect(camera: OmniCamera, extractor: str, grey: np.ndarray) -> object:
     return detect(grey, camera, DetectorParams(extractor=extractor))  # type: ignore[arg-type]
+
+
+def _link(stages: Stages) -> object:
+    """Edge linking as the pipeline runs it, from the edge stage's last pixel list."""
+    ys, xs = stages.edges.steps[-1]
+    return link_pixels(ys, xs, stages.edges.grey.shape)
 
 
 def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
@@ -113,10 +119,7 @@ def _measure(
         ),
         ("isolated pixels", _best(op(E._clean, E.ISOLATED_LUT), pruned, repeats)),
         ("edge stage (all of §2.1)", _best(lambda g: E.edge_stage(g, camera, ep), images, repeats)),
-        (
-            "edge linking",
-            _best(lambda s: link_pixels(*s.edges.steps[-1], s.edges.grey.shape), stages, repeats),
-        ),
+        ("edge linking", _best(_link, stages, repeats)),
         (
             "split segmentation",
             _best(lambda s: split_segments(s.contours, lp.split_tolerance), stages, repeats),
