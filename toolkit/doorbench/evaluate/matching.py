@@ -22,7 +22,6 @@ nobody found is *unseen* (not a miss; kept for the curve of recall against dista
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -79,23 +78,35 @@ def detection_posts(det: Detection) -> list[float]:
     return [b for b, present in zip(det.post_bearing, det.post_present, strict=True) if present]
 
 
-def label_posts(door: DoorLabel) -> list[float]:
-    """Visible posts of a door; both when none is visible (only used for ignoring)."""
-    visible = [b for b, v in zip(door.post_bearing, door.post_visible, strict=True) if v]
-    return visible or list(door.post_bearing)
-
-
 def pair_cost(det: Detection, door: DoorLabel) -> float:
     """Largest bearing error over the posts both have, posts paired order-free (rad)."""
-    d, lab = detection_posts(det), label_posts(door)
-    if not d or not lab:
-        return math.inf
-    k = min(len(d), len(lab))
-    best = math.inf
-    for dd in itertools.permutations(d, k):
-        for ll in itertools.permutations(lab, k):
-            best = min(best, max(angle_error(a, b) for a, b in zip(dd, ll, strict=True)))
-    return best
+    return float(cost_matrix([det], [door])[0, 0])
+
+
+def cost_matrix(detections: Sequence[Detection], doors: Sequence[DoorLabel]) -> np.ndarray:
+    """:func:`pair_cost` of every detection (rows) with every door (columns), as arrays.
+
+    A detection and a door have at most two posts each: with two each, the cost is the
+    better of the two pairings (each the larger of its two errors); when either has one,
+    the smallest error of that post to the other's; with none, infinite.
+    """
+    n, m = len(detections), len(doors)
+    if not n or not m:
+        return np.zeros((n, m))
+    d = np.array([det.post_bearing for det in detections], float)
+    d_has = np.array([det.post_present for det in detections], bool)
+    lab = np.array([door.post_bearing for door in doors], float)
+    lab_has = np.array([door.post_visible for door in doors], bool)
+    lab_has[~lab_has.any(axis=1)] = True  # no visible post: both (only used for ignoring)
+    diff = d[:, None, :, None] - lab[None, :, None, :]  # (n, m, detection post, door post)
+    err = np.abs(np.arctan2(np.sin(diff), np.cos(diff)))
+    shared = d_has[:, None, :, None] & lab_has[None, :, None, :]
+    one = np.where(shared, err, np.inf).min(axis=(2, 3))
+    paired = np.minimum(
+        np.maximum(err[..., 0, 0], err[..., 1, 1]), np.maximum(err[..., 0, 1], err[..., 1, 0])
+    )
+    two = d_has.all(axis=1)[:, None] & lab_has.all(axis=1)[None, :]
+    return np.where(two, paired, one)
 
 
 @dataclass(frozen=True)
@@ -137,9 +148,7 @@ def match_frame(
 ) -> FrameMatch:
     """Match one frame (see the module docstring for the rules)."""
     tol = math.radians(params.bearing_tolerance_deg)
-    costs = np.array([[pair_cost(d, lab) for lab in doors] for d in detections]).reshape(
-        len(detections), len(doors)
-    )
+    costs = cost_matrix(detections, doors)
     real = [j for j, lab in enumerate(doors) if counted(lab, params)]
     hidden = [j for j, lab in enumerate(doors) if not counted(lab, params)]
     tps = [Pair(r, real[c], e) for r, c, e in _assign(costs[:, real], tol)]
