@@ -105,7 +105,7 @@ def cost_matrix(detections: Sequence[Detection], doors: Sequence[DoorLabel]) -> 
     paired = np.minimum(
         np.maximum(err[..., 0, 0], err[..., 1, 1]), np.maximum(err[..., 0, 1], err[..., 1, 0])
     )
-    two = d_has.all(axis=1)[:, None] & lab_has.all(axis=1)[None, :]
+    two = np.logical_and.outer(d_has.all(axis=1), lab_has.all(axis=1))
     return np.where(two, paired, one)
 
 
