@@ -88,7 +88,8 @@ class BayesParams:
     frame_width_m: float = 0.05  # §2 "the doorframe is less than about 50mm"
     frame_width_margin_m: float = 0.04  # "about": with the detector a 50 mm case measures 45-90
     depth_tolerance_m: float = 0.03  # D: |depth| within this is "0"; not in the paper
-    oc_depth_change_m: float = 0.25  # OC "abruptly changed"; not in the paper
+    oc_depth_change_m: float = 0.15  # OC "abruptly changed"; not in the paper (an opened
+    # narrow leaf swung into the doorway still hides most of the room: 0.18 m measured)
     knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
     knob_diameter_m: float = 0.06  # expected knob/rosette size; not in the paper
     knob_min_z: float = 7.0  # knob response over the region's MAD; set on the simulator
