@@ -66,10 +66,17 @@ def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarr
 
 
 def upstream(
-    image: np.ndarray, camera: OmniCamera, params: DetectorParams
+    image: np.ndarray,
+    camera: OmniCamera,
+    params: DetectorParams,
+    edges: EdgeStage | None = None,
 ) -> tuple[EdgeStage, Contours]:
-    """Image processing (§2.1) and linked contours, or a baseline's segments as contours."""
-    edges = edge_stage(image, camera, params.edges)
+    """Image processing (§2.1) and linked contours, or a baseline's segments as contours.
+
+    ``edges``: the frame's edge stage already computed with ``params.edges``; it does not
+    depend on the extractor, so the three extractors can share it."""
+    if edges is None:
+        edges = edge_stage(image, camera, params.edges)
     if params.extractor == "split":
         return edges, link_pixels(*edges.steps[-1], edges.grey.shape)
     if params.extractor == "lsd":

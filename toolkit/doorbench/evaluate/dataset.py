@@ -96,9 +96,10 @@ def detect_frame(
     everything = dataclasses.replace(params.detector.patterns, patterns_enabled=PATTERNS)
     found: dict[str, tuple[Detection, ...]] = {}
     lines: dict[str, LineStage] = {}
+    edges = None  # the edge stage does not depend on the extractor: computed once, shared
     for extractor in EXTRACTORS:
         p = dataclasses.replace(params.detector, extractor=extractor, patterns=everything)
-        _, contours = upstream(grey, camera, p)
+        edges, contours = upstream(grey, camera, p, edges)
         lines[extractor], matches = downstream_matches(contours, camera, p)
         found[extractor] = tuple(m.detection for m in matches)
     enabled = params.detector.patterns.patterns_enabled
