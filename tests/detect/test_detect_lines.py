@@ -6,7 +6,7 @@ import pytest
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.extractors import split_segments
-from doorbench.detect.lines import Line, LineParams, line_stage, pair_doubles
+from doorbench.detect.lines import Line, LineParams, line_stage, merge_verticals, pair_doubles
 from doorbench.detect.linking import Contours, link_contours
 
 CAM = OmniCamera()
@@ -175,3 +175,18 @@ def test_a_double_line_spans_both_of_its_edges() -> None:
     (d,) = pair_doubles([a, b], P)
     assert d.double and d.members == (0, 1)
     assert d.p0 == pytest.approx((103.0, 100.0)) and d.p1 == pytest.approx((103.0, 200.0))
+
+
+def test_a_short_top_piece_of_a_post_is_merged_though_its_direction_is_coarse() -> None:
+    """A post's top often breaks off at the lintel's corner as a 6 px piece whose pixel end
+    points make it point 9.5 deg off the post while both lie within 1 px of the post's line:
+    it is collinear (a 6 px segment cannot resolve 3 deg). A piece turning off the post
+    into a lintel leaves the post's line by 3 px and stays apart."""
+    cx, cy = CAM.cx, CAM.cy
+    post = [cx + 52, cy, cx + 120, cy]  # a radial post along +u, top end first
+    piece = [cx + 44, cy + 1, cx + 50, cy]  # 2 px above the post's top, 9.5 deg off it
+    merged = merge_verticals(np.array([post, piece]), [(0,), (1,)], CAM, P)
+    assert len(merged) == 1 and merged[0].members == (0, 1)
+    assert merged[0].p0 == (cx + 44, cy + 1) and merged[0].p1 == (cx + 120, cy)
+    turning = [cx + 46.8, cy + 3, cx + 51, cy + 0.6]  # 30 deg off: 3 px off the post's line
+    assert len(merge_verticals(np.array([post, turning]), [(0,), (1,)], CAM, P)) == 2

@@ -43,7 +43,9 @@ class LineParams:
     lintel_band: Literal["radius", "elevation"] = "radius"
     lintel_radius: tuple[float, float] = (0.17, 0.28)  # fraction of the radius, Posada §2.2
     lintel_elevation_deg: tuple[float, float] = (15.69, 40.18)  # default rig at 28 %, 17 %
-    merge_angle_deg: float = 3.0  # collinear: directions within this (not in the paper)
+    # collinear: directions within this, or within what the shorter segment's length
+    # resolves (atan(merge_offset / length)); not in the paper
+    merge_angle_deg: float = 3.0
     merge_offset: float = 2.0  # px, collinear: end points within this of the other line
     merge_gap_ratio: float = 0.5  # gap at most this times the sum of the two lengths
     # parallel: directions within this (not in the paper); the two radial lines of a double
@@ -160,16 +162,22 @@ def _on_axis(
 
 @njit(cache=True)
 def _collinear_pairs(seg: np.ndarray, max_angle: float, max_offset: float, gap_ratio: float):  # type: ignore[no-untyped-def]
-    """Pairs i < j of collinear segments whose gap is small against their lengths."""
+    """Pairs i < j of collinear segments whose gap is small against their lengths.
+
+    Directions must agree within ``max_angle``, or within the direction a segment's length
+    can resolve, atan(max_offset / shorter length): its end points are edge pixels, each up
+    to about half the offset off the true line, so a 6 px piece of a post (a post's top cut
+    off by a corner's junction) may point 15 deg off it while lying on it."""
     n = seg.shape[0]
     ii = []
     jj = []
-    cos_max = np.cos(np.deg2rad(max_angle))
+    max_rad = np.deg2rad(max_angle)
     for i in range(n):
         uxi, uyi, li = _axis(seg, i)
         for j in range(i + 1, n):
             uxj, uyj, lj = _axis(seg, j)
-            if abs(uxi * uxj + uyi * uyj) < cos_max:
+            tol = max(max_rad, np.arctan2(max_offset, max(min(li, lj), 1e-12)))
+            if abs(uxi * uxj + uyi * uyj) < np.cos(min(tol, 0.5 * np.pi)):
                 continue
             # offset: the farther end of one from the other's line, the smaller of the two ways
             # gap: along one's axis, between its extent and the other's ends
