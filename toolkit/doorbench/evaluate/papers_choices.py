@@ -125,7 +125,7 @@ PAPERS_CHOICES: tuple[PaperChoice, ...] = (
     PaperChoice("detector.patterns.patterns_enabled", "patterns enabled", "Posada §2.3",
                 ("abcdefgh", "abcdefghij")),
     # Posada §3.1, §4: confirmation over consecutive frames; EKF measurement noise.
-    PaperChoice("tracker.confirm_frames", "confirmation frames", "Posada §4",
+    PaperChoice("tracker.confirm_frames", "confirmation frames", "Posada §4 (value ours)",
                 (1, 2, 3, 4, 5, 6), level="tracking", criterion="confirmed_f1", curves=CONFIRMED),
     PaperChoice("ekf.measurement_noise", "EKF measurement noise", "Posada §3.1",
                 ((0.25, 0.25, 0.125), (0.5, 0.5, 0.25), (1.0, 1.0, 0.5), (2.0, 2.0, 1.0),
@@ -294,19 +294,21 @@ def verdict(p: Plan, rows: pd.DataFrame) -> Verdict:
     unit = " m" if c.lower_is_better else ""
     at = f"({best:.3g}{unit} at {sub.value[best_i]})"
     pv = sub.value[paper_i]
+    # where the paper names the threshold but gives no number, the value is doorbench's
+    who = "doorbench's default" if "(value ours)" in c.source else "paper's"
     if not c.lower_is_better and best <= 0:
         text = f"{name} is 0 at every value on these frames: no verdict"
     elif best_i == paper_i:
-        text = f"paper's {pv} is the best {name} {at}"
+        text = f"{who} {pv} is the best {name} {at}"
     elif math.isnan(paper):
-        text = f"paper's {pv} gives no {name}; best {at}"
+        text = f"{who} {pv} gives no {name}; best {at}"
     else:
         gap = abs(paper - best) / abs(best) if best else math.inf
         worse = "above the lowest" if c.lower_is_better else "below the best"
         if gap <= CLOSE:
-            text = f"paper's {pv} is within {CLOSE:.0%} of the best {name} {at}"
+            text = f"{who} {pv} is within {CLOSE:.0%} of the best {name} {at}"
         else:
-            text = f"paper's {pv} gives {name} {paper:.3g}{unit}, {gap:.0%} {worse} {at}"
+            text = f"{who} {pv} gives {name} {paper:.3g}{unit}, {gap:.0%} {worse} {at}"
     return Verdict(pv, paper, sub.value[best_i], best, text)
 
 
