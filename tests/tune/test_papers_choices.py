@@ -131,3 +131,13 @@ def test_blocks_spread_consecutive_frames() -> None:
     assert frame_blocks(50, 60, 10) is None and frame_blocks(50, 0) is None
     idx = frame_blocks(1000, 30, 10)
     assert idx == tuple(range(10)) + tuple(range(495, 505)) + tuple(range(990, 1000))
+
+
+def test_verdict_on_a_value_the_paper_does_not_give_names_it_ours() -> None:
+    gap = PaperChoice(
+        "detector.lines.merge_gap_ratio", "merging gap", "Posada §2.2 (value ours)", ()
+    )
+    p, rows = _rows(gap, [0.25, 0.5, 1.0], [0.5, 0.7, 0.875], 0.5)
+    assert verdict(p, rows).text == (
+        "doorbench's default 0.5 gives F1 0.7, 20% below the best (0.875 at 1)"
+    )
