@@ -179,3 +179,13 @@ def test_killed_sweep_resumes_without_loss_or_recomputation(tmp_path: Path, work
         assert final.get(context, config_hash(p))["score"] == pytest.approx(
             expected_score(p, toy_frames(3))
         )
+
+
+def test_results_of_other_code_are_not_reused(monkeypatch: pytest.MonkeyPatch) -> None:
+    import doorbench.evaluate.sweep as sweep
+
+    source, evaluator = toy_frames(3), ToyEvaluator()
+    here = sweep_context(source, evaluator)
+    assert sweep_context(source, evaluator) == here  # stable for the same code
+    monkeypatch.setattr(sweep, "code_digest", lambda: "an older detector")
+    assert sweep_context(source, evaluator) != here

@@ -23,6 +23,7 @@ This module does no file I/O: frames come from a :class:`FrameSource` and result
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -35,6 +36,7 @@ from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Seq
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -355,9 +357,23 @@ class MemoryStore:
         self.records[(context, config)] = figures
 
 
+@functools.cache
+def code_digest() -> str:
+    """Digest of doorbench's own source and data files: a result stored by other code (an
+    older detector, say) is not reused, even for the same parameters and frames."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*")):
+        if f.suffix in {".py", ".yaml", ".msg"} and "__pycache__" not in f.parts:
+            h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
 def sweep_context(source: FrameSource, evaluator: Evaluator) -> str:
-    """The part of a result's key that is not the configuration: which frames, which figures."""
-    return hashlib.sha256(f"{source.key}\n{evaluator.name}".encode()).hexdigest()[:16]
+    """The part of a result's key that is not the configuration: which frames, which figures,
+    computed by which code."""
+    key = f"{source.key}\n{evaluator.name}\n{code_digest()}"
+    return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 
 # ---- workers -------------------------------------------------------------------------------
