@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 from eval_recording import label_at, labels, stamp, write_recording
 
-from doorbench.commands.eval import _jsonable
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.summary import summarise
+from doorbench.report.outputs import jsonable
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +22,8 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_metrics_identical_with_one_and_two_workers(recording: Path) -> None:
     one = summarise(run_dataset(recording, Params(), workers=1, progress=False))
     two = summarise(run_dataset(recording, Params(), workers=2, progress=False))
-    assert json.dumps(_jsonable(one.metrics), sort_keys=True) == json.dumps(
-        _jsonable(two.metrics), sort_keys=True
+    assert json.dumps(jsonable(one.metrics), sort_keys=True) == json.dumps(
+        jsonable(two.metrics), sort_keys=True
     )
     assert one.matches.equals(two.matches)
     assert list(one.frames.frame) == list(range(6))

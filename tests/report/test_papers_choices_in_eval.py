@@ -10,10 +10,10 @@ from pathlib import Path
 
 from eval_recording import labels, stamp, write_recording
 
-from doorbench.commands.eval import evaluate
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
 from doorbench.report.evaluation import papers_choices
+from doorbench.report.outputs import evaluate
 
 
 def test_reduced_sweep_uses_external_labels_and_the_out_folder(

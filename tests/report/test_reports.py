@@ -13,10 +13,10 @@ import pandas as pd
 import pytest
 from eval_recording import write_recording
 
-from doorbench.commands.eval import evaluate
 from doorbench.config import Params
 from doorbench.report.evaluation import PROVIDERS, papers_choices
 from doorbench.report.html import render_html
+from doorbench.report.outputs import evaluate
 from doorbench.report.pdf import render_pdf
 from doorbench.report.section import Section, Table
 

@@ -12,10 +12,10 @@ import time
 from pathlib import Path
 
 from doorbench.benchmarks import BenchRow
-from doorbench.commands.eval import evaluate
 from doorbench.config import Params
 from doorbench.data.reader import open_recording
 from doorbench.data.writer import RecordingWriter
+from doorbench.report.outputs import evaluate
 
 
 def _subset(recording: Path, frames: int, out: Path) -> Path:

@@ -10,10 +10,10 @@ from pathlib import Path
 from doorbench import config
 from doorbench.bayes.experiment import evaluate_recording, sections
 from doorbench.bayes.params import Tables
-from doorbench.commands.eval import write_metrics
 from doorbench.data.reader import open_recording
 from doorbench.params import load_yaml
 from doorbench.report.html import write_html
+from doorbench.report.outputs import write_metrics
 from doorbench.report.pdf import write_pdf
 from doorbench.report.section import Section
 
