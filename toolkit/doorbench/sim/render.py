@@ -68,6 +68,24 @@ def _noise_texture(seed: int, size: int = 512) -> np.ndarray:
     return (out / (2.2 * np.abs(out).max())).astype(np.float32)
 
 
+@njit(cache=True, inline="always")
+def _ray_hit(ox, oy, dx, dy, px, py, ex, ey, tmax):  # type: ignore[no-untyped-def]
+    """Distance t and fraction u along the segment (px, py) + u (ex, ey) where the ray from
+    (ox, oy) along (dx, dy) meets it, with the determinant; t = -1 for no hit before tmax."""
+    denom = dx * ey - dy * ex
+    if abs(denom) < 1e-12:
+        return -1.0, 0.0, denom
+    qx = px - ox
+    qy = py - oy
+    t = (qx * ey - qy * ex) / denom
+    if t <= 1e-6 or t >= tmax:
+        return -1.0, 0.0, denom
+    u = (qx * dy - qy * dx) / denom
+    if u < 0.0 or u > 1.0:
+        return -1.0, 0.0, denom
+    return t, u, denom
+
+
 @njit(cache=True)
 def cast_columns(  # type: ignore[no-untyped-def]
     ox, oy, dcos, dsin, p0x, p0y, ex, ey, full, base, rows, seen, max_hits, hd, hs, hu, hb, hn
@@ -95,16 +113,8 @@ def cast_columns(  # type: ignore[no-untyped-def]
             j = cand[q]
             if not full[j]:
                 continue
-            denom = dx * ey[j] - dy * ex[j]
-            if abs(denom) < 1e-12:
-                continue
-            qx = p0x[j] - ox
-            qy = p0y[j] - oy
-            t = (qx * ey[j] - qy * ex[j]) / denom
-            if t <= 1e-6 or t >= dfull:
-                continue
-            u = (qx * dy - qy * dx) / denom
-            if u < 0.0 or u > 1.0:
+            t, u, denom = _ray_hit(ox, oy, dx, dy, p0x[j], p0y[j], ex[j], ey[j], dfull)
+            if t < 0.0:
                 continue
             dfull = t
             jfull = j
@@ -115,16 +125,8 @@ def cast_columns(  # type: ignore[no-untyped-def]
             j = cand[q]
             if full[j]:
                 continue
-            denom = dx * ey[j] - dy * ex[j]
-            if abs(denom) < 1e-12:
-                continue
-            qx = p0x[j] - ox
-            qy = p0y[j] - oy
-            t = (qx * ey[j] - qy * ex[j]) / denom
-            if t <= 1e-6 or t >= dfull:
-                continue
-            u = (qx * dy - qy * dx) / denom
-            if u < 0.0 or u > 1.0:
+            t, u, denom = _ray_hit(ox, oy, dx, dy, p0x[j], p0y[j], ex[j], ey[j], dfull)
+            if t < 0.0:
                 continue
             if n < max_hits - 1:
                 pos = n
