@@ -161,31 +161,46 @@ def _on_axis(
 
 
 @njit(cache=True)
+def _axes(seg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_axis` of every segment (computed once, not once per pair)."""
+    n = seg.shape[0]
+    ux, uy, length = np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        ux[i], uy[i], length[i] = _axis(seg, i)
+    return ux, uy, length
+
+
+@njit(cache=True)
 def _collinear_pairs(seg: np.ndarray, max_angle: float, max_offset: float, gap_ratio: float):  # type: ignore[no-untyped-def]
     """Pairs i < j of collinear segments whose gap is small against their lengths.
 
     Directions must agree within ``max_angle``, or within the direction a segment's length
     can resolve, atan(max_offset / shorter length): its end points are edge pixels, each up
     to about half the offset off the true line, so a 6 px piece of a post (a post's top cut
-    off by a corner's junction) may point 15 deg off it while lying on it."""
+    off by a corner's junction) may point 15 deg off it while lying on it. (The shorter
+    segment sets the tolerance, so each segment's cosine bound is computed once.)"""
     n = seg.shape[0]
     ii = []
     jj = []
     max_rad = np.deg2rad(max_angle)
+    ux, uy, length = _axes(seg)
+    cos_tol = np.empty(n)
     for i in range(n):
-        uxi, uyi, li = _axis(seg, i)
+        tol = max(max_rad, np.arctan2(max_offset, max(length[i], 1e-12)))
+        cos_tol[i] = np.cos(min(tol, 0.5 * np.pi))
+    for i in range(n):
+        uxi, uyi, li = ux[i], uy[i], length[i]
         for j in range(i + 1, n):
-            uxj, uyj, lj = _axis(seg, j)
-            tol = max(max_rad, np.arctan2(max_offset, max(min(li, lj), 1e-12)))
-            if abs(uxi * uxj + uyi * uyj) < np.cos(min(tol, 0.5 * np.pi)):
+            uxj, uyj, lj = ux[j], uy[j], length[j]
+            if abs(uxi * uxj + uyi * uyj) < cos_tol[i if li <= lj else j]:
                 continue
             # offset: the farther end of one from the other's line, the smaller of the two ways
             # gap: along one's axis, between its extent and the other's ends
             off = 1e300
             gap = -1e300
-            for a, b, ux, uy, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
-                s0, d0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])
-                s1, d1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])
+            for a, b, uxa, uya, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
+                s0, d0 = _on_axis(seg, a, uxa, uya, seg[b, 0], seg[b, 1])
+                s1, d1 = _on_axis(seg, a, uxa, uya, seg[b, 2], seg[b, 3])
                 off = min(off, max(d0, d1))
                 gap = max(gap, max(min(s0, s1) - la, -max(s0, s1)))
             if off <= max_offset and gap <= gap_ratio * (li + lj):
@@ -205,10 +220,11 @@ def _parallel_pairs(
     jj = []
     sep = []
     cos_max = np.cos(np.deg2rad(max_angle))
+    ux, uy, length = _axes(seg)
     for i in range(n):
-        uxi, uyi, li = _axis(seg, i)
+        uxi, uyi, li = ux[i], uy[i], length[i]
         for j in range(i + 1, n):
-            uxj, uyj, lj = _axis(seg, j)
+            uxj, uyj, lj = ux[j], uy[j], length[j]
             if abs(uxi * uxj + uyi * uyj) < cos_max:
                 continue
             shorter, longer = min(li, lj), max(li, lj)
@@ -216,11 +232,11 @@ def _parallel_pairs(
                 continue
             d = 0.0
             ov = 1e300
-            for a, b, ux, uy, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
+            for a, b, uxa, uya, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
                 mx, my = 0.5 * (seg[b, 0] + seg[b, 2]), 0.5 * (seg[b, 1] + seg[b, 3])
-                d += 0.5 * _on_axis(seg, a, ux, uy, mx, my)[1]
-                s0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])[0]
-                s1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])[0]
+                d += 0.5 * _on_axis(seg, a, uxa, uya, mx, my)[1]
+                s0 = _on_axis(seg, a, uxa, uya, seg[b, 0], seg[b, 1])[0]
+                s1 = _on_axis(seg, a, uxa, uya, seg[b, 2], seg[b, 3])[0]
                 ov = min(ov, min(max(s0, s1), la) - max(min(s0, s1), 0.0))
             if lo <= d <= hi and ov >= overlap * shorter:
                 ii.append(i)
@@ -258,25 +274,37 @@ def merge_verticals(
 
 
 def _components(n: int, ii: np.ndarray, jj: np.ndarray) -> list[list[int]]:
-    """Connected groups of 0..n-1 joined by the pairs (ii, jj) (union-find; pairs are few)."""
+    """Connected groups of 0..n-1 joined by the pairs (ii, jj), each in ascending order,
+    ordered by their smallest member."""
     if not len(ii):
         return [[i] for i in range(n)]
-    parent = list(range(n))
+    groups: dict[int, list[int]] = {}
+    for i, r in enumerate(_roots(n, ii, jj).tolist()):
+        groups.setdefault(r, []).append(i)
+    return list(groups.values())
 
-    def root(a: int) -> int:
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
 
-    for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
-        ri, rj = root(i), root(j)
+@njit(cache=True, inline="always")
+def _find(parent: np.ndarray, a: int) -> int:
+    """Root of a in the union-find forest ``parent`` (halving the path on the way)."""
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+@njit(cache=True)
+def _roots(n: int, ii: np.ndarray, jj: np.ndarray) -> np.ndarray:
+    """Union-find over the pairs: each element's root, the smallest index of its group."""
+    parent = np.arange(n)
+    for k in range(len(ii)):
+        ri, rj = _find(parent, ii[k]), _find(parent, jj[k])
         if ri != rj:
             parent[max(ri, rj)] = min(ri, rj)
-    groups: dict[int, list[int]] = {}
+    roots = np.empty(n, dtype=np.int64)
     for i in range(n):
-        groups.setdefault(root(i), []).append(i)
-    return list(groups.values())
+        roots[i] = _find(parent, i)
+    return roots
 
 
 def _centre_line(a: list[float], b: list[float]) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -354,7 +382,7 @@ def line_stage(contours: Contours, camera: OmniCamera, params: LineParams) -> Li
     angle, vertical, horizontal = classify(seg, camera, params)
     selected = horizontal[select_lintels(seg[horizontal], camera, params)]
     vert = _orient(seg[vertical], "vertical", camera)
-    merged = merge_verticals(vert, [(int(i),) for i in vertical], camera, params)
+    merged = merge_verticals(vert, [(i,) for i in vertical.tolist()], camera, params)
     hor = _orient(seg[selected], "horizontal", camera)
     lintels = [
         Line((r[0], r[1]), (r[2], r[3]), "horizontal", False, (int(i),))
