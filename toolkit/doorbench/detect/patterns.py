@@ -260,14 +260,17 @@ def _with_lintel(
     spec: PatternSpec, c: _Candidates, free_v: np.ndarray, free_h: np.ndarray
 ) -> list[tuple]:
     """Admissible (residual, h, post0, post1) combinations of a pattern with a lintel."""
+    closed = c.closed_frames() if len(spec.posts) == 2 else c.closed_corners()
+    if not len(closed[0]):  # no corner closes: nothing to rank
+        return []
     fits = [free_v & _fits(slot, c.v_double) for slot in spec.posts]
     lintel_ok = free_h & _fits(spec.lintel, c.h_double)
     if len(spec.posts) == 2:
-        h, a, b, res = c.closed_frames()
+        h, a, b, res = closed
         ok = lintel_ok[h] & ((fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b]))
         cols = (res[ok].tolist(), h[ok].tolist(), a[ok].tolist(), b[ok].tolist())
         return list(zip(*cols, strict=True))
-    h, end, a, res = c.closed_corners()
+    h, end, a, res = closed
     ok = lintel_ok[h] & fits[0][a]
     post0 = np.where(end == 0, a, -1)[ok].tolist()
     post1 = np.where(end == 1, a, -1)[ok].tolist()
@@ -283,15 +286,14 @@ def _posts_only(spec: PatternSpec, c: _Candidates, free_v: np.ndarray) -> list[t
     idx = np.flatnonzero(ok)
     if len(idx) < 2 or len(spec.posts) < 2:
         return []
-    a, b = np.meshgrid(idx, idx, indexing="ij")
+    a, b = idx[:, None], idx[None, :]  # every (post a, post b), by broadcasting
     span = _wrap(c.v_bearing[b] - c.v_bearing[a])
     slots = (fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b])
     pair = (span > 0) & slots & c.width_ok(c.v_plane[a], c.v_plane[b])
     # residual: the angular span, so that neighbouring posts pair first (in [0, 1))
-    return [
-        (float(span[i, j] / np.pi), -1, int(a[i, j]), int(b[i, j]))
-        for i, j in zip(*np.nonzero(pair), strict=True)
-    ]
+    i, j = np.nonzero(pair)
+    post0, post1 = idx[i].tolist(), idx[j].tolist()
+    return list(zip((span[i, j] / np.pi).tolist(), [-1] * len(post0), post0, post1, strict=True))
 
 
 def recognise_matches(
