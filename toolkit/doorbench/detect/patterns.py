@@ -139,17 +139,15 @@ class _Candidates:
     def __init__(self, lines: list[Line], camera: OmniCamera, params: PatternParams):
         self.camera, self.params, self.lines = camera, params, lines
         min_len = params.min_post_length * camera.radius
-        self.v = np.array(
-            [i for i, ln in enumerate(lines) if ln.kind == "vertical" and ln.length >= min_len],
-            dtype=int,
-        )
-        self.h = np.array([i for i, ln in enumerate(lines) if ln.kind == "horizontal"], dtype=int)
-        p0 = np.array([lines[i].p0 for i in self.v]).reshape(-1, 2)
-        p1 = np.array([lines[i].p1 for i in self.v]).reshape(-1, 2)
+        v = [i for i, ln in enumerate(lines) if ln.kind == "vertical" and ln.length >= min_len]
+        h = [i for i, ln in enumerate(lines) if ln.kind == "horizontal"]
+        self.v, self.h = np.array(v, dtype=int), np.array(h, dtype=int)
+        p0 = np.array([lines[i].p0 for i in v]).reshape(-1, 2)
+        p1 = np.array([lines[i].p1 for i in v]).reshape(-1, 2)
         self.v_top = p0
         down = p1 - p0
         self.v_down = down / np.maximum(np.hypot(down[:, 0], down[:, 1]), 1e-12)[:, None]
-        ends = np.array([[lines[i].p0, lines[i].p1] for i in self.h]).reshape(-1, 2, 2)
+        ends = np.array([[lines[i].p0, lines[i].p1] for i in h]).reshape(-1, 2, 2)
         # bearings and elevations of post midpoints, post tops and lintel ends: one lift
         nv = len(p0)
         ray = camera.pixel_to_ray(np.concatenate([0.5 * (p0 + p1), p0, ends.reshape(-1, 2)]))
@@ -158,7 +156,7 @@ class _Candidates:
         self.v_bearing = bearing[:nv]
         self.v_plane = self.on_door_plane(self.v_bearing, elevation[nv : 2 * nv])
         self.v_top_r = np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius
-        self.v_double = np.array([lines[i].double for i in self.v], dtype=bool)
+        self.v_double = np.array([lines[i].double for i in v], dtype=bool)
         self.h_ends = ends
         self.h_bearing = bearing[2 * nv :].reshape(-1, 2)
         self.h_elevation = elevation[2 * nv :].reshape(-1, 2)
@@ -166,7 +164,7 @@ class _Candidates:
         # corners[h, end, v]: the top corner of post v closing end ``end`` of lintel h, seen
         # along the post's bearing at the lintel end's elevation
         self.corners = self.on_door_plane(self.v_bearing, self.h_elevation[..., None])
-        self.h_double = np.array([lines[i].double for i in self.h], dtype=bool)
+        self.h_double = np.array([lines[i].double for i in h], dtype=bool)
         self._corner: np.ndarray | None = None
         self._triples: tuple[np.ndarray, ...] | None = None
         self._pairs: tuple[np.ndarray, ...] | None = None
