@@ -119,18 +119,7 @@ def detect_frame(
         )
         seen = dataclasses.replace(frame, image=grey)
         areas = observe(seen, camera, wall_areas, params.bayes, bearings)
-    return FrameResult(
-        index=frame.index,
-        stamp_ns=frame.stamp_ns,
-        labels=frame.labels,
-        odom=frame.odom.pose if frame.odom is not None else None,
-        ground_truth=frame.ground_truth,
-        has_scan=frame.scan is not None,
-        flags=tuple(frame.flags),
-        detections=found,
-        states=states,
-        bayes=areas,
-    )
+    return FrameResult.of(frame, found, states, areas)
 
 
 _worker: dict[str, Any] = {}

@@ -16,7 +16,7 @@ import pandas as pd
 
 from doorbench.evaluate.matching import MatchParams, match_frame
 from doorbench.evaluate.metrics import bearing_error_deg, fn_cause, fp_cause
-from doorbench.records import PATTERNS, Detection, DoorLabel, FrameLabels, Pose2D
+from doorbench.records import PATTERNS, Detection, DoorLabel, Frame, FrameLabels, Pose2D
 
 if TYPE_CHECKING:
     from doorbench.bayes.experiment import FrameAreas
@@ -44,6 +44,28 @@ class FrameResult:
     # Lee's wall areas seen in the frame (doorbench.bayes.experiment.observe), or why the
     # frame is not used; None when the recording has no wall-area truth to score them on
     bayes: FrameAreas | str | None = None
+
+    @classmethod
+    def of(
+        cls,
+        frame: Frame,
+        detections: dict[str, tuple[Detection, ...]],
+        states: tuple[str, ...] = (),
+        bayes: FrameAreas | str | None = None,
+    ) -> FrameResult:
+        """The frame's labels, poses and flags with what was detected in it."""
+        return cls(
+            index=frame.index,
+            stamp_ns=frame.stamp_ns,
+            labels=frame.labels,
+            odom=frame.odom.pose if frame.odom is not None else None,
+            ground_truth=frame.ground_truth,
+            has_scan=frame.scan is not None,
+            flags=tuple(frame.flags),
+            detections=detections,
+            states=states,
+            bayes=bayes,
+        )
 
 
 DETECTION_COLUMNS = [

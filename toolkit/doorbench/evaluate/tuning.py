@@ -188,17 +188,7 @@ def tracking_figures(
     from doorbench.evaluate.tables import FrameResult
 
     results = [
-        FrameResult(
-            index=f.index,
-            stamp_ns=f.stamp_ns,
-            labels=f.labels,
-            odom=f.odom.pose if f.odom is not None else None,
-            ground_truth=f.ground_truth,
-            has_scan=f.scan is not None,
-            flags=tuple(f.flags),
-            detections={"split": tuple(d)},
-        )
-        for f, d in zip(frames, detections, strict=True)
+        FrameResult.of(f, {"split": tuple(d)}) for f, d in zip(frames, detections, strict=True)
     ]
     mf = evaluate_tracks(results, params)
     # the evaluation's definitions (multiframe.track_metrics), read off its tables
