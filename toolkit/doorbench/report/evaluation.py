@@ -135,34 +135,22 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
     c = ev.dataset.params.match.confidence
     conf, every = _conf(ev), _conf(ev, run="all")
     rates = paper_rates(conf, ev.labelled_frames, c)
-    headline = pd.DataFrame(
-        [
-            {
-                "figure": "false positives per detection (1 − precision)",
-                "measured": str(rates["false_positive_detections"]),
-                "interval": _ci(rates["false_positive_detections"]),
-                "paper (§4)": f"{PAPER_FALSE_POSITIVES:.0%}",
-            },
-            {
-                "figure": "false negatives per door (1 − recall)",
-                "measured": str(rates["false_negative_doors"]),
-                "interval": _ci(rates["false_negative_doors"]),
-                "paper (§4)": f"{PAPER_FALSE_NEGATIVES:.0%}",
-            },
-            {
-                "figure": "images with a false door",
-                "measured": str(rates["images_with_false_door"]),
-                "interval": _ci(rates["images_with_false_door"]),
-                "paper (§4)": f"{PAPER_FALSE_POSITIVES:.0%}",
-            },
-            {
-                "figure": "images with a missed door",
-                "measured": str(rates["images_with_missed_door"]),
-                "interval": _ci(rates["images_with_missed_door"]),
-                "paper (§4)": f"{PAPER_FALSE_NEGATIVES:.0%}",
-            },
-        ]
-    )
+    headline = pd.DataFrame([
+        {
+            "figure": figure,
+            "measured": str(rates[key]),
+            "interval": _ci(rates[key]),
+            "paper (§4)": f"{paper:.0%}",
+        }
+        for figure, key, paper in (
+            ("false positives per detection (1 − precision)", "false_positive_detections",
+             PAPER_FALSE_POSITIVES),
+            ("false negatives per door (1 − recall)", "false_negative_doors",
+             PAPER_FALSE_NEGATIVES),
+            ("images with a false door", "images_with_false_door", PAPER_FALSE_POSITIVES),
+            ("images with a missed door", "images_with_missed_door", PAPER_FALSE_NEGATIVES),
+        )
+    ])  # fmt: skip
     pp = per_pattern(every, ev.dataset.enabled, c)
     pp_table = pd.DataFrame(
         {
