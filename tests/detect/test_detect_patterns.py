@@ -43,8 +43,7 @@ def door_lines(door: Door, post0: str, post1: str, lintel: str) -> list[Line]:
 
 
 def _stage(lines: list[Line]) -> LineStage:
-    empty = np.zeros(0, dtype=int)
-    return LineStage(np.zeros((0, 4)), np.zeros(0), empty, empty, empty, [], lines)
+    return LineStage.of_lines(lines)
 
 
 def _parts(spec: PatternSpec) -> tuple[str, str, str]:

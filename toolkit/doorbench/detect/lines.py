@@ -89,7 +89,10 @@ class LineStage:
     """Every line set of the stage. ``segments`` is (M, 4) (u0, v0, u1, v1) and ``angle`` its
     angle to the radial line (deg); ``vertical``, ``horizontal`` and ``selected`` index it.
     ``merged`` are the verticals after merging, ``doubles`` the final door-frame lines
-    (merged verticals and selected horizontals, each single or double)."""
+    (merged verticals and selected horizontals, each single or double). The door-frame lines
+    are also given as arrays, in the order of ``doubles``, for recognition (§2.3):
+    ``door_lines`` (n, 4) float64 (u0, v0, u1, v1) = (p0, p1), ``door_vertical`` and
+    ``door_double`` (n,) bool."""
 
     segments: np.ndarray
     angle: np.ndarray
@@ -98,6 +101,19 @@ class LineStage:
     selected: np.ndarray
     merged: list[Line]
     doubles: list[Line]
+    door_lines: np.ndarray
+    door_vertical: np.ndarray
+    door_double: np.ndarray
+
+    @classmethod
+    def of_lines(cls, doubles: list[Line]) -> LineStage:
+        """A stage holding only these door-frame lines (for recognition on lines built by
+        hand: tests, or a user's own line extractor)."""
+        empty = np.zeros(0, dtype=np.int64)
+        return cls(
+            np.zeros((0, 4)), np.zeros(0), empty, empty, empty, [], list(doubles),
+            *_line_arrays(doubles),
+        )  # fmt: skip
 
 
 def radial_angle(segments: np.ndarray, camera: OmniCamera) -> np.ndarray:
@@ -389,4 +405,13 @@ def line_stage(contours: Contours, camera: OmniCamera, params: LineParams) -> Li
         for r, i in zip(hor.tolist(), selected, strict=True)
     ]
     doubles = pair_doubles(merged, params) + pair_doubles(lintels, params)
-    return LineStage(seg, angle, vertical, horizontal, selected, merged, doubles)
+    return LineStage(
+        seg, angle, vertical, horizontal, selected, merged, doubles, *_line_arrays(doubles)
+    )
+
+
+def _line_arrays(lines: list[Line]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ends (n, 4), vertical (n,), double (n,)) of the lines, for ``LineStage``."""
+    ends = np.array([[*ln.p0, *ln.p1] for ln in lines], dtype=np.float64).reshape(-1, 4)
+    vertical = np.array([ln.kind == "vertical" for ln in lines], dtype=bool)
+    return ends, vertical, np.array([ln.double for ln in lines], dtype=bool)
