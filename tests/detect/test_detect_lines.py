@@ -6,7 +6,14 @@ import pytest
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.extractors import split_segments
-from doorbench.detect.lines import Line, LineParams, line_stage, merge_verticals, pair_doubles
+from doorbench.detect.lines import (
+    Line,
+    LineParams,
+    LineSet,
+    line_stage,
+    merge_verticals,
+    pair_doubles,
+)
 from doorbench.detect.linking import Contours, link_contours
 
 CAM = OmniCamera()
@@ -123,8 +130,8 @@ def test_lines_of_very_different_length_are_not_a_double() -> None:
     a = Line((100.0, 100.0), (100.0, 200.0), "vertical", members=(0,))
     b = Line((105.0, 100.0), (105.0, 200.0), "vertical", members=(1,))
     c = Line((105.0, 100.0), (105.0, 130.0), "vertical", members=(1,))
-    assert [ln.double for ln in pair_doubles([a, b], P)] == [True]
-    assert [ln.double for ln in pair_doubles([a, c], P)] == [False, False]
+    assert pair_doubles(LineSet.of([a, b]), P).double.tolist() == [True]
+    assert pair_doubles(LineSet.of([a, c]), P).double.tolist() == [False, False]
 
 
 def test_collinear_verticals_with_a_small_gap_are_merged() -> None:
@@ -172,7 +179,7 @@ def test_a_double_line_spans_both_of_its_edges() -> None:
     the centre line lies half-way between the edges and spans them both."""
     a = Line((100.0, 100.0), (100.0, 200.0), "vertical", members=(0,))
     b = Line((106.0, 130.0), (106.0, 200.0), "vertical", members=(1,))  # 30 px short on top
-    (d,) = pair_doubles([a, b], P)
+    (d,) = pair_doubles(LineSet.of([a, b]), P).lines()
     assert d.double and d.members == (0, 1)
     assert d.p0 == pytest.approx((103.0, 100.0)) and d.p1 == pytest.approx((103.0, 200.0))
 
@@ -185,8 +192,8 @@ def test_a_short_top_piece_of_a_post_is_merged_though_its_direction_is_coarse() 
     cx, cy = CAM.cx, CAM.cy
     post = [cx + 52, cy, cx + 120, cy]  # a radial post along +u, top end first
     piece = [cx + 44, cy + 1, cx + 50, cy]  # 2 px above the post's top, 9.5 deg off it
-    merged = merge_verticals(np.array([post, piece]), [(0,), (1,)], CAM, P)
+    merged = merge_verticals(np.array([post, piece]), np.arange(2), CAM, P).lines()
     assert len(merged) == 1 and merged[0].members == (0, 1)
     assert merged[0].p0 == (cx + 44, cy + 1) and merged[0].p1 == (cx + 120, cy)
     turning = [cx + 46.8, cy + 3, cx + 51, cy + 0.6]  # 30 deg off: 3 px off the post's line
-    assert len(merge_verticals(np.array([post, turning]), [(0,), (1,)], CAM, P)) == 2
+    assert len(merge_verticals(np.array([post, turning]), np.arange(2), CAM, P)) == 2

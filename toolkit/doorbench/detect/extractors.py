@@ -40,9 +40,9 @@ class ExtractorParams:
 
 @njit(cache=True)
 def _split(pts: np.ndarray, starts: np.ndarray, tol: float) -> np.ndarray:
-    """Split points of every chain; returns (M, 2) global index pairs (first, last) of segments."""
+    """Segments of every chain split at its split points, (M, 4) rows (u0, v0, u1, v1)."""
     n = pts.shape[0]
-    out = np.empty((max(n, 1), 2), dtype=np.int64)
+    out = np.empty((max(n, 1), 4))
     stack = np.empty((max(n, 1), 2), dtype=np.int64)
     m = 0
     for c in range(starts.size - 1):
@@ -76,18 +76,17 @@ def _split(pts: np.ndarray, starts: np.ndarray, tol: float) -> np.ndarray:
                 stack[top + 1, 1] = at
                 top += 2
             else:
-                out[m, 0] = i0
-                out[m, 1] = i1
+                out[m, 0], out[m, 1] = pts[i0, 0], pts[i0, 1]
+                out[m, 2], out[m, 3] = pts[i1, 0], pts[i1, 1]
                 m += 1
-    return out[:m]
+    return out[:m].copy()
 
 
 def split_segments(contours: Contours, tolerance: float) -> np.ndarray:
     """Posada §2.2: recursive split at the pixel of maximum orthogonal distance (eq. 2) until
     every pixel lies within ``tolerance`` of its segment. Returns (M, 4) rows (u0, v0, u1, v1)
     whose end points are contour pixels."""
-    idx = _split(np.ascontiguousarray(contours.points), contours.starts, float(tolerance))
-    return np.concatenate([contours.points[idx[:, 0]], contours.points[idx[:, 1]]], axis=1)
+    return _split(np.ascontiguousarray(contours.points), contours.starts, float(tolerance))
 
 
 def segments_as_contours(segments: np.ndarray) -> Contours:

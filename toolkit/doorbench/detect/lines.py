@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -85,13 +86,51 @@ class Line:
 
 
 @dataclass(frozen=True)
+class LineSet:
+    """Lines as arrays: line k runs from ``ends[k, :2]`` to ``ends[k, 2:]`` (n, 4) float64, is a
+    vertical if ``vertical[k]``, double if ``double[k]``, and is made of the split segments
+    ``members[offsets[k]:offsets[k + 1]]`` (ascending). Members of different lines are
+    disjoint, so lines ordered by their members tuples are ordered by their first member."""
+
+    ends: np.ndarray
+    vertical: np.ndarray
+    double: np.ndarray
+    offsets: np.ndarray
+    members: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.ends)
+
+    def lines(self) -> list[Line]:
+        ends, off, mem = self.ends.tolist(), self.offsets.tolist(), self.members.tolist()
+        return [
+            Line((e[0], e[1]), (e[2], e[3]), "vertical" if v else "horizontal", d,
+                 tuple(mem[off[k] : off[k + 1]]))
+            for k, (e, v, d) in enumerate(
+                zip(ends, self.vertical.tolist(), self.double.tolist(), strict=True)
+            )
+        ]  # fmt: skip
+
+    @classmethod
+    def of(cls, lines: list[Line]) -> LineSet:
+        return cls(
+            np.array([[*ln.p0, *ln.p1] for ln in lines], dtype=np.float64).reshape(-1, 4),
+            np.array([ln.kind == "vertical" for ln in lines], dtype=bool),
+            np.array([ln.double for ln in lines], dtype=bool),
+            np.cumsum([0] + [len(ln.members) for ln in lines], dtype=np.int64),
+            np.array([m for ln in lines for m in ln.members], dtype=np.int64),
+        )
+
+
+@dataclass(frozen=True)
 class LineStage:
     """Every line set of the stage. ``segments`` is (M, 4) (u0, v0, u1, v1) and ``angle`` its
     angle to the radial line (deg); ``vertical``, ``horizontal`` and ``selected`` index it.
     ``merged`` are the verticals after merging, ``doubles`` the final door-frame lines
-    (merged verticals and selected horizontals, each single or double). The door-frame lines
-    are also given as arrays, in the order of ``doubles``, for recognition (§2.3):
-    ``door_lines`` (n, 4) float64 (u0, v0, u1, v1) = (p0, p1), ``door_vertical`` and
+    (merged verticals and selected horizontals, each single or double), as :class:`Line`
+    objects built when asked for from the arrays ``merged_set`` and ``door_set``. The
+    door-frame lines are also given as arrays, in the order of ``doubles``, for recognition
+    (§2.3): ``door_lines`` (n, 4) float64 (u0, v0, u1, v1) = (p0, p1), ``door_vertical`` and
     ``door_double`` (n,) bool."""
 
     segments: np.ndarray
@@ -99,11 +138,28 @@ class LineStage:
     vertical: np.ndarray
     horizontal: np.ndarray
     selected: np.ndarray
-    merged: list[Line]
-    doubles: list[Line]
-    door_lines: np.ndarray
-    door_vertical: np.ndarray
-    door_double: np.ndarray
+    merged_set: LineSet
+    door_set: LineSet
+
+    @cached_property
+    def merged(self) -> list[Line]:
+        return self.merged_set.lines()
+
+    @cached_property
+    def doubles(self) -> list[Line]:
+        return self.door_set.lines()
+
+    @property
+    def door_lines(self) -> np.ndarray:
+        return self.door_set.ends
+
+    @property
+    def door_vertical(self) -> np.ndarray:
+        return self.door_set.vertical
+
+    @property
+    def door_double(self) -> np.ndarray:
+        return self.door_set.double
 
     @classmethod
     def of_lines(cls, doubles: list[Line]) -> LineStage:
@@ -111,50 +167,104 @@ class LineStage:
         hand: tests, or a user's own line extractor)."""
         empty = np.zeros(0, dtype=np.int64)
         return cls(
-            np.zeros((0, 4)), np.zeros(0), empty, empty, empty, [], list(doubles),
-            *_line_arrays(doubles),
+            np.zeros((0, 4)), np.zeros(0), empty, empty, empty, LineSet.of([]),
+            LineSet.of(doubles),
         )  # fmt: skip
 
 
-def radial_angle(segments: np.ndarray, camera: OmniCamera) -> np.ndarray:
-    """Angle (deg, 0-90) between each segment and the radial line through its midpoint."""
-    return _radial_angle(np.ascontiguousarray(segments, dtype=np.float64), camera.cx, camera.cy)
+def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[np.ndarray, ...]:
+    """(angle to radial, vertical indices, horizontal indices) of segments long enough."""
+    p = params
+    return _classify(
+        np.ascontiguousarray(seg, dtype=np.float64), camera.cx, camera.cy, p.min_length,
+        p.vertical_max_deg, p.horizontal_min_deg,
+    )  # fmt: skip
 
 
 @njit(cache=True)
-def _radial_angle(seg: np.ndarray, cx: float, cy: float) -> np.ndarray:
-    out = np.empty(seg.shape[0])
-    for i in range(seg.shape[0]):
+def _classify(seg, cx, cy, min_length, vertical_max, horizontal_min):  # type: ignore[no-untyped-def]
+    """Angle (deg, 0-90) between each segment and the radial line through its midpoint, and
+    the indices of the segments at least ``min_length`` long within ``vertical_max`` of it
+    and beyond ``horizontal_min``."""
+    m = seg.shape[0]
+    angle = np.empty(m)
+    vertical = np.empty(m, dtype=np.int64)
+    horizontal = np.empty(m, dtype=np.int64)
+    nv = nh = 0
+    for i in range(m):
         dx, dy = seg[i, 2] - seg[i, 0], seg[i, 3] - seg[i, 1]
         mx, my = 0.5 * (seg[i, 0] + seg[i, 2]) - cx, 0.5 * (seg[i, 1] + seg[i, 3]) - cy
-        norm = np.hypot(dx, dy) * np.hypot(mx, my)
+        length = np.hypot(dx, dy)
+        norm = length * np.hypot(mx, my)
         cos = min(abs(dx * mx + dy * my) / norm, 1.0) if norm > 0 else 1.0
-        out[i] = np.rad2deg(np.arccos(cos))
-    return out
+        a = np.rad2deg(np.arccos(cos))
+        angle[i] = a
+        if length >= min_length:
+            if a <= vertical_max:
+                vertical[nv] = i
+                nv += 1
+            if a >= horizontal_min:
+                horizontal[nh] = i
+                nh += 1
+    return angle, vertical[:nv].copy(), horizontal[:nh].copy()
 
 
-def _radius(p: np.ndarray, camera: OmniCamera) -> np.ndarray:
-    return np.hypot(p[..., 0] - camera.cx, p[..., 1] - camera.cy)
+def select_lintels(
+    seg: np.ndarray, horizontal: np.ndarray, camera: OmniCamera, params: LineParams
+) -> np.ndarray:
+    """The horizontal segments (indices into ``seg``) in the lintel band with a lintel's
+    length (Posada §2.2).
 
-
-def _orient(segments: np.ndarray, kind: str, camera: OmniCamera) -> np.ndarray:
-    """Verticals top end first; horizontals counter-clockwise in bearing."""
-    a, b = segments[:, :2], segments[:, 2:]
-    if not len(segments):
-        return segments.copy()
-    if kind == "vertical":
-        ra, rb = _radius(a, camera), _radius(b, camera)
-        swap = rb < ra if camera.centre_up else rb > ra
+    A segment's distance to the centre is the mean distance of its two end points, which
+    lie on the imaged lintel. Its midpoint does not: a lintel images as an arc about the
+    centre and its chord's midpoint lies inside the arc by the sagitta (a broadside lintel of
+    a door 1 m away has every point at >= 17 % of the radius but its chord's midpoint at 16 %).
+    The elevation band likewise uses the mean elevation of the end points."""
+    if params.lintel_band == "radius":
+        band = _mean_radius(seg, horizontal, camera.cx, camera.cy, camera.radius)
+        lo, hi = params.lintel_radius
     else:
-        ba, bb = camera.bearing(segments.reshape(-1, 2, 2)).T  # one lift for both ends
-        swap = np.angle(np.exp(1j * (bb - ba))) < 0
-    out = segments.copy()
-    out[swap] = np.concatenate([b[swap], a[swap]], axis=1)
+        ends = seg[horizontal].reshape(-1, 2, 2)
+        band = np.rad2deg(camera.elevation(ends)).mean(axis=1)
+        lo, hi = params.lintel_elevation_deg
+    return _in_band(seg, horizontal, camera.radius, *params.lintel_length, band, lo, hi)
+
+
+@njit(cache=True)
+def _mean_radius(seg, idx, cx, cy, radius):  # type: ignore[no-untyped-def]
+    """Mean distance of the end points of segments ``idx`` to the centre, over ``radius``."""
+    out = np.empty(idx.size)
+    for k in range(idx.size):
+        i = idx[k]
+        ra = np.hypot(seg[i, 0] - cx, seg[i, 1] - cy)
+        rb = np.hypot(seg[i, 2] - cx, seg[i, 3] - cy)
+        out[k] = (ra + rb) / 2.0 / radius
     return out
 
 
-def _pt(p: np.ndarray) -> tuple[float, float]:
-    return float(p[0]), float(p[1])
+@njit(cache=True)
+def _in_band(seg, idx, radius, len_lo, len_hi, band, lo, hi):  # type: ignore[no-untyped-def]
+    """Segments ``idx`` whose length over ``radius`` and ``band`` value lie in the bounds."""
+    out = np.empty(idx.size, dtype=np.int64)
+    n = 0
+    for k in range(idx.size):
+        i = idx[k]
+        length = np.hypot(seg[i, 2] - seg[i, 0], seg[i, 3] - seg[i, 1]) / radius
+        if len_lo <= length <= len_hi and lo <= band[k] <= hi:
+            out[n] = i
+            n += 1
+    return out[:n].copy()
+
+
+def _orient_lintels(hor: np.ndarray, camera: OmniCamera) -> np.ndarray:
+    """Horizontals counter-clockwise in bearing (numpy's arctan2 and exp, as they decide)."""
+    if not len(hor):
+        return hor.copy()
+    ba, bb = camera.bearing(hor.reshape(-1, 2, 2)).T  # one lift for both ends
+    swap = np.angle(np.exp(1j * (bb - ba))) < 0
+    out = hor.copy()
+    out[swap] = hor[swap][:, [2, 3, 0, 1]]
+    return out
 
 
 @njit(cache=True, inline="always")
@@ -262,42 +372,71 @@ def _parallel_pairs(
 
 
 def merge_verticals(
-    vert: np.ndarray, members: list[tuple[int, ...]], camera: OmniCamera, params: LineParams
-) -> list[Line]:
-    """Merge collinear verticals (oriented top first) whose gap is small against their length.
-    ``members[i]`` are the (sorted) segment indices of vertical i."""
-    n = len(vert)
-    if n == 0:
-        return []
-    ends = vert.reshape(n, 2, 2)
+    seg: np.ndarray, vertical: np.ndarray, camera: OmniCamera, params: LineParams
+) -> LineSet:
+    """Merge collinear verticals ``seg[vertical]`` (``vertical`` ascending), oriented top end
+    first, whose gap is small against their length; ordered by their first member."""
     p = params
-    pairs = _collinear_pairs(vert, p.merge_angle_deg, p.merge_offset, p.merge_gap_ratio)
-    group = _components(n, *pairs)
-    rows = vert.tolist()
-    out = []
-    for idx in group:
-        if len(idx) == 1:  # most verticals merge with nothing: already oriented
-            r = rows[idx[0]]
-            out.append(Line((r[0], r[1]), (r[2], r[3]), "vertical", False, members[idx[0]]))
+    ends, offsets, members = _merge(
+        np.ascontiguousarray(seg, dtype=np.float64), vertical, camera.cx, camera.cy,
+        camera.centre_up, p.merge_angle_deg, p.merge_offset, p.merge_gap_ratio,
+    )  # fmt: skip
+    n = len(ends)
+    return LineSet(ends, np.ones(n, dtype=bool), np.zeros(n, dtype=bool), offsets, members)
+
+
+@njit(cache=True)
+def _merge(seg, vertical, cx, cy, centre_up, max_angle, max_offset, gap_ratio):  # type: ignore[no-untyped-def]
+    """(ends, offsets, members) of the merged verticals. A group of collinear verticals
+    (connected by :func:`_collinear_pairs`) spans from its end point whose ray is highest to
+    the one lowest; groups come in the order of their smallest vertical."""
+    n = vertical.size
+    vert = np.empty((n, 4))
+    for k in range(n):  # top end first
+        i = vertical[k]
+        ra = np.hypot(seg[i, 0] - cx, seg[i, 1] - cy)
+        rb = np.hypot(seg[i, 2] - cx, seg[i, 3] - cy)
+        a = 2 if (rb < ra if centre_up else rb > ra) else 0
+        vert[k, 0], vert[k, 1] = seg[i, a], seg[i, a + 1]
+        vert[k, 2], vert[k, 3] = seg[i, 2 - a], seg[i, 3 - a]
+    roots = _roots(n, *_collinear_pairs(vert, max_angle, max_offset, gap_ratio))
+    group = np.empty(n, dtype=np.int64)  # a group's number, at its root
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    g = 0
+    for k in range(n):
+        if roots[k] == k:  # the root is the group's smallest index: groups in root order
+            group[k] = g
+            g += 1
+        offsets[group[roots[k]] + 1] += 1
+    offsets = np.cumsum(offsets[: g + 1])
+    order = np.empty(n, dtype=np.int64)  # verticals grouped, ascending within a group
+    fill = offsets[:-1].copy()
+    for k in range(n):
+        q = group[roots[k]]
+        order[fill[q]] = k
+        fill[q] += 1
+    ends = np.empty((g, 4))
+    for q in range(g):
+        a, b = offsets[q], offsets[q + 1]
+        if b - a == 1:
+            ends[q] = vert[order[a]]
             continue
-        mem = tuple(sorted(m for i in idx for m in members[i]))
-        pts = ends[idx].reshape(-1, 2)
-        rr = _radius(pts, camera)
-        top, bottom = (rr.argmin(), rr.argmax()) if camera.centre_up else (rr.argmax(), rr.argmin())
-        out.append(Line(_pt(pts[top]), _pt(pts[bottom]), "vertical", False, mem))
-    out.sort(key=lambda line: line.members)
-    return out
-
-
-def _components(n: int, ii: np.ndarray, jj: np.ndarray) -> list[list[int]]:
-    """Connected groups of 0..n-1 joined by the pairs (ii, jj), each in ascending order,
-    ordered by their smallest member."""
-    if not len(ii):
-        return [[i] for i in range(n)]
-    groups: dict[int, list[int]] = {}
-    for i, r in enumerate(_roots(n, ii, jj).tolist()):
-        groups.setdefault(r, []).append(i)
-    return list(groups.values())
+        # end points in member order, each vertical's top then bottom; first extremes win
+        lo, hi = np.inf, -np.inf
+        lo_x = lo_y = hi_x = hi_y = 0.0
+        for t in range(a, b):
+            for c in (0, 2):
+                x, y = vert[order[t], c], vert[order[t], c + 1]
+                r = np.hypot(x - cx, y - cy)
+                if r < lo:
+                    lo, lo_x, lo_y = r, x, y
+                if r > hi:
+                    hi, hi_x, hi_y = r, x, y
+        if centre_up:
+            ends[q, 0], ends[q, 1], ends[q, 2], ends[q, 3] = lo_x, lo_y, hi_x, hi_y
+        else:
+            ends[q, 0], ends[q, 1], ends[q, 2], ends[q, 3] = hi_x, hi_y, lo_x, lo_y
+    return ends, offsets, vertical[order]
 
 
 @njit(cache=True, inline="always")
@@ -323,95 +462,139 @@ def _roots(n: int, ii: np.ndarray, jj: np.ndarray) -> np.ndarray:
     return roots
 
 
-def _centre_line(a: list[float], b: list[float]) -> tuple[tuple[float, float], tuple[float, float]]:
-    """Centre line of two parallel segments (u0, v0, u1, v1) oriented alike: the line
-    half-way between them, spanning both (a pair's top is the higher of the two tops, so a
-    double whose one edge stops short keeps the other's extent)."""
-    x0, y0 = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
-    dx, dy = 0.5 * (a[2] + b[2]) - x0, 0.5 * (a[3] + b[3]) - y0
-    n = max(math.hypot(dx, dy), 1e-12)
-    ux, uy = dx / n, dy / n
-    s = [
-        (x - x0) * ux + (y - y0) * uy
-        for x, y in ((a[0], a[1]), (a[2], a[3]), (b[0], b[1]), (b[2], b[3]))
-    ]
-    lo, hi = min(s), max(s)
-    return (x0 + lo * ux, y0 + lo * uy), (x0 + hi * ux, y0 + hi * uy)
-
-
-def pair_doubles(lines: list[Line], params: LineParams) -> list[Line]:
-    """Group parallel, nearby lines of similar length into double lines (their centre line)."""
-    n = len(lines)
-    if n < 2:
-        return list(lines)
-    seg = np.array([[*ln.p0, *ln.p1] for ln in lines], dtype=float)
+def pair_doubles(lines: LineSet, params: LineParams) -> LineSet:
+    """Group parallel, nearby lines of similar length into double lines (their centre line),
+    verticals with verticals and horizontals with horizontals: the verticals, then the
+    horizontals, each ordered by their first member."""
     p = params
-    ii, jj, sep = _parallel_pairs(
-        seg, p.double_angle_deg, *p.double_distance, p.double_length_ratio, p.double_overlap
+    ia, ib, dx, dy = _match(
+        lines.ends, lines.vertical, p.double_angle_deg, *p.double_distance,
+        p.double_length_ratio, p.double_overlap,
+    )  # fmt: skip
+    # Python's math.hypot (numba's is libm's, which differs from it in the last bit at times)
+    norm = np.array([math.hypot(x, y) for x, y in zip(dx.tolist(), dy.tolist(), strict=True)])
+    ln = lines
+    return LineSet(
+        *_paired(ln.ends, ln.vertical, ln.double, ln.offsets, ln.members, ia, ib, dx, dy, norm)
     )
-    used = np.zeros(n, dtype=bool)
-    out: list[Line] = []
-    rows = seg.tolist()
-    for k in np.lexsort((jj, ii, sep)):  # nearest pairs first, ties by index
-        i, j = ii[k], jj[k]
-        if used[i] or used[j]:
+
+
+@njit(cache=True)
+def _match(ends, vertical, max_angle, lo, hi, ratio, overlap):  # type: ignore[no-untyped-def]
+    """Pairs (a < b) of double lines, vertical pairs first, each kind's nearest pairs first
+    (ties by index) and each line in one pair at most; with the direction (dx, dy) of each
+    pair's centre line (see :func:`_paired`)."""
+    n = ends.shape[0]
+    pa, pb = np.empty(n // 2, dtype=np.int64), np.empty(n // 2, dtype=np.int64)
+    dx, dy = np.empty(n // 2), np.empty(n // 2)
+    p = 0
+    for kind in (True, False):
+        idx = np.flatnonzero(vertical == kind)
+        if idx.size < 2:
             continue
-        used[i] = used[j] = True
-        a, b = lines[i], lines[j]
-        p0, p1 = _centre_line(rows[i], rows[j])
-        out.append(Line(p0, p1, a.kind, True, tuple(sorted(a.members + b.members))))
-    out.extend(ln for ln, u_ in zip(lines, used, strict=True) if not u_)
-    out.sort(key=lambda line: line.members)
-    return out
+        seg = ends[idx]
+        ii, jj, sep = _parallel_pairs(seg, max_angle, lo, hi, ratio, overlap)
+        used = np.zeros(idx.size, dtype=np.bool_)
+        for k in np.argsort(sep, kind="mergesort"):  # pairs come in index order: ties so
+            i, j = ii[k], jj[k]
+            if used[i] or used[j]:
+                continue
+            used[i] = used[j] = True
+            pa[p], pb[p] = idx[i], idx[j]
+            x0, y0 = 0.5 * (seg[i, 0] + seg[j, 0]), 0.5 * (seg[i, 1] + seg[j, 1])
+            dx[p] = 0.5 * (seg[i, 2] + seg[j, 2]) - x0
+            dy[p] = 0.5 * (seg[i, 3] + seg[j, 3]) - y0
+            p += 1
+    return pa[:p].copy(), pb[:p].copy(), dx[:p].copy(), dy[:p].copy()
 
 
-def select_lintels(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> np.ndarray:
-    """Mask of horizontal segments in the lintel band with a lintel's length (Posada §2.2).
-
-    A segment's distance to the centre is the mean distance of its two end points, which
-    lie on the imaged lintel. Its midpoint does not: a lintel images as an arc about the
-    centre and its chord's midpoint lies inside the arc by the sagitta (a broadside lintel of
-    a door 1 m away has every point at >= 17 % of the radius but its chord's midpoint at 16 %).
-    The elevation band likewise uses the mean elevation of the end points."""
-    length = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) / camera.radius
-    ends = seg.reshape(-1, 2, 2)
-    keep = (length >= params.lintel_length[0]) & (length <= params.lintel_length[1])
-    if params.lintel_band == "radius":
-        r = _radius(ends, camera).mean(axis=1) / camera.radius
-        return keep & (r >= params.lintel_radius[0]) & (r <= params.lintel_radius[1])
-    e = np.rad2deg(camera.elevation(ends)).mean(axis=1)
-    return keep & (e >= params.lintel_elevation_deg[0]) & (e <= params.lintel_elevation_deg[1])
+@njit(cache=True, inline="always")
+def _first(offsets: np.ndarray, members: np.ndarray, k: int) -> int:
+    """Line k's first member (-1 if it has none: it sorts first, as an empty tuple does)."""
+    return members[offsets[k]] if offsets[k + 1] > offsets[k] else -1
 
 
-def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[np.ndarray, ...]:
-    """(angle to radial, vertical indices, horizontal indices) of segments long enough."""
-    angle = radial_angle(seg, camera)
-    long_enough = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) >= params.min_length
-    vertical = np.flatnonzero(long_enough & (angle <= params.vertical_max_deg))
-    horizontal = np.flatnonzero(long_enough & (angle >= params.horizontal_min_deg))
-    return angle, vertical, horizontal
+@njit(cache=True)
+def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # type: ignore[no-untyped-def]
+    """The lines after pairing: each kind's pairs (as their centre line, in pairing order)
+    and unpaired lines, ordered by their first member (a stable sort, so ties keep that
+    order). A pair's centre line lies half-way between the two lines (oriented alike) and
+    spans both: a double whose one edge stops short keeps the other's extent."""
+    n, p = ends.shape[0], ia.size
+    used = np.zeros(n, dtype=np.bool_)
+    used[ia] = True
+    used[ib] = True
+    m = n - p
+    out_ends = np.empty((m, 4))
+    out_vertical = np.empty(m, dtype=np.bool_)
+    out_double = np.empty(m, dtype=np.bool_)
+    out_offsets = np.zeros(m + 1, dtype=np.int64)
+    out_members = np.empty(members.size, dtype=np.int64)
+    t = 0
+    for kind in (True, False):
+        entry = np.empty(m, dtype=np.int64)  # pair q as -1 - q, line k as k
+        key = np.empty(m, dtype=np.int64)
+        e = 0
+        for q in range(p):
+            if vertical[ia[q]] == kind:
+                fa, fb = _first(offsets, members, ia[q]), _first(offsets, members, ib[q])
+                entry[e] = -1 - q
+                key[e] = fb if fa < 0 else (fa if fb < 0 else min(fa, fb))
+                e += 1
+        for k in range(n):
+            if vertical[k] == kind and not used[k]:
+                entry[e] = k
+                key[e] = _first(offsets, members, k)
+                e += 1
+        for x in np.argsort(key[:e], kind="mergesort"):
+            k = entry[x]
+            o = out_offsets[t]
+            if k >= 0:
+                out_ends[t] = ends[k]
+                out_double[t] = double[k]
+                size = offsets[k + 1] - offsets[k]
+                out_members[o : o + size] = members[offsets[k] : offsets[k + 1]]
+            else:
+                q = -1 - k
+                a, b = ia[q], ib[q]
+                x0, y0 = 0.5 * (ends[a, 0] + ends[b, 0]), 0.5 * (ends[a, 1] + ends[b, 1])
+                nq = max(norm[q], 1e-12)
+                ux, uy = dx[q] / nq, dy[q] / nq
+                lo = hi = (ends[a, 0] - x0) * ux + (ends[a, 1] - y0) * uy
+                for r, c in ((a, 2), (b, 0), (b, 2)):
+                    s = (ends[r, c] - x0) * ux + (ends[r, c + 1] - y0) * uy
+                    if s < lo:
+                        lo = s
+                    if s > hi:
+                        hi = s
+                out_ends[t, 0], out_ends[t, 1] = x0 + lo * ux, y0 + lo * uy
+                out_ends[t, 2], out_ends[t, 3] = x0 + hi * ux, y0 + hi * uy
+                out_double[t] = True
+                sa = offsets[a + 1] - offsets[a]
+                size = sa + offsets[b + 1] - offsets[b]
+                out_members[o : o + sa] = members[offsets[a] : offsets[a + 1]]
+                out_members[o + sa : o + size] = members[offsets[b] : offsets[b + 1]]
+                out_members[o : o + size] = np.sort(out_members[o : o + size])
+            out_vertical[t] = kind
+            out_offsets[t + 1] = o + size
+            t += 1
+    return out_ends, out_vertical, out_double, out_offsets, out_members
 
 
 def line_stage(contours: Contours, camera: OmniCamera, params: LineParams) -> LineStage:
     """Posada §2.2 on linked contours (or two-point contours from a baseline extractor)."""
     seg = split_segments(contours, params.split_tolerance)
     angle, vertical, horizontal = classify(seg, camera, params)
-    selected = horizontal[select_lintels(seg[horizontal], camera, params)]
-    vert = _orient(seg[vertical], "vertical", camera)
-    merged = merge_verticals(vert, [(i,) for i in vertical.tolist()], camera, params)
-    hor = _orient(seg[selected], "horizontal", camera)
-    lintels = [
-        Line((r[0], r[1]), (r[2], r[3]), "horizontal", False, (int(i),))
-        for r, i in zip(hor.tolist(), selected, strict=True)
-    ]
-    doubles = pair_doubles(merged, params) + pair_doubles(lintels, params)
-    return LineStage(
-        seg, angle, vertical, horizontal, selected, merged, doubles, *_line_arrays(doubles)
+    selected = select_lintels(seg, horizontal, camera, params)
+    merged = merge_verticals(seg, vertical, camera, params)
+    n, k = len(merged), len(selected)
+    candidates = LineSet(
+        np.concatenate([merged.ends, _orient_lintels(seg[selected], camera)]),
+        np.arange(n + k) < n,
+        np.zeros(n + k, dtype=bool),
+        np.concatenate([merged.offsets, merged.offsets[-1] + np.arange(1, k + 1)]),
+        np.concatenate([merged.members, selected]),
     )
-
-
-def _line_arrays(lines: list[Line]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(ends (n, 4), vertical (n,), double (n,)) of the lines, for ``LineStage``."""
-    ends = np.array([[*ln.p0, *ln.p1] for ln in lines], dtype=np.float64).reshape(-1, 4)
-    vertical = np.array([ln.kind == "vertical" for ln in lines], dtype=bool)
-    return ends, vertical, np.array([ln.double for ln in lines], dtype=bool)
+    return LineStage(
+        seg, angle, vertical, horizontal, selected, merged, pair_doubles(candidates, params)
+    )
