@@ -10,6 +10,7 @@ from doorbench.detect.lines import (
     Line,
     LineParams,
     LineSet,
+    LineStage,
     line_stage,
     merge_verticals,
     pair_doubles,
@@ -197,3 +198,40 @@ def test_a_short_top_piece_of_a_post_is_merged_though_its_direction_is_coarse() 
     assert merged[0].p0 == (cx + 44, cy + 1) and merged[0].p1 == (cx + 120, cy)
     turning = [cx + 46.8, cy + 3, cx + 51, cy + 0.6]  # 30 deg off: 3 px off the post's line
     assert len(merge_verticals(np.array([post, turning]), np.arange(2), CAM, P)) == 2
+
+
+@pytest.mark.parametrize(
+    "cam",
+    [CAM, OmniCamera(yaw=0.7, centre_up=False), OmniCamera(xi=0.8, fx=80.0, fy=71.0, yaw=-2.1)],
+)
+def test_lintels_run_counter_clockwise_in_bearing_on_any_rig(cam: OmniCamera) -> None:
+    """Chords about the centre in the lintel band, drawn either way round, come out running
+    counter-clockwise in bearing as the camera gives it."""
+    rng = np.random.default_rng(7)
+    seg = []
+    for _ in range(40):
+        t, dt = rng.uniform(0, 2 * np.pi), rng.choice([-1, 1]) * 0.45
+        r = 0.22 * cam.radius
+        seg.append([cam.cx + r * np.cos(t), cam.cy + r * np.sin(t)])
+        seg.append([cam.cx + r * np.cos(t + dt), cam.cy + r * np.sin(t + dt)])
+    contours = Contours(np.array(seg), np.arange(0, len(seg) + 1, 2))
+    stage = line_stage(contours, cam, P)
+    lintels = [ln for ln in stage.doubles if ln.kind == "horizontal"]
+    assert len(stage.selected) == 40 and len(lintels) >= 20
+    for ln in lintels:
+        b0, b1 = cam.bearing(np.array([ln.p0, ln.p1]))
+        assert 0 < np.angle(np.exp(1j * (b1 - b0))) < np.pi
+
+
+def test_line_sets_give_back_the_lines_they_hold() -> None:
+    lines = [
+        Line((1.0, 2.0), (3.0, 4.0), "vertical", False, (0, 4)),
+        Line((5.0, 6.0), (7.5, 8.0), "horizontal", True, (2,)),
+        Line((0.0, 0.0), (1.0, 1.0), "vertical", True, ()),
+    ]
+    assert LineSet.of(lines).lines() == lines
+    stage = LineStage.of_lines(lines)
+    assert stage.doubles == lines and stage.merged == []
+    assert stage.door_lines.tolist() == [[*ln.p0, *ln.p1] for ln in lines]
+    assert stage.door_vertical.tolist() == [True, False, True]
+    assert stage.door_double.tolist() == [False, True, True]

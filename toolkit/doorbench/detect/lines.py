@@ -173,7 +173,8 @@ class LineStage:
 
 
 def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[np.ndarray, ...]:
-    """(angle to radial, vertical indices, horizontal indices) of segments long enough."""
+    """(angle to radial, length, vertical indices, horizontal indices) of the segments; the
+    vertical and horizontal ones are long enough."""
     p = params
     return _classify(
         np.ascontiguousarray(seg, dtype=np.float64), camera.cx, camera.cy, p.min_length,
@@ -183,11 +184,11 @@ def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[n
 
 @njit(cache=True)
 def _classify(seg, cx, cy, min_length, vertical_max, horizontal_min):  # type: ignore[no-untyped-def]
-    """Angle (deg, 0-90) between each segment and the radial line through its midpoint, and
-    the indices of the segments at least ``min_length`` long within ``vertical_max`` of it
-    and beyond ``horizontal_min``."""
+    """Angle (deg, 0-90) between each segment and the radial line through its midpoint, the
+    length, and the indices of the segments at least ``min_length`` long within
+    ``vertical_max`` of it and beyond ``horizontal_min``."""
     m = seg.shape[0]
-    angle = np.empty(m)
+    angle, lengths = np.empty(m), np.empty(m)
     vertical = np.empty(m, dtype=np.int64)
     horizontal = np.empty(m, dtype=np.int64)
     nv = nh = 0
@@ -198,7 +199,7 @@ def _classify(seg, cx, cy, min_length, vertical_max, horizontal_min):  # type: i
         norm = length * np.hypot(mx, my)
         cos = min(abs(dx * mx + dy * my) / norm, 1.0) if norm > 0 else 1.0
         a = np.rad2deg(np.arccos(cos))
-        angle[i] = a
+        angle[i], lengths[i] = a, length
         if length >= min_length:
             if a <= vertical_max:
                 vertical[nv] = i
@@ -206,14 +207,18 @@ def _classify(seg, cx, cy, min_length, vertical_max, horizontal_min):  # type: i
             if a >= horizontal_min:
                 horizontal[nh] = i
                 nh += 1
-    return angle, vertical[:nv].copy(), horizontal[:nh].copy()
+    return angle, lengths, vertical[:nv].copy(), horizontal[:nh].copy()
 
 
 def select_lintels(
-    seg: np.ndarray, horizontal: np.ndarray, camera: OmniCamera, params: LineParams
+    seg: np.ndarray,
+    length: np.ndarray,
+    horizontal: np.ndarray,
+    camera: OmniCamera,
+    params: LineParams,
 ) -> np.ndarray:
-    """The horizontal segments (indices into ``seg``) in the lintel band with a lintel's
-    length (Posada §2.2).
+    """The horizontal segments (indices into ``seg``, whose lengths are ``length``) in the
+    lintel band with a lintel's length (Posada §2.2).
 
     A segment's distance to the centre is the mean distance of its two end points, which
     lie on the imaged lintel. Its midpoint does not: a lintel images as an arc about the
@@ -227,7 +232,7 @@ def select_lintels(
         ends = seg[horizontal].reshape(-1, 2, 2)
         band = np.rad2deg(camera.elevation(ends)).mean(axis=1)
         lo, hi = params.lintel_elevation_deg
-    return _in_band(seg, horizontal, camera.radius, *params.lintel_length, band, lo, hi)
+    return _in_band(length, horizontal, camera.radius, *params.lintel_length, band, lo, hi)
 
 
 @njit(cache=True)
@@ -243,28 +248,51 @@ def _mean_radius(seg, idx, cx, cy, radius):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _in_band(seg, idx, radius, len_lo, len_hi, band, lo, hi):  # type: ignore[no-untyped-def]
+def _in_band(length, idx, radius, len_lo, len_hi, band, lo, hi):  # type: ignore[no-untyped-def]
     """Segments ``idx`` whose length over ``radius`` and ``band`` value lie in the bounds."""
     out = np.empty(idx.size, dtype=np.int64)
     n = 0
     for k in range(idx.size):
         i = idx[k]
-        length = np.hypot(seg[i, 2] - seg[i, 0], seg[i, 3] - seg[i, 1]) / radius
-        if len_lo <= length <= len_hi and lo <= band[k] <= hi:
+        if len_lo <= length[i] / radius <= len_hi and lo <= band[k] <= hi:
             out[n] = i
             n += 1
     return out[:n].copy()
 
 
 def _orient_lintels(hor: np.ndarray, camera: OmniCamera) -> np.ndarray:
-    """Horizontals counter-clockwise in bearing (numpy's arctan2 and exp, as they decide)."""
+    """Horizontals counter-clockwise in bearing. The bearings are numpy's arctan2 of the
+    rays, as :meth:`OmniCamera.bearing` gives them (numba's arctan2 may differ in the last
+    bit, and the sign of a bearing difference decides)."""
     if not len(hor):
         return hor.copy()
-    ba, bb = camera.bearing(hor.reshape(-1, 2, 2)).T  # one lift for both ends
+    c = camera
+    x, y = _ray_xy(
+        hor, c.cx, c.cy, c.fx, c.fy, c.xi, 1.0 - c.xi**2, c.centre_up, np.cos(c.yaw), np.sin(c.yaw)
+    )
+    ba, bb = np.arctan2(y, x).T
     swap = np.angle(np.exp(1j * (bb - ba))) < 0
-    out = hor.copy()
-    out[swap] = hor[swap][:, [2, 3, 0, 1]]
-    return out
+    return np.where(swap[:, None], hor[:, [2, 3, 0, 1]], hor)
+
+
+@njit(cache=True)
+def _ray_xy(seg, cx, cy, fx, fy, xi, one_minus_xi2, centre_up, cos_yaw, sin_yaw):  # type: ignore[no-untyped-def]
+    """Robot-frame (x, y) of the rays of the segments' end points, (k, 2) each: the closed-form
+    lift of :meth:`OmniCamera.pixel_to_ray`, its operations in its order (so bit for bit)."""
+    k = seg.shape[0]
+    x, y = np.empty((k, 2)), np.empty((k, 2))
+    for i in range(k):
+        for e in range(2):
+            mx = (seg[i, 2 * e] - cx) / fx
+            my = (seg[i, 2 * e + 1] - cy) / fy
+            r2 = mx * mx + my * my
+            eta = (xi + np.sqrt(1.0 + one_minus_xi2 * r2)) / (1.0 + r2)
+            rx, ry = eta * mx, eta * my
+            if not centre_up:
+                ry = -ry
+            x[i, e] = cos_yaw * rx - sin_yaw * ry
+            y[i, e] = sin_yaw * rx + cos_yaw * ry
+    return x, y
 
 
 @njit(cache=True, inline="always")
@@ -284,6 +312,38 @@ def _on_axis(
     """(along, across) coordinates of point (x, y) in segment i's frame (origin its p0)."""
     rx, ry = x - seg[i, 0], y - seg[i, 1]
     return rx * ux + ry * uy, abs(-rx * uy + ry * ux)
+
+
+@njit(cache=True, inline="always")
+def _offset(seg: np.ndarray, a: int, b: int, ux: float, uy: float) -> float:
+    """Segment b's offset from segment a (direction (ux, uy)): its farther end's distance
+    from a's line."""
+    d0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])[1]
+    d1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])[1]
+    return max(d0, d1)
+
+
+@njit(cache=True, inline="always")
+def _gap(seg: np.ndarray, a: int, b: int, ux: float, uy: float, la: float) -> float:
+    """Segment b's gap from segment a (direction (ux, uy), length la) along a's axis."""
+    s0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])[0]
+    s1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])[0]
+    return max(min(s0, s1) - la, -max(s0, s1))
+
+
+@njit(cache=True, inline="always")
+def _across(seg: np.ndarray, a: int, b: int, ux: float, uy: float) -> float:
+    """Segment b's midpoint's distance from segment a's line (direction (ux, uy))."""
+    mx, my = 0.5 * (seg[b, 0] + seg[b, 2]), 0.5 * (seg[b, 1] + seg[b, 3])
+    return _on_axis(seg, a, ux, uy, mx, my)[1]
+
+
+@njit(cache=True, inline="always")
+def _overlap(seg: np.ndarray, a: int, b: int, ux: float, uy: float, la: float) -> float:
+    """The length along segment a's axis (direction (ux, uy), length la) that b shares."""
+    s0 = _on_axis(seg, a, ux, uy, seg[b, 0], seg[b, 1])[0]
+    s1 = _on_axis(seg, a, ux, uy, seg[b, 2], seg[b, 3])[0]
+    return min(max(s0, s1), la) - max(min(s0, s1), 0.0)
 
 
 @njit(cache=True)
@@ -320,16 +380,12 @@ def _collinear_pairs(seg: np.ndarray, max_angle: float, max_offset: float, gap_r
             uxj, uyj, lj = ux[j], uy[j], length[j]
             if abs(uxi * uxj + uyi * uyj) < cos_tol[i if li <= lj else j]:
                 continue
-            # offset: the farther end of one from the other's line, the smaller of the two ways
-            # gap: along one's axis, between its extent and the other's ends
-            off = 1e300
-            gap = -1e300
-            for a, b, uxa, uya, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
-                s0, d0 = _on_axis(seg, a, uxa, uya, seg[b, 0], seg[b, 1])
-                s1, d1 = _on_axis(seg, a, uxa, uya, seg[b, 2], seg[b, 3])
-                off = min(off, max(d0, d1))
-                gap = max(gap, max(min(s0, s1) - la, -max(s0, s1)))
-            if off <= max_offset and gap <= gap_ratio * (li + lj):
+            # the smaller offset and the larger gap of the two ways
+            off = min(min(1e300, _offset(seg, i, j, uxi, uyi)), _offset(seg, j, i, uxj, uyj))
+            if not off <= max_offset:
+                continue
+            gap = max(max(-1e300, _gap(seg, i, j, uxi, uyi, li)), _gap(seg, j, i, uxj, uyj, lj))
+            if gap <= gap_ratio * (li + lj):
                 ii.append(i)
                 jj.append(j)
     return np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
@@ -356,15 +412,13 @@ def _parallel_pairs(
             shorter, longer = min(li, lj), max(li, lj)
             if shorter < ratio * longer:
                 continue
-            d = 0.0
-            ov = 1e300
-            for a, b, uxa, uya, la in ((i, j, uxi, uyi, li), (j, i, uxj, uyj, lj)):
-                mx, my = 0.5 * (seg[b, 0] + seg[b, 2]), 0.5 * (seg[b, 1] + seg[b, 3])
-                d += 0.5 * _on_axis(seg, a, uxa, uya, mx, my)[1]
-                s0 = _on_axis(seg, a, uxa, uya, seg[b, 0], seg[b, 1])[0]
-                s1 = _on_axis(seg, a, uxa, uya, seg[b, 2], seg[b, 3])[0]
-                ov = min(ov, min(max(s0, s1), la) - max(min(s0, s1), 0.0))
-            if lo <= d <= hi and ov >= overlap * shorter:
+            d = (0.0 + 0.5 * _across(seg, i, j, uxi, uyi)) + 0.5 * _across(seg, j, i, uxj, uyj)
+            if not lo <= d <= hi:
+                continue
+            ov = min(
+                min(1e300, _overlap(seg, i, j, uxi, uyi, li)), _overlap(seg, j, i, uxj, uyj, lj)
+            )
+            if ov >= overlap * shorter:
                 ii.append(i)
                 jj.append(j)
                 sep.append(d)
@@ -514,6 +568,22 @@ def _first(offsets: np.ndarray, members: np.ndarray, k: int) -> int:
     return members[offsets[k]] if offsets[k + 1] > offsets[k] else -1
 
 
+@njit(cache=True, inline="always")
+def _merge_sorted(
+    src: np.ndarray, a0: int, a1: int, b0: int, b1: int, dst: np.ndarray, o: int
+) -> int:
+    """Merge the ascending runs src[a0:a1] and src[b0:b1] into dst from o; their length."""
+    n = (a1 - a0) + (b1 - b0)
+    for t in range(o, o + n):
+        if b0 >= b1 or (a0 < a1 and src[a0] <= src[b0]):
+            dst[t] = src[a0]
+            a0 += 1
+        else:
+            dst[t] = src[b0]
+            b0 += 1
+    return n
+
+
 @njit(cache=True)
 def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # type: ignore[no-untyped-def]
     """The lines after pairing: each kind's pairs (as their centre line, in pairing order)
@@ -546,7 +616,13 @@ def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # 
                 entry[e] = k
                 key[e] = _first(offsets, members, k)
                 e += 1
-        for x in np.argsort(key[:e], kind="mergesort"):
+        for x in range(1, e):  # a stable insertion sort by key (the lines come nearly sorted)
+            ke, ee, y = key[x], entry[x], x
+            while y > 0 and key[y - 1] > ke:
+                key[y], entry[y] = key[y - 1], entry[y - 1]
+                y -= 1
+            key[y], entry[y] = ke, ee
+        for x in range(e):
             k = entry[x]
             o = out_offsets[t]
             if k >= 0:
@@ -570,11 +646,8 @@ def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # 
                 out_ends[t, 0], out_ends[t, 1] = x0 + lo * ux, y0 + lo * uy
                 out_ends[t, 2], out_ends[t, 3] = x0 + hi * ux, y0 + hi * uy
                 out_double[t] = True
-                sa = offsets[a + 1] - offsets[a]
-                size = sa + offsets[b + 1] - offsets[b]
-                out_members[o : o + sa] = members[offsets[a] : offsets[a + 1]]
-                out_members[o + sa : o + size] = members[offsets[b] : offsets[b + 1]]
-                out_members[o : o + size] = np.sort(out_members[o : o + size])
+                size = _merge_sorted(members, offsets[a], offsets[a + 1], offsets[b],
+                                     offsets[b + 1], out_members, o)  # fmt: skip
             out_vertical[t] = kind
             out_offsets[t + 1] = o + size
             t += 1
@@ -584,8 +657,8 @@ def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # 
 def line_stage(contours: Contours, camera: OmniCamera, params: LineParams) -> LineStage:
     """Posada §2.2 on linked contours (or two-point contours from a baseline extractor)."""
     seg = split_segments(contours, params.split_tolerance)
-    angle, vertical, horizontal = classify(seg, camera, params)
-    selected = select_lintels(seg, horizontal, camera, params)
+    angle, length, vertical, horizontal = classify(seg, camera, params)
+    selected = select_lintels(seg, length, horizontal, camera, params)
     merged = merge_verticals(seg, vertical, camera, params)
     n, k = len(merged), len(selected)
     candidates = LineSet(
