@@ -10,7 +10,6 @@ from doorbench.detect.patterns import (
     PATTERN_TABLE,
     PatternParams,
     PatternSpec,
-    _Candidates,
     recognise_matches,
 )
 from doorbench.errors import DoorbenchError
@@ -172,8 +171,14 @@ def test_width_is_measured_at_the_lintel_when_posts_stop_short() -> None:
     tight = PatternParams(door_width_m=(0.85, 0.95))
     assert [m.detection.pattern for m in recognise_matches(_stage(lines), CAM, tight)] == ["d"]
     # cut at door height from the shortened tops, the same posts would be wider than 0.95 m
-    c = _Candidates(lines, CAM, tight)
-    assert not c.width_ok(c.v_plane[0], c.v_plane[1])
+    tops = [_at_door_height(ln.p0, tight.door_height_m) for ln in lines[:2]]
+    assert np.hypot(*(tops[0] - tops[1])) > 0.95
+
+
+def _at_door_height(px: tuple[float, float], height_m: float) -> np.ndarray:
+    """Floor-plane position of the point at ``height_m`` seen at pixel ``px``."""
+    ray = CAM.pixel_to_ray(np.array(px))
+    return ray[:2] * (height_m - CAM.mount_height_m) / ray[2]
 
 
 def test_a_post_may_stop_short_of_the_corner_by_corner_gap_only() -> None:

@@ -37,12 +37,15 @@ clockwise one: the door spans counter-clockwise from post 0 to post 1 (less than
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from doorbench.camera import OmniCamera
-from doorbench.detect.lines import Line, LineStage
+from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
 from doorbench.records import Detection, Segment
 
@@ -120,225 +123,365 @@ class DoorMatch:
     lines: tuple[int, ...]
 
 
-def _wrap(a: np.ndarray | float) -> np.ndarray:
-    return np.angle(np.exp(1j * np.asarray(a, dtype=float)))
+# Slot kinds as the kernel sees them: 1 a double line, 0 a single one, -1 no slot.
+_KIND = {"D": 1, "S": 0, "": -1}
+_TWO_PI = 2 * np.pi
 
 
-def _fits(slot: str, double: np.ndarray) -> np.ndarray:
-    """A double line fills any slot, a single one only an S slot."""
-    return double if slot == "D" else np.ones_like(double)
+class _Frame(NamedTuple):
+    """Geometry of the posts and lintels of one frame, computed once with numpy (one camera
+    lift; the transcendental functions as numpy computes them, vectorised, so that what the
+    kernel compares and sorts keeps its bits whatever the machine's vector maths)."""
 
+    v: np.ndarray  # posts: indices into the door-frame lines
+    h: np.ndarray  # lintels: indices into the door-frame lines
+    v_top: np.ndarray  # (nv, 2) a post's top end (p0)
+    v_down: np.ndarray  # (nv, 2) unit vector from its top down the post
+    v_bearing: np.ndarray  # (nv,) bearing of the post's midpoint's ray
+    v_dir: np.ndarray  # (nv, 2) cos, sin of the bearing
+    v_dist: np.ndarray  # (nv,) floor distance of the door-height point seen at its top
+    v_top_r: np.ndarray  # (nv,) radius of the top, fraction of the image radius
+    v_double: np.ndarray
+    h_ends: np.ndarray  # (nh, 2, 2) a lintel's ends p0, p1
+    h_bearing: np.ndarray  # (nh, 2) bearings of the ends' rays
+    h_dir: np.ndarray  # (nh, 2, 2) cos, sin of those
+    h_dist: np.ndarray  # (nh, 2) floor distance of the door-height point seen at each end
+    h_double: np.ndarray
 
-def _segment(line: Line) -> Segment:
-    return Segment(line.p0[0], line.p0[1], line.p1[0], line.p1[1])
-
-
-class _Candidates:
-    """Geometry of the posts and lintels of one frame, computed once."""
-
-    def __init__(self, lines: list[Line], camera: OmniCamera, params: PatternParams):
-        self.camera, self.params, self.lines = camera, params, lines
+    @classmethod
+    def of(cls, lines: LineStage, camera: OmniCamera, params: PatternParams) -> _Frame:
+        ends, vertical = lines.door_lines, lines.door_vertical
         min_len = params.min_post_length * camera.radius
-        v = [i for i, ln in enumerate(lines) if ln.kind == "vertical" and ln.length >= min_len]
-        h = [i for i, ln in enumerate(lines) if ln.kind == "horizontal"]
-        self.v, self.h = np.array(v, dtype=int), np.array(h, dtype=int)
-        p0 = np.array([lines[i].p0 for i in v]).reshape(-1, 2)
-        p1 = np.array([lines[i].p1 for i in v]).reshape(-1, 2)
-        self.v_top = p0
-        down = p1 - p0
-        self.v_down = down / np.maximum(np.hypot(down[:, 0], down[:, 1]), 1e-12)[:, None]
-        ends = np.array([[lines[i].p0, lines[i].p1] for i in h]).reshape(-1, 2, 2)
+        length = np.hypot(ends[:, 2] - ends[:, 0], ends[:, 3] - ends[:, 1])
+        post = vertical & (length >= min_len)
+        # a post's length is Line.length (math.hypot), which may differ from numpy's in the
+        # last bit: decide with it where that could matter
+        for i in np.flatnonzero(vertical & (np.abs(length - min_len) <= 1e-12 * min_len)):
+            post[i] = math.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1]) >= min_len
+        v, h = np.flatnonzero(post), np.flatnonzero(~vertical)
+        p0, p1 = ends[v, :2], ends[v, 2:]
+        nv = len(v)
         # bearings and elevations of post midpoints, post tops and lintel ends: one lift
-        nv = len(p0)
-        ray = camera.pixel_to_ray(np.concatenate([0.5 * (p0 + p1), p0, ends.reshape(-1, 2)]))
+        ray = camera.pixel_to_ray(np.concatenate([0.5 * (p0 + p1), p0, ends[h].reshape(-1, 2)]))
         bearing = np.arctan2(ray[:, 1], ray[:, 0])
-        elevation = np.arcsin(np.clip(ray[:, 2], -1.0, 1.0))
-        self.v_bearing = bearing[:nv]
-        self.v_plane = self.on_door_plane(self.v_bearing, elevation[nv : 2 * nv])
-        self.v_top_r = np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius
-        self.v_double = np.array([lines[i].double for i in v], dtype=bool)
-        self.h_ends = ends
-        self.h_bearing = bearing[2 * nv :].reshape(-1, 2)
-        self.h_elevation = elevation[2 * nv :].reshape(-1, 2)
-        self.h_plane = self.on_door_plane(self.h_bearing, self.h_elevation)
-        # corners[h, end, v]: the top corner of post v closing end ``end`` of lintel h, seen
-        # along the post's bearing at the lintel end's elevation
-        self.corners = self.on_door_plane(self.v_bearing, self.h_elevation[..., None])
-        self.h_double = np.array([lines[i].double for i in h], dtype=bool)
-        self._corner: np.ndarray | None = None
-        self._triples: tuple[np.ndarray, ...] | None = None
-        self._pairs: tuple[np.ndarray, ...] | None = None
-
-    def on_door_plane(self, bearing: np.ndarray, elevation: np.ndarray) -> np.ndarray:
-        """Floor-plane position (..., 2) of the point at door height seen along ``bearing``
-        at ``elevation``; NaN where that ray does not rise (or fall) to door height."""
-        rise = self.params.door_height_m - self.camera.mount_height_m
+        elevation = np.arcsin(np.clip(ray[:, 2], -1.0, 1.0))[nv:]
+        # the point at door height seen at an elevation: its floor distance; NaN where that
+        # ray does not rise (or fall) to door height
+        rise = params.door_height_m - camera.mount_height_m
         with np.errstate(divide="ignore", invalid="ignore"):
             dist = np.where(np.sin(elevation) * rise > 0, rise / np.tan(elevation), np.nan)
-        return np.stack([dist * np.cos(bearing), dist * np.sin(bearing)], axis=-1)
-
-    def width_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Do top corners at door-plane positions a and b (..., 2) make a plausible door?"""
-        lo, hi = self.params.door_width_m
-        with np.errstate(invalid="ignore"):
-            w = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
-            return (w >= lo) & (w <= hi)
-
-    def corner_error(self) -> np.ndarray:
-        """(n_lintels, 2, n_posts) how far every post misses each end of every lintel, in
-        units of the tolerances (<= 1: the corner closes): across the post's line and beyond
-        its top in units of ``corner_distance``, short of its top in units of ``corner_gap``."""
-        if self._corner is not None:
-            return self._corner
-        p, r = self.params, self.camera.radius
-        rel = self.h_ends[:, :, None, :] - self.v_top[None, None, :, :]
-        ux, uy = self.v_down[:, 0], self.v_down[:, 1]
-        along = rel[..., 0] * ux + rel[..., 1] * uy  # > 0: the post passes the end
-        across = np.abs(rel[..., 0] * uy - rel[..., 1] * ux)
-        self._corner = np.maximum(
-            np.maximum(across, np.maximum(along, 0.0)) / (p.corner_distance * r),
-            np.maximum(-along, 0.0) / (p.corner_gap * r),
+        direction = np.stack([np.cos(bearing), np.sin(bearing)], axis=-1)
+        down = p1 - p0
+        return cls(
+            v=v,
+            h=h,
+            v_top=p0,
+            v_down=down / np.maximum(np.hypot(down[:, 0], down[:, 1]), 1e-12)[:, None],
+            v_bearing=bearing[:nv],
+            v_dir=direction[:nv],
+            v_dist=dist[:nv],
+            v_top_r=np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius,
+            v_double=lines.door_double[v],
+            h_ends=ends[h].reshape(-1, 2, 2),
+            h_bearing=bearing[2 * nv :].reshape(-1, 2),
+            h_dir=direction[2 * nv :].reshape(-1, 2, 2),
+            h_dist=dist[nv:].reshape(-1, 2),
+            h_double=lines.door_double[h],
         )
-        return self._corner
-
-    def closed_frames(self) -> tuple[np.ndarray, ...]:
-        """Every (lintel h, post a at its end 0, post b at its end 1) whose corners close and
-        whose width is plausible, with its residual (the mean corner error): (h, a, b, res).
-        Computed once per frame; patterns then pick the triples whose lines fit their slots."""
-        if self._triples is None:
-            err = self.corner_error()
-            h, a, b = np.nonzero((err[:, 0, :, None] <= 1.0) & (err[:, 1, None, :] <= 1.0))
-            ok = (a != b) & self.width_ok(self.corners[h, 0, a], self.corners[h, 1, b])
-            h, a, b = h[ok], a[ok], b[ok]
-            self._triples = (h, a, b, 0.5 * (err[h, 0, a] + err[h, 1, b]))
-        return self._triples
-
-    def closed_corners(self) -> tuple[np.ndarray, ...]:
-        """Every (lintel h, end, post a) whose corner closes, the door from post a to the
-        lintel's other end being plausibly wide, with its corner error: (h, end, a, res)."""
-        if self._pairs is None:
-            err = self.corner_error()
-            h, end, a = np.nonzero(err <= 1.0)
-            ok = self.width_ok(self.corners[h, end, a], self.h_plane[h, 1 - end])
-            h, end, a = h[ok], end[ok], a[ok]
-            self._pairs = (h, end, a, err[h, end, a])
-        return self._pairs
 
 
-def _detection(
-    spec: PatternSpec, c: _Candidates, posts: tuple[int, int], h: int, residual: float
-) -> Detection:
-    """posts: indices into c.v for post 0 and post 1 (-1 when absent); h into c.h (-1)."""
-    lines = c.lines
-    bearing = [0.0, 0.0]
-    segs = [Segment(), Segment()]
-    double = [False, False]
-    for k, v in enumerate(posts):
-        if v >= 0:
-            bearing[k] = float(c.v_bearing[v])
-            segs[k] = _segment(lines[c.v[v]])
-            double[k] = bool(c.v_double[v])
-        else:  # the missing post stands at the lintel's end
-            bearing[k] = float(c.h_bearing[h, k])
-    lintel = lines[c.h[h]] if h >= 0 else None
-    return Detection(
-        pattern=spec.name,
-        post_present=(posts[0] >= 0, posts[1] >= 0),
-        post_bearing=(bearing[0], bearing[1]),
-        post_segment=(segs[0], segs[1]),
-        post_double=(double[0], double[1]),
-        has_lintel=lintel is not None,
-        lintel_segment=_segment(lintel) if lintel is not None else Segment(),
-        lintel_double=lintel.double if lintel is not None else False,
-        score=float(1.0 - 0.5 * min(residual, 1.0)),
-    )
-
-
-def _with_lintel(
-    spec: PatternSpec, c: _Candidates, free_v: np.ndarray, free_h: np.ndarray
-) -> list[tuple]:
-    """Admissible (residual, h, post0, post1) combinations of a pattern with a lintel."""
-    closed = c.closed_frames() if len(spec.posts) == 2 else c.closed_corners()
-    if not len(closed[0]):  # no corner closes: nothing to rank
-        return []
-    fits = [free_v & _fits(slot, c.v_double) for slot in spec.posts]
-    lintel_ok = free_h & _fits(spec.lintel, c.h_double)
-    if len(spec.posts) == 2:
-        h, a, b, res = closed
-        ok = lintel_ok[h] & ((fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b]))
-        cols = (res[ok].tolist(), h[ok].tolist(), a[ok].tolist(), b[ok].tolist())
-        return list(zip(*cols, strict=True))
-    h, end, a, res = closed
-    ok = lintel_ok[h] & fits[0][a]
-    post0 = np.where(end == 0, a, -1)[ok].tolist()
-    post1 = np.where(end == 1, a, -1)[ok].tolist()
-    return list(zip(res[ok].tolist(), h[ok].tolist(), post0, post1, strict=True))
-
-
-def _posts_only(spec: PatternSpec, c: _Candidates, free_v: np.ndarray) -> list[tuple]:
-    """Admissible (residual, -1, post0, post1) pairs of posts without a lintel."""
-    p = c.params
-    fits = [free_v & _fits(slot, c.v_double) for slot in spec.posts]
-    ok = np.logical_or.reduce(fits)
-    ok &= (c.v_top_r >= p.post_top_radius[0]) & (c.v_top_r <= p.post_top_radius[1])
-    idx = np.flatnonzero(ok)
-    if len(idx) < 2 or len(spec.posts) < 2:
-        return []
-    a, b = idx[:, None], idx[None, :]  # every (post a, post b), by broadcasting
-    span = _wrap(c.v_bearing[b] - c.v_bearing[a])
-    slots = (fits[0][a] & fits[1][b]) | (fits[1][a] & fits[0][b])
-    pair = (span > 0) & slots & c.width_ok(c.v_plane[a], c.v_plane[b])
-    # residual: the angular span, so that neighbouring posts pair first (in [0, 1))
-    i, j = np.nonzero(pair)
-    post0, post1 = idx[i].tolist(), idx[j].tolist()
-    return list(zip((span[i, j] / np.pi).tolist(), [-1] * len(post0), post0, post1, strict=True))
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return np.angle(np.exp(1j * a))
 
 
 def recognise_matches(
     lines: LineStage, camera: OmniCamera, params: PatternParams
 ) -> list[DoorMatch]:
     """Match the frame's lines with the enabled patterns in priority order (Posada §2.3)."""
-    c = _Candidates(lines.doubles, camera, params)
-    used_v = np.zeros(len(c.v), dtype=bool)
-    used_h = np.zeros(len(c.h), dtype=bool)
-    out: list[DoorMatch] = []
-    for spec in params.table:
-        if spec.name not in params.patterns_enabled or (len(c.v) == 0 and spec.posts):
-            continue
-        if spec.lintel:
-            combos = _with_lintel(spec, c, ~used_v, ~used_h)
-        else:
-            combos = _posts_only(spec, c, ~used_v)
-        for residual, h, a, b in sorted(combos):
-            posts = [v for v in (a, b) if v >= 0]
-            if any(used_v[posts]) or (h >= 0 and used_h[h]):
-                continue
-            det = _detection(spec, c, (a, b), h, residual)
-            if any(_overlap(det, m.detection) > params.max_overlap for m in out):
-                continue
-            used_v[posts] = True
-            if h >= 0:
-                used_h[h] = True
-            used = tuple(sorted([int(c.v[v]) for v in posts] + ([int(c.h[h])] if h >= 0 else [])))
-            out.append(DoorMatch(det, used))
+    specs = [s for s in params.table if s.name in params.patterns_enabled]
+    f = _Frame.of(lines, camera, params)
+    if not len(f.v) or not specs:  # every pattern has a post
+        return []
+    code = np.array(
+        [[len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]]
+         for s in specs],
+        dtype=np.int64,
+    )  # fmt: skip
+    p = params
+    top = (f.v_top_r >= p.post_top_radius[0]) & (f.v_top_r <= p.post_top_radius[1])
+    band = np.flatnonzero(top) if (code[:, 3] < 0).any() else np.zeros(0, dtype=np.int64)
+    b = f.v_bearing[band]
+    # angular span from post a to post b (every pair of posts that may stand without a lintel)
+    span = _wrap(b[None, :] - b[:, None])
+    r = camera.radius
+    tol = np.array(
+        [p.corner_distance * r, p.corner_gap * r, *p.door_width_m, p.max_overlap], dtype=float
+    )
+    found = _recognise(
+        code, tol, f.v_top, f.v_down, f.v_bearing, f.v_dir, f.v_dist, f.v_double,
+        f.h_ends, f.h_bearing, f.h_dir, f.h_dist, f.h_double, band, span,
+    )  # fmt: skip
+    out = []
+    for k, h, a, b_, residual in zip(*(x.tolist() for x in found), strict=True):
+        posts = [v for v in (a, b_) if v >= 0]
+        used = [int(f.v[v]) for v in posts] + ([int(f.h[h])] if h >= 0 else [])
+        det = _detection(specs[k].name, f, lines, (a, b_), h, residual)
+        out.append(DoorMatch(det, tuple(sorted(used))))
     return out
 
 
-def _overlap(a: Detection, b: Detection) -> float:
-    """Fraction of the narrower door's bearing span that the other door covers."""
+def _segment(lines: LineStage, i: int) -> Segment:
+    return Segment(*lines.door_lines[i].tolist())
 
-    def span(d: Detection) -> tuple[float, float]:
-        return d.post_bearing[0], float(np.mod(d.post_bearing[1] - d.post_bearing[0], 2 * np.pi))
 
-    (a0, wa), (b0, wb) = span(a), span(b)
-    start = float(np.mod(b0 - a0, 2 * np.pi))  # b's start, counter-clockwise from a's
-    if start > wa and start + wb < 2 * np.pi:  # b starts after a ends and ends before a
+def _detection(
+    name: str, f: _Frame, lines: LineStage, posts: tuple[int, int], h: int, residual: float
+) -> Detection:
+    """posts: indices into f.v for post 0 and post 1 (-1 when absent); h into f.h (-1)."""
+    bearing = [0.0, 0.0]
+    segs = [Segment(), Segment()]
+    double = [False, False]
+    for k, v in enumerate(posts):
+        if v >= 0:
+            bearing[k] = float(f.v_bearing[v])
+            segs[k] = _segment(lines, int(f.v[v]))
+            double[k] = bool(f.v_double[v])
+        else:  # the missing post stands at the lintel's end
+            bearing[k] = float(f.h_bearing[h, k])
+    return Detection(
+        pattern=name,
+        post_present=(posts[0] >= 0, posts[1] >= 0),
+        post_bearing=(bearing[0], bearing[1]),
+        post_segment=(segs[0], segs[1]),
+        post_double=(double[0], double[1]),
+        has_lintel=h >= 0,
+        lintel_segment=_segment(lines, int(f.h[h])) if h >= 0 else Segment(),
+        lintel_double=bool(f.h_double[h]) if h >= 0 else False,
+        score=float(1.0 - 0.5 * min(residual, 1.0)),
+    )
+
+
+@njit(cache=True)
+def _max(a: float, b: float) -> float:
+    """np.maximum of two floats (NaN wins)."""
+    return a if a >= b or a != a else b
+
+
+@njit(cache=True)
+def _fits(kind: int, double: bool) -> bool:
+    """A double line fills any slot, a single one only an S slot."""
+    return double or kind == 0
+
+
+@njit(cache=True)
+def _width_ok(ax: float, ay: float, bx: float, by: float, lo: float, hi: float) -> bool:
+    """Do top corners at door-plane positions a and b make a plausibly wide door?"""
+    w = np.hypot(ax - bx, ay - by)
+    return w >= lo and w <= hi
+
+
+@njit(cache=True)
+def _mod_2pi(x: float) -> float:
+    """np.mod(x, 2 pi): the floor modulo, +0.0 for a multiple."""
+    m = np.fmod(x, _TWO_PI)
+    if m == 0.0:
+        return 0.0
+    return m + _TWO_PI if m < 0.0 else m
+
+
+@njit(cache=True)
+def _overlap(a0: float, a1: float, b0: float, b1: float) -> float:
+    """Fraction of the narrower door's bearing span that the other door covers; a door
+    spans counter-clockwise from its post 0's bearing to its post 1's."""
+    wa, wb = _mod_2pi(a1 - a0), _mod_2pi(b1 - b0)
+    start = _mod_2pi(b0 - a0)  # b's start, counter-clockwise from a's
+    if start > wa and start + wb < _TWO_PI:  # b starts after a ends and ends before a
         return 0.0
     # b starts inside a, or b wraps over a's start
-    inter = min(wa - start, wb) if start <= wa else min(start + wb - 2 * np.pi, wa)
+    inter = min(wa - start, wb) if start <= wa else min(start + wb - _TWO_PI, wa)
     return inter / max(min(wa, wb), 1e-9)
 
 
-def recognise(lines: LineStage, camera: OmniCamera, params: PatternParams) -> list[Detection]:
-    """Detections of :func:`recognise_matches` (without the lines they used)."""
-    return [m.detection for m in recognise_matches(lines, camera, params)]
+@njit(cache=True)
+def _recognise(
+    code: np.ndarray,
+    tol: np.ndarray,
+    v_top: np.ndarray,
+    v_down: np.ndarray,
+    v_bearing: np.ndarray,
+    v_dir: np.ndarray,
+    v_dist: np.ndarray,
+    v_double: np.ndarray,
+    h_ends: np.ndarray,
+    h_bearing: np.ndarray,
+    h_dir: np.ndarray,
+    h_dist: np.ndarray,
+    h_double: np.ndarray,
+    band: np.ndarray,
+    span: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The doors of the enabled patterns ``code`` (rows: number of posts, kinds of post slots
+    0 and 1, kind of the lintel slot), tried in order. Returns the accepted (pattern row,
+    lintel, post 0, post 1, residual), -1 for an absent line."""
+    corner_d, corner_g, lo, hi, max_overlap = tol[0], tol[1], tol[2], tol[3], tol[4]
+    nv, nh, nb = v_top.shape[0], h_ends.shape[0], band.shape[0]
+    # err[h, end, v]: how far post v misses end ``end`` of lintel h, in units of the
+    # tolerances (<= 1: the corner closes): across the post's line and beyond its top in
+    # units of corner_distance, short of its top in units of corner_gap
+    err = np.empty((nh, 2, nv))
+    for h in range(nh):
+        for e in range(2):
+            for v in range(nv):
+                rx, ry = h_ends[h, e, 0] - v_top[v, 0], h_ends[h, e, 1] - v_top[v, 1]
+                along = rx * v_down[v, 0] + ry * v_down[v, 1]  # > 0: the post passes the end
+                across = abs(rx * v_down[v, 1] - ry * v_down[v, 0])
+                err[h, e, v] = _max(
+                    _max(across, _max(along, 0.0)) / corner_d, _max(-along, 0.0) / corner_g
+                )
+    # Every admissible combination of the frame, in (lintel, post 0, post 1) order, with its
+    # residual; patterns then pick those whose lines fit their slots and are free.
+    # Frames: (lintel h, post a at its end 0, post b at its end 1) whose corners close and
+    # whose width is plausible (a corner seen along the post's bearing at the elevation of
+    # the lintel's end); residual: the mean corner error.
+    n3 = 0
+    for h in range(nh):
+        n3 += (err[h, 0] <= 1.0).sum() * (err[h, 1] <= 1.0).sum()
+    f_res, f_h, f_a, f_b = (
+        np.empty(n3),
+        np.empty(n3, np.int64),
+        np.empty(n3, np.int64),
+        np.empty(n3, np.int64),
+    )
+    n3 = 0
+    for h in range(nh):
+        d0, d1 = h_dist[h, 0], h_dist[h, 1]
+        for a in range(nv):
+            if not err[h, 0, a] <= 1.0:
+                continue
+            for b in range(nv):
+                if not err[h, 1, b] <= 1.0 or a == b:
+                    continue
+                ok = _width_ok(
+                    d0 * v_dir[a, 0], d0 * v_dir[a, 1], d1 * v_dir[b, 0], d1 * v_dir[b, 1], lo, hi
+                )
+                if ok:
+                    f_res[n3] = 0.5 * (err[h, 0, a] + err[h, 1, b])
+                    f_h[n3], f_a[n3], f_b[n3] = h, a, b
+                    n3 += 1
+    # Corners: (lintel h, end, post a) whose corner closes, the door from post a to the
+    # lintel's other end being plausibly wide; residual: the corner error. In (h, post 0,
+    # post 1) order the posts at end 1, (h, -1, a), come before those at end 0, (h, a, -1).
+    n2 = (err <= 1.0).sum()
+    c_res, c_h, c_a, c_b = (
+        np.empty(n2),
+        np.empty(n2, np.int64),
+        np.empty(n2, np.int64),
+        np.empty(n2, np.int64),
+    )
+    n2 = 0
+    for h in range(nh):
+        for e in (1, 0):
+            d, o = h_dist[h, e], h_dist[h, 1 - e]
+            ox, oy = o * h_dir[h, 1 - e, 0], o * h_dir[h, 1 - e, 1]
+            for a in range(nv):
+                if err[h, e, a] <= 1.0 and _width_ok(
+                    d * v_dir[a, 0], d * v_dir[a, 1], ox, oy, lo, hi
+                ):
+                    c_res[n2] = err[h, e, a]
+                    c_h[n2] = h
+                    c_a[n2], c_b[n2] = (a, -1) if e == 0 else (-1, a)
+                    n2 += 1
+    # Pairs of posts without a lintel, both tops in the lintel band: post b counter-clockwise
+    # of post a, plausibly wide at the posts' tops; residual: the angular span, so that
+    # neighbouring posts pair first (in [0, 1)).
+    p_res, p_a, p_b = np.empty(nb * nb), np.empty(nb * nb, np.int64), np.empty(nb * nb, np.int64)
+    n1 = 0
+    for i in range(nb):
+        a = band[i]
+        for j in range(nb):
+            b = band[j]
+            ok = span[i, j] > 0 and _width_ok(
+                v_dist[a] * v_dir[a, 0],
+                v_dist[a] * v_dir[a, 1],
+                v_dist[b] * v_dir[b, 0],
+                v_dist[b] * v_dir[b, 1],
+                lo,
+                hi,
+            )
+            if ok:
+                p_res[n1] = span[i, j] / np.pi
+                p_a[n1], p_b[n1] = a, b
+                n1 += 1
+    used_v, used_h = np.zeros(nv, np.bool_), np.zeros(nh, np.bool_)
+    out = np.empty((nv, 4), np.int64)  # (pattern, h, post 0, post 1): a door has a post
+    out_f = np.empty((nv, 3))  # (residual, bearing of post 0, of post 1)
+    n_out = 0
+    for k in range(code.shape[0]):
+        n_posts, s0, s1, lk = code[k, 0], code[k, 1], code[k, 2], code[k, 3]
+        # the pattern's combinations: those whose lines are free and fit the slots
+        if lk >= 0 and n_posts == 2:
+            keep = np.zeros(n3, np.bool_)
+            for i in range(n3):
+                h, a, b = f_h[i], f_a[i], f_b[i]
+                keep[i] = (
+                    not used_h[h]
+                    and _fits(lk, h_double[h])
+                    and not used_v[a]
+                    and not used_v[b]
+                    and (
+                        (_fits(s0, v_double[a]) and _fits(s1, v_double[b]))
+                        or (_fits(s1, v_double[a]) and _fits(s0, v_double[b]))
+                    )
+                )
+            res, hs, post0, post1 = f_res[:n3][keep], f_h[:n3][keep], f_a[:n3][keep], f_b[:n3][keep]
+        elif lk >= 0:
+            keep = np.zeros(n2, np.bool_)
+            for i in range(n2):
+                h, a = c_h[i], max(c_a[i], c_b[i])
+                keep[i] = (
+                    not used_h[h]
+                    and _fits(lk, h_double[h])
+                    and not used_v[a]
+                    and _fits(s0, v_double[a])
+                )
+            res, hs, post0, post1 = c_res[:n2][keep], c_h[:n2][keep], c_a[:n2][keep], c_b[:n2][keep]
+        else:
+            keep = np.zeros(n1, np.bool_)
+            for i in range(n1):
+                a, b = p_a[i], p_b[i]
+                keep[i] = (
+                    not used_v[a]
+                    and not used_v[b]
+                    and (
+                        (_fits(s0, v_double[a]) and _fits(s1, v_double[b]))
+                        or (_fits(s1, v_double[a]) and _fits(s0, v_double[b]))
+                    )
+                )
+            res, post0, post1 = p_res[:n1][keep], p_a[:n1][keep], p_b[:n1][keep]
+            hs = np.full(len(res), -1, np.int64)
+        # greedily by residual, as sorted() ranks the tuples (residual, lintel, post 0,
+        # post 1): the stable sort keeps ties in (lintel, post 0, post 1) order
+        for i in np.argsort(res, kind="mergesort"):
+            h, a, b = hs[i], post0[i], post1[i]
+            if (a >= 0 and used_v[a]) or (b >= 0 and used_v[b]) or (h >= 0 and used_h[h]):
+                continue
+            # the missing post stands at the lintel's end
+            b0 = v_bearing[a] if a >= 0 else h_bearing[h, 0]
+            b1 = v_bearing[b] if b >= 0 else h_bearing[h, 1]
+            clash = False
+            for j in range(n_out):
+                if _overlap(b0, b1, out_f[j, 1], out_f[j, 2]) > max_overlap:
+                    clash = True
+                    break
+            if clash:
+                continue
+            if a >= 0:
+                used_v[a] = True
+            if b >= 0:
+                used_v[b] = True
+            if h >= 0:
+                used_h[h] = True
+            out[n_out, 0], out[n_out, 1], out[n_out, 2], out[n_out, 3] = k, h, a, b
+            out_f[n_out, 0], out_f[n_out, 1], out_f[n_out, 2] = res[i], b0, b1
+            n_out += 1
+    return out[:n_out, 0], out[:n_out, 1], out[:n_out, 2], out[:n_out, 3], out_f[:n_out, 0]
