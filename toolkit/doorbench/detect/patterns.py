@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -86,6 +86,9 @@ PATTERN_TABLE: tuple[PatternSpec, ...] = (
     PatternSpec("j", "S", "S"),
 )
 
+# Slot kinds as the kernel reads them: 1 a double line, 0 a single one, -1 no slot.
+_KIND = {"D": 1, "S": 0, "": -1}
+
 
 @dataclass(frozen=True)
 class PatternParams:
@@ -114,6 +117,26 @@ class PatternParams:
                 f"(the table has {''.join(names)})"
             )
 
+    @cached_property
+    def _for_kernel(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, int]:
+        """The enabled patterns in table order as the kernel reads them: their names; a row
+        each (number of posts, kinds of post slots 0 and 1, kind of the lintel slot); the
+        tolerances (corner distance and gap, door widths, max overlap, door height); and
+        which posts may stand without a lintel: -1 none, 1 double ones only, 0 any."""
+        specs = [s for s in self.table if s.name in self.patterns_enabled]
+        code = [
+            [len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]] for s in specs
+        ]
+        tol = [self.corner_distance, self.corner_gap, *self.door_width_m, self.max_overlap,
+               self.door_height_m]  # fmt: skip
+        alone = min((_KIND[c] for s in specs if not s.lintel for c in s.posts), default=-1)
+        return (
+            tuple(s.name for s in specs),
+            np.array(code, dtype=np.int64).reshape(-1, 4),
+            np.array(tol),
+            alone,
+        )
+
 
 @dataclass(frozen=True)
 class DoorMatch:
@@ -123,142 +146,102 @@ class DoorMatch:
     lines: tuple[int, ...]
 
 
-# Slot kinds as the kernel sees them: 1 a double line, 0 a single one, -1 no slot.
-_KIND = {"D": 1, "S": 0, "": -1}
 _TWO_PI = 2 * np.pi
-
-
-class _Frame(NamedTuple):
-    """Geometry of the posts and lintels of one frame, computed once with numpy (one camera
-    lift; the transcendental functions as numpy computes them, vectorised, so that what the
-    kernel compares and sorts keeps its bits whatever the machine's vector maths)."""
-
-    v: np.ndarray  # posts: indices into the door-frame lines
-    h: np.ndarray  # lintels: indices into the door-frame lines
-    v_top: np.ndarray  # (nv, 2) a post's top end (p0)
-    v_down: np.ndarray  # (nv, 2) unit vector from its top down the post
-    v_bearing: np.ndarray  # (nv,) bearing of the post's midpoint's ray
-    v_dir: np.ndarray  # (nv, 2) cos, sin of the bearing
-    v_dist: np.ndarray  # (nv,) floor distance of the door-height point seen at its top
-    v_top_r: np.ndarray  # (nv,) radius of the top, fraction of the image radius
-    v_double: np.ndarray
-    h_ends: np.ndarray  # (nh, 2, 2) a lintel's ends p0, p1
-    h_bearing: np.ndarray  # (nh, 2) bearings of the ends' rays
-    h_dir: np.ndarray  # (nh, 2, 2) cos, sin of those
-    h_dist: np.ndarray  # (nh, 2) floor distance of the door-height point seen at each end
-    h_double: np.ndarray
-
-    @classmethod
-    def of(cls, lines: LineStage, camera: OmniCamera, params: PatternParams) -> _Frame:
-        ends, vertical = lines.door_lines, lines.door_vertical
-        min_len = params.min_post_length * camera.radius
-        length = np.hypot(ends[:, 2] - ends[:, 0], ends[:, 3] - ends[:, 1])
-        post = vertical & (length >= min_len)
-        # a post's length is Line.length (math.hypot), which may differ from numpy's in the
-        # last bit: decide with it where that could matter
-        for i in np.flatnonzero(vertical & (np.abs(length - min_len) <= 1e-12 * min_len)):
-            post[i] = math.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1]) >= min_len
-        v, h = np.flatnonzero(post), np.flatnonzero(~vertical)
-        p0, p1 = ends[v, :2], ends[v, 2:]
-        nv = len(v)
-        # bearings and elevations of post midpoints, post tops and lintel ends: one lift
-        ray = camera.pixel_to_ray(np.concatenate([0.5 * (p0 + p1), p0, ends[h].reshape(-1, 2)]))
-        bearing = np.arctan2(ray[:, 1], ray[:, 0])
-        elevation = np.arcsin(np.clip(ray[:, 2], -1.0, 1.0))[nv:]
-        # the point at door height seen at an elevation: its floor distance; NaN where that
-        # ray does not rise (or fall) to door height
-        rise = params.door_height_m - camera.mount_height_m
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dist = np.where(np.sin(elevation) * rise > 0, rise / np.tan(elevation), np.nan)
-        direction = np.stack([np.cos(bearing), np.sin(bearing)], axis=-1)
-        down = p1 - p0
-        return cls(
-            v=v,
-            h=h,
-            v_top=p0,
-            v_down=down / np.maximum(np.hypot(down[:, 0], down[:, 1]), 1e-12)[:, None],
-            v_bearing=bearing[:nv],
-            v_dir=direction[:nv],
-            v_dist=dist[:nv],
-            v_top_r=np.hypot(p0[:, 0] - camera.cx, p0[:, 1] - camera.cy) / camera.radius,
-            v_double=lines.door_double[v],
-            h_ends=ends[h].reshape(-1, 2, 2),
-            h_bearing=bearing[2 * nv :].reshape(-1, 2),
-            h_dir=direction[2 * nv :].reshape(-1, 2, 2),
-            h_dist=dist[nv:].reshape(-1, 2),
-            h_double=lines.door_double[h],
-        )
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.angle(np.exp(1j * a))
 
 
 def recognise_matches(
     lines: LineStage, camera: OmniCamera, params: PatternParams
 ) -> list[DoorMatch]:
-    """Match the frame's lines with the enabled patterns in priority order (Posada §2.3)."""
-    specs = [s for s in params.table if s.name in params.patterns_enabled]
-    f = _Frame.of(lines, camera, params)
-    if not len(f.v) or not specs:  # every pattern has a post
-        return []
-    code = np.array(
-        [[len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]]
-         for s in specs],
-        dtype=np.int64,
+    """Match the frame's lines with the enabled patterns in priority order (Posada §2.3).
+
+    The frame's geometry is computed once: the points (post midpoints and tops, lintel ends;
+    every line's ends and midpoint, so without first picking) are lifted in one call and
+    their transcendental functions taken with numpy, vectorised, before the kernel: what it
+    compares and sorts then keeps its bits whatever the machine's vector maths. One numba
+    kernel enumerates, ranks and accepts the combinations of all enabled patterns; only the
+    accepted doors become objects."""
+    names, code, tol, alone = params._for_kernel
+    ends = lines.door_lines
+    min_len = params.min_post_length * camera.radius
+    lo, hi = params.post_top_radius
+    pts, post, lone, n_post, n_near = _points(
+        ends, lines.door_vertical, lines.door_double, min_len, camera.cx, camera.cy,
+        camera.radius, lo, hi, alone,
     )  # fmt: skip
-    p = params
-    top = (f.v_top_r >= p.post_top_radius[0]) & (f.v_top_r <= p.post_top_radius[1])
-    band = np.flatnonzero(top) if (code[:, 3] < 0).any() else np.zeros(0, dtype=np.int64)
-    b = f.v_bearing[band]
-    # angular span from post a to post b (every pair of posts that may stand without a lintel)
-    span = _wrap(b[None, :] - b[:, None])
-    r = camera.radius
-    tol = np.array(
-        [p.corner_distance * r, p.corner_gap * r, *p.door_width_m, p.max_overlap], dtype=float
-    )
-    found = _recognise(
-        code, tol, f.v_top, f.v_down, f.v_bearing, f.v_dir, f.v_dist, f.v_double,
-        f.h_ends, f.h_bearing, f.h_dir, f.h_dist, f.h_double, band, span,
+    if n_near:  # a post's length is Line.length's (math.hypot), whose last bit may differ
+        # from libm's: where that could matter, decide with it
+        for i in np.flatnonzero(lines.door_vertical):
+            post[i] = math.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1]) >= min_len
+        n_post = int(post.sum())
+    if not n_post or not len(names):  # every pattern has a post
+        return []
+    ray = camera.pixel_to_ray(pts)
+    bearing = np.arctan2(ray[:, 1], ray[:, 0])
+    elevation = np.arcsin(np.clip(ray[:, 2], -1.0, 1.0))
+    # the posts that may stand without a lintel, and the angular span between every two of
+    # them: span[k, i] counter-clockwise from post band[i] to post band[k]
+    band = np.flatnonzero(post & lone)
+    b = bearing[2 * len(ends) + band]
+    span = np.angle(np.exp(1j * np.subtract.outer(b, b)))
+    found, found_f = _recognise(
+        code, tol, camera.radius, camera.mount_height_m, ends, post, lines.door_vertical,
+        lines.door_double, bearing, np.cos(bearing), np.sin(bearing), np.sin(elevation),
+        np.tan(elevation), band, span,
     )  # fmt: skip
     out = []
-    for k, h, a, b_, residual in zip(*(x.tolist() for x in found), strict=True):
-        posts = [v for v in (a, b_) if v >= 0]
-        used = [int(f.v[v]) for v in posts] + ([int(f.h[h])] if h >= 0 else [])
-        det = _detection(specs[k].name, f, lines, (a, b_), h, residual)
-        out.append(DoorMatch(det, tuple(sorted(used))))
+    for (k, a, b_, h, d0, d1, dh, n, *used), (res, b0, b1, *seg) in zip(
+        found.tolist(), found_f.tolist(), strict=True
+    ):
+        det = Detection(
+            pattern=names[k],
+            post_present=(a >= 0, b_ >= 0),
+            post_bearing=(b0, b1),
+            post_segment=(Segment(*seg[0:4]), Segment(*seg[4:8])),
+            post_double=(d0 == 1, d1 == 1),
+            has_lintel=h >= 0,
+            lintel_segment=Segment(*seg[8:12]),
+            lintel_double=dh == 1,
+            score=1.0 - 0.5 * min(res, 1.0),
+        )
+        out.append(DoorMatch(det, tuple(used[:n])))
     return out
 
 
-def _segment(lines: LineStage, i: int) -> Segment:
-    return Segment(*lines.door_lines[i].tolist())
-
-
-def _detection(
-    name: str, f: _Frame, lines: LineStage, posts: tuple[int, int], h: int, residual: float
-) -> Detection:
-    """posts: indices into f.v for post 0 and post 1 (-1 when absent); h into f.h (-1)."""
-    bearing = [0.0, 0.0]
-    segs = [Segment(), Segment()]
-    double = [False, False]
-    for k, v in enumerate(posts):
-        if v >= 0:
-            bearing[k] = float(f.v_bearing[v])
-            segs[k] = _segment(lines, int(f.v[v]))
-            double[k] = bool(f.v_double[v])
-        else:  # the missing post stands at the lintel's end
-            bearing[k] = float(f.h_bearing[h, k])
-    return Detection(
-        pattern=name,
-        post_present=(posts[0] >= 0, posts[1] >= 0),
-        post_bearing=(bearing[0], bearing[1]),
-        post_segment=(segs[0], segs[1]),
-        post_double=(double[0], double[1]),
-        has_lintel=h >= 0,
-        lintel_segment=_segment(lines, int(f.h[h])) if h >= 0 else Segment(),
-        lintel_double=bool(f.h_double[h]) if h >= 0 else False,
-        score=float(1.0 - 0.5 * min(residual, 1.0)),
-    )
+@njit(cache=True)
+def _points(
+    ends: np.ndarray,
+    vertical: np.ndarray,
+    double: np.ndarray,
+    min_len: float,
+    cx: float,
+    cy: float,
+    radius: float,
+    top_lo: float,
+    top_hi: float,
+    alone: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int]:
+    """The points to lift, (2n + n, 2): every line's ends p0, p1, then its midpoint; which
+    lines are posts (vertical and at least ``min_len`` long); which may stand without a
+    lintel if they are posts (their top, p0, at ``top_lo``-``top_hi`` of ``radius`` from
+    the centre: in the lintel band widened by the corner distance, for the tops of posts
+    are the ends of a lintel; and double if ``alone`` is 1, none if it is -1); how many
+    posts, and how many verticals are within rounding of ``min_len`` long."""
+    n = ends.shape[0]
+    pts = np.empty((3 * n, 2))
+    post, lone = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+    n_post, n_near = 0, 0
+    for i in range(n):
+        pts[2 * i, 0], pts[2 * i, 1] = ends[i, 0], ends[i, 1]
+        pts[2 * i + 1, 0], pts[2 * i + 1, 1] = ends[i, 2], ends[i, 3]
+        pts[2 * n + i, 0] = 0.5 * (ends[i, 0] + ends[i, 2])
+        pts[2 * n + i, 1] = 0.5 * (ends[i, 1] + ends[i, 3])
+        length = np.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1])
+        post[i] = vertical[i] and length >= min_len
+        n_post += post[i]
+        n_near += vertical[i] and abs(length - min_len) <= 1e-12 * min_len
+        top_r = np.hypot(ends[i, 0] - cx, ends[i, 1] - cy) / radius
+        lone[i] = top_r >= top_lo and top_r <= top_hi and (alone == 0 or alone == 1 and double[i])
+    return pts, post, lone, n_post, n_near
 
 
 @njit(cache=True)
@@ -289,7 +272,7 @@ def _mod_2pi(x: float) -> float:
     return m + _TWO_PI if m < 0.0 else m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _overlap(a0: float, a1: float, b0: float, b1: float) -> float:
     """Fraction of the narrower door's bearing span that the other door covers; a door
     spans counter-clockwise from its post 0's bearing to its post 1's."""
@@ -302,186 +285,209 @@ def _overlap(a0: float, a1: float, b0: float, b1: float) -> float:
     return inter / max(min(wa, wb), 1e-9)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _door_plane(rise: float, sin_e: float, tan_e: float) -> float:
+    """Floor distance of the point at door height (``rise`` above the camera) seen at an
+    elevation; NaN where that ray does not rise (or fall) to door height."""
+    return rise / tan_e if sin_e * rise > 0 else np.nan
+
+
+@njit(cache=True, error_model="numpy")
 def _recognise(
     code: np.ndarray,
     tol: np.ndarray,
-    v_top: np.ndarray,
-    v_down: np.ndarray,
-    v_bearing: np.ndarray,
-    v_dir: np.ndarray,
-    v_dist: np.ndarray,
-    v_double: np.ndarray,
-    h_ends: np.ndarray,
-    h_bearing: np.ndarray,
-    h_dir: np.ndarray,
-    h_dist: np.ndarray,
-    h_double: np.ndarray,
+    radius: float,
+    mount_height_m: float,
+    ends: np.ndarray,
+    post: np.ndarray,
+    vertical: np.ndarray,
+    double: np.ndarray,
+    bearing: np.ndarray,
+    cos_b: np.ndarray,
+    sin_b: np.ndarray,
+    sin_e: np.ndarray,
+    tan_e: np.ndarray,
     band: np.ndarray,
     span: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray]:
     """The doors of the enabled patterns ``code`` (rows: number of posts, kinds of post slots
-    0 and 1, kind of the lintel slot), tried in order. Returns the accepted (pattern row,
-    lintel, post 0, post 1, residual), -1 for an absent line."""
-    corner_d, corner_g, lo, hi, max_overlap = tol[0], tol[1], tol[2], tol[3], tol[4]
-    nv, nh, nb = v_top.shape[0], h_ends.shape[0], band.shape[0]
+    0 and 1, kind of the lintel slot), tried in order. ``bearing`` to ``tan_e`` are of the
+    points of :func:`_points` (their bearing, its cosine and sine, their elevation's sine
+    and tangent); ``band`` the posts that may stand without a lintel and ``span`` the
+    angular spans between them. Returns the accepted doors: (pattern row,
+    lintel, post 0, post 1) as line indices, -1 for an absent line, and (residual, bearing
+    of post 0, of post 1)."""
+    corner_d, corner_g, lo, hi = tol[0] * radius, tol[1] * radius, tol[2], tol[3]
+    max_overlap, rise = tol[4], tol[5] - mount_height_m
+    n = ends.shape[0]
+    v, h_line = np.flatnonzero(post), np.flatnonzero(~vertical)
+    nv, nh, nb = v.shape[0], h_line.shape[0], band.shape[0]
+    # posts: top (p0), unit vector down the post, bearing of the midpoint's ray, the
+    # door-height point seen along it at the top's elevation
+    v_down = np.empty((nv, 2))
+    v_bearing, v_cos, v_sin, v_dist = np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv)
+    for i in range(nv):
+        ln = v[i]
+        dx, dy = ends[ln, 2] - ends[ln, 0], ends[ln, 3] - ends[ln, 1]
+        norm = max(np.hypot(dx, dy), 1e-12)
+        v_down[i, 0], v_down[i, 1] = dx / norm, dy / norm
+        m = 2 * n + ln
+        v_bearing[i], v_cos[i], v_sin[i] = bearing[m], cos_b[m], sin_b[m]
+        v_dist[i] = _door_plane(rise, sin_e[2 * ln], tan_e[2 * ln])
+    # lintels: the door-height points seen at their ends, and the positions of those
+    h_dist, h_x, h_y = np.empty((nh, 2)), np.empty((nh, 2)), np.empty((nh, 2))
+    for j in range(nh):
+        for e in range(2):
+            q = 2 * h_line[j] + e
+            h_dist[j, e] = _door_plane(rise, sin_e[q], tan_e[q])
+            h_x[j, e], h_y[j, e] = h_dist[j, e] * cos_b[q], h_dist[j, e] * sin_b[q]
     # err[h, end, v]: how far post v misses end ``end`` of lintel h, in units of the
     # tolerances (<= 1: the corner closes): across the post's line and beyond its top in
     # units of corner_distance, short of its top in units of corner_gap
     err = np.empty((nh, 2, nv))
-    for h in range(nh):
+    for j in range(nh):
         for e in range(2):
-            for v in range(nv):
-                rx, ry = h_ends[h, e, 0] - v_top[v, 0], h_ends[h, e, 1] - v_top[v, 1]
-                along = rx * v_down[v, 0] + ry * v_down[v, 1]  # > 0: the post passes the end
-                across = abs(rx * v_down[v, 1] - ry * v_down[v, 0])
-                err[h, e, v] = _max(
+            for i in range(nv):
+                rx = ends[h_line[j], 2 * e] - ends[v[i], 0]
+                ry = ends[h_line[j], 2 * e + 1] - ends[v[i], 1]
+                along = rx * v_down[i, 0] + ry * v_down[i, 1]  # > 0: the post passes the end
+                across = abs(rx * v_down[i, 1] - ry * v_down[i, 0])
+                err[j, e, i] = _max(
                     _max(across, _max(along, 0.0)) / corner_d, _max(-along, 0.0) / corner_g
                 )
-    # Every admissible combination of the frame, in (lintel, post 0, post 1) order, with its
-    # residual; patterns then pick those whose lines fit their slots and are free.
-    # Frames: (lintel h, post a at its end 0, post b at its end 1) whose corners close and
-    # whose width is plausible (a corner seen along the post's bearing at the elevation of
-    # the lintel's end); residual: the mean corner error.
+    # Every admissible combination of the frame with its residual, in (lintel, post 0,
+    # post 1) order; a pattern then takes those whose lines are free and fit its slots.
+    # A top corner is seen along its post's bearing at the elevation of the lintel's end.
+    # Frames (lintel, post at its end 0, post at its end 1) whose corners close and whose
+    # width is plausible; residual: the mean corner error.
+    n3, n2 = 0, 0
+    for j in range(nh):
+        c0, c1 = 0, 0
+        for i in range(nv):
+            c0 += err[j, 0, i] <= 1.0
+            c1 += err[j, 1, i] <= 1.0
+        n3, n2 = n3 + c0 * c1, n2 + c0 + c1
+    f_res = np.empty(n3)
+    f_idx = np.empty((n3, 3), np.int64)
     n3 = 0
-    for h in range(nh):
-        n3 += (err[h, 0] <= 1.0).sum() * (err[h, 1] <= 1.0).sum()
-    f_res, f_h, f_a, f_b = (
-        np.empty(n3),
-        np.empty(n3, np.int64),
-        np.empty(n3, np.int64),
-        np.empty(n3, np.int64),
-    )
-    n3 = 0
-    for h in range(nh):
-        d0, d1 = h_dist[h, 0], h_dist[h, 1]
+    for j in range(nh):
+        d0, d1 = h_dist[j, 0], h_dist[j, 1]
         for a in range(nv):
-            if not err[h, 0, a] <= 1.0:
+            if not err[j, 0, a] <= 1.0:
                 continue
             for b in range(nv):
-                if not err[h, 1, b] <= 1.0 or a == b:
-                    continue
-                ok = _width_ok(
-                    d0 * v_dir[a, 0], d0 * v_dir[a, 1], d1 * v_dir[b, 0], d1 * v_dir[b, 1], lo, hi
-                )
-                if ok:
-                    f_res[n3] = 0.5 * (err[h, 0, a] + err[h, 1, b])
-                    f_h[n3], f_a[n3], f_b[n3] = h, a, b
-                    n3 += 1
-    # Corners: (lintel h, end, post a) whose corner closes, the door from post a to the
-    # lintel's other end being plausibly wide; residual: the corner error. In (h, post 0,
-    # post 1) order the posts at end 1, (h, -1, a), come before those at end 0, (h, a, -1).
-    n2 = (err <= 1.0).sum()
-    c_res, c_h, c_a, c_b = (
-        np.empty(n2),
-        np.empty(n2, np.int64),
-        np.empty(n2, np.int64),
-        np.empty(n2, np.int64),
-    )
+                if err[j, 1, b] <= 1.0 and a != b:
+                    ax, ay, bx, by = d0 * v_cos[a], d0 * v_sin[a], d1 * v_cos[b], d1 * v_sin[b]
+                    if _width_ok(ax, ay, bx, by, lo, hi):
+                        f_res[n3] = 0.5 * (err[j, 0, a] + err[j, 1, b])
+                        f_idx[n3, 0], f_idx[n3, 1], f_idx[n3, 2] = j, a, b
+                        n3 += 1
+    # Corners (lintel, post at one end) that close, the door from the post to the lintel's
+    # other end being plausibly wide; residual: the corner error. In (lintel, post 0,
+    # post 1) order a post at end 1, (j, -1, a), comes before one at end 0, (j, a, -1).
+    c_res = np.empty(n2)
+    c_idx = np.empty((n2, 3), np.int64)
     n2 = 0
-    for h in range(nh):
+    for j in range(nh):
         for e in (1, 0):
-            d, o = h_dist[h, e], h_dist[h, 1 - e]
-            ox, oy = o * h_dir[h, 1 - e, 0], o * h_dir[h, 1 - e, 1]
+            d = h_dist[j, e]
             for a in range(nv):
-                if err[h, e, a] <= 1.0 and _width_ok(
-                    d * v_dir[a, 0], d * v_dir[a, 1], ox, oy, lo, hi
+                ok = err[j, e, a] <= 1.0
+                if ok and _width_ok(
+                    d * v_cos[a], d * v_sin[a], h_x[j, 1 - e], h_y[j, 1 - e], lo, hi
                 ):
-                    c_res[n2] = err[h, e, a]
-                    c_h[n2] = h
-                    c_a[n2], c_b[n2] = (a, -1) if e == 0 else (-1, a)
+                    c_res[n2] = err[j, e, a]
+                    c_idx[n2, 0], c_idx[n2, 1 + e], c_idx[n2, 2 - e] = j, a, -1
                     n2 += 1
-    # Pairs of posts without a lintel, both tops in the lintel band: post b counter-clockwise
-    # of post a, plausibly wide at the posts' tops; residual: the angular span, so that
-    # neighbouring posts pair first (in [0, 1)).
-    p_res, p_a, p_b = np.empty(nb * nb), np.empty(nb * nb, np.int64), np.empty(nb * nb, np.int64)
+    # Pairs of posts without a lintel: post b counter-clockwise of post a, plausibly wide at
+    # the posts' tops; residual: the angular span, so that neighbouring posts pair first.
+    local = np.full(n, -1)
+    local[v] = np.arange(nv)
+    p_res = np.empty(nb * nb)
+    p_idx = np.empty((nb * nb, 3), np.int64)
     n1 = 0
     for i in range(nb):
-        a = band[i]
-        for j in range(nb):
-            b = band[j]
-            ok = span[i, j] > 0 and _width_ok(
-                v_dist[a] * v_dir[a, 0],
-                v_dist[a] * v_dir[a, 1],
-                v_dist[b] * v_dir[b, 0],
-                v_dist[b] * v_dir[b, 1],
-                lo,
-                hi,
-            )
-            if ok:
-                p_res[n1] = span[i, j] / np.pi
-                p_a[n1], p_b[n1] = a, b
-                n1 += 1
+        a = local[band[i]]
+        for k in range(nb):
+            b = local[band[k]]
+            if span[k, i] > 0:
+                ax, ay = v_dist[a] * v_cos[a], v_dist[a] * v_sin[a]
+                bx, by = v_dist[b] * v_cos[b], v_dist[b] * v_sin[b]
+                if _width_ok(ax, ay, bx, by, lo, hi):
+                    p_res[n1] = span[k, i] / np.pi
+                    p_idx[n1, 0], p_idx[n1, 1], p_idx[n1, 2] = -1, a, b
+                    n1 += 1
+    # each list ranked once as sorted() ranks the tuples (residual, lintel, post 0, post 1):
+    # the stable sort keeps ties in (lintel, post 0, post 1) order; a pattern's own
+    # combinations are a sub-list, so they keep that ranking
+    f_order = np.argsort(f_res[:n3], kind="mergesort")
+    c_order = np.argsort(c_res[:n2], kind="mergesort")
+    p_order = np.argsort(p_res[:n1], kind="mergesort")
+    v_double, h_double = double[v], double[h_line]
     used_v, used_h = np.zeros(nv, np.bool_), np.zeros(nh, np.bool_)
-    out = np.empty((nv, 4), np.int64)  # (pattern, h, post 0, post 1): a door has a post
-    out_f = np.empty((nv, 3))  # (residual, bearing of post 0, of post 1)
+    # (pattern, post 0, post 1, lintel, their doubles, number of lines, the lines sorted) and
+    # (residual, bearings of post 0 and post 1, segments of post 0, post 1 and lintel)
+    out = np.zeros((nv, 11), np.int64)  # a door has a post
+    out_f = np.zeros((nv, 15))
     n_out = 0
     for k in range(code.shape[0]):
         n_posts, s0, s1, lk = code[k, 0], code[k, 1], code[k, 2], code[k, 3]
-        # the pattern's combinations: those whose lines are free and fit the slots
         if lk >= 0 and n_posts == 2:
-            keep = np.zeros(n3, np.bool_)
-            for i in range(n3):
-                h, a, b = f_h[i], f_a[i], f_b[i]
-                keep[i] = (
-                    not used_h[h]
-                    and _fits(lk, h_double[h])
-                    and not used_v[a]
-                    and not used_v[b]
-                    and (
-                        (_fits(s0, v_double[a]) and _fits(s1, v_double[b]))
-                        or (_fits(s1, v_double[a]) and _fits(s0, v_double[b]))
-                    )
-                )
-            res, hs, post0, post1 = f_res[:n3][keep], f_h[:n3][keep], f_a[:n3][keep], f_b[:n3][keep]
+            res, idx, order = f_res, f_idx, f_order
         elif lk >= 0:
-            keep = np.zeros(n2, np.bool_)
-            for i in range(n2):
-                h, a = c_h[i], max(c_a[i], c_b[i])
-                keep[i] = (
-                    not used_h[h]
-                    and _fits(lk, h_double[h])
-                    and not used_v[a]
-                    and _fits(s0, v_double[a])
-                )
-            res, hs, post0, post1 = c_res[:n2][keep], c_h[:n2][keep], c_a[:n2][keep], c_b[:n2][keep]
+            res, idx, order = c_res, c_idx, c_order
         else:
-            keep = np.zeros(n1, np.bool_)
-            for i in range(n1):
-                a, b = p_a[i], p_b[i]
-                keep[i] = (
-                    not used_v[a]
-                    and not used_v[b]
-                    and (
-                        (_fits(s0, v_double[a]) and _fits(s1, v_double[b]))
-                        or (_fits(s1, v_double[a]) and _fits(s0, v_double[b]))
-                    )
+            res, idx, order = p_res, p_idx, p_order
+        # greedily by rank, those whose lines are free and fit the pattern's slots
+        for i in order:
+            j, a, b = idx[i, 0], idx[i, 1], idx[i, 2]
+            if j >= 0 and (used_h[j] or not _fits(lk, h_double[j])):
+                continue
+            if n_posts == 1:
+                one = max(a, b)
+                if used_v[one] or not _fits(s0, v_double[one]):
+                    continue
+            elif (
+                used_v[a]
+                or used_v[b]
+                or not (
+                    (_fits(s0, v_double[a]) and _fits(s1, v_double[b]))
+                    or (_fits(s1, v_double[a]) and _fits(s0, v_double[b]))
                 )
-            res, post0, post1 = p_res[:n1][keep], p_a[:n1][keep], p_b[:n1][keep]
-            hs = np.full(len(res), -1, np.int64)
-        # greedily by residual, as sorted() ranks the tuples (residual, lintel, post 0,
-        # post 1): the stable sort keeps ties in (lintel, post 0, post 1) order
-        for i in np.argsort(res, kind="mergesort"):
-            h, a, b = hs[i], post0[i], post1[i]
-            if (a >= 0 and used_v[a]) or (b >= 0 and used_v[b]) or (h >= 0 and used_h[h]):
+            ):
                 continue
             # the missing post stands at the lintel's end
-            b0 = v_bearing[a] if a >= 0 else h_bearing[h, 0]
-            b1 = v_bearing[b] if b >= 0 else h_bearing[h, 1]
+            b0 = v_bearing[a] if a >= 0 else bearing[2 * h_line[j]]
+            b1 = v_bearing[b] if b >= 0 else bearing[2 * h_line[j] + 1]
             clash = False
-            for j in range(n_out):
-                if _overlap(b0, b1, out_f[j, 1], out_f[j, 2]) > max_overlap:
+            for o in range(n_out):
+                if _overlap(b0, b1, out_f[o, 1], out_f[o, 2]) > max_overlap:
                     clash = True
                     break
             if clash:
                 continue
+            door = (v[a] if a >= 0 else -1, v[b] if b >= 0 else -1, h_line[j] if j >= 0 else -1)
+            out[n_out, 0] = k
+            out_f[n_out, 0], out_f[n_out, 1], out_f[n_out, 2] = res[i], b0, b1
+            n_used = 0
+            for t in range(3):
+                ln = door[t]
+                out[n_out, 1 + t] = ln
+                if ln >= 0:
+                    out[n_out, 4 + t] = double[ln]
+                    out_f[n_out, 3 + 4 * t : 7 + 4 * t] = ends[ln]
+                    m = n_used  # insertion into the sorted lines
+                    while m > 0 and out[n_out, 7 + m] > ln:
+                        out[n_out, 8 + m] = out[n_out, 7 + m]
+                        m -= 1
+                    out[n_out, 8 + m] = ln
+                    n_used += 1
+            out[n_out, 7] = n_used
+            n_out += 1
             if a >= 0:
                 used_v[a] = True
             if b >= 0:
                 used_v[b] = True
-            if h >= 0:
-                used_h[h] = True
-            out[n_out, 0], out[n_out, 1], out[n_out, 2], out[n_out, 3] = k, h, a, b
-            out_f[n_out, 0], out_f[n_out, 1], out_f[n_out, 2] = res[i], b0, b1
-            n_out += 1
-    return out[:n_out, 0], out[:n_out, 1], out[:n_out, 2], out[:n_out, 3], out_f[:n_out, 0]
+            if j >= 0:
+                used_h[j] = True
+    return out[:n_out], out_f[:n_out]
