@@ -293,6 +293,110 @@ def _door_plane(rise: float, sin_e: float, tan_e: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
+def _corner_errors(
+    ends: np.ndarray, v: np.ndarray, h: np.ndarray, corner_d: float, corner_g: float
+) -> np.ndarray:
+    """(n_lintels, 2, n_posts) how far every post misses each end of every lintel, in units
+    of the tolerances (<= 1: the corner closes): across the post's line and beyond its top
+    in units of ``corner_d``, short of its top in units of ``corner_g`` (both in px)."""
+    err = np.empty((h.shape[0], 2, v.shape[0]))
+    for i in range(v.shape[0]):
+        top_x, top_y = ends[v[i], 0], ends[v[i], 1]
+        dx, dy = ends[v[i], 2] - top_x, ends[v[i], 3] - top_y
+        norm = max(np.hypot(dx, dy), 1e-12)
+        ux, uy = dx / norm, dy / norm  # down the post
+        for j in range(h.shape[0]):
+            for e in range(2):
+                rx, ry = ends[h[j], 2 * e] - top_x, ends[h[j], 2 * e + 1] - top_y
+                along = rx * ux + ry * uy  # > 0: the post passes the end
+                across = abs(rx * uy - ry * ux)
+                err[j, e, i] = _max(
+                    _max(across, _max(along, 0.0)) / corner_d, _max(-along, 0.0) / corner_g
+                )
+    return err
+
+
+@njit(cache=True)
+def _closed_frames(
+    err: np.ndarray, corner: np.ndarray, lo: float, hi: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every (lintel h, post a at its end 0, post b at its end 1) whose corners close and
+    whose width is plausible, in that order, with its residual (the mean corner error).
+    ``corner[h, end, a]`` is the door-plane position of the top corner of post a there."""
+    nh, nv = err.shape[0], err.shape[2]
+    n = 0
+    for j in range(nh):
+        c0, c1 = 0, 0
+        for i in range(nv):
+            c0 += err[j, 0, i] <= 1.0
+            c1 += err[j, 1, i] <= 1.0
+        n += c0 * c1
+    res, idx = np.empty(n), np.empty((n, 3), np.int64)
+    n = 0
+    for j in range(nh):
+        for a in range(nv):
+            if not err[j, 0, a] <= 1.0:
+                continue
+            for b in range(nv):
+                if not err[j, 1, b] <= 1.0 or a == b:
+                    continue
+                if _width_ok(corner[j, 0, a, 0], corner[j, 0, a, 1], corner[j, 1, b, 0],
+                             corner[j, 1, b, 1], lo, hi):  # fmt: skip
+                    res[n] = 0.5 * (err[j, 0, a] + err[j, 1, b])
+                    idx[n, 0], idx[n, 1], idx[n, 2] = j, a, b
+                    n += 1
+    return res[:n], idx[:n]
+
+
+@njit(cache=True)
+def _closed_corners(
+    err: np.ndarray, corner: np.ndarray, h_plane: np.ndarray, lo: float, hi: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every (lintel h, post 0, post 1) of one post whose corner closes at an end of h (the
+    other -1), the door from the post to the lintel's other end (``h_plane``) being
+    plausibly wide, with its residual (the corner error). In that order a post at end 1,
+    (h, -1, a), comes before one at end 0, (h, a, -1)."""
+    nh, nv = err.shape[0], err.shape[2]
+    n = 2 * nh * nv
+    res, idx = np.empty(n), np.empty((n, 3), np.int64)
+    n = 0
+    for j in range(nh):
+        for e in (1, 0):
+            ox, oy = h_plane[j, 1 - e, 0], h_plane[j, 1 - e, 1]
+            for a in range(nv):
+                cx, cy = corner[j, e, a, 0], corner[j, e, a, 1]
+                if err[j, e, a] <= 1.0 and _width_ok(cx, cy, ox, oy, lo, hi):
+                    res[n] = err[j, e, a]
+                    idx[n, 0], idx[n, 1 + e], idx[n, 2 - e] = j, a, -1
+                    n += 1
+    return res[:n], idx[:n]
+
+
+@njit(cache=True)
+def _post_pairs(
+    band: np.ndarray, span: np.ndarray, v_plane: np.ndarray, lo: float, hi: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every (-1, post a, post b) of posts in ``band`` without a lintel, b counter-clockwise
+    of a (``span[k, i]`` from band[i] to band[k]) and plausibly wide at the posts' tops, in
+    that order, with its residual: the angular span, so that neighbouring posts pair first
+    (in [0, 1))."""
+    nb = band.shape[0]
+    res, idx = np.empty(nb * nb), np.empty((nb * nb, 3), np.int64)
+    n = 0
+    for i in range(nb):
+        a = band[i]
+        for k in range(nb):
+            b = band[k]
+            if span[k, i] > 0 and _width_ok(
+                v_plane[a, 0], v_plane[a, 1], v_plane[b, 0], v_plane[b, 1], lo, hi
+            ):
+                res[n] = span[k, i] / np.pi
+                idx[n, 0], idx[n, 1], idx[n, 2] = -1, a, b
+                n += 1
+    return res[:n], idx[:n]
+
+
+@njit(cache=True, error_model="numpy")
 def _recognise(
     code: np.ndarray,
     tol: np.ndarray,
@@ -310,123 +414,50 @@ def _recognise(
     band: np.ndarray,
     span: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The doors of the enabled patterns ``code`` (rows: number of posts, kinds of post slots
-    0 and 1, kind of the lintel slot), tried in order. ``bearing`` to ``tan_e`` are of the
-    points of :func:`_points` (their bearing, its cosine and sine, their elevation's sine
-    and tangent); ``band`` the posts that may stand without a lintel and ``span`` the
-    angular spans between them. Returns the accepted doors: (pattern row,
-    lintel, post 0, post 1) as line indices, -1 for an absent line, and (residual, bearing
-    of post 0, of post 1)."""
+    """The doors of the enabled patterns ``code`` (rows: number of posts, kinds of post
+    slots 0 and 1, kind of the lintel slot; ``tol`` as ``PatternParams._for_kernel``), tried
+    in order. ``bearing`` to ``tan_e`` are of the points of :func:`_points` (their bearing,
+    its cosine and sine, their elevation's sine and tangent); ``band`` the lines of the
+    posts that may stand without a lintel and ``span`` the angular spans between them.
+    Returns a row per accepted door: (pattern row, post 0, post 1, lintel as line indices or
+    -1 when absent, their doubles, the number of lines, the lines sorted) and (residual,
+    bearings of post 0 and post 1, segments of post 0, post 1 and lintel or zeros)."""
     corner_d, corner_g, lo, hi = tol[0] * radius, tol[1] * radius, tol[2], tol[3]
     max_overlap, rise = tol[4], tol[5] - mount_height_m
     n = ends.shape[0]
     v, h_line = np.flatnonzero(post), np.flatnonzero(~vertical)
-    nv, nh, nb = v.shape[0], h_line.shape[0], band.shape[0]
-    # posts: top (p0), unit vector down the post, bearing of the midpoint's ray, the
-    # door-height point seen along it at the top's elevation
-    v_down = np.empty((nv, 2))
-    v_bearing, v_cos, v_sin, v_dist = np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv)
+    nv, nh = v.shape[0], h_line.shape[0]
+    # a post's bearing is its midpoint's; a top corner is seen along the post's bearing at
+    # the elevation of the lintel's end, else of the post's top; cut at door height
+    v_bearing = bearing[2 * n + v]
+    v_plane, corner = np.empty((nv, 2)), np.empty((nh, 2, nv, 2))
+    h_plane = np.empty((nh, 2, 2))
     for i in range(nv):
-        ln = v[i]
-        dx, dy = ends[ln, 2] - ends[ln, 0], ends[ln, 3] - ends[ln, 1]
-        norm = max(np.hypot(dx, dy), 1e-12)
-        v_down[i, 0], v_down[i, 1] = dx / norm, dy / norm
-        m = 2 * n + ln
-        v_bearing[i], v_cos[i], v_sin[i] = bearing[m], cos_b[m], sin_b[m]
-        v_dist[i] = _door_plane(rise, sin_e[2 * ln], tan_e[2 * ln])
-    # lintels: the door-height points seen at their ends, and the positions of those
-    h_dist, h_x, h_y = np.empty((nh, 2)), np.empty((nh, 2)), np.empty((nh, 2))
+        d = _door_plane(rise, sin_e[2 * v[i]], tan_e[2 * v[i]])
+        v_plane[i, 0], v_plane[i, 1] = d * cos_b[2 * n + v[i]], d * sin_b[2 * n + v[i]]
     for j in range(nh):
         for e in range(2):
             q = 2 * h_line[j] + e
-            h_dist[j, e] = _door_plane(rise, sin_e[q], tan_e[q])
-            h_x[j, e], h_y[j, e] = h_dist[j, e] * cos_b[q], h_dist[j, e] * sin_b[q]
-    # err[h, end, v]: how far post v misses end ``end`` of lintel h, in units of the
-    # tolerances (<= 1: the corner closes): across the post's line and beyond its top in
-    # units of corner_distance, short of its top in units of corner_gap
-    err = np.empty((nh, 2, nv))
-    for j in range(nh):
-        for e in range(2):
+            d = _door_plane(rise, sin_e[q], tan_e[q])
+            h_plane[j, e, 0], h_plane[j, e, 1] = d * cos_b[q], d * sin_b[q]
             for i in range(nv):
-                rx = ends[h_line[j], 2 * e] - ends[v[i], 0]
-                ry = ends[h_line[j], 2 * e + 1] - ends[v[i], 1]
-                along = rx * v_down[i, 0] + ry * v_down[i, 1]  # > 0: the post passes the end
-                across = abs(rx * v_down[i, 1] - ry * v_down[i, 0])
-                err[j, e, i] = _max(
-                    _max(across, _max(along, 0.0)) / corner_d, _max(-along, 0.0) / corner_g
-                )
-    # Every admissible combination of the frame with its residual, in (lintel, post 0,
-    # post 1) order; a pattern then takes those whose lines are free and fit its slots.
-    # A top corner is seen along its post's bearing at the elevation of the lintel's end.
-    # Frames (lintel, post at its end 0, post at its end 1) whose corners close and whose
-    # width is plausible; residual: the mean corner error.
-    n3, n2 = 0, 0
-    for j in range(nh):
-        c0, c1 = 0, 0
-        for i in range(nv):
-            c0 += err[j, 0, i] <= 1.0
-            c1 += err[j, 1, i] <= 1.0
-        n3, n2 = n3 + c0 * c1, n2 + c0 + c1
-    f_res = np.empty(n3)
-    f_idx = np.empty((n3, 3), np.int64)
-    n3 = 0
-    for j in range(nh):
-        d0, d1 = h_dist[j, 0], h_dist[j, 1]
-        for a in range(nv):
-            if not err[j, 0, a] <= 1.0:
-                continue
-            for b in range(nv):
-                if err[j, 1, b] <= 1.0 and a != b:
-                    ax, ay, bx, by = d0 * v_cos[a], d0 * v_sin[a], d1 * v_cos[b], d1 * v_sin[b]
-                    if _width_ok(ax, ay, bx, by, lo, hi):
-                        f_res[n3] = 0.5 * (err[j, 0, a] + err[j, 1, b])
-                        f_idx[n3, 0], f_idx[n3, 1], f_idx[n3, 2] = j, a, b
-                        n3 += 1
-    # Corners (lintel, post at one end) that close, the door from the post to the lintel's
-    # other end being plausibly wide; residual: the corner error. In (lintel, post 0,
-    # post 1) order a post at end 1, (j, -1, a), comes before one at end 0, (j, a, -1).
-    c_res = np.empty(n2)
-    c_idx = np.empty((n2, 3), np.int64)
-    n2 = 0
-    for j in range(nh):
-        for e in (1, 0):
-            d = h_dist[j, e]
-            for a in range(nv):
-                ok = err[j, e, a] <= 1.0
-                if ok and _width_ok(
-                    d * v_cos[a], d * v_sin[a], h_x[j, 1 - e], h_y[j, 1 - e], lo, hi
-                ):
-                    c_res[n2] = err[j, e, a]
-                    c_idx[n2, 0], c_idx[n2, 1 + e], c_idx[n2, 2 - e] = j, a, -1
-                    n2 += 1
-    # Pairs of posts without a lintel: post b counter-clockwise of post a, plausibly wide at
-    # the posts' tops; residual: the angular span, so that neighbouring posts pair first.
+                corner[j, e, i, 0] = d * cos_b[2 * n + v[i]]
+                corner[j, e, i, 1] = d * sin_b[2 * n + v[i]]
+    err = _corner_errors(ends, v, h_line, corner_d, corner_g)
     local = np.full(n, -1)
     local[v] = np.arange(nv)
-    p_res = np.empty(nb * nb)
-    p_idx = np.empty((nb * nb, 3), np.int64)
-    n1 = 0
-    for i in range(nb):
-        a = local[band[i]]
-        for k in range(nb):
-            b = local[band[k]]
-            if span[k, i] > 0:
-                ax, ay = v_dist[a] * v_cos[a], v_dist[a] * v_sin[a]
-                bx, by = v_dist[b] * v_cos[b], v_dist[b] * v_sin[b]
-                if _width_ok(ax, ay, bx, by, lo, hi):
-                    p_res[n1] = span[k, i] / np.pi
-                    p_idx[n1, 0], p_idx[n1, 1], p_idx[n1, 2] = -1, a, b
-                    n1 += 1
-    # each list ranked once as sorted() ranks the tuples (residual, lintel, post 0, post 1):
-    # the stable sort keeps ties in (lintel, post 0, post 1) order; a pattern's own
-    # combinations are a sub-list, so they keep that ranking
-    f_order = np.argsort(f_res[:n3], kind="mergesort")
-    c_order = np.argsort(c_res[:n2], kind="mergesort")
-    p_order = np.argsort(p_res[:n1], kind="mergesort")
+    # Each pattern's combinations are those of one of these lists whose lines are free and
+    # fit its slots. Each list is ranked once as sorted() ranks the tuples (residual,
+    # lintel, post 0, post 1): the stable sort keeps ties in (lintel, post 0, post 1)
+    # order, and a sub-list keeps that ranking.
+    f_res, f_idx = _closed_frames(err, corner, lo, hi)
+    c_res, c_idx = _closed_corners(err, corner, h_plane, lo, hi)
+    p_res, p_idx = _post_pairs(local[band], span, v_plane, lo, hi)
+    f_order = np.argsort(f_res, kind="mergesort")
+    c_order = np.argsort(c_res, kind="mergesort")
+    p_order = np.argsort(p_res, kind="mergesort")
     v_double, h_double = double[v], double[h_line]
     used_v, used_h = np.zeros(nv, np.bool_), np.zeros(nh, np.bool_)
-    # (pattern, post 0, post 1, lintel, their doubles, number of lines, the lines sorted) and
-    # (residual, bearings of post 0 and post 1, segments of post 0, post 1 and lintel)
     out = np.zeros((nv, 11), np.int64)  # a door has a post
     out_f = np.zeros((nv, 15))
     n_out = 0
@@ -438,7 +469,7 @@ def _recognise(
             res, idx, order = c_res, c_idx, c_order
         else:
             res, idx, order = p_res, p_idx, p_order
-        # greedily by rank, those whose lines are free and fit the pattern's slots
+        # greedily by rank
         for i in order:
             j, a, b = idx[i, 0], idx[i, 1], idx[i, 2]
             if j >= 0 and (used_h[j] or not _fits(lk, h_double[j])):
