@@ -10,7 +10,6 @@ from doorbench.detect.patterns import (
     PATTERN_TABLE,
     PatternParams,
     PatternSpec,
-    _Candidates,
     recognise_matches,
 )
 from doorbench.errors import DoorbenchError
@@ -172,8 +171,14 @@ def test_width_is_measured_at_the_lintel_when_posts_stop_short() -> None:
     tight = PatternParams(door_width_m=(0.85, 0.95))
     assert [m.detection.pattern for m in recognise_matches(_stage(lines), CAM, tight)] == ["d"]
     # cut at door height from the shortened tops, the same posts would be wider than 0.95 m
-    c = _Candidates(lines, CAM, tight)
-    assert not c.width_ok(c.v_plane[0], c.v_plane[1])
+    tops = [_at_door_height(ln.p0, tight.door_height_m) for ln in lines[:2]]
+    assert np.hypot(*(tops[0] - tops[1])) > 0.95
+
+
+def _at_door_height(px: tuple[float, float], height_m: float) -> np.ndarray:
+    """Floor-plane position of the point at ``height_m`` seen at pixel ``px``."""
+    ray = CAM.pixel_to_ray(np.array(px))
+    return ray[:2] * (height_m - CAM.mount_height_m) / ray[2]
 
 
 def test_a_post_may_stop_short_of_the_corner_by_corner_gap_only() -> None:
@@ -191,3 +196,29 @@ def test_a_post_may_stop_short_of_the_corner_by_corner_gap_only() -> None:
     shifted = Line(_px_tuple(top + side), _px_tuple(bottom + side), "vertical")
     found = recognise_matches(_stage([shifted, post1, lintel]), CAM, loose)
     assert "d" not in [m.detection.pattern for m in found]
+
+
+def test_a_post_of_just_the_minimum_length_counts_as_line_length_says() -> None:
+    """A post whose length is min_post_length to the last bit is a post by ``Line.length``
+    (math.hypot), even where numpy's hypot rounds it just below."""
+    door = Door(bearing_deg=25.0, distance_m=1.8)
+    post0, post1, lintel = door_lines(door, "S", "S", "S")
+    min_len = ALL.min_post_length * CAM.radius
+    top = np.array(post0.p0)
+    u = (np.array(post0.p1) - top) / np.linalg.norm(np.array(post0.p1) - top)
+    x0, y0 = top + min_len * u
+    ulp = np.spacing(max(abs(x0), abs(y0)))
+    # bottoms along the circle of radius min_len about the top, ulp by ulp
+    shorts = (
+        Line(post0.p0, (float(x0 + i * ulp), float(y0 - i * ulp * u[0] / u[1] + j * ulp)),
+             "vertical")
+        for k in range(50_000)
+        for i in (k, -k)
+        for j in range(-2, 3)
+    )  # fmt: skip
+    short = next(
+        ln for ln in shorts
+        if ln.length >= min_len > np.hypot(ln.p1[0] - ln.p0[0], ln.p1[1] - ln.p0[1])
+    )  # fmt: skip
+    (m,) = recognise_matches(_stage([short, post1, lintel]), CAM, ALL)
+    assert m.detection.pattern == "d" and m.lines == (0, 1, 2)
