@@ -143,12 +143,14 @@ def test_bridge_follows_bwmorph_examples() -> None:
 
 def test_neighbourhood_codes_pack_the_3x3_neighbourhood() -> None:
     """Bit k of a pixel's code is its neighbour at (dy, dx) = divmod(k, 3) - 1, built here by
-    shifting the image, independently of the kernel's scatter."""
+    shifting the image, independently of the kernel's scatter; the codes cover the image
+    padded by one pixel (edges may touch the border)."""
     rng = np.random.default_rng(5)
-    img = np.pad((rng.random((40, 50)) < 0.3).astype(np.uint8), 1)
-    truth = np.zeros(img.shape, np.int32)
-    padded = np.pad(img, 1)
+    img = (rng.random((40, 50)) < 0.3).astype(np.uint8)
+    shape = (img.shape[0] + 2, img.shape[1] + 2)
+    truth = np.zeros(shape, np.int32)
+    padded = np.pad(img, 2)
     for k in range(9):
         dy, dx = divmod(k, 3)
-        truth += padded[dy : dy + img.shape[0], dx : dx + img.shape[1]].astype(np.int32) << k
-    assert np.array_equal(codes(img, *pixels(img)), truth)
+        truth += padded[dy : dy + shape[0], dx : dx + shape[1]].astype(np.int32) << k
+    assert np.array_equal(codes(*pixels(img), img.shape), truth)

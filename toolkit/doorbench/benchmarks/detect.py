@@ -26,9 +26,9 @@ from doorbench.data.reader import open_recording
 from doorbench.detect import edges as E
 from doorbench.detect.extractors import hough_segments, lsd_segments, split_segments
 from doorbench.detect.lines import line_stage
-from doorbench.detect.linking import link_pixels
+from doorbench.detect.linking import link_stage
 from doorbench.detect.patterns import recognise_matches
-from doorbench.detect.pipeline import DetectorParams, Stages, detect, run_stages
+from doorbench.detect.pipeline import DetectorParams, detect, run_stages
 
 GROUP = "detect"
 EXTRACTORS = ("split", "lsd", "hough")
@@ -58,12 +58,6 @@ def _detect(camera: OmniCamera, extractor: str, grey: np.ndarray) -> object:
     return detect(grey, camera, DetectorParams(extractor=extractor))  # type: ignore[arg-type]
 
 
-def _link(stages: Stages) -> object:
-    """Edge linking as the pipeline runs it, from the edge stage's last pixel list."""
-    ys, xs = stages.edges.steps[-1]
-    return link_pixels(ys, xs, stages.edges.grey.shape)
-
-
 def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
     usable, _ = E._masks(camera, p.mask_margin)
     return lambda g: E.canny(E.equalise(g, usable), p)
@@ -90,14 +84,12 @@ def _measure(
     stages = [run_stages(g, camera, p) for g in images]
     ep, lp = p.edges, p.lines
 
-    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """A stage's input to the morphology kernels: padded 0/1 image, codes, pixels."""
-        padded = np.pad((img > 0).astype(np.uint8), 1)
-        ys, xs = E.pixels(padded)
-        return (padded, E.codes(padded, ys, xs), ys, xs)
+    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A stage's input to the morphology kernels: codes (padded), pixels (padded)."""
+        return (E.codes(*E.pixels(img), img.shape), *E.pixels(img, pad=1))
 
-    def op(kernel: Callable[..., object], *luts: object) -> Callable[[Any], object]:
-        return lambda s: kernel(s[0].copy(), s[1].copy(), s[2], s[3], *luts)
+    def op(kernel: Callable[..., object], *args: object) -> Callable[[Any], object]:
+        return lambda s: kernel(s[0].copy(), s[1], s[2], *args)
 
     canny_in = [state(s.edges.canny) for s in stages]
     thinned = [state(s.edges.thinned) for s in stages]
@@ -110,16 +102,22 @@ def _measure(
             "Gaussian + Canny",
             _best(lambda g: E.canny(g, ep), [s.edges.equalised for s in stages], repeats),
         ),
-        ("neighbourhood codes", _best(lambda s: E.codes(*s[:1], *s[2:]), canny_in, repeats)),
+        (
+            "neighbourhood codes",
+            _best(lambda s: E._codes(s[1], s[2], s[0].shape, 0), canny_in, repeats),
+        ),
         ("thinning", _best(op(E._thin, E.THIN_LUT_1, E.THIN_LUT_2), canny_in, repeats)),
         ("gap bridging", _best(op(E._bridge, E.BRIDGE_LUT), thinned, repeats)),
         (
             "pruning",
             _best(op(E._prune, E.END_LUT, E.JUNCTION_LUT, ep.prune_length), bridged, repeats),
         ),
-        ("isolated pixels", _best(op(E._clean, E.ISOLATED_LUT), pruned, repeats)),
+        (
+            "isolated pixels (and raster order)",
+            _best(lambda s: E._clean(s[0].copy(), s[1], s[2], s[1].size), pruned, repeats),
+        ),
         ("edge stage (all of §2.1)", _best(lambda g: E.edge_stage(g, camera, ep), images, repeats)),
-        ("edge linking", _best(_link, stages, repeats)),
+        ("edge linking", _best(lambda s: link_stage(s.edges), stages, repeats)),
         (
             "split segmentation",
             _best(lambda s: split_segments(s.contours, lp.split_tolerance), stages, repeats),

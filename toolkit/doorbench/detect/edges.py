@@ -7,9 +7,10 @@ The morphology is hit-or-miss on 3x3 neighbourhoods, as in MATLAB's ``bwmorph`` 
 operation names the paper uses): each pixel's neighbourhood is packed into a 9-bit code and
 looked up in a 512-entry table (the tables are built once below from their definitions).
 The codes of all pixels are set once from the edge pixels (each sets its bit in its 9
-neighbours) and then kept in step as pixels flip; the passes visit only edge pixels (numba),
-and every pass is parallel: decisions are taken on the image before the pass, then applied
-together.
+neighbours) and then kept in step as pixels flip; a code's centre bit is the pixel itself,
+so the codes are the kernels' only image (and edge linking reads them as they are left). The
+passes visit only edge pixels (numba), and every pass is parallel: decisions are taken on the
+image before the pass, then applied together.
 
 * thinning: Lam, Lee & Suen's two sub-iterations (``bwmorph 'thin'``), until no change;
 * gap bridging: ``bwmorph 'bridge'`` (its 119 patterns), repeated until no change as the
@@ -91,6 +92,7 @@ class EdgeStage:
     equalised: np.ndarray
     canny: np.ndarray
     steps: tuple[tuple[np.ndarray, np.ndarray], ...]
+    codes: np.ndarray  # of the last step, padded by one pixel (see codes), for edge linking
 
     def _draw(self, step: int) -> np.ndarray:
         img = np.zeros_like(self.grey)
@@ -185,28 +187,12 @@ BRIDGE_LUT = np.array([_bridges(c) for c in range(512)], np.uint8)
 # Kovesi's findendsjunctions: an end has one transition around it, a junction three or more.
 END_LUT = np.array([bool(c & _CENTRE) and _transitions(c) == 1 for c in range(512)], np.uint8)
 JUNCTION_LUT = np.array([bool(c & _CENTRE) and _transitions(c) >= 3 for c in range(512)], np.uint8)
-ISOLATED_LUT = np.array([c == _CENTRE for c in range(512)], dtype=np.uint8)
+_MARK = 512  # a spare bit of the int16 codes: "listed already in this pass"
 
 
 @njit(cache=True, inline="always")
-def _code(img: np.ndarray, y: int, x: int) -> int:
-    """9-bit neighbourhood code of (y, x) in a zero-padded 0/1 image."""
-    c = 0
-    k = 0
-    for dy in range(-1, 2):
-        for dx in range(-1, 2):
-            if img[y + dy, x + dx]:
-                c |= 1 << k
-            k += 1
-    return c
-
-
-@njit(cache=True, inline="always")
-def _set(img: np.ndarray, code: np.ndarray, y: int, x: int, value: int) -> None:
-    """Set pixel (y, x) and keep the neighbourhood codes of its 8 neighbours in step."""
-    if img[y, x] == value:
-        return
-    img[y, x] = value
+def _flip(code: np.ndarray, y: int, x: int) -> None:
+    """Toggle pixel (y, x) in the codes of its 9-neighbourhood (its own centre bit too)."""
     k = 0
     for dy in range(-1, 2):
         for dx in range(-1, 2):
@@ -214,91 +200,94 @@ def _set(img: np.ndarray, code: np.ndarray, y: int, x: int, value: int) -> None:
             k += 1
 
 
+@njit(cache=True, inline="always")
+def _set(code: np.ndarray, y: int, x: int, value: int) -> None:
+    """Set pixel (y, x) to ``value`` (0/1), keeping the codes of its neighbours in step."""
+    if (code[y, x] & _CENTRE != 0) != (value != 0):
+        _flip(code, y, x)
+
+
 @njit(cache=True)
-def _keep(img: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _keep(code: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The listed pixels that are still foreground."""
     m = 0
     oy = np.empty_like(ys)
     ox = np.empty_like(xs)
     for i in range(ys.size):
-        if img[ys[i], xs[i]]:
+        if code[ys[i], xs[i]] & _CENTRE:
             oy[m] = ys[i]
             ox[m] = xs[i]
             m += 1
-    return oy[:m], ox[:m]
+    return oy[:m].copy(), ox[:m].copy()
 
 
 @njit(cache=True)
 def _thin(
-    img: np.ndarray,
-    code: np.ndarray,
-    ys: np.ndarray,
-    xs: np.ndarray,
-    lut1: np.ndarray,
-    lut2: np.ndarray,
+    code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut1: np.ndarray, lut2: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Lam-Lee-Suen: two parallel sub-iterations, repeated until nothing is deleted.
 
     After the first round only pixels next to a deletion can change their verdict, so later
-    rounds visit those alone (``stamp`` de-duplicates them). Returns the remaining pixels.
+    rounds visit those alone (the mark bit de-duplicates them). Returns the remaining pixels.
     """
-    h, w = img.shape
-    stamp = np.zeros((h, w), dtype=np.int32)
+    n = ys.size
     cand_y, cand_x = ys.copy(), xs.copy()
-    dele_y = np.empty(ys.size, dtype=np.int32)
-    dele_x = np.empty(ys.size, dtype=np.int32)
-    rnd = 0
-    while cand_y.size:
-        rnd += 1
+    nxt_y = np.empty(n, dtype=np.int32)  # candidates are distinct edge pixels: at most n
+    nxt_x = np.empty(n, dtype=np.int32)
+    dele_y = np.empty(n, dtype=np.int32)
+    dele_x = np.empty(n, dtype=np.int32)
+    nc = n
+    while nc:
         m_all = 0
         for sub in range(2):
             lut = lut1 if sub == 0 else lut2
             m0 = m_all
-            for i in range(cand_y.size):
+            for i in range(nc):
                 y, x = cand_y[i], cand_x[i]
-                if img[y, x] and lut[code[y, x]]:
+                c = code[y, x]
+                if c & _CENTRE and lut[c]:
                     dele_y[m_all] = y
                     dele_x[m_all] = x
                     m_all += 1
             for j in range(m0, m_all):
-                _set(img, code, dele_y[j], dele_x[j], 0)
+                _flip(code, dele_y[j], dele_x[j])
         # next candidates: foreground neighbours of this round's deletions
-        nxt_y = np.empty(m_all * 8, dtype=np.int32)
-        nxt_x = np.empty(m_all * 8, dtype=np.int32)
         k = 0
         for j in range(m_all):
             for dy in range(-1, 2):
                 for dx in range(-1, 2):
                     y, x = dele_y[j] + dy, dele_x[j] + dx
-                    if img[y, x] and stamp[y, x] != rnd:
-                        stamp[y, x] = rnd
+                    c = code[y, x]
+                    if c & _CENTRE and not c & _MARK:
+                        code[y, x] = c | _MARK
                         nxt_y[k] = y
                         nxt_x[k] = x
                         k += 1
-        cand_y, cand_x = nxt_y[:k], nxt_x[:k]
-    return _keep(img, ys, xs)
+        for i in range(k):
+            code[nxt_y[i], nxt_x[i]] ^= _MARK
+        cand_y, nxt_y = nxt_y, cand_y
+        cand_x, nxt_x = nxt_x, cand_x
+        nc = k
+    return _keep(code, ys, xs)
 
 
 @njit(cache=True)
 def _bridge(
-    img: np.ndarray, code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
+    code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Set background pixels whose neighbours are unconnected; repeat until no change.
 
     Each pass is parallel; after the first, only the neighbours of the pixels just set can
     change, so a pass visits those alone. Returns the foreground pixels, the new ones last.
     """
-    h, w = img.shape
-    stamp = np.zeros((h, w), dtype=np.int32)
+    h, w = code.shape
     n = ys.size
     out_y = np.empty(h * w, dtype=np.int32)  # room for every pixel: no growing in the loop
     out_x = np.empty(h * w, dtype=np.int32)
     out_y[:n] = ys
     out_x[:n] = xs
     start, stop = 0, n  # the pixels set in the last pass (all of them at first)
-    rnd = 0
     while stop > start:
-        rnd += 1
         m = stop
         for i in range(start, stop):
             yi, xi = out_y[i], out_x[i]
@@ -307,22 +296,22 @@ def _bridge(
                     y, x = yi + dy, xi + dx
                     if y < 1 or y >= h - 1 or x < 1 or x >= w - 1:
                         continue
-                    if img[y, x] or stamp[y, x] == rnd:
+                    c = code[y, x]
+                    if c & (_CENTRE | _MARK) or not lut[c]:
                         continue
-                    stamp[y, x] = rnd
-                    if lut[code[y, x]]:
-                        out_y[m] = y
-                        out_x[m] = x
-                        m += 1
+                    code[y, x] = c | _MARK
+                    out_y[m] = y
+                    out_x[m] = x
+                    m += 1
         for j in range(stop, m):
-            _set(img, code, out_y[j], out_x[j], 1)
+            code[out_y[j], out_x[j]] ^= _MARK
+            _flip(code, out_y[j], out_x[j])
         start, stop = stop, m
-    return out_y[:stop], out_x[:stop]
+    return out_y[:stop].copy(), out_x[:stop].copy()
 
 
 @njit(cache=True)
 def _bridge_ends(
-    img: np.ndarray,
     code: np.ndarray,
     ys: np.ndarray,
     xs: np.ndarray,
@@ -330,7 +319,7 @@ def _bridge_ends(
     gap: int,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Join an end point to the first edge pixel up to ``gap`` px straight ahead of it."""
-    h, w = img.shape
+    h, w = code.shape
     out_y = [ys[i] for i in range(ys.size)]
     out_x = [xs[i] for i in range(xs.size)]
     for i in range(ys.size):
@@ -342,7 +331,7 @@ def _bridge_ends(
         sx = 0
         for dy in range(-1, 2):
             for dx in range(-1, 2):
-                if (dy or dx) and img[y + dy, x + dx]:
+                if (dy or dx) and code[y + dy, x + dx] & _CENTRE:
                     sy -= dy
                     sx -= dx
         ny = 0 if sy == 0 else (1 if sy > 0 else -1)
@@ -353,9 +342,9 @@ def _bridge_ends(
             ty, tx = y + k * ny, x + k * nx
             if not (1 <= ty < h - 1 and 1 <= tx < w - 1):
                 break
-            if img[ty, tx]:
+            if code[ty, tx] & _CENTRE:
                 for j in range(1, k):
-                    _set(img, code, y + j * ny, x + j * nx, 1)
+                    _set(code, y + j * ny, x + j * nx, 1)
                     out_y.append(y + j * ny)
                     out_x.append(x + j * nx)
                 break
@@ -364,20 +353,19 @@ def _bridge_ends(
 
 @njit(cache=True)
 def _prune(
-    img: np.ndarray,
     code: np.ndarray,
     ys: np.ndarray,
     xs: np.ndarray,
     end_lut: np.ndarray,
     junction_lut: np.ndarray,
     max_len: int,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> None:
     """Remove branches of at most ``max_len`` px that run from an end point to a junction."""
     path_y = np.empty(max_len + 2, dtype=np.int32)
     path_x = np.empty(max_len + 2, dtype=np.int32)
     for i in range(ys.size):
         y, x = ys[i], xs[i]
-        if not img[y, x] or not end_lut[code[y, x]]:
+        if not end_lut[code[y, x]]:
             continue
         n = 0
         cy, cx = y, x
@@ -394,7 +382,7 @@ def _prune(
                         if (dy == 0 and dx == 0) or ((dy != 0 and dx != 0) == (pass4 == 0)):
                             continue
                         qy, qx = cy + dy, cx + dx
-                        if by < 0 and img[qy, qx]:
+                        if by < 0 and code[qy, qx] & _CENTRE:
                             seen = False
                             for j in range(n):
                                 if path_y[j] == qy and path_x[j] == qx:
@@ -409,39 +397,84 @@ def _prune(
             cy, cx = by, bx
         if spur and n <= max_len:
             for j in range(n):
-                _set(img, code, path_y[j], path_x[j], 0)
-    return _keep(img, ys, xs)
+                _set(code, path_y[j], path_x[j], 0)
 
 
 @njit(cache=True)
 def _clean(
-    img: np.ndarray, code: np.ndarray, ys: np.ndarray, xs: np.ndarray, lut: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    for i in range(ys.size):
-        if img[ys[i], xs[i]] and lut[code[ys[i], xs[i]]]:
-            _set(img, code, ys[i], xs[i], 0)
-    return _keep(img, ys, xs)
+    code: np.ndarray, ys: np.ndarray, xs: np.ndarray, ordered: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Isolated pixel removal (``bwmorph 'clean'``) on the listed pixels, of which the first
+    ``ordered`` are in raster order. Returns the pixels still set before it (in list order)
+    and after it (in raster order, as edge linking reads them). Removing an isolated pixel
+    changes the code of no other edge pixel, so one pass decides them all."""
+    n = ys.size
+    kept_y = np.empty(n, dtype=np.int32)
+    kept_x = np.empty(n, dtype=np.int32)
+    left_y = np.empty(n, dtype=np.int32)
+    left_x = np.empty(n, dtype=np.int32)
+    m = 0
+    k = 0
+    split = 0  # left[:split] are in raster order
+    for i in range(n):
+        y, x = ys[i], xs[i]
+        c = code[y, x]
+        if not c & _CENTRE:
+            continue
+        kept_y[m] = y
+        kept_x[m] = x
+        m += 1
+        if c == _CENTRE:
+            _flip(code, y, x)
+            continue
+        left_y[k] = y
+        left_x[k] = x
+        k += 1
+        if i < ordered:
+            split = k
+    # the others (added by bridging) are sorted, then merged in
+    w = code.shape[1]
+    tail = np.empty(k - split, dtype=np.int64)
+    for j in range(split, k):
+        tail[j - split] = left_y[j] * w + left_x[j]
+    tail.sort()
+    out_y = np.empty(k, dtype=np.int32)
+    out_x = np.empty(k, dtype=np.int32)
+    a = 0
+    b = 0
+    for j in range(k):
+        if b == tail.size or (a < split and left_y[a] * w + left_x[a] < tail[b]):
+            out_y[j] = left_y[a]
+            out_x[j] = left_x[a]
+            a += 1
+        else:
+            out_y[j] = tail[b] // w
+            out_x[j] = tail[b] - out_y[j] * w
+            b += 1
+    return kept_y[:m].copy(), kept_x[:m].copy(), out_y, out_x
 
 
 @njit(cache=True)
-def codes(img: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
-    """The 9-bit neighbourhood code of every pixel (int16) of a 0/1 image with a background
-    border, from its foreground pixels ``ys, xs``: each sets its bit in its 9 neighbours."""
-    code = np.zeros(img.shape, dtype=np.int16)
+def _codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, int], pad: int) -> np.ndarray:
+    code = np.zeros(shape, dtype=np.int16)
     for i in range(ys.size):
-        k = 0
-        for dy in range(-1, 2):
-            for dx in range(-1, 2):
-                code[ys[i] - dy, xs[i] - dx] |= 1 << k  # (y, x) at offset (dy, dx) from there
-                k += 1
+        _flip(code, ys[i] + pad, xs[i] + pad)
     return code
 
 
+def codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """The 9-bit neighbourhood codes (int16) of an image of ``shape`` with the foreground
+    pixels ``ys, xs``, padded by one background pixel all round: each pixel sets its bit in
+    its 9 neighbours. The centre bit is the image itself."""
+    return _codes(ys, xs, (shape[0] + 2, shape[1] + 2), 1)
+
+
 @njit(cache=True)
-def _pixels(flat: np.ndarray, n: int, w: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows and columns of the ``n`` nonzero bytes of a flattened image ``w`` wide. Eight
-    bytes are tested at once (edges are sparse) and inside a nonzero word the pixel is
-    written whatever its value, the count advancing only on edges (no branch to mispredict)."""
+def _pixels(flat: np.ndarray, n: int, w: int, pad: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns (plus ``pad``) of the ``n`` nonzero bytes of a flattened image ``w``
+    wide. Eight bytes are tested at once (edges are sparse) and inside a nonzero word the
+    pixel is written whatever its value, the count advancing only on edges (no branch to
+    mispredict)."""
     ys = np.empty(n + 8, dtype=np.int32)
     xs = np.empty(n + 8, dtype=np.int32)
     words = flat.size // 8
@@ -451,19 +484,22 @@ def _pixels(flat: np.ndarray, n: int, w: int) -> tuple[np.ndarray, np.ndarray]:
         if packed[j]:
             for i in range(j * 8, j * 8 + 8):
                 ys[k] = i // w
-                xs[k] = i - ys[k] * w
+                xs[k] = i - ys[k] * w + pad
+                ys[k] += pad
                 k += flat[i] != 0
     for i in range(words * 8, flat.size):
         ys[k] = i // w
-        xs[k] = i - ys[k] * w
+        xs[k] = i - ys[k] * w + pad
+        ys[k] += pad
         k += flat[i] != 0
     return ys[:n], xs[:n]
 
 
-def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(rows, columns) int32 of the nonzero pixels of a uint8 image, in raster order."""
+def pixels(binary: np.ndarray, pad: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) int32 of the nonzero pixels of a uint8 image, in raster order, plus
+    ``pad`` (the coordinates in the image padded by that much)."""
     img = np.ascontiguousarray(binary, dtype=np.uint8)
-    return _pixels(img.ravel(), cv2.countNonZero(img), img.shape[1])
+    return _pixels(img.ravel(), cv2.countNonZero(img), img.shape[1], pad)
 
 
 @lru_cache(maxsize=8)
@@ -522,34 +558,33 @@ def to_grey(image: np.ndarray) -> np.ndarray:
 
 def morphology_steps(
     edges: np.ndarray, params: EdgeParams
-) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+) -> tuple[tuple[tuple[np.ndarray, np.ndarray], ...], np.ndarray]:
     """Thinning, bridging, pruning, isolated-pixel removal on a binary image (nonzero = edge).
 
-    Returns the (rows, columns) of the edge pixels after each step; the last in raster order.
+    Returns the (rows, columns) of the edge pixels after each step, the last in raster
+    order, and the final image's neighbourhood codes (padded by one pixel, see :func:`codes`).
     """
-    img = np.pad((edges > 0).astype(np.uint8), 1)
-    ys, xs = pixels(img)
-    code = codes(img, ys, xs)  # kept in step with img by every kernel
+    ys, xs = pixels(edges, pad=1)
+    code = _codes(ys, xs, (edges.shape[0] + 2, edges.shape[1] + 2), 0)  # the kernels' image
     steps = []
-    ys, xs = _thin(img, code, ys, xs, THIN_LUT_1, THIN_LUT_2)
+    ys, xs = _thin(code, ys, xs, THIN_LUT_1, THIN_LUT_2)
     steps.append((ys, xs))
-    ys, xs = _bridge(img, code, ys, xs, BRIDGE_LUT)
+    ordered = ys.size  # thinning keeps the raster order; bridging appends
+    ys, xs = _bridge(code, ys, xs, BRIDGE_LUT)
     if params.bridge_gap > 1:
-        ys, xs = _bridge_ends(img, code, ys, xs, END_LUT, params.bridge_gap)
+        ys, xs = _bridge_ends(code, ys, xs, END_LUT, params.bridge_gap)
     steps.append((ys, xs))
     if params.prune_length:
-        ys, xs = _prune(img, code, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
-    steps.append((ys, xs))
-    ys, xs = _clean(img, code, ys, xs, ISOLATED_LUT)
-    order = np.argsort(ys.astype(np.int64) * img.shape[1] + xs, kind="stable")
-    steps.append((ys[order], xs[order]))
-    return tuple((y - 1, x - 1) for y, x in steps)  # without the padding
+        _prune(code, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
+    kept_y, kept_x, ys, xs = _clean(code, ys, xs, ordered)
+    steps += [(kept_y, kept_x), (ys, xs)]
+    return tuple((y - 1, x - 1) for y, x in steps), code  # without the padding
 
 
 def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
     """The four images (0/1 uint8) of :func:`morphology_steps`."""
     out = []
-    for step in morphology_steps(edges, params):
+    for step in morphology_steps(edges, params)[0]:
         img = np.zeros(edges.shape, np.uint8)
         img[step] = 1
         out.append(img)
@@ -571,4 +606,5 @@ def edge_stage(image: np.ndarray, camera: OmniCamera, params: EdgeParams) -> Edg
         equalised = equalise(grey, usable if params.equalize == "mask" else None)
     edges = canny(equalised, params)
     np.bitwise_and(edges, inner, out=edges)
-    return EdgeStage(grey, equalised, edges, morphology_steps(edges, params))
+    steps, code = morphology_steps(edges, params)
+    return EdgeStage(grey, equalised, edges, steps, code)

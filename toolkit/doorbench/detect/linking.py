@@ -1,7 +1,9 @@
 """Edge linking by contour following, after Kovesi's ``edgelink`` (Posada §2.1, Fig. 2c).
 
 End points (one transition around the pixel) and junctions (three or more) are found from
-the 8-neighbourhood with the tables of :mod:`doorbench.detect.edges`. Chains are then traced
+the 8-neighbourhood codes with the tables of :mod:`doorbench.detect.edges` (the edge stage
+hands over the codes it kept). A second code per pixel, of its neighbours no chain has
+yet, gives the next step of a trace in one table look-up. Chains are then traced
 (i) from every end point, (ii) from every unvisited neighbour of every junction, (iii) from
 any pixel left over (closed loops). A trace steps to an unvisited neighbour (4-neighbours
 first) and stops at an end point or next to a junction. Unlike
@@ -17,107 +19,116 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from doorbench.detect.edges import END_LUT, JUNCTION_LUT, _code, pixels
+from doorbench.detect.edges import END_LUT, JUNCTION_LUT, EdgeStage, _bit, _flip, codes, pixels
 
-# neighbour offsets: the four 4-neighbours first, then the diagonals
+# neighbour offsets: the four 4-neighbours first, then the diagonals; their code bits
 _DY = np.array([0, -1, 0, 1, -1, -1, 1, 1], dtype=np.int32)
 _DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int32)
+_BIT = np.array([_bit(dy, dx) for dy, dx in zip(_DY, _DX, strict=True)], dtype=np.int16)
+# the first neighbour (index into _DY, _DX) whose bit a code has, or -1
+FIRST_LUT = np.array(
+    [next((k for k in range(8) if c & _BIT[k]), -1) for c in range(512)], dtype=np.int8
+)
+
+
+@njit(cache=True, inline="always")
+def _take(free, y, x, pts, m):  # type: ignore[no-untyped-def]
+    """Pixel (y, x) joins the chain being traced: it is no longer free in any neighbour's
+    code, and it is the chain's next point (u, v) without the padding."""
+    _flip(free, y, x)
+    pts[m, 0] = x - 1.0
+    pts[m, 1] = y - 1.0
+    return m + 1
 
 
 @njit(cache=True)
-def _trace(img, kind, near, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type: ignore[no-untyped-def]
+def _trace(code, free, near, end_lut, first_lut, y0, x0, oy, ox, pts, m):  # type: ignore[no-untyped-def]
     """Follow a chain from (y0, x0) (next to junction (oy, ox) or -1); append its pixels to
-    out_* from index m; return the new m. ``near`` marks the pixels next to a junction."""
-    owner[y0, x0] = chain_id
-    out_y[m] = y0
-    out_x[m] = x0
-    m += 1
+    pts from index m; return the new m. ``free`` codes the edge pixels no chain has yet,
+    ``near`` the junctions around each pixel (both in the layout of the codes)."""
+    m = _take(free, y0, x0, pts, m)
     n = 1
     y, x = y0, x0
     while True:
         # a neighbouring junction ends the chain (it joins the chain if nobody has it yet);
         # the junction the chain started from counts only once the chain has left it
-        for k in range(8 if near[y, x] else 0):
-            qy, qx = y + _DY[k], x + _DX[k]
-            if kind[qy, qx] == 2 and not (qy == y0 and qx == x0):
-                if qy == oy and qx == ox and n < 3:
-                    continue
-                if owner[qy, qx] < 0:
-                    owner[qy, qx] = chain_id
-                    out_y[m] = qy
-                    out_x[m] = qx
-                    m += 1
-                return m
-        ny, nx = -1, -1
-        for k in range(8):  # 4-neighbours first
-            qy, qx = y + _DY[k], x + _DX[k]
-            if img[qy, qx] and owner[qy, qx] < 0:
-                ny, nx = qy, qx
-                break
-        if ny < 0:
+        if near[y, x]:
+            for k in range(8):
+                if near[y, x] & _BIT[k]:
+                    qy, qx = y + _DY[k], x + _DX[k]
+                    if qy == y0 and qx == x0:
+                        continue
+                    if qy == oy and qx == ox and n < 3:
+                        continue
+                    if free[y, x] & _BIT[k]:
+                        m = _take(free, qy, qx, pts, m)
+                    return m
+        k = first_lut[free[y, x]]  # 4-neighbours first
+        if k < 0:
             return m
-        owner[ny, nx] = chain_id
-        out_y[m] = ny
-        out_x[m] = nx
-        m += 1
+        y, x = y + _DY[k], x + _DX[k]
+        m = _take(free, y, x, pts, m)
         n += 1
-        if kind[ny, nx] == 1:
+        if end_lut[code[y, x]]:
             return m
-        y, x = ny, nx
 
 
 @njit(cache=True)
-def _link(img, ys, xs, end_lut, junction_lut):  # type: ignore[no-untyped-def]
-    h, w = img.shape
+def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-untyped-def]
+    """Chains of the edge pixels ``ys, xs`` (raster order) of the padded image ``code``.
+
+    ``free`` and ``near`` are read only at edge pixels, which are all set first: no array
+    the size of the image is cleared."""
     n = ys.size
-    kind = np.zeros((h, w), dtype=np.uint8)  # 1 end, 2 junction
+    free = np.empty(code.shape, dtype=np.int16)
+    near = np.empty(code.shape, dtype=np.int16)
+    ends = np.empty(n, dtype=np.int32)
+    junctions = np.empty(n, dtype=np.int32)
+    n_ends = 0
+    n_junctions = 0
     for i in range(n):
-        c = _code(img, ys[i], xs[i])
+        y, x = ys[i] + 1, xs[i] + 1
+        c = code[y, x]
+        free[y, x] = c
+        near[y, x] = 0
         if junction_lut[c]:
-            kind[ys[i], xs[i]] = 2
+            junctions[n_junctions] = i
+            n_junctions += 1
         elif end_lut[c]:
-            kind[ys[i], xs[i]] = 1
-    near = np.zeros((h, w), dtype=np.uint8)
-    for i in range(n):
-        if kind[ys[i], xs[i]] == 2:
-            near[ys[i] - 1 : ys[i] + 2, xs[i] - 1 : xs[i] + 2] = 1
-    owner = np.full((h, w), -1, dtype=np.int32)
-    out_y = np.empty(n, dtype=np.int32)
-    out_x = np.empty(n, dtype=np.int32)
+            ends[n_ends] = i
+            n_ends += 1
+    for j in range(n_junctions):
+        _flip(near, ys[junctions[j]] + 1, xs[junctions[j]] + 1)
+    pts = np.empty((n, 2), dtype=np.float64)
     starts = np.empty(n + 1, dtype=np.int64)
     m = 0
     chains = 0
-    for phase in range(3):
-        for i in range(n):
-            y, x = ys[i], xs[i]
-            if phase == 0:
-                if kind[y, x] == 1 and owner[y, x] < 0:
-                    starts[chains] = m
-                    m = _trace(img, kind, near, owner, chains, y, x, -1, -1, out_y, out_x, m)
-                    chains += 1
-            elif phase == 1:
-                if kind[y, x] == 2:
-                    if owner[y, x] < 0:  # a junction nobody reached: a chain of its own
-                        owner[y, x] = chains
-                        starts[chains] = m
-                        out_y[m] = y
-                        out_x[m] = x
-                        m += 1
-                        chains += 1
-                    for k in range(8):
-                        qy, qx = y + _DY[k], x + _DX[k]
-                        if img[qy, qx] and owner[qy, qx] < 0:
-                            starts[chains] = m
-                            m = _trace(
-                                img, kind, near, owner, chains, qy, qx, y, x, out_y, out_x, m
-                            )
-                            chains += 1
-            elif owner[y, x] < 0:
+    for j in range(n_ends):  # chains from the end points
+        y, x = ys[ends[j]] + 1, xs[ends[j]] + 1
+        if free[y, x] & 16:
+            starts[chains] = m
+            m = _trace(code, free, near, end_lut, first_lut, y, x, -1, -1, pts, m)
+            chains += 1
+    for j in range(n_junctions):  # from the junctions' free neighbours
+        y, x = ys[junctions[j]] + 1, xs[junctions[j]] + 1
+        if free[y, x] & 16:  # a junction nobody reached: a chain of its own
+            starts[chains] = m
+            m = _take(free, y, x, pts, m)
+            chains += 1
+        for k in range(8):
+            if free[y, x] & _BIT[k]:
                 starts[chains] = m
-                m = _trace(img, kind, near, owner, chains, y, x, -1, -1, out_y, out_x, m)
+                qy, qx = y + _DY[k], x + _DX[k]
+                m = _trace(code, free, near, end_lut, first_lut, qy, qx, y, x, pts, m)
                 chains += 1
+    for i in range(n):  # whatever is left: closed loops
+        y, x = ys[i] + 1, xs[i] + 1
+        if free[y, x] & 16:
+            starts[chains] = m
+            m = _trace(code, free, near, end_lut, first_lut, y, x, -1, -1, pts, m)
+            chains += 1
     starts[chains] = m
-    return out_y, out_x, starts[: chains + 1]
+    return pts, starts[: chains + 1].copy()
 
 
 @dataclass(frozen=True)
@@ -153,12 +164,14 @@ def link_contours(binary: np.ndarray) -> Contours:
 def link_pixels(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> Contours:
     """Link edge pixels given as rows and columns in raster order (as
     :func:`doorbench.detect.edges.pixels` lists them) in an image of ``shape``."""
-    img = np.zeros((shape[0] + 2, shape[1] + 2), np.uint8)
-    ys, xs = ys.astype(np.int32) + 1, xs.astype(np.int32) + 1
-    img[ys, xs] = 1
-    out_y, out_x, starts = _link(img, ys, xs, END_LUT, JUNCTION_LUT)
-    pts = np.stack([out_x, out_y], axis=1).astype(np.float64) - 1.0
-    return Contours(pts, starts)
+    ys, xs = ys.astype(np.int32), xs.astype(np.int32)
+    return Contours(*_link(codes(ys, xs, shape), ys, xs, END_LUT, JUNCTION_LUT, FIRST_LUT))
+
+
+def link_stage(edges: EdgeStage) -> Contours:
+    """Link the edge stage's last step, with the neighbourhood codes it keeps."""
+    ys, xs = edges.steps[-1]
+    return Contours(*_link(edges.codes, ys, xs, END_LUT, JUNCTION_LUT, FIRST_LUT))
 
 
 def link_edges(binary: np.ndarray) -> list[np.ndarray]:

@@ -26,7 +26,7 @@ from doorbench.detect.extractors import (
     segments_as_contours,
 )
 from doorbench.detect.lines import LineParams, LineStage, line_stage
-from doorbench.detect.linking import Contours, link_pixels
+from doorbench.detect.linking import Contours, link_stage
 from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
 from doorbench.errors import DoorbenchError
 from doorbench.records import Detection
@@ -78,7 +78,7 @@ def upstream(
     if edges is None:
         edges = edge_stage(image, camera, params.edges)
     if params.extractor == "split":
-        return edges, link_pixels(*edges.steps[-1], edges.grey.shape)
+        return edges, link_stage(edges)
     if params.extractor == "lsd":
         seg = lsd_segments(edges.equalised, params.baselines)
     else:
