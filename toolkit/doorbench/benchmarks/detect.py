@@ -84,9 +84,10 @@ def _measure(
     stages = [run_stages(g, camera, p) for g in images]
     ep, lp = p.edges, p.lines
 
-    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """A stage's input to the morphology kernels: codes (padded), pixels (padded)."""
-        return (E.codes(*E.pixels(img), img.shape), *E.pixels(img, pad=1))
+    def state(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, int]]:
+        """A stage's input to the morphology kernels: its codes, pixels, image size."""
+        ys, xs = E.pixels(img)
+        return (E.codes(ys, xs, img.shape), ys, xs, img.shape)
 
     def op(kernel: Callable[..., object], *args: object) -> Callable[[Any], object]:
         return lambda s: kernel(s[0].copy(), s[1], s[2], *args)
@@ -104,7 +105,7 @@ def _measure(
         ),
         (
             "neighbourhood codes",
-            _best(lambda s: E._codes(s[1], s[2], s[0].shape, 0), canny_in, repeats),
+            _best(lambda s: E.codes(*s[1:]), canny_in, repeats),
         ),
         ("thinning", _best(op(E._thin, E.THIN_LUT_1, E.THIN_LUT_2), canny_in, repeats)),
         ("gap bridging", _best(op(E._bridge, E.BRIDGE_LUT), thinned, repeats)),

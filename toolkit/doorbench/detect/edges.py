@@ -214,7 +214,7 @@ def _keep(code: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray,
     oy = np.empty_like(ys)
     ox = np.empty_like(xs)
     for i in range(ys.size):
-        if code[ys[i], xs[i]] & _CENTRE:
+        if code[ys[i] + 1, xs[i] + 1] & _CENTRE:
             oy[m] = ys[i]
             ox[m] = xs[i]
             m += 1
@@ -231,38 +231,39 @@ def _thin(
     rounds visit those alone (the mark bit de-duplicates them). Returns the remaining pixels.
     """
     n = ys.size
-    cand_y, cand_x = ys.copy(), xs.copy()
-    nxt_y = np.empty(n, dtype=np.int32)  # candidates are distinct edge pixels: at most n
-    nxt_x = np.empty(n, dtype=np.int32)
-    dele_y = np.empty(n, dtype=np.int32)
-    dele_x = np.empty(n, dtype=np.int32)
+    cand_y = np.empty(n + 9, dtype=np.int32)  # in the padded image, as the codes
+    cand_x = np.empty(n + 9, dtype=np.int32)
+    cand_y[:n] = ys + 1
+    cand_x[:n] = xs + 1
+    nxt_y = np.empty(n + 9, dtype=np.int32)  # candidates are distinct edge pixels: n
+    nxt_x = np.empty(n + 9, dtype=np.int32)
+    dele_y = np.empty(n + 1, dtype=np.int32)
+    dele_x = np.empty(n + 1, dtype=np.int32)
     nc = n
     while nc:
         m_all = 0
         for sub in range(2):
             lut = lut1 if sub == 0 else lut2
             m0 = m_all
-            for i in range(nc):
+            for i in range(nc):  # (written whatever the verdict, counted if deleted)
                 y, x = cand_y[i], cand_x[i]
-                c = code[y, x]
-                if c & _CENTRE and lut[c]:
-                    dele_y[m_all] = y
-                    dele_x[m_all] = x
-                    m_all += 1
+                dele_y[m_all] = y
+                dele_x[m_all] = x
+                m_all += lut[code[y, x]]  # (the tables are 0 on background pixels)
             for j in range(m0, m_all):
                 _flip(code, dele_y[j], dele_x[j])
-        # next candidates: foreground neighbours of this round's deletions
+        # next candidates: foreground neighbours of this round's deletions, not listed yet
         k = 0
         for j in range(m_all):
             for dy in range(-1, 2):
                 for dx in range(-1, 2):
                     y, x = dele_y[j] + dy, dele_x[j] + dx
                     c = code[y, x]
-                    if c & _CENTRE and not c & _MARK:
-                        code[y, x] = c | _MARK
-                        nxt_y[k] = y
-                        nxt_x[k] = x
-                        k += 1
+                    new = (c >> 4) & ~(c >> 9) & 1  # centre bit set, _MARK (bit 9) not
+                    code[y, x] = c | (new << 9)
+                    nxt_y[k] = y
+                    nxt_x[k] = x
+                    k += new
         for i in range(k):
             code[nxt_y[i], nxt_x[i]] ^= _MARK
         cand_y, nxt_y = nxt_y, cand_y
@@ -282,30 +283,32 @@ def _bridge(
     """
     h, w = code.shape
     n = ys.size
-    out_y = np.empty(h * w, dtype=np.int32)  # room for every pixel: no growing in the loop
-    out_x = np.empty(h * w, dtype=np.int32)
+    out_y = np.empty(h * w + 9, dtype=np.int32)  # room for every pixel: no growing
+    out_x = np.empty(h * w + 9, dtype=np.int32)
     out_y[:n] = ys
     out_x[:n] = xs
     start, stop = 0, n  # the pixels set in the last pass (all of them at first)
     while stop > start:
         m = stop
         for i in range(start, stop):
-            yi, xi = out_y[i], out_x[i]
+            yi, xi = out_y[i] + 1, out_x[i] + 1
+            inside = 2 <= yi < h - 2 and 2 <= xi < w - 2  # no neighbour on the padding
             for dy in range(-1, 2):
                 for dx in range(-1, 2):
                     y, x = yi + dy, xi + dx
-                    if y < 1 or y >= h - 1 or x < 1 or x >= w - 1:
+                    if not inside and (y < 1 or y >= h - 1 or x < 1 or x >= w - 1):
                         continue
+                    # listed (and marked) if the table says so and not listed yet; written
+                    # whatever the verdict, the count advancing only on a new pixel
                     c = code[y, x]
-                    if c & (_CENTRE | _MARK) or not lut[c]:
-                        continue
-                    code[y, x] = c | _MARK
-                    out_y[m] = y
-                    out_x[m] = x
-                    m += 1
+                    new = lut[c & 511] & ~(c >> 9) & 1  # (the table is 0 on edge pixels)
+                    code[y, x] = c | (new << 9)
+                    out_y[m] = y - 1
+                    out_x[m] = x - 1
+                    m += new
         for j in range(stop, m):
-            code[out_y[j], out_x[j]] ^= _MARK
-            _flip(code, out_y[j], out_x[j])
+            code[out_y[j] + 1, out_x[j] + 1] ^= _MARK
+            _flip(code, out_y[j] + 1, out_x[j] + 1)
         start, stop = stop, m
     return out_y[:stop].copy(), out_x[:stop].copy()
 
@@ -323,7 +326,7 @@ def _bridge_ends(
     out_y = [ys[i] for i in range(ys.size)]
     out_x = [xs[i] for i in range(xs.size)]
     for i in range(ys.size):
-        y, x = ys[i], xs[i]
+        y, x = ys[i] + 1, xs[i] + 1
         if not end_lut[code[y, x]]:
             continue
         # direction: away from the mean of the neighbours
@@ -345,8 +348,8 @@ def _bridge_ends(
             if code[ty, tx] & _CENTRE:
                 for j in range(1, k):
                     _set(code, y + j * ny, x + j * nx, 1)
-                    out_y.append(y + j * ny)
-                    out_x.append(x + j * nx)
+                    out_y.append(y + j * ny - 1)
+                    out_x.append(x + j * nx - 1)
                 break
     return np.array(out_y, dtype=np.int32), np.array(out_x, dtype=np.int32)
 
@@ -364,7 +367,7 @@ def _prune(
     path_y = np.empty(max_len + 2, dtype=np.int32)
     path_x = np.empty(max_len + 2, dtype=np.int32)
     for i in range(ys.size):
-        y, x = ys[i], xs[i]
+        y, x = ys[i] + 1, xs[i] + 1
         if not end_lut[code[y, x]]:
             continue
         n = 0
@@ -418,14 +421,14 @@ def _clean(
     split = 0  # left[:split] are in raster order
     for i in range(n):
         y, x = ys[i], xs[i]
-        c = code[y, x]
+        c = code[y + 1, x + 1]
         if not c & _CENTRE:
             continue
         kept_y[m] = y
         kept_x[m] = x
         m += 1
         if c == _CENTRE:
-            _flip(code, y, x)
+            _flip(code, y + 1, x + 1)
             continue
         left_y[k] = y
         left_x[k] = x
@@ -455,51 +458,54 @@ def _clean(
 
 
 @njit(cache=True)
-def _codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, int], pad: int) -> np.ndarray:
-    code = np.zeros(shape, dtype=np.int16)
+def codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """The 9-bit neighbourhood codes (int16) of an image of ``shape`` with the foreground
+    pixels ``ys, xs``, padded by one background pixel all round (pixel (y, x) is at
+    (y + 1, x + 1)): each pixel sets its bit in its 9 neighbours."""
+    code = np.zeros((shape[0] + 2, shape[1] + 2), dtype=np.int16)
     for i in range(ys.size):
-        _flip(code, ys[i] + pad, xs[i] + pad)
+        _flip(code, ys[i] + 1, xs[i] + 1)
     return code
 
 
-def codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """The 9-bit neighbourhood codes (int16) of an image of ``shape`` with the foreground
-    pixels ``ys, xs``, padded by one background pixel all round: each pixel sets its bit in
-    its 9 neighbours. The centre bit is the image itself."""
-    return _codes(ys, xs, (shape[0] + 2, shape[1] + 2), 1)
-
-
 @njit(cache=True)
-def _pixels(flat: np.ndarray, n: int, w: int, pad: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows and columns (plus ``pad``) of the ``n`` nonzero bytes of a flattened image ``w``
-    wide. Eight bytes are tested at once (edges are sparse) and inside a nonzero word the
-    pixel is written whatever its value, the count advancing only on edges (no branch to
-    mispredict)."""
+def _pixels(flat: np.ndarray, n: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of the ``n`` nonzero bytes of a flattened image ``w`` wide. Eight
+    bytes are tested at once (edges are sparse) and inside a nonzero word the pixel is
+    written whatever its value, the count advancing only on edges (no branch to mispredict);
+    the row and column of each word's first byte are carried along (no division)."""
     ys = np.empty(n + 8, dtype=np.int32)
     xs = np.empty(n + 8, dtype=np.int32)
     words = flat.size // 8
     packed = flat[: words * 8].view(np.uint64)
     k = 0
+    y0, x0 = 0, 0  # of byte 8 j
     for j in range(words):
         if packed[j]:
-            for i in range(j * 8, j * 8 + 8):
-                ys[k] = i // w
-                xs[k] = i - ys[k] * w + pad
-                ys[k] += pad
-                k += flat[i] != 0
+            y, x = y0, x0
+            for t in range(8):
+                if x >= w:  # (at most once a word in images 8 or more wide)
+                    x -= w
+                    y += 1
+                ys[k] = y
+                xs[k] = x
+                k += flat[j * 8 + t] != 0
+                x += 1
+        x0 += 8
+        while x0 >= w:
+            x0 -= w
+            y0 += 1
     for i in range(words * 8, flat.size):
         ys[k] = i // w
-        xs[k] = i - ys[k] * w + pad
-        ys[k] += pad
+        xs[k] = i - ys[k] * w
         k += flat[i] != 0
     return ys[:n], xs[:n]
 
 
-def pixels(binary: np.ndarray, pad: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """(rows, columns) int32 of the nonzero pixels of a uint8 image, in raster order, plus
-    ``pad`` (the coordinates in the image padded by that much)."""
+def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) int32 of the nonzero pixels of a uint8 image, in raster order."""
     img = np.ascontiguousarray(binary, dtype=np.uint8)
-    return _pixels(img.ravel(), cv2.countNonZero(img), img.shape[1], pad)
+    return _pixels(img.ravel(), cv2.countNonZero(img), img.shape[1])
 
 
 @lru_cache(maxsize=8)
@@ -564,8 +570,8 @@ def morphology_steps(
     Returns the (rows, columns) of the edge pixels after each step, the last in raster
     order, and the final image's neighbourhood codes (padded by one pixel, see :func:`codes`).
     """
-    ys, xs = pixels(edges, pad=1)
-    code = _codes(ys, xs, (edges.shape[0] + 2, edges.shape[1] + 2), 0)  # the kernels' image
+    ys, xs = pixels(edges)
+    code = codes(ys, xs, edges.shape)  # the kernels' image
     steps = []
     ys, xs = _thin(code, ys, xs, THIN_LUT_1, THIN_LUT_2)
     steps.append((ys, xs))
@@ -578,7 +584,7 @@ def morphology_steps(
         _prune(code, ys, xs, END_LUT, JUNCTION_LUT, params.prune_length)
     kept_y, kept_x, ys, xs = _clean(code, ys, xs, ordered)
     steps += [(kept_y, kept_x), (ys, xs)]
-    return tuple((y - 1, x - 1) for y, x in steps), code  # without the padding
+    return tuple(steps), code
 
 
 def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
