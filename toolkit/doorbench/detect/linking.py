@@ -19,7 +19,16 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from doorbench.detect.edges import END_LUT, JUNCTION_LUT, EdgeStage, _bit, _flip, codes, pixels
+from doorbench.detect.edges import (
+    _CENTRE,
+    END_LUT,
+    JUNCTION_LUT,
+    EdgeStage,
+    _bit,
+    _flip,
+    codes,
+    pixels,
+)
 
 # neighbour offsets: the four 4-neighbours first, then the diagonals; their code bits
 _DY = np.array([0, -1, 0, 1, -1, -1, 1, 1], dtype=np.int32)
@@ -31,54 +40,13 @@ FIRST_LUT = np.array(
 )
 
 
-@njit(cache=True, inline="always")
-def _take(free, y, x, pts, m):  # type: ignore[no-untyped-def]
-    """Pixel (y, x) joins the chain being traced: it is no longer free in any neighbour's
-    code, and it is the chain's next point (u, v) without the padding."""
-    _flip(free, y, x)
-    pts[m, 0] = x - 1.0
-    pts[m, 1] = y - 1.0
-    return m + 1
-
-
-@njit(cache=True)
-def _trace(code, free, near, end_lut, first_lut, y0, x0, oy, ox, pts, m):  # type: ignore[no-untyped-def]
-    """Follow a chain from (y0, x0) (next to junction (oy, ox) or -1); append its pixels to
-    pts from index m; return the new m. ``free`` codes the edge pixels no chain has yet,
-    ``near`` the junctions around each pixel (both in the layout of the codes)."""
-    m = _take(free, y0, x0, pts, m)
-    n = 1
-    y, x = y0, x0
-    while True:
-        # a neighbouring junction ends the chain (it joins the chain if nobody has it yet);
-        # the junction the chain started from counts only once the chain has left it
-        if near[y, x]:
-            for k in range(8):
-                if near[y, x] & _BIT[k]:
-                    qy, qx = y + _DY[k], x + _DX[k]
-                    if qy == y0 and qx == x0:
-                        continue
-                    if qy == oy and qx == ox and n < 3:
-                        continue
-                    if free[y, x] & _BIT[k]:
-                        m = _take(free, qy, qx, pts, m)
-                    return m
-        k = first_lut[free[y, x]]  # 4-neighbours first
-        if k < 0:
-            return m
-        y, x = y + _DY[k], x + _DX[k]
-        m = _take(free, y, x, pts, m)
-        n += 1
-        if end_lut[code[y, x]]:
-            return m
-
-
 @njit(cache=True)
 def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-untyped-def]
     """Chains of the edge pixels ``ys, xs`` (raster order) of the padded image ``code``.
 
-    ``free`` and ``near`` are read only at edge pixels, which are all set first: no array
-    the size of the image is cleared."""
+    ``free`` codes the edge pixels no chain has yet, ``near`` the junctions around each
+    pixel (both in the layout of the codes). They are read only at edge pixels, which are
+    all set first: no array the size of the image is cleared."""
     n = ys.size
     free = np.empty(code.shape, dtype=np.int16)
     near = np.empty(code.shape, dtype=np.int16)
@@ -103,30 +71,66 @@ def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-un
     starts = np.empty(n + 1, dtype=np.int64)
     m = 0
     chains = 0
-    for j in range(n_ends):  # chains from the end points
-        y, x = ys[ends[j]] + 1, xs[ends[j]] + 1
-        if free[y, x] & 16:
-            starts[chains] = m
-            m = _trace(code, free, near, end_lut, first_lut, y, x, -1, -1, pts, m)
-            chains += 1
-    for j in range(n_junctions):  # from the junctions' free neighbours
-        y, x = ys[junctions[j]] + 1, xs[junctions[j]] + 1
-        if free[y, x] & 16:  # a junction nobody reached: a chain of its own
-            starts[chains] = m
-            m = _take(free, y, x, pts, m)
-            chains += 1
-        for k in range(8):
-            if free[y, x] & _BIT[k]:
+    # chains start (i) at the end points, (ii) at the junctions' free neighbours (after the
+    # junction itself if no chain reached it), (iii) at whatever is left (closed loops)
+    for phase in range(3):
+        for j in range(n_ends if phase == 0 else n_junctions if phase == 1 else n):
+            i = ends[j] if phase == 0 else junctions[j] if phase == 1 else j
+            y, x = ys[i] + 1, xs[i] + 1
+            if phase == 1 and free[y, x] & _CENTRE:  # a junction nobody reached
                 starts[chains] = m
-                qy, qx = y + _DY[k], x + _DX[k]
-                m = _trace(code, free, near, end_lut, first_lut, qy, qx, y, x, pts, m)
                 chains += 1
-    for i in range(n):  # whatever is left: closed loops
-        y, x = ys[i] + 1, xs[i] + 1
-        if free[y, x] & 16:
-            starts[chains] = m
-            m = _trace(code, free, near, end_lut, first_lut, y, x, -1, -1, pts, m)
-            chains += 1
+                _flip(free, y, x)
+                pts[m, 0] = x - 1.0
+                pts[m, 1] = y - 1.0
+                m += 1
+            for k in range(8 if phase == 1 else 1):
+                if phase == 1:
+                    if not free[y, x] & _BIT[k]:
+                        continue
+                    y0, x0, oy, ox = y + _DY[k], x + _DX[k], y, x
+                else:
+                    if not free[y, x] & _CENTRE:
+                        continue
+                    y0, x0, oy, ox = y, x, -1, -1
+                starts[chains] = m
+                chains += 1
+                # trace the chain from (y0, x0) (next to junction (oy, ox) or -1): step
+                # to a free neighbour, 4-neighbours first; stop at an end point or next to a
+                # junction (which joins the chain if nobody has it yet); the junction the
+                # chain started from counts only once the chain has left it
+                cy, cx = y0, x0
+                length = 0
+                while True:
+                    _flip(free, cy, cx)
+                    pts[m, 0] = cx - 1.0
+                    pts[m, 1] = cy - 1.0
+                    m += 1
+                    length += 1
+                    if length > 1 and end_lut[code[cy, cx]]:
+                        break
+                    ny = -1
+                    if near[cy, cx]:
+                        for q in range(8):
+                            if near[cy, cx] & _BIT[q]:
+                                qy, qx = cy + _DY[q], cx + _DX[q]
+                                if qy == y0 and qx == x0:
+                                    continue
+                                if qy == oy and qx == ox and length < 3:
+                                    continue
+                                ny, nx = qy, qx
+                                break
+                        if ny >= 0:
+                            if free[cy, cx] & _BIT[q]:
+                                _flip(free, ny, nx)
+                                pts[m, 0] = nx - 1.0
+                                pts[m, 1] = ny - 1.0
+                                m += 1
+                            break
+                    q = first_lut[free[cy, cx]]
+                    if q < 0:
+                        break
+                    cy, cx = cy + _DY[q], cx + _DX[q]
     starts[chains] = m
     return pts, starts[: chains + 1].copy()
 
