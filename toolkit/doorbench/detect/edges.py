@@ -35,6 +35,7 @@ of the frame's largest gradient magnitude (MATLAB's normalisation), for comparis
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from typing import Literal
@@ -187,6 +188,22 @@ BRIDGE_LUT = np.array([_bridges(c) for c in range(512)], np.uint8)
 # Kovesi's findendsjunctions: an end has one transition around it, a junction three or more.
 END_LUT = np.array([bool(c & _CENTRE) and _transitions(c) == 1 for c in range(512)], np.uint8)
 JUNCTION_LUT = np.array([bool(c & _CENTRE) and _transitions(c) >= 3 for c in range(512)], np.uint8)
+
+
+def first_neighbour_table(order: Sequence[tuple[int, int]]) -> np.ndarray:
+    """For each code, the index in ``order`` (of (dy, dx)) of its first neighbour that is
+    set, or -1 (int8): a walk's next step in one look-up."""
+    bits = [_bit(int(dy), int(dx)) for dy, dx in order]
+    return np.array(
+        [next((k for k, b in enumerate(bits) if c & b), -1) for c in range(512)], np.int8
+    )
+
+
+# pruning walks to the 4-neighbours first, each group in raster order
+_WALK = ((-1, 0), (0, -1), (0, 1), (1, 0), (-1, -1), (-1, 1), (1, -1), (1, 1))
+_WALK_DY = np.array([dy for dy, _ in _WALK], np.int32)
+_WALK_DX = np.array([dx for _, dx in _WALK], np.int32)
+_WALK_FIRST = first_neighbour_table(_WALK)
 _MARK = 512  # a spare bit of the int16 codes: "listed already in this pass"
 
 
@@ -378,20 +395,13 @@ def _prune(
             path_x[n] = cx
             n += 1
             # next pixel: a neighbour not on the path yet, 4-neighbours first
-            by, bx = -1, -1
-            for pass4 in range(2):
-                for dy in range(-1, 2):
-                    for dx in range(-1, 2):
-                        if (dy == 0 and dx == 0) or ((dy != 0 and dx != 0) == (pass4 == 0)):
-                            continue
-                        qy, qx = cy + dy, cx + dx
-                        if by < 0 and code[qy, qx] & _CENTRE:
-                            seen = False
-                            for j in range(n):
-                                if path_y[j] == qy and path_x[j] == qx:
-                                    seen = True
-                            if not seen:
-                                by, bx = qy, qx
+            on_path = 0
+            for j in range(n):
+                dy, dx = path_y[j] - cy, path_x[j] - cx
+                if -1 <= dy <= 1 and -1 <= dx <= 1:
+                    on_path |= 1 << ((dy + 1) * 3 + dx + 1)
+            k = _WALK_FIRST[code[cy, cx] & ~on_path & 511]
+            by, bx = (cy + _WALK_DY[k], cx + _WALK_DX[k]) if k >= 0 else (-1, -1)
             if by < 0:
                 break  # an isolated short line: not a spur
             if junction_lut[code[by, bx]]:

@@ -27,6 +27,7 @@ from doorbench.detect.edges import (
     _bit,
     _flip,
     codes,
+    first_neighbour_table,
     pixels,
 )
 
@@ -34,10 +35,7 @@ from doorbench.detect.edges import (
 _DY = np.array([0, -1, 0, 1, -1, -1, 1, 1], dtype=np.int32)
 _DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int32)
 _BIT = np.array([_bit(dy, dx) for dy, dx in zip(_DY, _DX, strict=True)], dtype=np.int16)
-# the first neighbour (index into _DY, _DX) whose bit a code has, or -1
-FIRST_LUT = np.array(
-    [next((k for k in range(8) if c & _BIT[k]), -1) for c in range(512)], dtype=np.int8
-)
+FIRST_LUT = first_neighbour_table(list(zip(_DY, _DX, strict=True)))
 
 
 @njit(cache=True)
