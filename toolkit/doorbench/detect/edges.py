@@ -468,7 +468,7 @@ def _clean(
 
 
 @njit(cache=True)
-def codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+def codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     """The 9-bit neighbourhood codes (int16) of an image of ``shape`` with the foreground
     pixels ``ys, xs``, padded by one background pixel all round (pixel (y, x) is at
     (y + 1, x + 1)): each pixel sets its bit in its 9 neighbours."""

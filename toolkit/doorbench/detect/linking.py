@@ -167,7 +167,7 @@ def link_pixels(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> Conto
     """Link edge pixels given as rows and columns in raster order (as
     :func:`doorbench.detect.edges.pixels` lists them) in an image of ``shape``."""
     ys, xs = ys.astype(np.int32), xs.astype(np.int32)
-    return Contours(*_link(codes(ys, xs, shape[:2]), ys, xs, END_LUT, JUNCTION_LUT, FIRST_LUT))
+    return Contours(*_link(codes(ys, xs, shape), ys, xs, END_LUT, JUNCTION_LUT, FIRST_LUT))
 
 
 def link_stage(edges: EdgeStage) -> Contours:
