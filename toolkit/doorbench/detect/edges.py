@@ -204,7 +204,7 @@ _WALK = ((-1, 0), (0, -1), (0, 1), (1, 0), (-1, -1), (-1, 1), (1, -1), (1, 1))
 _WALK_DY = np.array([dy for dy, _ in _WALK], np.int32)
 _WALK_DX = np.array([dx for _, dx in _WALK], np.int32)
 _WALK_FIRST = first_neighbour_table(_WALK)
-_MARK = 512  # a spare bit of the int16 codes: "listed already in this pass"
+_MARK = 512  # bit 9, spare in the int16 codes: "listed already in this pass" (cleared after)
 
 
 @njit(cache=True, inline="always")
