@@ -1,7 +1,9 @@
 """Edge linking by contour following, after Kovesi's ``edgelink`` (Posada §2.1, Fig. 2c).
 
 End points (one transition around the pixel) and junctions (three or more) are found from
-the 8-neighbourhood with the tables of :mod:`doorbench.detect.edges`. Chains are then traced
+the 8-neighbourhood codes with the tables of :mod:`doorbench.detect.edges` (the edge stage
+hands over the codes it kept). A second code per pixel, of its neighbours no chain has
+yet, gives the next step of a trace in one table look-up. Chains are then traced
 (i) from every end point, (ii) from every unvisited neighbour of every junction, (iii) from
 any pixel left over (closed loops). A trace steps to an unvisited neighbour (4-neighbours
 first) and stops at an end point or next to a junction. Unlike
@@ -17,107 +19,118 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from doorbench.detect.edges import END_LUT, JUNCTION_LUT, _code, pixels
+from doorbench.detect.edges import (
+    _CENTRE,
+    END_LUT,
+    JUNCTION_LUT,
+    EdgeStage,
+    _bit,
+    _flip,
+    codes,
+    first_neighbour_table,
+    pixels,
+)
 
-# neighbour offsets: the four 4-neighbours first, then the diagonals
+# neighbour offsets: the four 4-neighbours first, then the diagonals; their code bits
 _DY = np.array([0, -1, 0, 1, -1, -1, 1, 1], dtype=np.int32)
 _DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int32)
+_BIT = np.array([_bit(dy, dx) for dy, dx in zip(_DY, _DX, strict=True)], dtype=np.int16)
+FIRST_LUT = first_neighbour_table(list(zip(_DY, _DX, strict=True)))
 
 
 @njit(cache=True)
-def _trace(img, kind, near, owner, chain_id, y0, x0, oy, ox, out_y, out_x, m):  # type: ignore[no-untyped-def]
-    """Follow a chain from (y0, x0) (next to junction (oy, ox) or -1); append its pixels to
-    out_* from index m; return the new m. ``near`` marks the pixels next to a junction."""
-    owner[y0, x0] = chain_id
-    out_y[m] = y0
-    out_x[m] = x0
-    m += 1
-    n = 1
-    y, x = y0, x0
-    while True:
-        # a neighbouring junction ends the chain (it joins the chain if nobody has it yet);
-        # the junction the chain started from counts only once the chain has left it
-        for k in range(8 if near[y, x] else 0):
-            qy, qx = y + _DY[k], x + _DX[k]
-            if kind[qy, qx] == 2 and not (qy == y0 and qx == x0):
-                if qy == oy and qx == ox and n < 3:
-                    continue
-                if owner[qy, qx] < 0:
-                    owner[qy, qx] = chain_id
-                    out_y[m] = qy
-                    out_x[m] = qx
-                    m += 1
-                return m
-        ny, nx = -1, -1
-        for k in range(8):  # 4-neighbours first
-            qy, qx = y + _DY[k], x + _DX[k]
-            if img[qy, qx] and owner[qy, qx] < 0:
-                ny, nx = qy, qx
-                break
-        if ny < 0:
-            return m
-        owner[ny, nx] = chain_id
-        out_y[m] = ny
-        out_x[m] = nx
-        m += 1
-        n += 1
-        if kind[ny, nx] == 1:
-            return m
-        y, x = ny, nx
+def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-untyped-def]
+    """Chains of the edge pixels ``ys, xs`` (raster order) of the padded image ``code``.
 
-
-@njit(cache=True)
-def _link(img, ys, xs, end_lut, junction_lut):  # type: ignore[no-untyped-def]
-    h, w = img.shape
+    ``free`` codes the edge pixels no chain has yet, ``near`` the junctions around each
+    pixel (both in the layout of the codes). They are read only at edge pixels, which are
+    all set first: no array the size of the image is cleared."""
     n = ys.size
-    kind = np.zeros((h, w), dtype=np.uint8)  # 1 end, 2 junction
+    free = np.empty(code.shape, dtype=np.int16)
+    near = np.empty(code.shape, dtype=np.int16)
+    ends = np.empty(n, dtype=np.int32)
+    junctions = np.empty(n, dtype=np.int32)
+    n_ends = 0
+    n_junctions = 0
     for i in range(n):
-        c = _code(img, ys[i], xs[i])
+        y, x = ys[i] + 1, xs[i] + 1
+        c = code[y, x]
+        free[y, x] = c
+        near[y, x] = 0
         if junction_lut[c]:
-            kind[ys[i], xs[i]] = 2
+            junctions[n_junctions] = i
+            n_junctions += 1
         elif end_lut[c]:
-            kind[ys[i], xs[i]] = 1
-    near = np.zeros((h, w), dtype=np.uint8)
-    for i in range(n):
-        if kind[ys[i], xs[i]] == 2:
-            near[ys[i] - 1 : ys[i] + 2, xs[i] - 1 : xs[i] + 2] = 1
-    owner = np.full((h, w), -1, dtype=np.int32)
-    out_y = np.empty(n, dtype=np.int32)
-    out_x = np.empty(n, dtype=np.int32)
+            ends[n_ends] = i
+            n_ends += 1
+    for j in range(n_junctions):
+        _flip(near, ys[junctions[j]] + 1, xs[junctions[j]] + 1)
+    pts = np.empty((n, 2), dtype=np.float64)
     starts = np.empty(n + 1, dtype=np.int64)
     m = 0
     chains = 0
+    # chains start (i) at the end points, (ii) at the junctions' free neighbours (after the
+    # junction itself if no chain reached it), (iii) at whatever is left (closed loops)
     for phase in range(3):
-        for i in range(n):
-            y, x = ys[i], xs[i]
-            if phase == 0:
-                if kind[y, x] == 1 and owner[y, x] < 0:
-                    starts[chains] = m
-                    m = _trace(img, kind, near, owner, chains, y, x, -1, -1, out_y, out_x, m)
-                    chains += 1
-            elif phase == 1:
-                if kind[y, x] == 2:
-                    if owner[y, x] < 0:  # a junction nobody reached: a chain of its own
-                        owner[y, x] = chains
-                        starts[chains] = m
-                        out_y[m] = y
-                        out_x[m] = x
-                        m += 1
-                        chains += 1
-                    for k in range(8):
-                        qy, qx = y + _DY[k], x + _DX[k]
-                        if img[qy, qx] and owner[qy, qx] < 0:
-                            starts[chains] = m
-                            m = _trace(
-                                img, kind, near, owner, chains, qy, qx, y, x, out_y, out_x, m
-                            )
-                            chains += 1
-            elif owner[y, x] < 0:
+        for j in range(n_ends if phase == 0 else n_junctions if phase == 1 else n):
+            i = ends[j] if phase == 0 else junctions[j] if phase == 1 else j
+            y, x = ys[i] + 1, xs[i] + 1
+            if phase == 1 and free[y, x] & _CENTRE:  # a junction nobody reached
                 starts[chains] = m
-                m = _trace(img, kind, near, owner, chains, y, x, -1, -1, out_y, out_x, m)
                 chains += 1
+                _flip(free, y, x)
+                pts[m, 0] = x - 1.0
+                pts[m, 1] = y - 1.0
+                m += 1
+            for k in range(8 if phase == 1 else 1):
+                if phase == 1:
+                    if not free[y, x] & _BIT[k]:
+                        continue
+                    y0, x0, oy, ox = y + _DY[k], x + _DX[k], y, x
+                else:
+                    if not free[y, x] & _CENTRE:
+                        continue
+                    y0, x0, oy, ox = y, x, -1, -1
+                starts[chains] = m
+                chains += 1
+                # trace the chain from (y0, x0) (next to junction (oy, ox) or -1): step
+                # to a free neighbour, 4-neighbours first; stop at an end point or next to a
+                # junction (which joins the chain if nobody has it yet); the junction the
+                # chain started from counts only once the chain has left it
+                cy, cx = y0, x0
+                length = 0
+                while True:
+                    _flip(free, cy, cx)
+                    pts[m, 0] = cx - 1.0
+                    pts[m, 1] = cy - 1.0
+                    m += 1
+                    length += 1
+                    if length > 1 and end_lut[code[cy, cx]]:
+                        break
+                    ny = -1
+                    if near[cy, cx]:
+                        for q in range(8):
+                            if near[cy, cx] & _BIT[q]:
+                                qy, qx = cy + _DY[q], cx + _DX[q]
+                                if qy == y0 and qx == x0:
+                                    continue
+                                if qy == oy and qx == ox and length < 3:
+                                    continue
+                                ny, nx = qy, qx
+                                break
+                        if ny >= 0:
+                            if free[cy, cx] & _BIT[q]:
+                                _flip(free, ny, nx)
+                                pts[m, 0] = nx - 1.0
+                                pts[m, 1] = ny - 1.0
+                                m += 1
+                            break
+                    q = first_lut[free[cy, cx]]
+                    if q < 0:
+                        break
+                    cy, cx = cy + _DY[q], cx + _DX[q]
     starts[chains] = m
-    return out_y, out_x, starts[: chains + 1]
+    return pts, starts[: chains + 1].copy()
 
 
 @dataclass(frozen=True)
@@ -153,12 +166,14 @@ def link_contours(binary: np.ndarray) -> Contours:
 def link_pixels(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> Contours:
     """Link edge pixels given as rows and columns in raster order (as
     :func:`doorbench.detect.edges.pixels` lists them) in an image of ``shape``."""
-    img = np.zeros((shape[0] + 2, shape[1] + 2), np.uint8)
-    ys, xs = ys.astype(np.int32) + 1, xs.astype(np.int32) + 1
-    img[ys, xs] = 1
-    out_y, out_x, starts = _link(img, ys, xs, END_LUT, JUNCTION_LUT)
-    pts = np.stack([out_x, out_y], axis=1).astype(np.float64) - 1.0
-    return Contours(pts, starts)
+    ys, xs = ys.astype(np.int32), xs.astype(np.int32)
+    return Contours(*_link(codes(ys, xs, shape), ys, xs, END_LUT, JUNCTION_LUT, FIRST_LUT))
+
+
+def link_stage(edges: EdgeStage) -> Contours:
+    """Link the edge stage's last step, with the neighbourhood codes it keeps."""
+    ys, xs = edges.steps[-1]
+    return Contours(*_link(edges.codes, ys, xs, END_LUT, JUNCTION_LUT, FIRST_LUT))
 
 
 def link_edges(binary: np.ndarray) -> list[np.ndarray]:
