@@ -31,6 +31,7 @@ from doorbench.evaluate.sweep import (
     SearchSpace,
     StageCache,
     apply,
+    evaluate,
     frame_blocks,
     run_sweep,
 )
@@ -92,7 +93,7 @@ def run(
 
     def sweep_round(configs: list[Params], make_cache: Callable[[], StageCache]) -> float:
         cache = make_cache()
-        return _clock(lambda: (evaluator(p, data, cache) for p in configs))
+        return _clock(lambda: (evaluate(evaluator, p, data, cache) for p in configs))
 
     t_up = _best(lambda: _clock(lambda: (upstream(f.image, camera, det) for f in data.frames)), n)
     t_down = _best(

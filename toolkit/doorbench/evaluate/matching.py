@@ -4,7 +4,8 @@ Cost of a pair = the largest bearing error over the posts both have. Posts are p
 order-free (a single-post detection cannot know which post of the door it saw), so the
 cost is the smallest, over injective pairings of the detection's posts with the label's
 visible posts, of the largest wrapped bearing difference. Pairs are chosen by minimum cost
-with scipy's ``linear_sum_assignment``; a pair counts only within the tolerance, and
+with scipy's ``linear_sum_assignment`` (not needed when no two pairs within the tolerance
+share a detection or a door); a pair counts only within the tolerance, and
 infeasible pairs cost more than any set of feasible ones, so the number of counted pairs is
 maximised first (a detection that could match two doors takes the one that frees the other
 for a second detection).
@@ -27,6 +28,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from doorbench.records import Detection, DoorLabel
@@ -86,9 +88,8 @@ def pair_cost(det: Detection, door: DoorLabel) -> float:
 def cost_matrix(detections: Sequence[Detection], doors: Sequence[DoorLabel]) -> np.ndarray:
     """:func:`pair_cost` of every detection (rows) with every door (columns), as arrays.
 
-    A detection and a door have at most two posts each: with two each, the cost is the
-    better of the two pairings (each the larger of its two errors); when either has one,
-    the smallest error of that post to the other's; with none, infinite.
+    The wrapped post errors are numpy's (its SIMD sin, cos and arctan2); the choice among
+    them is :func:`_pair_costs`.
     """
     n, m = len(detections), len(doors)
     if not n or not m:
@@ -97,16 +98,50 @@ def cost_matrix(detections: Sequence[Detection], doors: Sequence[DoorLabel]) -> 
     d_has = np.array([det.post_present for det in detections], bool)
     lab = np.array([door.post_bearing for door in doors], float)
     lab_has = np.array([door.post_visible for door in doors], bool)
-    lab_has[~lab_has.any(axis=1)] = True  # no visible post: both (only used for ignoring)
     diff = d[:, None, :, None] - lab[None, :, None, :]  # (n, m, detection post, door post)
-    err = np.abs(np.arctan2(np.sin(diff), np.cos(diff)))
-    shared = d_has[:, None, :, None] & lab_has[None, :, None, :]
-    one = np.where(shared, err, np.inf).min(axis=(2, 3))
-    paired = np.minimum(
-        np.maximum(err[..., 0, 0], err[..., 1, 1]), np.maximum(err[..., 0, 1], err[..., 1, 0])
-    )
-    two = np.logical_and.outer(d_has.all(axis=1), lab_has.all(axis=1))
-    return np.where(two, paired, one)
+    return _pair_costs(np.abs(np.arctan2(np.sin(diff), np.cos(diff))), d_has, lab_has)
+
+
+@njit(cache=True)
+def _max(a: float, b: float) -> float:
+    """``np.maximum`` of two floats (NaN wins)."""
+    return a if a >= b or a != a else b
+
+
+@njit(cache=True)
+def _min(a: float, b: float) -> float:
+    """``np.minimum`` of two floats (NaN wins)."""
+    return a if a <= b or a != a else b
+
+
+@njit(cache=True)
+def _pair_costs(err, d_has, lab_has):  # type: ignore[no-untyped-def]
+    """Costs from the post errors ``err[i, j, k, l]`` (detection i's post k, door j's post l).
+
+    A detection and a door have at most two posts each: with two each, the cost is the
+    better of the two pairings (each the larger of its two errors); when either has one,
+    the smallest error of that post to the other's; with none, infinite. A door with no
+    visible post counts both (only used for ignoring).
+    """
+    n, m = err.shape[0], err.shape[1]
+    out = np.empty((n, m))
+    for j in range(m):
+        both_hidden = not lab_has[j, 0] and not lab_has[j, 1]
+        has0, has1 = lab_has[j, 0] or both_hidden, lab_has[j, 1] or both_hidden
+        for i in range(n):
+            e = err[i, j]
+            if d_has[i, 0] and d_has[i, 1] and has0 and has1:
+                out[i, j] = _min(_max(e[0, 0], e[1, 1]), _max(e[0, 1], e[1, 0]))
+                continue
+            best = np.inf
+            for k in range(2):
+                if d_has[i, k]:
+                    if has0:
+                        best = _min(best, e[k, 0])
+                    if has1:
+                        best = _min(best, e[k, 1])
+            out[i, j] = best
+    return out
 
 
 @dataclass(frozen=True)
@@ -127,19 +162,32 @@ class FrameMatch:
     unseen: tuple[int, ...] = ()  # detectable doors beyond the range that nobody found
 
 
-def _assign(costs: np.ndarray, tolerance: float) -> list[tuple[int, int, float]]:
-    """Minimum-cost assignment that first maximises the number of pairs within tolerance."""
-    if costs.size == 0:
-        return []
-    feasible = costs <= tolerance
-    big = (
-        tolerance * (min(costs.shape) + 1) + 1.0
-    )  # any infeasible pair costs more than all feasible
-    rows, cols = linear_sum_assignment(np.where(feasible, costs, big))
+def _assign(
+    costs: np.ndarray,
+    table: list[list[float]],
+    rows: Sequence[int],
+    cols: Sequence[int],
+    tol: float,
+) -> list[tuple[int, int, float]]:
+    """Minimum-cost assignment of ``rows`` to ``cols`` of ``costs`` (``table`` is
+    ``costs.tolist()``) that first maximises the number of pairs within tolerance; the
+    (row, column, cost) of those pairs.
+
+    Infeasible pairs cost more than any set of feasible ones, so every minimum-cost
+    assignment holds as many feasible pairs as possible. When no two feasible pairs share a
+    row or a column, that maximum is all of them, one set only: it is what the assignment
+    keeps, whatever the costs, and no solver is needed (most frames: each detection near
+    one door).
+    """
+    hits = [(i, j) for i in rows for j in cols if table[i][j] <= tol]
+    if len({i for i, _ in hits}) == len(hits) == len({j for _, j in hits}):
+        return [(i, j, table[i][j]) for i, j in hits]
+    sub = costs[np.ix_(rows, cols)]
+    feasible = sub <= tol
+    big = tol * (min(sub.shape) + 1) + 1.0  # any infeasible pair costs more than all feasible
+    r, c = linear_sum_assignment(np.where(feasible, sub, big))
     return [
-        (int(r), int(c), float(costs[r, c]))
-        for r, c in zip(rows, cols, strict=True)
-        if feasible[r, c]
+        (rows[a], cols[b], float(sub[a, b])) for a, b in zip(r, c, strict=True) if feasible[a, b]
     ]
 
 
@@ -149,18 +197,21 @@ def match_frame(
     """Match one frame (see the module docstring for the rules)."""
     tol = math.radians(params.bearing_tolerance_deg)
     costs = cost_matrix(detections, doors)
+    table = costs.tolist()
+    n = len(detections)
     real = [j for j, lab in enumerate(doors) if counted(lab, params)]
     hidden = [j for j, lab in enumerate(doors) if not counted(lab, params)]
-    tps = [Pair(r, real[c], e) for r, c, e in _assign(costs[:, real], tol)]
-    left = [i for i in range(len(detections)) if i not in {p.det for p in tps}]
-    ignored = [Pair(left[r], hidden[c], e) for r, c, e in _assign(costs[np.ix_(left, hidden)], tol)]
-    used = {p.det for p in tps} | {p.det for p in ignored}
-    found = {p.door for p in tps} | {p.door for p in ignored}
+    tps = sorted(_assign(costs, table, range(n), real, tol))
+    taken = {i for i, _, _ in tps}
+    left = [i for i in range(n) if i not in taken]
+    ignored = sorted(_assign(costs, table, left, hidden, tol))
+    used = taken | {i for i, _, _ in ignored}
+    found = {j for _, j, _ in tps} | {j for _, j, _ in ignored}
     return FrameMatch(
-        true_positives=tuple(sorted(tps, key=lambda p: p.det)),
-        false_positives=tuple(i for i in range(len(detections)) if i not in used),
+        true_positives=tuple(Pair(*p) for p in tps),
+        false_positives=tuple(i for i in range(n) if i not in used),
         false_negatives=tuple(j for j in real if j not in found),
-        ignored=tuple(sorted(ignored, key=lambda p: p.det)),
+        ignored=tuple(Pair(*p) for p in ignored),
         unseen=tuple(j for j in hidden if doors[j].detectable and j not in found),
     )
 

@@ -24,6 +24,7 @@ This module does no file I/O: frames come from a :class:`FrameSource` and result
 from __future__ import annotations
 
 import functools
+import gc
 import hashlib
 import itertools
 import json
@@ -420,13 +421,31 @@ def release_worker_state() -> None:
     _LOADED.clear()
 
 
+def evaluate(evaluator: Evaluator, params: Any, data: SweepData, cache: StageCache) -> Figures:
+    """The figures of one configuration, with Python's cyclic garbage collector paused.
+
+    Reference counting frees everything an evaluation drops (the detector and the figures
+    make no reference cycles); what the collector would do is traverse, again and again,
+    the many objects a warm stage cache keeps alive (about a tenth of a millisecond per
+    configuration and frame). Cycles made meanwhile (e.g. by a tracker's tables) are
+    collected once the collector is back, so memory holds at most one configuration's. The
+    collector's state is restored."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return evaluator(params, data, cache)
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def run_batch(batch: Batch) -> list[Outcome]:
     """Evaluate a batch of configurations in this process (the unit of work of a sweep)."""
     data, cache = _worker_state(batch.source, batch.cache_entries)
     out = []
     for config, params in batch.configs:
         t0 = time.perf_counter()
-        figures = batch.evaluator(params, data, cache)
+        figures = evaluate(batch.evaluator, params, data, cache)
         out.append(Outcome(config, figures, time.perf_counter() - t0))
     return out
 

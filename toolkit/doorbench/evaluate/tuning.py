@@ -129,6 +129,13 @@ def _outcome(
     return len(m.true_positives), len(m.false_positives), len(m.false_negatives), scored
 
 
+def _posts_and_scores(dets: Sequence[Detection]) -> list[tuple[Any, ...]]:
+    """All a frame's :func:`_outcome` depends on besides the frame and the match parameters:
+    :func:`match_frame` reads only the detections' post presence and bearings, and the
+    outcome adds their scores (a cheap key: hashing whole detections is not)."""
+    return [(d.post_present, d.post_bearing, d.score) for d in dets]
+
+
 def detection_figures(
     params: Any,
     camera: OmniCamera,
@@ -138,8 +145,8 @@ def detection_figures(
 ) -> tuple[Figures, list[list[Detection]]]:
     """Frame-by-frame figures (design notes, Metrics: Match) and each frame's detections.
 
-    A frame's match is reused when its detections are the same as for an earlier
-    configuration (frequent when only a few lines change). Only labelled frames count;
+    A frame's match is reused when its detections have the same posts and scores as for an
+    earlier configuration (frequent when only a few lines change). Only labelled frames count;
     ``frames_evaluated`` says how many there were."""
     keys, match_key = StageKeys.of(params.detector), digest(params.match)
     tp = fp = fn = 0
@@ -156,7 +163,8 @@ def detection_figures(
             continue
         evaluated += 1
         t, f, n, s = cache.get_or_compute(
-            ("match", (match_key, *dets), frame.index), partial(_outcome, dets, frame, params.match)
+            ("match", (match_key, *_posts_and_scores(dets)), frame.index),
+            partial(_outcome, dets, frame, params.match),
         )
         tp, fp, fn = tp + t, fp + f, fn + n
         scored += s
