@@ -82,24 +82,44 @@ def detection_posts(det: Detection) -> list[float]:
 
 def pair_cost(det: Detection, door: DoorLabel) -> float:
     """Largest bearing error over the posts both have, posts paired order-free (rad)."""
-    return float(cost_matrix([det], [door])[0, 0])
+    return float(FrameDoors.of([door], MatchParams()).costs([det])[0, 0])
 
 
-def cost_matrix(detections: Sequence[Detection], doors: Sequence[DoorLabel]) -> np.ndarray:
-    """:func:`pair_cost` of every detection (rows) with every door (columns), as arrays.
+@dataclass(frozen=True)
+class FrameDoors:
+    """A frame's labelled doors as matching needs them, prepared once (a sweep matches the
+    same frame again and again): post bearings and visibility as arrays, and which doors
+    are counted under the match parameters."""
 
-    The wrapped post errors are numpy's (its SIMD sin, cos and arctan2); the choice among
-    them is :func:`_pair_costs`.
-    """
-    n, m = len(detections), len(doors)
-    if not n or not m:
-        return np.zeros((n, m))
-    d = np.array([det.post_bearing for det in detections], float)
-    d_has = np.array([det.post_present for det in detections], bool)
-    lab = np.array([door.post_bearing for door in doors], float)
-    lab_has = np.array([door.post_visible for door in doors], bool)
-    diff = d[:, None, :, None] - lab[None, :, None, :]  # (n, m, detection post, door post)
-    return _pair_costs(np.abs(np.arctan2(np.sin(diff), np.cos(diff))), d_has, lab_has)
+    doors: Sequence[DoorLabel]
+    bearing: np.ndarray  # (m, 2) rad
+    visible: np.ndarray  # (m, 2) bool
+    real: list[int]  # counted doors
+    hidden: list[int]  # the others
+
+    @classmethod
+    def of(cls, doors: Sequence[DoorLabel], params: MatchParams) -> FrameDoors:
+        return cls(
+            doors,
+            np.array([door.post_bearing for door in doors], float).reshape(-1, 2),
+            np.array([door.post_visible for door in doors], bool).reshape(-1, 2),
+            [j for j, lab in enumerate(doors) if counted(lab, params)],
+            [j for j, lab in enumerate(doors) if not counted(lab, params)],
+        )
+
+    def costs(self, detections: Sequence[Detection]) -> np.ndarray:
+        """:func:`pair_cost` of every detection (rows) with every door (columns).
+
+        The wrapped post errors are numpy's (its SIMD sin, cos and arctan2); the choice
+        among them is :func:`_pair_costs`.
+        """
+        n, m = len(detections), len(self.doors)
+        if not n or not m:
+            return np.zeros((n, m))
+        d = np.array([det.post_bearing for det in detections], float)
+        d_has = np.array([det.post_present for det in detections], bool)
+        diff = d[:, None, :, None] - self.bearing[None, :, None, :]  # (n, m, det post, door post)
+        return _pair_costs(np.abs(np.arctan2(np.sin(diff), np.cos(diff))), d_has, self.visible)
 
 
 @njit(cache=True)
@@ -191,28 +211,38 @@ def _assign(
     ]
 
 
+Pairs = list[tuple[int, int, float]]  # (detection, door, cost) by detection
+
+
+def frame_pairs(
+    detections: Sequence[Detection], doors: FrameDoors, params: MatchParams
+) -> tuple[Pairs, Pairs]:
+    """The pairs of one frame's match: with counted doors (true positives), then of the
+    detections left with the doors not counted (ignored)."""
+    tol = math.radians(params.bearing_tolerance_deg)
+    costs = doors.costs(detections)
+    table = costs.tolist()
+    n = len(detections)
+    tps = sorted(_assign(costs, table, range(n), doors.real, tol))
+    taken = {i for i, _, _ in tps}
+    left = [i for i in range(n) if i not in taken]
+    return tps, sorted(_assign(costs, table, left, doors.hidden, tol))
+
+
 def match_frame(
     detections: Sequence[Detection], doors: Sequence[DoorLabel], params: MatchParams
 ) -> FrameMatch:
     """Match one frame (see the module docstring for the rules)."""
-    tol = math.radians(params.bearing_tolerance_deg)
-    costs = cost_matrix(detections, doors)
-    table = costs.tolist()
-    n = len(detections)
-    real = [j for j, lab in enumerate(doors) if counted(lab, params)]
-    hidden = [j for j, lab in enumerate(doors) if not counted(lab, params)]
-    tps = sorted(_assign(costs, table, range(n), real, tol))
-    taken = {i for i, _, _ in tps}
-    left = [i for i in range(n) if i not in taken]
-    ignored = sorted(_assign(costs, table, left, hidden, tol))
-    used = taken | {i for i, _, _ in ignored}
+    prepared = FrameDoors.of(doors, params)
+    tps, ignored = frame_pairs(detections, prepared, params)
+    used = {i for i, _, _ in tps} | {i for i, _, _ in ignored}
     found = {j for _, j, _ in tps} | {j for _, j, _ in ignored}
     return FrameMatch(
         true_positives=tuple(Pair(*p) for p in tps),
-        false_positives=tuple(i for i in range(n) if i not in used),
-        false_negatives=tuple(j for j in real if j not in found),
+        false_positives=tuple(i for i in range(len(detections)) if i not in used),
+        false_negatives=tuple(j for j in prepared.real if j not in found),
         ignored=tuple(Pair(*p) for p in ignored),
-        unseen=tuple(j for j in hidden if doors[j].detectable and j not in found),
+        unseen=tuple(j for j in prepared.hidden if doors[j].detectable and j not in found),
     )
 
 

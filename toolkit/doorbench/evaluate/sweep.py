@@ -409,7 +409,7 @@ def _worker_state(source: FrameSource, cache_entries: int) -> tuple[SweepData, S
     with _LOADING:
         if key not in _LOADED:
             data = source.load()
-            _LOADED[key] = (data, StageCache(cache_entries or 4 * max(1, len(data.frames))))
+            _LOADED[key] = (data, StageCache(cache_entries or 5 * max(1, len(data.frames))))
             while len(_LOADED) > 2:
                 _LOADED.popitem(last=False)
         _LOADED.move_to_end(key)
@@ -464,7 +464,7 @@ class Execution:
     scheduler: str | None = None
     batch_size: int = 1
     progress: bool = True
-    cache_entries: int = 0  # stage outputs a worker keeps; 0: four per frame
+    cache_entries: int = 0  # stage outputs a worker keeps; 0: five per frame (one a stage)
 
     def describe(self) -> str:
         if self.scheduler:
