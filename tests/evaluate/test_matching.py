@@ -2,10 +2,19 @@
 
 import math
 
+import numpy as np
 import pytest
+from scipy.optimize import linear_sum_assignment
 
 from doorbench.errors import DoorbenchError
-from doorbench.evaluate.matching import MatchParams, in_span, match_frame, pair_cost
+from doorbench.evaluate.matching import (
+    FrameDoors,
+    MatchParams,
+    _assign,
+    in_span,
+    match_frame,
+    pair_cost,
+)
 from doorbench.params import from_mapping
 from doorbench.records import Detection, DoorLabel
 
@@ -128,3 +137,69 @@ def test_doors_beyond_the_range_are_neither_hits_nor_misses() -> None:
     assert missed.false_negatives == (1,) and missed.unseen == (0,)
     wider = MatchParams(max_distance_m=10.0)
     assert match_frame([], [far, near], wider).false_negatives == (0, 1)
+
+
+def _old_assign(sub: np.ndarray, tol: float) -> set[tuple[int, int]]:
+    """The assignment as it always was: scipy on every problem, then the feasibility filter."""
+    if sub.size == 0:
+        return set()
+    feasible = sub <= tol
+    big = tol * (min(sub.shape) + 1) + 1.0
+    rows, cols = linear_sum_assignment(np.where(feasible, sub, big))
+    return {(int(r), int(c)) for r, c in zip(rows, cols, strict=True) if feasible[r, c]}
+
+
+def test_assignment_without_the_solver_is_what_the_solver_keeps() -> None:
+    # small problems with many ties (costs on a coarse grid, infinities, equal rows)
+    rng = np.random.default_rng(7)
+    tol, direct = 0.5, 0
+    for _ in range(3000):
+        n, m = int(rng.integers(0, 6)), int(rng.integers(0, 5))
+        costs = rng.choice([0.0, 0.25, 0.5, 0.75, 1.0, np.inf], size=(n, m))
+        if n > 1 and rng.random() < 0.3:
+            costs[1] = costs[0]
+        rows = sorted(rng.choice(n, int(rng.integers(0, n + 1)), replace=False).tolist())
+        cols = sorted(rng.choice(m, int(rng.integers(0, m + 1)), replace=False).tolist())
+        got = _assign(costs, costs.tolist(), rows, cols, tol)
+        sub = costs[np.ix_(rows, cols)]
+        want = {(rows[r], cols[c]) for r, c in _old_assign(sub, tol)}
+        assert {(i, j) for i, j, _ in got} == want
+        assert all(e == costs[i, j] for i, j, e in got)
+        hits = sub <= tol
+        direct += bool((hits.sum(axis=0) <= 1).all() and (hits.sum(axis=1) <= 1).all())
+    assert direct > 1000  # the case without the solver was exercised
+
+
+def _old_costs(d, d_has, lab, lab_has) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """The cost matrix as numpy computed it before (the reference for the compiled choice)."""
+    lab_has = lab_has.copy()
+    lab_has[~lab_has.any(axis=1)] = True
+    diff = d[:, None, :, None] - lab[None, :, None, :]
+    err = np.abs(np.arctan2(np.sin(diff), np.cos(diff)))
+    shared = d_has[:, None, :, None] & lab_has[None, :, None, :]
+    one = np.where(shared, err, np.inf).min(axis=(2, 3))
+    paired = np.minimum(
+        np.maximum(err[..., 0, 0], err[..., 1, 1]), np.maximum(err[..., 0, 1], err[..., 1, 0])
+    )
+    two = np.logical_and.outer(d_has.all(axis=1), lab_has.all(axis=1))
+    return np.where(two, paired, one)
+
+
+def test_costs_are_bit_for_bit_the_array_formula() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        n, m = int(rng.integers(1, 6)), int(rng.integers(1, 8))
+        d = rng.uniform(-np.pi, np.pi, (n, 2))
+        lab = rng.uniform(-np.pi, np.pi, (m, 2))
+        d[rng.random((n, 2)) < 0.1] = np.nan
+        d_has, lab_has = rng.random((n, 2)) < 0.7, rng.random((m, 2)) < 0.7
+        dets = [det(*b, present=tuple(h)) for b, h in zip(d.tolist(), d_has.tolist(), strict=True)]
+        doors = [
+            door(str(j), *b, visible=tuple(h))
+            for j, (b, h) in enumerate(zip(lab.tolist(), lab_has.tolist(), strict=True))
+        ]
+        got = FrameDoors.of(doors, P).costs(dets)
+        want = _old_costs(d, d_has, lab, lab_has)
+        assert np.array_equal(got.view(np.uint64), want.view(np.uint64)) or np.array_equal(
+            got, want, equal_nan=True
+        )

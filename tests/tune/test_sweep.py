@@ -3,6 +3,7 @@ loopback, stores that survive a kill, and resuming without recomputation."""
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -24,6 +25,7 @@ from doorbench.evaluate.sweep import (
     StageCache,
     apply,
     config_hash,
+    evaluate,
     release_worker_state,
     run_sweep,
     sweep_context,
@@ -189,3 +191,24 @@ def test_results_of_other_code_are_not_reused(monkeypatch: pytest.MonkeyPatch) -
     assert sweep_context(source, evaluator) == here  # stable for the same code
     monkeypatch.setattr(sweep, "code_digest", lambda: "an older detector")
     assert sweep_context(source, evaluator) != here
+
+
+def test_a_configuration_is_evaluated_with_the_collector_paused_and_restored() -> None:
+    seen: list[bool] = []
+
+    class Probe(ToyEvaluator):
+        def __call__(self, params, data, cache):  # type: ignore[no-untyped-def]
+            seen.append(gc.isenabled())
+            return super().__call__(params, data, cache)
+
+    data, params = toy_frames(2).load(), CONFIGS[0]
+    want = ToyEvaluator()(params, data, StageCache())
+    assert gc.isenabled()
+    assert evaluate(Probe(), params, data, StageCache()) == want
+    assert gc.isenabled() and seen == [False]
+    gc.disable()
+    try:
+        evaluate(Probe(), params, data, StageCache())
+        assert not gc.isenabled()  # a collector paused by the caller stays paused
+    finally:
+        gc.enable()

@@ -5,7 +5,8 @@ only line and pattern parameters (the case the cache is for):
 
 - the detector's upstream half (edges, linked contours) and downstream half per frame;
 - one configuration on one frame through the sweep's cached path (downstream + matching),
-  and recomputing everything (upstream too): their ratio is the speed-up of reuse;
+  evaluated as a worker does (``sweep.evaluate``), and recomputing everything (upstream
+  too): their ratio is the speed-up of reuse;
 - a real sweep on 2 local worker processes (start-up, loading and all), in configurations
   per second;
 - the projection to the goal, 1000 configurations over 1000 frames on 2 cores (<= 5 min),
