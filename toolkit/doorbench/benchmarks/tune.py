@@ -5,7 +5,8 @@ only line and pattern parameters (the case the cache is for):
 
 - the detector's upstream half (edges, linked contours) and downstream half per frame;
 - one configuration on one frame through the sweep's cached path (downstream + matching),
-  and recomputing everything (upstream too): their ratio is the speed-up of reuse;
+  evaluated as a worker does (``sweep.evaluate``), and recomputing everything (upstream
+  too): their ratio is the speed-up of reuse;
 - a real sweep on 2 local worker processes (start-up, loading and all), in configurations
   per second;
 - the projection to the goal, 1000 configurations over 1000 frames on 2 cores (<= 5 min),
@@ -31,6 +32,7 @@ from doorbench.evaluate.sweep import (
     SearchSpace,
     StageCache,
     apply,
+    evaluate,
     frame_blocks,
     run_sweep,
 )
@@ -92,7 +94,7 @@ def run(
 
     def sweep_round(configs: list[Params], make_cache: Callable[[], StageCache]) -> float:
         cache = make_cache()
-        return _clock(lambda: (evaluator(p, data, cache) for p in configs))
+        return _clock(lambda: (evaluate(evaluator, p, data, cache) for p in configs))
 
     t_up = _best(lambda: _clock(lambda: (upstream(f.image, camera, det) for f in data.frames)), n)
     t_down = _best(

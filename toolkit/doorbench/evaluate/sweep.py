@@ -24,6 +24,7 @@ This module does no file I/O: frames come from a :class:`FrameSource` and result
 from __future__ import annotations
 
 import functools
+import gc
 import hashlib
 import itertools
 import json
@@ -408,7 +409,7 @@ def _worker_state(source: FrameSource, cache_entries: int) -> tuple[SweepData, S
     with _LOADING:
         if key not in _LOADED:
             data = source.load()
-            _LOADED[key] = (data, StageCache(cache_entries or 4 * max(1, len(data.frames))))
+            _LOADED[key] = (data, StageCache(cache_entries or 5 * max(1, len(data.frames))))
             while len(_LOADED) > 2:
                 _LOADED.popitem(last=False)
         _LOADED.move_to_end(key)
@@ -420,13 +421,31 @@ def release_worker_state() -> None:
     _LOADED.clear()
 
 
+def evaluate(evaluator: Evaluator, params: Any, data: SweepData, cache: StageCache) -> Figures:
+    """The figures of one configuration, with Python's cyclic garbage collector paused.
+
+    Reference counting frees everything an evaluation drops (the detector and the figures
+    make no reference cycles); what the collector would do is traverse, again and again,
+    the many objects a warm stage cache keeps alive (about a tenth of a millisecond per
+    configuration and frame). Cycles made meanwhile (e.g. by a tracker's tables) are
+    collected once the collector is back, so memory holds at most one configuration's. The
+    collector's state is restored."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return evaluator(params, data, cache)
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def run_batch(batch: Batch) -> list[Outcome]:
     """Evaluate a batch of configurations in this process (the unit of work of a sweep)."""
     data, cache = _worker_state(batch.source, batch.cache_entries)
     out = []
     for config, params in batch.configs:
         t0 = time.perf_counter()
-        figures = batch.evaluator(params, data, cache)
+        figures = evaluate(batch.evaluator, params, data, cache)
         out.append(Outcome(config, figures, time.perf_counter() - t0))
     return out
 
@@ -445,7 +464,7 @@ class Execution:
     scheduler: str | None = None
     batch_size: int = 1
     progress: bool = True
-    cache_entries: int = 0  # stage outputs a worker keeps; 0: four per frame
+    cache_entries: int = 0  # stage outputs a worker keeps; 0: five per frame (one a stage)
 
     def describe(self) -> str:
         if self.scheduler:
