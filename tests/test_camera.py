@@ -21,6 +21,28 @@ def test_pixel_ray_pixel_round_trip_over_the_whole_image(cam: OmniCamera) -> Non
     assert np.abs(back - uv).max() < 1e-6
 
 
+def _lift_by_hand(cam: OmniCamera, uv: np.ndarray) -> np.ndarray:
+    """Mei & Rives eq. 6 in numpy, then the rig's flip and yaw."""
+    mx, my = (uv[..., 0] - cam.cx) / cam.fx, (uv[..., 1] - cam.cy) / cam.fy
+    r2 = mx * mx + my * my
+    eta = (cam.xi + np.sqrt(1.0 + (1.0 - cam.xi**2) * r2)) / (1.0 + r2)
+    x, y, z = eta * mx, eta * my, eta - cam.xi
+    if not cam.centre_up:
+        y, z = -y, -z
+    c, s = np.cos(cam.yaw), np.sin(cam.yaw)
+    return np.stack([c * x - s * y, s * x + c * y, z], axis=-1)
+
+
+@pytest.mark.parametrize("cam", CAMERAS)
+def test_compiled_lift_is_the_formula_bit_for_bit_in_any_shape(cam: OmniCamera) -> None:
+    uv = np.random.default_rng(3).uniform(-50, cam.width + 50, size=(7, 11, 2))
+    uv[0, 0] = np.nan
+    want = _lift_by_hand(cam, uv)
+    np.testing.assert_array_equal(cam.pixel_to_ray(uv), want)  # NaN where NaN
+    np.testing.assert_array_equal(cam.pixel_to_ray(uv[3, 4]), want[3, 4])
+    assert cam.pixel_to_ray(np.zeros((0, 2))).shape == (0, 3)
+
+
 @pytest.mark.parametrize("cam", CAMERAS)
 def test_rays_are_unit_length(cam: OmniCamera) -> None:
     rays = cam.pixel_to_ray(cam.pixel_grid())

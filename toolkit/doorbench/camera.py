@@ -23,6 +23,7 @@ import json
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
+from numba import njit
 
 from doorbench.errors import DoorbenchError
 
@@ -50,14 +51,6 @@ class OmniCamera:
     mount_height_m: float = 1.20  # single viewpoint above the floor
 
     # ---- geometry -----------------------------------------------------------------------
-    def _to_robot(self, v: np.ndarray) -> np.ndarray:
-        """Camera-frame directions -> robot frame (rotation about z by yaw, flip if down)."""
-        x, y, z = v[..., 0], v[..., 1], v[..., 2]
-        if not self.centre_up:
-            y, z = -y, -z
-        c, s = np.cos(self.yaw), np.sin(self.yaw)
-        return np.stack([c * x - s * y, s * x + c * y, z], axis=-1)
-
     def _to_camera(self, v: np.ndarray) -> np.ndarray:
         x, y, z = v[..., 0], v[..., 1], v[..., 2]
         c, s = np.cos(self.yaw), np.sin(self.yaw)
@@ -67,14 +60,15 @@ class OmniCamera:
         return np.stack([x, y, z], axis=-1)
 
     def pixel_to_ray(self, uv: np.ndarray) -> np.ndarray:
-        """Unit rays (robot frame) of pixels ``uv[..., 2]``, in closed form."""
+        """Unit rays (robot frame) of pixels ``uv[..., 2]``, in closed form (compiled: the
+        detector lifts a few hundred points per frame, and numpy's dozen passes over them
+        cost more than the arithmetic)."""
         uv = np.asarray(uv, dtype=float)
-        mx = (uv[..., 0] - self.cx) / self.fx
-        my = (uv[..., 1] - self.cy) / self.fy
-        r2 = mx * mx + my * my
-        eta = (self.xi + np.sqrt(1.0 + (1.0 - self.xi**2) * r2)) / (1.0 + r2)
-        xs = np.stack([eta * mx, eta * my, eta - self.xi], axis=-1)
-        return self._to_robot(xs)
+        flat = np.ascontiguousarray(uv.reshape(-1, 2))
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        k = 1.0 - self.xi**2
+        rays = _lift(flat, self.cx, self.cy, self.fx, self.fy, self.xi, k, self.centre_up, c, s)
+        return rays.reshape(*uv.shape[:-1], 3)
 
     def ray_to_pixel(self, rays: np.ndarray) -> np.ndarray:
         """Pixels of rays or points ``rays[..., 3]`` (robot frame, from the viewpoint)."""
@@ -167,3 +161,24 @@ class OmniCamera:
             blind_radius=base.blind_radius * s,
             **kw,  # type: ignore[arg-type]
         )
+
+
+@njit(cache=True)
+def _lift(uv, cx, cy, fx, fy, xi, one_minus_xi2, centre_up, cos_yaw, sin_yaw):  # type: ignore[no-untyped-def]
+    """Mei & Rives' closed-form lift (eq. 6) of (n, 2) pixels to (n, 3) unit rays on the
+    sphere, then into the robot frame (flipped if the centre sees down, turned by yaw): the
+    inverse of :meth:`OmniCamera._to_camera`. Only + - * / and sqrt, in the order numpy did
+    them before this was compiled, so the same bits."""
+    out = np.empty((uv.shape[0], 3))
+    for i in range(uv.shape[0]):
+        mx = (uv[i, 0] - cx) / fx
+        my = (uv[i, 1] - cy) / fy
+        r2 = mx * mx + my * my
+        eta = (xi + np.sqrt(1.0 + one_minus_xi2 * r2)) / (1.0 + r2)
+        x, y, z = eta * mx, eta * my, eta - xi
+        if not centre_up:
+            y, z = -y, -z
+        out[i, 0] = cos_yaw * x - sin_yaw * y
+        out[i, 1] = sin_yaw * x + cos_yaw * y
+        out[i, 2] = z
+    return out

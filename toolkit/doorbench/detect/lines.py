@@ -261,38 +261,14 @@ def _in_band(length, idx, radius, len_lo, len_hi, band, lo, hi):  # type: ignore
 
 
 def _orient_lintels(hor: np.ndarray, camera: OmniCamera) -> np.ndarray:
-    """Horizontals counter-clockwise in bearing. The bearings are numpy's arctan2 of the
-    rays, as :meth:`OmniCamera.bearing` gives them (numba's arctan2 may differ in the last
-    bit, and the sign of a bearing difference decides)."""
+    """Horizontals counter-clockwise in bearing (numpy's arctan2 of the rays, as
+    :meth:`OmniCamera.bearing` gives them: the sign of a bearing difference decides, and
+    numba's arctan2 may differ from numpy's in the last bit)."""
     if not len(hor):
         return hor.copy()
-    c = camera
-    x, y = _ray_xy(
-        hor, c.cx, c.cy, c.fx, c.fy, c.xi, 1.0 - c.xi**2, c.centre_up, np.cos(c.yaw), np.sin(c.yaw)
-    )
-    ba, bb = np.arctan2(y, x).T
+    ba, bb = camera.bearing(hor.reshape(-1, 2, 2)).T  # one lift for both ends
     swap = np.angle(np.exp(1j * (bb - ba))) < 0
     return np.where(swap[:, None], hor[:, [2, 3, 0, 1]], hor)
-
-
-@njit(cache=True)
-def _ray_xy(seg, cx, cy, fx, fy, xi, one_minus_xi2, centre_up, cos_yaw, sin_yaw):  # type: ignore[no-untyped-def]
-    """Robot-frame (x, y) of the rays of the segments' end points, (k, 2) each: the closed-form
-    lift of :meth:`OmniCamera.pixel_to_ray`, its operations in its order (so bit for bit)."""
-    k = seg.shape[0]
-    x, y = np.empty((k, 2)), np.empty((k, 2))
-    for i in range(k):
-        for e in range(2):
-            mx = (seg[i, 2 * e] - cx) / fx
-            my = (seg[i, 2 * e + 1] - cy) / fy
-            r2 = mx * mx + my * my
-            eta = (xi + np.sqrt(1.0 + one_minus_xi2 * r2)) / (1.0 + r2)
-            rx, ry = eta * mx, eta * my
-            if not centre_up:
-                ry = -ry
-            x[i, e] = cos_yaw * rx - sin_yaw * ry
-            y[i, e] = sin_yaw * rx + cos_yaw * ry
-    return x, y
 
 
 @njit(cache=True, inline="always")
