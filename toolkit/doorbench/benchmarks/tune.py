@@ -7,10 +7,12 @@ only line and pattern parameters (the case the cache is for):
 - one configuration on one frame through the sweep's cached path (downstream + matching),
   evaluated as a worker does (``sweep.evaluate``), and recomputing everything (upstream
   too): their ratio is the speed-up of reuse;
-- a real sweep on 2 local worker processes (start-up, loading and all), in configurations
-  per second;
-- the projection to the goal, 1000 configurations over 1000 frames on 2 cores (<= 5 min),
-  from the cached per-(configuration, frame) cost, plus each worker's upstream pass.
+- a real sweep on 2 local worker processes (start-up, loading and all), ``sweep_configs``
+  configurations over the same frames, its wall time and that rate scaled to the goal, 1000
+  configurations over 1000 frames on 2 cores (<= 5 min; ``doorbench bench --frames 1000
+  --sweep-configs 1000`` measures the goal itself);
+- the projection to the goal from the cached per-(configuration, frame) cost, plus each
+  worker's upstream pass.
 
 Single-process timings are the best of three rounds (the machines are shared).
 """
@@ -68,6 +70,10 @@ def _best(round_seconds: Callable[[], float], pairs: int) -> float:
     return min(round_seconds() for _ in range(REPEATS)) / pairs
 
 
+def _verdict(seconds: float) -> str:
+    return "met" if seconds <= GOAL_S else "not met"
+
+
 def run(
     recording: Path, frames: int = 200, configs: int = 12, sweep_configs: int = 40
 ) -> list[BenchRow]:
@@ -111,6 +117,8 @@ def run(
     t_sweep = time.perf_counter() - t0
 
     projected = 1000 * 1000 * t_cached / 2 + 1000 * t_up
+    scaled = t_sweep * 1000 * 1000 / (len(many) * n)
+    full = len(many) * n >= 1000 * 1000
     note = f"{n} frames, configurations varying lines and patterns only"
     return [
         BenchRow("tune", "upstream (edges, contours) per frame", t_up * 1e3, "ms", note),
@@ -125,9 +133,13 @@ def run(
         BenchRow("tune", "recomputed: one configuration on one frame", t_fresh * 1e3, "ms",
                  "everything from the image"),
         BenchRow("tune", "speed-up of reuse", t_fresh / t_cached, "x", "recomputed / cached"),
-        BenchRow("tune", f"sweep of {len(many)} configurations, 2 processes",
-                 len(many) / t_sweep, "config/s",
-                 f"{len(many) * n / t_sweep:.0f} (configuration, frame)/s incl. start-up"),
+        BenchRow("tune", f"sweep of {len(many)} configurations x {n} frames, 2 processes",
+                 t_sweep, "s", f"{len(many) * n / t_sweep:.0f} (configuration, frame)/s, wall, "
+                 "start-up and loading included"),
+        BenchRow("tune", "1000 configs x 1000 frames at that sweep's rate", scaled / 60, "min",
+                 f"measured: goal {GOAL_S / 60:.0f} min {_verdict(scaled)}" if full else
+                 "scaled from the sweep above, its start-up counted in full; measure it "
+                 "directly with --frames 1000 --sweep-configs 1000"),
         BenchRow("tune", "projected 1000 configs x 1000 frames, 2 cores", projected / 60, "min",
-                 f"goal {GOAL_S / 60:.0f} min: {'met' if projected <= GOAL_S else 'not met'}"),
+                 f"from the cached cost above; goal {GOAL_S / 60:.0f} min {_verdict(projected)}"),
     ]  # fmt: skip

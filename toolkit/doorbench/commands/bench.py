@@ -15,8 +15,9 @@ Measure the speed of each part of doorbench in one run, on the given recording
 (388x388 frames of the default dataset by default), and print figures and ratios.
 The machines are shared and noisy: compare figures of one run, not across runs.
 
-example:
+examples:
   doorbench bench data/default.mcap --only detect
+  doorbench bench data/default.mcap --only tune --frames 1000 --sweep-configs 1000
 """
 
 PARTS = ("data", "sim", "detect", "evaluate", "tune")
@@ -28,6 +29,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--only", choices=PARTS, action="append", help="measure only this part (repeatable)"
     )
     p.add_argument("--frames", type=int, default=200, help="frames to measure on (default 200)")
+    p.add_argument(
+        "--sweep-configs",
+        type=int,
+        default=40,
+        help="configurations of the tuning part's real sweep (default 40; 1000 with "
+        "--frames 1000 measures the tuning goal itself, about 5 min)",
+    )
 
 
 def format_rows(rows: list[BenchRow]) -> str:
@@ -48,5 +56,6 @@ def run(args: argparse.Namespace) -> int:
         raise DoorbenchError(f"{args.recording}: no such recording")
     for part in args.only or PARTS:
         module = importlib.import_module(f"doorbench.benchmarks.{part}")
-        print(format_rows(module.run(args.recording, frames=args.frames)), flush=True)
+        kw = {"sweep_configs": args.sweep_configs} if part == "tune" else {}
+        print(format_rows(module.run(args.recording, frames=args.frames, **kw)), flush=True)
     return 0
