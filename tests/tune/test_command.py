@@ -113,7 +113,7 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
     )
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
-        dashboard_address=None,
+        dashboard_address=":0",  # any free port: no clash, no warning
     ) as cluster:  # fmt: skip
         remote = run_sweep(
             configs, source, DoorbenchEvaluator(), MemoryStore(),

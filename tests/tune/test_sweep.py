@@ -85,7 +85,7 @@ def test_dask_local_cluster_gives_identical_figures() -> None:
         processes=True,
         host="127.0.0.1",
         protocol="tcp",
-        dashboard_address=None,
+        dashboard_address=":0",  # any free port: no clash, no warning
     ) as cluster:
         on_dask = run_sweep(
             CONFIGS,
