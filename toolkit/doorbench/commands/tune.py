@@ -121,7 +121,11 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
     )
     train = _source(args.recording, args.labels, args.frames)
-    print(f"{len(store)} finished configurations in {store.path}; on {execution.describe()}")
+    print(
+        f"{len(store)} stored results in {store.path} (reused where the frames, figures and "
+        f"doorbench's code are the same; progress bars start at those); on "
+        f"{execution.describe()}"
+    )
     sections: list[Section] = []
     lines = []
     if args.space:
