@@ -6,6 +6,7 @@ from __future__ import annotations
 import gc
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -191,6 +192,30 @@ def test_results_of_other_code_are_not_reused(monkeypatch: pytest.MonkeyPatch) -
     assert sweep_context(source, evaluator) == here  # stable for the same code
     monkeypatch.setattr(sweep, "code_digest", lambda: "an older detector")
     assert sweep_context(source, evaluator) != here
+
+
+def test_code_digest_follows_the_code_that_computes_figures(tmp_path: Path) -> None:
+    import doorbench.evaluate.sweep as sweep
+
+    root = tmp_path / "doorbench"
+    package = Path(sweep.__file__).resolve().parents[1]
+    shutil.copytree(package, root, ignore=shutil.ignore_patterns("__pycache__"))
+    before = sweep.tree_digest(root)
+    assert before == sweep.code_digest()  # the copy is the code that runs
+
+    def edit(rel: str) -> str:
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("a") as f:
+            f.write("\n# edited\n")
+        return sweep.tree_digest(root)
+
+    # drawing, parsing, simulating: stored figures stay valid
+    assert edit("report/html.py") == edit("commands/tune.py") == edit("sim/render.py") == before
+    digests = [before]
+    for rel in ("detect/lines.py", "bayes/tables.yaml", "newpart/model.py"):  # they do not
+        digests.append(edit(rel))  # the detector, the classifier's data, a module added later
+    assert len(set(digests)) == len(digests)
 
 
 def test_a_configuration_is_evaluated_with_the_collector_paused_and_restored() -> None:

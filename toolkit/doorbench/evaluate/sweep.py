@@ -358,15 +358,31 @@ class MemoryStore:
         self.records[(context, config)] = figures
 
 
+# Parts of doorbench that draw, parse or simulate, and so cannot change a sweep's figures
+# (recordings the simulator writes differ in their own key): a change there, a report's
+# wording say, keeps stored results. Everything else counts, new modules included.
+NOT_FIGURE_CODE = frozenset({"benchmarks", "commands", "report", "sim", "cli.py", "__main__.py"})
+
+
 @functools.cache
 def code_digest() -> str:
-    """Digest of doorbench's own source and data files: a result stored by other code (an
+    """Digest of the doorbench code that computes figures: a result stored by other code (an
     older detector, say) is not reused, even for the same parameters and frames."""
-    root = Path(__file__).resolve().parents[1]
+    return tree_digest(Path(__file__).resolve().parents[1])
+
+
+def tree_digest(root: Path) -> str:
+    """Digest of the source and data files below a doorbench package folder ``root``,
+    leaving out ``NOT_FIGURE_CODE``."""
     h = hashlib.sha256()
     for f in sorted(root.rglob("*")):
-        if f.suffix in {".py", ".yaml", ".msg"} and "__pycache__" not in f.parts:
-            h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+        rel = f.relative_to(root)
+        if (
+            f.suffix in {".py", ".yaml", ".msg"}
+            and "__pycache__" not in rel.parts
+            and rel.parts[0] not in NOT_FIGURE_CODE
+        ):
+            h.update(rel.as_posix().encode() + b"\0" + f.read_bytes())
     return h.hexdigest()
 
 
