@@ -37,6 +37,7 @@ from doorbench.evaluate.sweep import (
     evaluate,
     frame_blocks,
     run_sweep,
+    shutdown_workers,
 )
 from doorbench.evaluate.tuning import DoorbenchEvaluator
 
@@ -112,9 +113,11 @@ def run(
     t_fresh = _best(lambda: sweep_round(cfgs[:3], NoCache), 3 * n)
 
     many = [apply(base, a) for a in space.sample(sweep_configs, seed=2)]
+    shutdown_workers()  # a pool an earlier part left running would hide the start-up
     t0 = time.perf_counter()
     run_sweep(many, source, evaluator, MemoryStore(), Execution(workers=2, progress=False))
     t_sweep = time.perf_counter() - t0
+    shutdown_workers()
 
     projected = 1000 * 1000 * t_cached / 2 + 1000 * t_up
     scaled = t_sweep * 1000 * 1000 / (len(many) * n)
