@@ -78,6 +78,13 @@ def test_escaping_of_every_part_of_a_section() -> None:
     assert html.count("&lt;img src=x onerror=alert(1)&gt;") >= 7
 
 
+def test_dotted_column_names_may_wrap_and_stay_escaped() -> None:
+    table = Table(pd.DataFrame({"detector.<b>x</b>.gap": [1.0]}), "wide")
+    html = render_html("t", [Section("x", "X", (), (table,))], [])
+    assert "<th>detector.<wbr>&lt;b&gt;x&lt;/b&gt;.<wbr>gap</th>" in html
+    assert '<div class="wide"><table>' in html  # a table wider than the page scrolls alone
+
+
 def test_html_and_pdf_have_the_same_sections(report: Path) -> None:
     pypdf = pytest.importorskip("pypdf", reason="pypdf reads the PDF's text back")
     pdf = pypdf.PdfReader(report / "report.pdf")

@@ -549,14 +549,13 @@ def sections(result: TuneResult) -> list[Section]:
     top = train.head(10)
     rows = []
     for _, r in top.iterrows():
-        row = {"config": r.config, **{n: r[n] for n in result.space.names}}
-        row[f"{result.objective.name} (train)"] = f"{r[obj]:.3f}"
+        row = {"config": r.config, f"{result.objective.name} (train)": f"{r[obj]:.3f}"}
         if held is not None:
             row[f"{result.objective.name} (held-out)"] = (
                 f"{held[r.config]:.3f}" if r.config in held.index else "–"
             )
         row["paper defaults"] = "yes" if r.paper_default else ""
-        rows.append(row)
+        rows.append(row | {n: r[n] for n in result.space.names})  # scores first, then values
     best_train = result.score(result.best_hash, "train")
     paper_hash = config_hash(result.base)[:12]
     paper_train = result.score(paper_hash, "train")

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from jinja2 import Environment, PackageLoader, StrictUndefined
+from markupsafe import Markup, escape
 
 from doorbench.report.cells import format_cell
 from doorbench.report.section import Section
@@ -24,7 +25,14 @@ def _environment() -> Environment:
     )
     env.filters["b64"] = lambda data: base64.b64encode(data).decode("ascii")
     env.filters["cell"] = format_cell
+    env.filters["breakable"] = breakable
     return env
+
+
+def breakable(name: object) -> Markup:
+    """A column name, escaped, that may wrap after its dots (dotted parameter names such as
+    ``detector.patterns.corner_distance`` would otherwise make a table wider than the page)."""
+    return Markup(".<wbr>").join(escape(str(name)).split("."))
 
 
 def skipped_sections(sections: Sequence[Section]) -> list[tuple[str, str]]:
