@@ -198,27 +198,16 @@ def test_a_post_may_stop_short_of_the_corner_by_corner_gap_only() -> None:
     assert "d" not in [m.detection.pattern for m in found]
 
 
-def test_a_post_of_just_the_minimum_length_counts_as_line_length_says() -> None:
-    """A post whose length is min_post_length to the last bit is a post by ``Line.length``
-    (math.hypot), even where numpy's hypot rounds it just below."""
+@pytest.mark.parametrize("scale", [1.0 + 1e-9, 1.0 - 1e-9])
+def test_a_post_is_at_least_min_post_length_long(scale: float) -> None:
     door = Door(bearing_deg=25.0, distance_m=1.8)
     post0, post1, lintel = door_lines(door, "S", "S", "S")
-    min_len = ALL.min_post_length * CAM.radius
+    length = scale * ALL.min_post_length * CAM.radius
     top = np.array(post0.p0)
-    u = (np.array(post0.p1) - top) / np.linalg.norm(np.array(post0.p1) - top)
-    x0, y0 = top + min_len * u
-    ulp = np.spacing(max(abs(x0), abs(y0)))
-    # bottoms along the circle of radius min_len about the top, ulp by ulp
-    shorts = (
-        Line(post0.p0, (float(x0 + i * ulp), float(y0 - i * ulp * u[0] / u[1] + j * ulp)),
-             "vertical")
-        for k in range(50_000)
-        for i in (k, -k)
-        for j in range(-2, 3)
-    )  # fmt: skip
-    short = next(
-        ln for ln in shorts
-        if ln.length >= min_len > np.hypot(ln.p1[0] - ln.p0[0], ln.p1[1] - ln.p0[1])
-    )  # fmt: skip
-    (m,) = recognise_matches(_stage([short, post1, lintel]), CAM, ALL)
-    assert m.detection.pattern == "d" and m.lines == (0, 1, 2)
+    down = np.array(post0.p1) - top
+    post = Line(post0.p0, _px_tuple(top + length * down / np.linalg.norm(down)), "vertical")
+    (m,) = recognise_matches(_stage([post, post1, lintel]), CAM, ALL)
+    if scale > 1:  # long enough: both posts and the lintel
+        assert m.detection.pattern == "d" and m.lines == (0, 1, 2)
+    else:  # too short to be a post: one post and the lintel
+        assert m.detection.pattern == "j" and m.lines == (1, 2)

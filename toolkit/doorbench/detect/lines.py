@@ -82,7 +82,8 @@ class Line:
 
     @property
     def length(self) -> float:
-        return math.hypot(self.p1[0] - self.p0[0], self.p1[1] - self.p0[1])
+        """libm's hypot (numpy's, as the numba kernels compute lengths)."""
+        return float(np.hypot(self.p1[0] - self.p0[0], self.p1[1] - self.p0[1]))
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,6 @@ clockwise one: the door spans counter-clockwise from post 0 to post 1 (less than
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -164,15 +163,10 @@ def recognise_matches(
     ends = lines.door_lines
     min_len = params.min_post_length * camera.radius
     lo, hi = params.post_top_radius
-    pts, post, lone, n_post, n_near = _points(
+    pts, post, lone, n_post = _points(
         ends, lines.door_vertical, lines.door_double, min_len, camera.cx, camera.cy,
         camera.radius, lo, hi, alone,
     )  # fmt: skip
-    if n_near:  # a post's length is Line.length's (math.hypot), whose last bit may differ
-        # from libm's: where that could matter, decide with it
-        for i in np.flatnonzero(lines.door_vertical):
-            post[i] = math.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1]) >= min_len
-        n_post = int(post.sum())
     if not n_post or not len(names):  # every pattern has a post
         return []
     ray = camera.pixel_to_ray(pts)
@@ -219,17 +213,17 @@ def _points(
     top_lo: float,
     top_hi: float,
     alone: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """The points to lift, (2n + n, 2): every line's ends p0, p1, then its midpoint; which
     lines are posts (vertical and at least ``min_len`` long); which may stand without a
     lintel if they are posts (their top, p0, at ``top_lo``-``top_hi`` of ``radius`` from
     the centre: in the lintel band widened by the corner distance, for the tops of posts
     are the ends of a lintel; and double if ``alone`` is 1, none if it is -1); how many
-    posts, and how many verticals are within rounding of ``min_len`` long."""
+    posts. A line's length is :attr:`Line.length`'s (the same hypot)."""
     n = ends.shape[0]
     pts = np.empty((3 * n, 2))
     post, lone = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
-    n_post, n_near = 0, 0
+    n_post = 0
     for i in range(n):
         pts[2 * i, 0], pts[2 * i, 1] = ends[i, 0], ends[i, 1]
         pts[2 * i + 1, 0], pts[2 * i + 1, 1] = ends[i, 2], ends[i, 3]
@@ -238,10 +232,9 @@ def _points(
         length = np.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1])
         post[i] = vertical[i] and length >= min_len
         n_post += post[i]
-        n_near += vertical[i] and abs(length - min_len) <= 1e-12 * min_len
         top_r = np.hypot(ends[i, 0] - cx, ends[i, 1] - cy) / radius
         lone[i] = top_r >= top_lo and top_r <= top_hi and (alone == 0 or alone == 1 and double[i])
-    return pts, post, lone, n_post, n_near
+    return pts, post, lone, n_post
 
 
 @njit(cache=True)
