@@ -46,6 +46,7 @@ from numba import njit
 from doorbench.camera import OmniCamera
 from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
+from doorbench.nanops import maximum
 from doorbench.records import Detection, Segment
 
 
@@ -238,12 +239,6 @@ def _points(
 
 
 @njit(cache=True)
-def _max(a: float, b: float) -> float:
-    """np.maximum of two floats (NaN wins)."""
-    return a if a >= b or a != a else b
-
-
-@njit(cache=True)
 def _fits(kind: int, double: bool) -> bool:
     """A double line fills any slot, a single one only an S slot."""
     return double or kind == 0
@@ -303,8 +298,8 @@ def _corner_errors(
                 rx, ry = ends[h[j], 2 * e] - top_x, ends[h[j], 2 * e + 1] - top_y
                 along = rx * ux + ry * uy  # > 0: the post passes the end
                 across = abs(rx * uy - ry * ux)
-                err[j, e, i] = _max(
-                    _max(across, _max(along, 0.0)) / corner_d, _max(-along, 0.0) / corner_g
+                err[j, e, i] = maximum(
+                    maximum(across, maximum(along, 0.0)) / corner_d, maximum(-along, 0.0) / corner_g
                 )
     return err
 

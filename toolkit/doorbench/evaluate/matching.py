@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 from scipy.optimize import linear_sum_assignment
 
+from doorbench.nanops import maximum, minimum
 from doorbench.records import Detection, DoorLabel
 
 
@@ -123,18 +124,6 @@ class FrameDoors:
 
 
 @njit(cache=True)
-def _max(a: float, b: float) -> float:
-    """``np.maximum`` of two floats (NaN wins)."""
-    return a if a >= b or a != a else b
-
-
-@njit(cache=True)
-def _min(a: float, b: float) -> float:
-    """``np.minimum`` of two floats (NaN wins)."""
-    return a if a <= b or a != a else b
-
-
-@njit(cache=True)
 def _pair_costs(err, d_has, lab_has):  # type: ignore[no-untyped-def]
     """Costs from the post errors ``err[i, j, k, l]`` (detection i's post k, door j's post l).
 
@@ -151,15 +140,15 @@ def _pair_costs(err, d_has, lab_has):  # type: ignore[no-untyped-def]
         for i in range(n):
             e = err[i, j]
             if d_has[i, 0] and d_has[i, 1] and has0 and has1:
-                out[i, j] = _min(_max(e[0, 0], e[1, 1]), _max(e[0, 1], e[1, 0]))
+                out[i, j] = minimum(maximum(e[0, 0], e[1, 1]), maximum(e[0, 1], e[1, 0]))
                 continue
             best = np.inf
             for k in range(2):
                 if d_has[i, k]:
                     if has0:
-                        best = _min(best, e[k, 0])
+                        best = minimum(best, e[k, 0])
                     if has1:
-                        best = _min(best, e[k, 1])
+                        best = minimum(best, e[k, 1])
             out[i, j] = best
     return out
 
@@ -211,14 +200,19 @@ def _assign(
     ]
 
 
-Pairs = list[tuple[int, int, float]]  # (detection, door, cost) by detection
+def match_frame(
+    detections: Sequence[Detection], doors: Sequence[DoorLabel], params: MatchParams
+) -> FrameMatch:
+    """Match one frame (see the module docstring for the rules)."""
+    return match_doors(detections, FrameDoors.of(doors, params), params)
 
 
-def frame_pairs(
+def match_doors(
     detections: Sequence[Detection], doors: FrameDoors, params: MatchParams
-) -> tuple[Pairs, Pairs]:
-    """The pairs of one frame's match: with counted doors (true positives), then of the
-    detections left with the doors not counted (ignored)."""
+) -> FrameMatch:
+    """:func:`match_frame` on a frame's doors prepared once (a sweep matches the same frame
+    again and again): pairs with counted doors (true positives) first, then the detections
+    left with the doors not counted (ignored)."""
     tol = math.radians(params.bearing_tolerance_deg)
     costs = doors.costs(detections)
     table = costs.tolist()
@@ -226,23 +220,15 @@ def frame_pairs(
     tps = sorted(_assign(costs, table, range(n), doors.real, tol))
     taken = {i for i, _, _ in tps}
     left = [i for i in range(n) if i not in taken]
-    return tps, sorted(_assign(costs, table, left, doors.hidden, tol))
-
-
-def match_frame(
-    detections: Sequence[Detection], doors: Sequence[DoorLabel], params: MatchParams
-) -> FrameMatch:
-    """Match one frame (see the module docstring for the rules)."""
-    prepared = FrameDoors.of(doors, params)
-    tps, ignored = frame_pairs(detections, prepared, params)
-    used = {i for i, _, _ in tps} | {i for i, _, _ in ignored}
+    ignored = sorted(_assign(costs, table, left, doors.hidden, tol))
+    used = taken | {i for i, _, _ in ignored}
     found = {j for _, j, _ in tps} | {j for _, j, _ in ignored}
     return FrameMatch(
         true_positives=tuple(Pair(*p) for p in tps),
-        false_positives=tuple(i for i in range(len(detections)) if i not in used),
-        false_negatives=tuple(j for j in prepared.real if j not in found),
+        false_positives=tuple(i for i in range(n) if i not in used),
+        false_negatives=tuple(j for j in doors.real if j not in found),
         ignored=tuple(Pair(*p) for p in ignored),
-        unseen=tuple(j for j in prepared.hidden if doors[j].detectable and j not in found),
+        unseen=tuple(j for j in doors.hidden if doors.doors[j].detectable and j not in found),
     )
 
 

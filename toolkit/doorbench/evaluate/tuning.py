@@ -3,7 +3,7 @@
 
 The figures of a configuration come from the same parts ``doorbench eval`` uses: the
 detector (``doorbench.detect.pipeline``), the per-frame matching
-(:func:`doorbench.evaluate.matching.frame_pairs`, the core of ``match_frame``), the tracker
+(:func:`doorbench.evaluate.matching.match_doors`, ``match_frame`` on prepared doors), the tracker
 (``doorbench.track.tracker.track_sequence``) and the Bayesian classifier. The detector runs
 in two halves so that a sweep reuses work: ``upstream`` (edges and linked contours, Posada
 §2.1) is cached per frame under the digest of the edge parameters, and the frame's
@@ -36,7 +36,7 @@ from tqdm import tqdm
 
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
-from doorbench.evaluate.matching import FrameDoors, frame_pairs
+from doorbench.evaluate.matching import FrameDoors, match_doors
 from doorbench.evaluate.sweep import (
     Execution,
     Figures,
@@ -121,14 +121,11 @@ def _detections(
 def _outcome(
     dets: Sequence[Detection], doors: FrameDoors, match: Any
 ) -> tuple[int, int, int, list[tuple[float, bool]]]:
-    """(TP, FP, FN, (score, is TP) of every counted detection) of one frame, as
-    :func:`match_frame` counts them."""
-    tps, ignored = frame_pairs(dets, doors, match)
-    used = {i for i, _, _ in tps} | {i for i, _, _ in ignored}
-    fps = [i for i in range(len(dets)) if i not in used]
-    scored = [(dets[i].score, True) for i, _, _ in tps] + [(dets[i].score, False) for i in fps]
-    # every true positive is a distinct counted door; the others are missed
-    return len(tps), len(fps), len(doors.real) - len(tps), scored
+    """(TP, FP, FN, (score, is TP) of every counted detection) of one frame."""
+    m = match_doors(dets, doors, match)
+    scored = [(dets[p.det].score, True) for p in m.true_positives]
+    scored += [(dets[i].score, False) for i in m.false_positives]
+    return len(m.true_positives), len(m.false_positives), len(m.false_negatives), scored
 
 
 def _frame_outcome(
@@ -144,7 +141,7 @@ def _frame_outcome(
 
 def _posts_and_scores(dets: Sequence[Detection]) -> list[tuple[Any, ...]]:
     """All a frame's :func:`_outcome` depends on besides the frame and the match parameters:
-    :func:`frame_pairs` reads only the detections' post presence and bearings, and the
+    :func:`match_doors` reads only the detections' post presence and bearings, and the
     outcome adds their scores (a cheap key: hashing whole detections is not)."""
     return [(d.post_present, d.post_bearing, d.score) for d in dets]
 
