@@ -593,13 +593,7 @@ def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # 
                 entry[e] = k
                 key[e] = _first(offsets, members, k)
                 e += 1
-        for x in range(1, e):  # a stable insertion sort by key (the lines come nearly sorted)
-            ke, ee, y = key[x], entry[x], x
-            while y > 0 and key[y - 1] > ke:
-                key[y], entry[y] = key[y - 1], entry[y - 1]
-                y -= 1
-            key[y], entry[y] = ke, ee
-        for x in range(e):
+        for x in np.argsort(key[:e], kind="mergesort"):  # stable: ties keep that order
             k = entry[x]
             o = out_offsets[t]
             if k >= 0:
