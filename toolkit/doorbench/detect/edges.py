@@ -121,20 +121,21 @@ class EdgeStage:
 # Bit k of a code is the pixel at (dy, dx) = divmod(k, 3) - 1, so the centre is bit 4 (16).
 # Ring order x1..x8 of Lam, Lee & Suen (1992): E, NE, N, NW, W, SW, S, SE (v grows downwards).
 _RING = ((0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (1, 0), (1, 1))
-_CENTRE = 16
+CENTRE = 16  # the code bit of the pixel itself
 
 
-def _bit(dy: int, dx: int) -> int:
+def code_bit(dy: int, dx: int) -> int:
+    """The bit of the neighbour at (dy, dx) in a code."""
     return 1 << ((dy + 1) * 3 + (dx + 1))
 
 
 def _ring_bits(code: int) -> list[int]:
-    return [1 if code & _bit(dy, dx) else 0 for dy, dx in _RING]
+    return [1 if code & code_bit(dy, dx) else 0 for dy, dx in _RING]
 
 
 def _thin_deletes(code: int, first: bool) -> bool:
     """Lam, Lee & Suen's parallel thinning (bwmorph 'thin'): is the centre deleted?"""
-    if not code & _CENTRE:
+    if not code & CENTRE:
         return False
     x = _ring_bits(code)
     x = [0, *x, x[0]]  # 1-based, x[9] = x[1]
@@ -147,7 +148,7 @@ def _thin_deletes(code: int, first: bool) -> bool:
 
 def _ring_components(code: int) -> int:
     """Number of 8-connected groups among the foreground neighbours (centre excluded)."""
-    on = [(dy, dx) for dy, dx in _RING if code & _bit(dy, dx)]
+    on = [(dy, dx) for dy, dx in _RING if code & code_bit(dy, dx)]
     seen: set[tuple[int, int]] = set()
     groups = 0
     for p in on:
@@ -177,23 +178,23 @@ THIN_LUT_2 = np.array([_thin_deletes(c, False) for c in range(512)], dtype=np.ui
 def _bridges(code: int) -> bool:
     """bwmorph 'bridge': a background pixel is set when its neighbours form unconnected
     groups, except for two lone corners on one side (the side's middle pixel bridges them)."""
-    if code & _CENTRE or _ring_components(code) < 2:
+    if code & CENTRE or _ring_components(code) < 2:
         return False
-    on = [(dy, dx) for dy, dx in _RING if code & _bit(dy, dx)]
+    on = [(dy, dx) for dy, dx in _RING if code & code_bit(dy, dx)]
     lone_corners = len(on) == 2 and all(dy and dx for dy, dx in on)
     return not (lone_corners and (on[0][0] == on[1][0] or on[0][1] == on[1][1]))
 
 
 BRIDGE_LUT = np.array([_bridges(c) for c in range(512)], np.uint8)
 # Kovesi's findendsjunctions: an end has one transition around it, a junction three or more.
-END_LUT = np.array([bool(c & _CENTRE) and _transitions(c) == 1 for c in range(512)], np.uint8)
-JUNCTION_LUT = np.array([bool(c & _CENTRE) and _transitions(c) >= 3 for c in range(512)], np.uint8)
+END_LUT = np.array([bool(c & CENTRE) and _transitions(c) == 1 for c in range(512)], np.uint8)
+JUNCTION_LUT = np.array([bool(c & CENTRE) and _transitions(c) >= 3 for c in range(512)], np.uint8)
 
 
 def first_neighbour_table(order: Sequence[tuple[int, int]]) -> np.ndarray:
     """For each code, the index in ``order`` (of (dy, dx)) of its first neighbour that is
     set, or -1 (int8): a walk's next step in one look-up."""
-    bits = [_bit(int(dy), int(dx)) for dy, dx in order]
+    bits = [code_bit(int(dy), int(dx)) for dy, dx in order]
     return np.array(
         [next((k for k, b in enumerate(bits) if c & b), -1) for c in range(512)], np.int8
     )
@@ -208,7 +209,7 @@ _MARK = 512  # bit 9, spare in the int16 codes: "listed already in this pass" (c
 
 
 @njit(cache=True, inline="always")
-def _flip(code: np.ndarray, y: int, x: int) -> None:
+def flip(code: np.ndarray, y: int, x: int) -> None:
     """Toggle pixel (y, x) in the codes of its 9-neighbourhood (its own centre bit too)."""
     k = 0
     for dy in range(-1, 2):
@@ -220,8 +221,8 @@ def _flip(code: np.ndarray, y: int, x: int) -> None:
 @njit(cache=True, inline="always")
 def _set(code: np.ndarray, y: int, x: int, value: int) -> None:
     """Set pixel (y, x) to ``value`` (0/1), keeping the codes of its neighbours in step."""
-    if (code[y, x] & _CENTRE != 0) != (value != 0):
-        _flip(code, y, x)
+    if (code[y, x] & CENTRE != 0) != (value != 0):
+        flip(code, y, x)
 
 
 @njit(cache=True)
@@ -231,7 +232,7 @@ def _keep(code: np.ndarray, ys: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray,
     oy = np.empty_like(ys)
     ox = np.empty_like(xs)
     for i in range(ys.size):
-        if code[ys[i] + 1, xs[i] + 1] & _CENTRE:
+        if code[ys[i] + 1, xs[i] + 1] & CENTRE:
             oy[m] = ys[i]
             ox[m] = xs[i]
             m += 1
@@ -268,7 +269,7 @@ def _thin(
                 dele_x[m_all] = x
                 m_all += lut[code[y, x]]  # (the tables are 0 on background pixels)
             for j in range(m0, m_all):
-                _flip(code, dele_y[j], dele_x[j])
+                flip(code, dele_y[j], dele_x[j])
         # next candidates: foreground neighbours of this round's deletions, not listed yet
         k = 0
         for j in range(m_all):
@@ -325,7 +326,7 @@ def _bridge(
                     m += new
         for j in range(stop, m):
             code[out_y[j] + 1, out_x[j] + 1] ^= _MARK
-            _flip(code, out_y[j] + 1, out_x[j] + 1)
+            flip(code, out_y[j] + 1, out_x[j] + 1)
         start, stop = stop, m
     return out_y[:stop].copy(), out_x[:stop].copy()
 
@@ -351,7 +352,7 @@ def _bridge_ends(
         sx = 0
         for dy in range(-1, 2):
             for dx in range(-1, 2):
-                if (dy or dx) and code[y + dy, x + dx] & _CENTRE:
+                if (dy or dx) and code[y + dy, x + dx] & CENTRE:
                     sy -= dy
                     sx -= dx
         ny = 0 if sy == 0 else (1 if sy > 0 else -1)
@@ -362,7 +363,7 @@ def _bridge_ends(
             ty, tx = y + k * ny, x + k * nx
             if not (1 <= ty < h - 1 and 1 <= tx < w - 1):
                 break
-            if code[ty, tx] & _CENTRE:
+            if code[ty, tx] & CENTRE:
                 for j in range(1, k):
                     _set(code, y + j * ny, x + j * nx, 1)
                     out_y.append(y + j * ny - 1)
@@ -432,13 +433,13 @@ def _clean(
     for i in range(n):
         y, x = ys[i], xs[i]
         c = code[y + 1, x + 1]
-        if not c & _CENTRE:
+        if not c & CENTRE:
             continue
         kept_y[m] = y
         kept_x[m] = x
         m += 1
-        if c == _CENTRE:
-            _flip(code, y + 1, x + 1)
+        if c == CENTRE:
+            flip(code, y + 1, x + 1)
             continue
         left_y[k] = y
         left_x[k] = x
@@ -474,7 +475,7 @@ def codes(ys: np.ndarray, xs: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     (y + 1, x + 1)): each pixel sets its bit in its 9 neighbours."""
     code = np.zeros((shape[0] + 2, shape[1] + 2), dtype=np.int16)
     for i in range(ys.size):
-        _flip(code, ys[i] + 1, xs[i] + 1)
+        flip(code, ys[i] + 1, xs[i] + 1)
     return code
 
 

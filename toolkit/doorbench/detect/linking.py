@@ -20,21 +20,21 @@ import numpy as np
 from numba import njit
 
 from doorbench.detect.edges import (
-    _CENTRE,
+    CENTRE,
     END_LUT,
     JUNCTION_LUT,
     EdgeStage,
-    _bit,
-    _flip,
+    code_bit,
     codes,
     first_neighbour_table,
+    flip,
     pixels,
 )
 
 # neighbour offsets: the four 4-neighbours first, then the diagonals; their code bits
 _DY = np.array([0, -1, 0, 1, -1, -1, 1, 1], dtype=np.int32)
 _DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int32)
-_BIT = np.array([_bit(dy, dx) for dy, dx in zip(_DY, _DX, strict=True)], dtype=np.int16)
+_BIT = np.array([code_bit(dy, dx) for dy, dx in zip(_DY, _DX, strict=True)], dtype=np.int16)
 FIRST_LUT = first_neighbour_table(list(zip(_DY, _DX, strict=True)))
 
 
@@ -64,7 +64,7 @@ def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-un
             ends[n_ends] = i
             n_ends += 1
     for j in range(n_junctions):
-        _flip(near, ys[junctions[j]] + 1, xs[junctions[j]] + 1)
+        flip(near, ys[junctions[j]] + 1, xs[junctions[j]] + 1)
     pts = np.empty((n, 2), dtype=np.float64)
     starts = np.empty(n + 1, dtype=np.int64)
     m = 0
@@ -75,10 +75,10 @@ def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-un
         for j in range(n_ends if phase == 0 else n_junctions if phase == 1 else n):
             i = ends[j] if phase == 0 else junctions[j] if phase == 1 else j
             y, x = ys[i] + 1, xs[i] + 1
-            if phase == 1 and free[y, x] & _CENTRE:  # a junction nobody reached
+            if phase == 1 and free[y, x] & CENTRE:  # a junction nobody reached
                 starts[chains] = m
                 chains += 1
-                _flip(free, y, x)
+                flip(free, y, x)
                 pts[m, 0] = x - 1.0
                 pts[m, 1] = y - 1.0
                 m += 1
@@ -88,7 +88,7 @@ def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-un
                         continue
                     y0, x0, oy, ox = y + _DY[k], x + _DX[k], y, x
                 else:
-                    if not free[y, x] & _CENTRE:
+                    if not free[y, x] & CENTRE:
                         continue
                     y0, x0, oy, ox = y, x, -1, -1
                 starts[chains] = m
@@ -100,7 +100,7 @@ def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-un
                 cy, cx = y0, x0
                 length = 0
                 while True:
-                    _flip(free, cy, cx)
+                    flip(free, cy, cx)
                     pts[m, 0] = cx - 1.0
                     pts[m, 1] = cy - 1.0
                     m += 1
@@ -120,7 +120,7 @@ def _link(code, ys, xs, end_lut, junction_lut, first_lut):  # type: ignore[no-un
                                 break
                         if ny >= 0:
                             if free[cy, cx] & _BIT[q]:
-                                _flip(free, ny, nx)
+                                flip(free, ny, nx)
                                 pts[m, 0] = nx - 1.0
                                 pts[m, 1] = ny - 1.0
                                 m += 1
