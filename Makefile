@@ -34,6 +34,7 @@ eval: $(STAMP) $(if $(filter $(DATA),$(REC)),$(DATA))
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -n $(WORKERS)
 
 tune: $(STAMP) $(DATA)
@@ -45,6 +46,7 @@ bench: $(STAMP) $(DATA)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 
 clean:
 	rm -rf $(VENV) reports/*/ .pytest_cache .mypy_cache .ruff_cache toolkit/*.egg-info

@@ -14,14 +14,13 @@ from bayes_scenes import DOOR_HALF, DOORS, WALL_Y, bearings_of, corridor, scan_f
 
 from doorbench.bayes.experiment import (
     decision_figures,
-    readings_table,
     run_experiment,
-    sections,
     truth_from_labels,
 )
 from doorbench.bayes.params import BayesParams
 from doorbench.camera import OmniCamera
 from doorbench.records import DoorLabel, Frame, FrameLabels, Pose2D, WallArea, WallAreas
+from doorbench.report.bayes import readings_table, sections
 from doorbench.report.section import Section
 
 

@@ -9,6 +9,7 @@ from eval_recording import label_at, labels, stamp, write_recording
 
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
+from doorbench.data.spec import RecordingSpec
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.summary import summarise
 from doorbench.report.outputs import jsonable
@@ -20,8 +21,8 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_metrics_identical_with_one_and_two_workers(recording: Path) -> None:
-    one = summarise(run_dataset(recording, Params(), workers=1, progress=False))
-    two = summarise(run_dataset(recording, Params(), workers=2, progress=False))
+    one = summarise(run_dataset(RecordingSpec(recording), Params(), workers=1, progress=False))
+    two = summarise(run_dataset(RecordingSpec(recording), Params(), workers=2, progress=False))
     assert json.dumps(jsonable(one.metrics), sort_keys=True) == json.dumps(
         jsonable(two.metrics), sort_keys=True
     )
@@ -30,7 +31,7 @@ def test_metrics_identical_with_one_and_two_workers(recording: Path) -> None:
 
 
 def test_tables_carry_the_recorded_truth(recording: Path) -> None:
-    ev = summarise(run_dataset(recording, Params(), workers=1, progress=False))
+    ev = summarise(run_dataset(RecordingSpec(recording), Params(), workers=1, progress=False))
     assert len(ev.labels) == 6 and set(ev.labels.door_id) == {"door<1>"}
     expect = label_at(0.2 + 0.12 * 3).post_bearing[0]
     assert ev.labels.post_bearing_0[3] == pytest.approx(expect, abs=1e-9)
@@ -48,7 +49,7 @@ def test_tables_carry_the_recorded_truth(recording: Path) -> None:
 
 def test_recording_without_odometry_still_gets_frame_by_frame(tmp_path: Path) -> None:
     rec = write_recording(tmp_path / "noodom.mcap", frames=3, odometry=False)
-    ev = summarise(run_dataset(rec, Params(), workers=1, progress=False))
+    ev = summarise(run_dataset(RecordingSpec(rec), Params(), workers=1, progress=False))
     assert "odometry" in ev.skipped["ekf"]
     assert (
         "frame_by_frame" in ev.metrics and ev.metrics["frame_by_frame"]["split"]["recall"]["n"] == 3
@@ -58,11 +59,12 @@ def test_recording_without_odometry_still_gets_frame_by_frame(tmp_path: Path) ->
 
 def test_images_only_recording_with_external_labels(tmp_path: Path) -> None:
     rec = write_recording(tmp_path / "images.mcap", frames=3, odometry=False, labelled=False)
-    bare = summarise(run_dataset(rec, Params(), workers=1, progress=False))
+    bare = summarise(run_dataset(RecordingSpec(rec), Params(), workers=1, progress=False))
     assert "no door labels" in bare.skipped["frame-by-frame"]
     assert "frame_by_frame" not in bare.metrics
     jsonl = tmp_path / "labels.jsonl"
     write_labels(jsonl, [(stamp(i), labels(i)) for i in range(3)])
-    ev = summarise(run_dataset(rec, Params(), labels=jsonl, workers=1, progress=False))
+    spec = RecordingSpec(rec, labels=jsonl)
+    ev = summarise(run_dataset(spec, Params(), workers=1, progress=False))
     assert "frame-by-frame" not in ev.skipped and "ekf" in ev.skipped
     assert ev.metrics["frame_by_frame"]["split"]["recall"]["n"] == 3

@@ -8,8 +8,9 @@ import pytest
 from sklearn.metrics import precision_score, recall_score
 
 from doorbench.evaluate.matching import MatchParams
-from doorbench.evaluate.metrics import Rate, by_distance, causes, confusion, frame_metrics
+from doorbench.evaluate.metrics import by_distance, causes, confusion, frame_metrics
 from doorbench.evaluate.tables import FrameResult, frames_table, matches_table
+from doorbench.rates import Rate
 from doorbench.records import Detection, DistractorLabel, DoorLabel, FrameLabels
 
 R = math.radians

@@ -12,6 +12,7 @@ import pytest
 from doorbench.bayes.experiment import evaluate_recording, run_observed
 from doorbench.config import Params
 from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.evaluate.dataset import run_dataset
 
 sim = pytest.importorskip("doorbench.sim.simulate")
@@ -21,7 +22,7 @@ def test_observed_in_the_workers_equals_the_standalone_experiment(tmp_path: Path
     rec = tmp_path / "two-pass.mcap"
     sim.simulate(rec, scenarios=["two-pass"], frames=40, progress=False)
     params = Params()
-    result = run_dataset(rec, params, workers=2, progress=False)
+    result = run_dataset(RecordingSpec(rec), params, workers=2, progress=False)
     assert result.wall_areas
     observed = [f.bayes for f in result.frames if f.bayes is not None]
     assert len(observed) == len(result.frames)

@@ -12,8 +12,9 @@ from eval_recording import labels, stamp, write_recording
 
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
+from doorbench.data.spec import RecordingSpec
+from doorbench.evaluation import evaluate
 from doorbench.report.evaluation import papers_choices
-from doorbench.report.outputs import evaluate
 
 
 def test_reduced_sweep_uses_external_labels_and_the_out_folder(
@@ -28,7 +29,7 @@ def test_reduced_sweep_uses_external_labels_and_the_out_folder(
     metrics = []
     for workers in (1, 2):
         out = tmp_path / f"out{workers}"
-        evaluate(rec, out, Params(), labels=jsonl, workers=workers, progress=False,
+        evaluate(RecordingSpec(rec, labels=jsonl), out, Params(), workers=workers, progress=False,
                  providers=[papers_choices])  # fmt: skip
         (section,) = json.loads((out / "metrics.json").read_text())["sections"]
         assert section["id"] == "papers-choices" and section["skipped"] == ""

@@ -14,9 +14,10 @@ import pytest
 from eval_recording import write_recording
 
 from doorbench.config import Params
+from doorbench.data.spec import RecordingSpec
+from doorbench.evaluation import evaluate
 from doorbench.report.evaluation import PROVIDERS, papers_choices
 from doorbench.report.html import render_html
-from doorbench.report.outputs import evaluate
 from doorbench.report.pdf import render_pdf
 from doorbench.report.section import Section, Table
 
@@ -27,7 +28,9 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     rec = write_recording(root / "small.mcap", frames=6)
     # the papers' choices run a threshold sweep (H7's tests cover it): left out here
     providers = [p for p in PROVIDERS if p is not papers_choices]
-    evaluate(rec, root / "out", Params(), workers=1, progress=False, providers=providers)
+    evaluate(
+        RecordingSpec(rec), root / "out", Params(), workers=1, progress=False, providers=providers
+    )
     return root / "out"
 
 

@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from doorbench.evaluate.metrics import Rate
+from doorbench.rates import Rate
 from doorbench.report.evaluation import ambiguous_verdict, hough_verdict
 
 

@@ -8,6 +8,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import pytest
@@ -96,11 +97,12 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
     """Workers of a real LocalCluster (own processes, loopback TCP) open the recording
     themselves and run the detector: the same figures as this process."""
     distributed = pytest.importorskip("distributed")
-    from doorbench.data.sweep_store import RecordingFrames
-    from doorbench.evaluate.sweep import Execution, MemoryStore, apply, run_sweep
-    from doorbench.evaluate.tuning import DoorbenchEvaluator
+    from doorbench.data.spec import RecordingSpec
+    from doorbench.tune.store import RecordingFrames
+    from doorbench.tune.sweep import Execution, MemoryStore, apply, run_sweep
+    from doorbench.tune.tuning import DoorbenchEvaluator
 
-    source = RecordingFrames(_recording(tmp_path / "r.mcap", 8))
+    source = RecordingFrames(RecordingSpec(_recording(tmp_path / "r.mcap", 8)))
     configs = [
         apply(
             config.Params(), {"detector.lines.lintel_length": ll, "detector.edges.canny_sigma": s}
@@ -126,8 +128,13 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
 def test_eval_report_section_reads_the_stored_sweep(tmp_path: Path) -> None:
     """The eval report's papers' choices: without `make tune`'s store a reduced sweep runs
     (and is stored); with every configuration stored, nothing is computed again."""
-    from doorbench.evaluate.papers_choices import PAPERS_CHOICES
-    from doorbench.report.threshold_study import sections
+    from doorbench.data.spec import RecordingSpec
+    from doorbench.report.papers_choices import sections as draw
+    from doorbench.tune.papers_choices import PAPERS_CHOICES
+    from doorbench.tune.threshold_study import study
+
+    def sections(rec: Path, params: config.Params, tune_dir: Path, **kw: Any) -> list[Any]:
+        return draw(study(RecordingSpec(rec), params, tune_dir / "results.jsonl", **kw))
 
     rec = _recording(tmp_path / "r.mcap", 9, n=3)
     chosen = [c for c in PAPERS_CHOICES if c.path in ("detector.lines.vertical_max_deg",

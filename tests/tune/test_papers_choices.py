@@ -10,16 +10,16 @@ import pandas as pd
 import pytest
 
 from doorbench.config import Params
-from doorbench.evaluate.papers_choices import (
+from doorbench.report.papers_choices import sections
+from doorbench.tune.papers_choices import (
     PAPERS_CHOICES,
     PaperChoice,
     Plan,
     plan,
     run_papers_choices,
-    sections,
     verdict,
 )
-from doorbench.evaluate.sweep import Execution, MemoryStore, frame_blocks
+from doorbench.tune.sweep import Execution, MemoryStore, frame_blocks
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_tuning import _frames  # noqa: E402

@@ -11,7 +11,8 @@ import pytest
 from tune_standins import Edges, Lines, ToyParams
 
 from doorbench.errors import DoorbenchError
-from doorbench.evaluate.sweep import SearchSpace, apply, canonical_json, config_hash, get_path
+from doorbench.params import canonical_json
+from doorbench.tune.sweep import SearchSpace, apply, config_hash, get_path
 
 
 def test_hash_is_sha256_of_sorted_compact_json() -> None:

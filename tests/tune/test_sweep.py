@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 from tune_standins import ToyEvaluator, ToyParams, expected_score, toy_frames
 
-from doorbench.data.sweep_store import JsonlStore
 from doorbench.errors import DoorbenchError
-from doorbench.evaluate.sweep import (
+from doorbench.tune.store import JsonlStore
+from doorbench.tune.sweep import (
     Execution,
     MemoryStore,
     SearchSpace,
@@ -46,7 +46,7 @@ def test_figures_match_the_closed_form_and_upstream_is_shared() -> None:
     assert [f["score"] for f in figures] == pytest.approx(
         [expected_score(p, source) for p in CONFIGS]
     )
-    from doorbench.evaluate.sweep import _LOADED
+    from doorbench.tune.sweep import _LOADED
 
     cache: StageCache = _LOADED[source.key][1]
     # 3 distinct upstream settings x 5 frames computed; the other weight reuses them.
@@ -128,8 +128,8 @@ SCRIPT = textwrap.dedent(
     import sys
     sys.path.insert(0, {tests!r})
     from tune_standins import ToyEvaluator, ToyParams, toy_frames
-    from doorbench.data.sweep_store import JsonlStore
-    from doorbench.evaluate.sweep import Execution, SearchSpace, apply, run_sweep
+    from doorbench.tune.store import JsonlStore
+    from doorbench.tune.sweep import Execution, SearchSpace, apply, run_sweep
     space = SearchSpace.from_mapping({{"edges.gain": {{"grid": [1.0, 2.0, 3.0, 4.0]}},
                                       "lines.weight": {{"grid": [0.5, 1.0, 1.5]}}}})
     configs = [apply(ToyParams(), g) for g in space.grid()]
@@ -185,7 +185,7 @@ def test_killed_sweep_resumes_without_loss_or_recomputation(tmp_path: Path, work
 
 
 def test_results_of_other_code_are_not_reused(monkeypatch: pytest.MonkeyPatch) -> None:
-    import doorbench.evaluate.sweep as sweep
+    import doorbench.tune.sweep as sweep
 
     source, evaluator = toy_frames(3), ToyEvaluator()
     here = sweep_context(source, evaluator)
@@ -195,7 +195,7 @@ def test_results_of_other_code_are_not_reused(monkeypatch: pytest.MonkeyPatch) -
 
 
 def test_code_digest_follows_the_code_that_computes_figures(tmp_path: Path) -> None:
-    import doorbench.evaluate.sweep as sweep
+    import doorbench.tune.sweep as sweep
 
     root = tmp_path / "doorbench"
     package = Path(sweep.__file__).resolve().parents[1]

@@ -15,7 +15,8 @@ from doorbench.config import Params
 from doorbench.detect.pipeline import detect
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.matching import match_frame
-from doorbench.evaluate.sweep import (
+from doorbench.records import DoorLabel, Frame, FrameLabels
+from doorbench.tune.sweep import (
     Execution,
     InMemoryFrames,
     MemoryStore,
@@ -24,14 +25,13 @@ from doorbench.evaluate.sweep import (
     StageCache,
     apply,
 )
-from doorbench.evaluate.tuning import (
+from doorbench.tune.tuning import (
     DoorbenchEvaluator,
     Objective,
     TuneSettings,
     recall_at_precision,
     tune,
 )
-from doorbench.records import DoorLabel, Frame, FrameLabels
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "detect"))
 from detect_scenes import Door, render  # noqa: E402  (the detector tests' geometry-built images)
@@ -140,7 +140,7 @@ def test_confirmed_door_figures_agree_with_the_evaluations_metrics() -> None:
     static robot seeing the same two doors in six frames."""
     from doorbench.evaluate.multiframe import evaluate_tracks, track_metrics
     from doorbench.evaluate.tables import FrameResult
-    from doorbench.evaluate.tuning import tracking_figures
+    from doorbench.tune.tuning import tracking_figures
 
     doors = [Door(40.0, 1.8, frame_m=0.06), Door(-120.0, 2.2, frame_m=0.06)]
     labels = FrameLabels(

@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from doorbench.camera import OmniCamera
-from doorbench.evaluate.sweep import InMemoryFrames, StageCache, SweepData, config_hash, digest
+from doorbench.params import digest
 from doorbench.records import Frame
+from doorbench.tune.sweep import InMemoryFrames, StageCache, SweepData, config_hash
 
 
 @dataclass(frozen=True)

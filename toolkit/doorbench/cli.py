@@ -1,35 +1,87 @@
 """The ``doorbench`` command: parse arguments, call the library, print. No logic of its own.
 
-Each subcommand lives in ``doorbench.commands.<name>`` and provides ``HELP`` (one line),
-``DESCRIPTION`` (the help text), ``add_arguments(parser)`` and ``run(args) -> int``.
+Each subcommand lives in ``doorbench.commands.<name>`` and provides ``DESCRIPTION`` (the
+help text), ``add_arguments(parser)`` and ``run(args) -> int``; its one-line help is in
+:data:`COMMANDS`. Only the command being run is imported, so ``doorbench --help`` and
+``--version`` load nothing heavy.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Sequence
+from types import ModuleType
 
 from doorbench import __version__
 from doorbench.errors import DoorbenchError
 
-COMMANDS = ("inspect", "simulate", "detect", "eval", "bayes", "tune", "bench")
+COMMANDS = {
+    "inspect": "describe a recording: topics, rates, gaps, labels, damage (exit 1 if damaged)",
+    "simulate": "write a simulated labelled recording (omni frames, scans, odometry, door labels)",
+    "detect": "run the omni door detector: Fig. 2 stage panels of a frame, or detections of a "
+    "recording",
+    "eval": "evaluate door detection on a labelled recording; write HTML and PDF reports",
+    "bayes": "Lee et al.'s Bayesian door/wall classifier: p(door) and entropy before/after doors "
+    "open",
+    "tune": "tune thresholds (grid, random, Optuna) and sweep the papers' choices",
+    "bench": "measure speed: simulator, detector stages, evaluation, tuning",
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_module(name: str) -> ModuleType:
+    """The module of command ``name``, imported now (and only it)."""
+    match name:
+        case "inspect":
+            from doorbench.commands import inspect
+
+            return inspect
+        case "simulate":
+            from doorbench.commands import simulate
+
+            return simulate
+        case "detect":
+            from doorbench.commands import detect
+
+            return detect
+        case "eval":
+            from doorbench.commands import eval
+
+            return eval
+        case "bayes":
+            from doorbench.commands import bayes
+
+            return bayes
+        case "tune":
+            from doorbench.commands import tune
+
+            return tune
+        case "bench":
+            from doorbench.commands import bench
+
+            return bench
+    raise KeyError(name)
+
+
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The parser; only the command named in ``argv`` (if any) gets its options, so only its
+    module is imported."""
     parser = argparse.ArgumentParser(
         prog="doorbench",
         description="Evaluate vision-based door detection (Posada et al., Lee et al.) offline "
-        "on labelled MCAP recordings of omni frames, range scans and odometry.",
+        "on labelled recordings of omni frames, range scans and odometry.",
     )
     parser.add_argument("--version", action="version", version=f"doorbench {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name in COMMANDS:
-        module = importlib.import_module(f"doorbench.commands.{name.replace('-', '_')}")
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    for name, help_text in COMMANDS.items():
+        if name != chosen:
+            sub.add_parser(name, help=help_text)
+            continue
+        module = command_module(name)
         p = sub.add_parser(
             name,
-            help=module.HELP,
+            help=help_text,
             description=module.DESCRIPTION,
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
@@ -39,7 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser(argv).parse_args(argv)
     try:
         return int(args._run(args) or 0)
     except DoorbenchError as exc:

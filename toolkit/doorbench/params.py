@@ -8,6 +8,8 @@ mappings with a message naming the offending key; :func:`to_mapping` is its inve
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import types
 import typing
 from collections.abc import Mapping
@@ -104,15 +106,22 @@ def to_mapping(obj: Any) -> Any:
     return obj
 
 
+def read_yaml(path: str | Path, what: str) -> Any:
+    """The data of a YAML file (parameters, a world, a search space...); an unreadable or
+    malformed file is one error naming the file and ``what`` was expected in it."""
+    path = Path(path)
+    try:
+        return yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise DoorbenchError(f"{path}: cannot read {what} ({exc.strerror})") from exc
+    except yaml.YAMLError as exc:
+        raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
+
+
 def load_yaml(cls: type[T], path: str | Path) -> T:
     """Load parameters from a YAML file; errors name the file and the key."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except OSError as exc:
-        raise DoorbenchError(f"{path}: cannot read parameters ({exc.strerror})") from exc
-    except yaml.YAMLError as exc:
-        raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
+    data = read_yaml(path, "parameters") or {}
     if not isinstance(data, Mapping):
         raise DoorbenchError(f"{path}: expected a mapping of parameters at the top level")
     try:
@@ -138,3 +147,15 @@ def replace_path(obj: T, dotted: str, value: Any) -> T:
         raise DoorbenchError(f"unknown parameter {dotted}")
     node[leaf] = to_mapping(value)
     return from_mapping(type(obj), data)
+
+
+# ---- identity: what stage caches and sweep stores are keyed by ------------------------------
+def canonical_json(obj: Any) -> str:
+    """JSON of a (nested) parameter object with sorted keys and no whitespace: one text per
+    set of values (floats keep their shortest round-trip repr, tuples become lists)."""
+    return json.dumps(to_mapping(obj), sort_keys=True, separators=(",", ":"), allow_nan=True)
+
+
+def digest(obj: Any) -> str:
+    """SHA-256 (hex) of :func:`canonical_json` of ``obj``."""
+    return hashlib.sha256(canonical_json(obj).encode()).hexdigest()

@@ -10,6 +10,21 @@ hallway using PC-camera"), measured on doorbench recordings.
 - :mod:`~doorbench.bayes.features`: DW, DF, D, DK, OC.
 - :mod:`~doorbench.bayes.fit`: tables fitted with scikit-learn, scored against the paper's.
 - :mod:`~doorbench.bayes.experiment`: §4.3 on a recording
-  (``evaluate_recording(recording, params, detector_params) -> BayesResult``) and the
-  report's part (``sections(result) -> list[Section]``).
+  (``evaluate_recording(recording, params, detector_params) -> BayesResult``); the report's
+  part is :mod:`doorbench.report.bayes`.
 """
+
+from doorbench.bayes.experiment import BayesResult, evaluate_recording
+from doorbench.bayes.network import Classification, Features, classify, entropy
+from doorbench.bayes.params import BayesParams, Tables
+
+__all__ = [
+    "BayesParams",
+    "BayesResult",
+    "Classification",
+    "Features",
+    "Tables",
+    "classify",
+    "entropy",
+    "evaluate_recording",
+]

@@ -22,7 +22,7 @@ from sklearn.model_selection import StratifiedKFold
 from sklearn.naive_bayes import CategoricalNB, GaussianNB
 
 from doorbench.bayes.params import Tables
-from doorbench.evaluate.metrics import Rate
+from doorbench.rates import Rate
 
 CATEGORIES: dict[str, dict[object, int]] = {  # Lee Table 1, coded 0..k-1
     "DF": {0: 0, 1: 1, 2: 2},

@@ -4,12 +4,11 @@ worker-style subset reads, measured in one run."""
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import Any
 
 from doorbench.benchmarks import BenchRow
 from doorbench.data.messages import typestore
-from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 
 
 def _timed(fn: Any) -> tuple[Any, float]:
@@ -18,16 +17,16 @@ def _timed(fn: Any) -> tuple[Any, float]:
     return out, time.perf_counter() - t0
 
 
-def run(recording: Path, **kw: Any) -> list[BenchRow]:
+def run(spec: RecordingSpec, **kw: Any) -> list[BenchRow]:
     typestore()  # built once per process (~0.2 s); not part of reading
-    rec, t_open = _timed(lambda: open_recording(recording))
-    _, t_trusted = _timed(lambda: open_recording(recording, verify=False))
+    rec, t_open = _timed(lambda: spec.open())
+    _, t_trusted = _timed(lambda: spec.open(verify=False))
     n, t_full = _timed(lambda: sum(1 for _ in rec.frames()))
     step = max(len(rec) // 20, 1)
     spread = list(range(0, len(rec), step))[:20]
     m, t_spread = _timed(lambda: sum(1 for _ in rec.frames(spread)))
     half, t_half = _timed(lambda: sum(1 for _ in rec.frames(range(len(rec) // 2))))
-    size_mb = Path(recording).stat().st_size / 1e6
+    size_mb = spec.path.stat().st_size / 1e6
     per_frame = t_full / max(n, 1)
     return [
         BenchRow(

@@ -14,7 +14,6 @@ import time
 from collections.abc import Callable, Sequence
 from functools import partial
 from itertools import islice
-from pathlib import Path
 from typing import Any
 
 import cv2
@@ -22,7 +21,7 @@ import numpy as np
 
 from doorbench.benchmarks import BenchRow
 from doorbench.camera import OmniCamera
-from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.detect import edges as E
 from doorbench.detect.extractors import hough_segments, lsd_segments, split_segments
 from doorbench.detect.lines import line_stage
@@ -63,15 +62,15 @@ def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.nda
     return lambda g: E.canny(E.equalise(g, usable), p)
 
 
-def run(recording: Path, frames: int = 200, repeats: int = 3, **_: object) -> list[BenchRow]:
+def run(spec: RecordingSpec, frames: int = 200, repeats: int = 3, **_: object) -> list[BenchRow]:
     """Per-stage times (ms/frame), frames/s and the ratio to the floor."""
-    rec = open_recording(recording)
+    rec = spec.open()
     camera = rec.camera
     images = [E.to_grey(f.image) for f in islice(rec.frames(), frames)]
     threads = cv2.getNumThreads()
     cv2.setNumThreads(1)
     try:
-        return _measure(images, camera, repeats, f"{len(images)} frames of {recording.name}")
+        return _measure(images, camera, repeats, f"{len(images)} frames of {spec.path.name}")
     finally:
         cv2.setNumThreads(threads)
 

@@ -13,39 +13,39 @@ from pathlib import Path
 
 from doorbench.benchmarks import BenchRow
 from doorbench.config import Params
-from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.data.writer import RecordingWriter
-from doorbench.report.outputs import evaluate
+from doorbench.evaluation import evaluate
 
 
-def _subset(recording: Path, frames: int, out: Path) -> Path:
-    """The first ``frames`` frames of a recording, written to ``out``."""
-    rec = open_recording(recording)
+def _subset(spec: RecordingSpec, frames: int, out: Path) -> RecordingSpec:
+    """The first ``frames`` frames of a recording, written to ``out`` (default topics)."""
+    rec = spec.open()
     with RecordingWriter(out, rec.camera, rec.description, image_format="png") as w:
         for f in rec.frames(list(range(min(frames, len(rec))))):
             w.write_frame(f)
-    return out
+    return RecordingSpec(out)
 
 
-def run(recording: Path, frames: int = 0, **_: object) -> list[BenchRow]:
+def run(spec: RecordingSpec, frames: int = 0, **_: object) -> list[BenchRow]:
     """``frames`` > 0 measures on the first ``frames`` frames (a copy); 0 on all of them."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        path = _subset(recording, frames, Path(tmp) / "subset.mcap") if frames else recording
-        n = len(open_recording(path))
+        part = _subset(spec, frames, Path(tmp) / "subset.mcap") if frames else spec
+        n = len(part.open())
         seconds, metrics, per_frame = {}, {}, {}
         for workers in (1, 2):
             out = Path(tmp) / f"out{workers}"
             start = time.perf_counter()
-            ev = evaluate(path, out, Params(), workers=workers, progress=False)
+            ev = evaluate(part, out, Params(), workers=workers, progress=False)
             seconds[workers] = time.perf_counter() - start
             metrics[workers] = (out / "metrics.json").read_bytes()
             per_frame[workers] = ev.seconds["detection and metrics"]
             rate = f"{n / seconds[workers]:.1f} frames/s"
             what = f"eval {n} frames, {workers} worker(s)"
             rows.append(BenchRow("evaluate", what, seconds[workers], "s", rate))
-            for part, s in ev.seconds.items():
-                rows.append(BenchRow("evaluate", f"  {part}, {workers} worker(s)", s, "s"))
+            for step, s in ev.seconds.items():
+                rows.append(BenchRow("evaluate", f"  {step}, {workers} worker(s)", s, "s"))
         rows.append(BenchRow("evaluate", "speed-up 2 workers vs 1", seconds[1] / seconds[2], "x"))
         # detection and metrics grow with the frames; the sections (a reduced sweep of a
         # fixed number of frames, a few example frames) and the reports hardly do

@@ -4,7 +4,6 @@ the renderer alone and with labels and the range scan, on the default world's co
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -17,8 +16,8 @@ from doorbench.sim.scenarios import ScenarioParams, corridor_runs
 from doorbench.sim.world import default_world
 
 
-def run(recording: Path | None = None, frames: int = 200, **_: object) -> list[BenchRow]:
-    """``recording`` is not needed (the simulator makes its own frames)."""
+def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
+    """``spec`` (the recording) is not needed (the simulator makes its own frames)."""
     world = default_world()
     camera = OmniCamera()
     renderer = Renderer(world, camera)

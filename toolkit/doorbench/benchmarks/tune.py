@@ -22,12 +22,12 @@ from __future__ import annotations
 import time
 from collections import deque
 from collections.abc import Callable, Iterable
-from pathlib import Path
 
 from doorbench.benchmarks import BenchRow
 from doorbench.config import Params
-from doorbench.data.sweep_store import RecordingFrames
-from doorbench.evaluate.sweep import (
+from doorbench.data.spec import RecordingSpec
+from doorbench.tune.store import RecordingFrames
+from doorbench.tune.sweep import (
     Execution,
     MemoryStore,
     NoCache,
@@ -39,7 +39,7 @@ from doorbench.evaluate.sweep import (
     run_sweep,
     shutdown_workers,
 )
-from doorbench.evaluate.tuning import DoorbenchEvaluator
+from doorbench.tune.tuning import DoorbenchEvaluator
 
 SPACE = {  # line and pattern parameters only (Posada §2.2, §2.3)
     "detector.lines.split_tolerance": {"uniform": [1.0, 3.0]},
@@ -76,13 +76,12 @@ def _verdict(seconds: float) -> str:
 
 
 def run(
-    recording: Path, frames: int = 200, configs: int = 12, sweep_configs: int = 40
+    spec: RecordingSpec, frames: int = 200, configs: int = 12, sweep_configs: int = 40
 ) -> list[BenchRow]:
-    from doorbench.data.reader import open_recording
     from doorbench.detect.pipeline import downstream, upstream
 
-    indices = frame_blocks(len(open_recording(recording)), frames)
-    source = RecordingFrames(Path(recording), indices)
+    indices = frame_blocks(len(spec.open()), frames)
+    source = RecordingFrames(spec, indices)
     data = source.load()
     n = len(data.frames)
     base = Params()

@@ -8,16 +8,16 @@ import re
 from pathlib import Path
 
 from doorbench import config
-from doorbench.bayes.experiment import evaluate_recording, sections
+from doorbench.bayes.experiment import evaluate_recording
 from doorbench.bayes.params import Tables
-from doorbench.data.reader import open_recording
+from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.params import load_yaml
+from doorbench.report.bayes import sections
 from doorbench.report.html import write_html
 from doorbench.report.outputs import write_metrics
 from doorbench.report.pdf import write_pdf
 from doorbench.report.section import Section
 
-HELP = "Lee et al.'s Bayesian door/wall classifier: p(door) and entropy before/after doors open"
 DESCRIPTION = """\
 Divide the walls into areas by vertical lines (the omni detector's, or the truth areas'
 ends with --vertical-lines truth), measure Lee's five features (width, door frames, depth
@@ -34,8 +34,7 @@ examples:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recording", type=Path, help="MCAP recording with scans and /doors/areas")
-    p.add_argument("--labels", type=Path, help="external labels (JSON Lines)")
+    add_recording_arguments(p)
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--tables", type=Path, help="Tables 2-6 replacement (keys of tables.yaml)")
     p.add_argument("--vertical-lines", choices=("detector", "truth"), help="area boundaries")
@@ -62,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         bayes = dataclasses.replace(bayes, vertical_lines=args.vertical_lines)
     if args.entropy_threshold is not None:
         bayes = dataclasses.replace(bayes, entropy_threshold=args.entropy_threshold)
-    recording = open_recording(args.recording, labels=args.labels)
+    recording = spec_from_args(args).open()
     result = evaluate_recording(recording, bayes, params.detector, progress=not args.no_progress)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import importlib
-from pathlib import Path
+from collections.abc import Callable
 
-from doorbench.benchmarks import BenchRow
+from doorbench.benchmarks import BenchRow, data, detect, evaluate, sim, tune
+from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.errors import DoorbenchError
 
-HELP = "measure speed: simulator, detector stages, evaluation, tuning"
 DESCRIPTION = """\
 Measure the speed of each part of doorbench in one run, on the given recording
 (388x388 frames of the default dataset by default), and print figures and ratios.
@@ -20,13 +19,19 @@ examples:
   doorbench bench data/default.mcap --only tune --frames 1000 --sweep-configs 1000
 """
 
-PARTS = ("data", "sim", "detect", "evaluate", "tune")
+PARTS: dict[str, Callable[..., list[BenchRow]]] = {
+    "data": data.run,
+    "sim": sim.run,
+    "detect": detect.run,
+    "evaluate": evaluate.run,
+    "tune": tune.run,
+}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recording", type=Path, help="MCAP recording to measure on")
+    add_recording_arguments(p)
     p.add_argument(
-        "--only", choices=PARTS, action="append", help="measure only this part (repeatable)"
+        "--only", choices=tuple(PARTS), action="append", help="measure only this part (repeatable)"
     )
     p.add_argument("--frames", type=int, default=200, help="frames to measure on (default 200)")
     p.add_argument(
@@ -54,8 +59,8 @@ def format_rows(rows: list[BenchRow]) -> str:
 def run(args: argparse.Namespace) -> int:
     if not args.recording.exists():
         raise DoorbenchError(f"{args.recording}: no such recording")
+    spec = spec_from_args(args)
     for part in args.only or PARTS:
-        module = importlib.import_module(f"doorbench.benchmarks.{part}")
         kw = {"sweep_configs": args.sweep_configs} if part == "tune" else {}
-        print(format_rows(module.run(args.recording, frames=args.frames, **kw)), flush=True)
+        print(format_rows(PARTS[part](spec, frames=args.frames, **kw)), flush=True)
     return 0

@@ -17,7 +17,6 @@ from doorbench.errors import DoorbenchError
 from doorbench.params import to_mapping
 from doorbench.records import Detection
 
-HELP = "run the omni door detector: Fig. 2 stage panels of a frame, or detections of a recording"
 DESCRIPTION = """\
 Run the single-frame door detector of Posada et al. §2 (image processing, edge linking,
 line processing, door-frame patterns a-h) on the frames of a recording.

@@ -8,10 +8,10 @@ from pathlib import Path
 from typing import Any
 
 from doorbench import config
+from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.evaluate.summary import Evaluation
-from doorbench.report.outputs import evaluate
+from doorbench.evaluation import evaluate
 
-HELP = "evaluate door detection on a labelled recording; write HTML and PDF reports"
 DESCRIPTION = """\
 Run the Posada et al. door detector (and the LSD and Hough baselines) over every frame of a
 labelled MCAP recording, track doors over frames with odometry, and write to --out:
@@ -27,13 +27,14 @@ examples:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recording", type=Path, help="MCAP recording (ros2 profile)")
-    p.add_argument(
-        "--labels", type=Path, help="external labels (JSON Lines); override in-file labels"
-    )
+    add_recording_arguments(p)
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument(
+        "--sweep-store", type=Path, metavar="RESULTS.jsonl", help="the stored papers'-choices "
+        "sweep to read (default: tune/results.jsonl beside --out, where `make tune` writes)"
+    )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -84,6 +85,9 @@ def _rate(j: dict[str, Any]) -> str:
 def run(args: argparse.Namespace) -> int:
     params = config.load(args.params) if args.params else config.Params()
     start = time.perf_counter()
-    ev = evaluate(args.recording, args.out, params, args.labels, args.workers, not args.no_progress)
+    ev = evaluate(
+        spec_from_args(args), args.out, params, args.workers, not args.no_progress,
+        sweep_store=args.sweep_store,
+    )  # fmt: skip
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
     return 0

@@ -10,7 +10,6 @@ from doorbench.data.contact_sheet import save_contact_sheet
 from doorbench.data.inspect import format_inspection, inspect
 from doorbench.data.jsonl import write_labels
 
-HELP = "describe a recording: topics, rates, gaps, labels, damage (exit 1 if damaged)"
 DESCRIPTION = """\
 Describe an MCAP recording: every topic with its type, message count, duration, rate and
 largest time gaps; label statistics (doors, patterns a-j, states, distractor classes); and

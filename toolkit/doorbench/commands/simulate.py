@@ -12,7 +12,6 @@ from doorbench.sim.scenarios import SCENARIOS
 from doorbench.sim.simulate import SimParams, simulate
 from doorbench.sim.world import default_world, load_world, random_world
 
-HELP = "write a simulated labelled recording (omni frames, scans, odometry, door labels)"
 DESCRIPTION = """\
 Render an office corridor with the omni camera, a range finder and drifting wheel odometry,
 and write a labelled MCAP recording. Labels come from the world's geometry: post bearings

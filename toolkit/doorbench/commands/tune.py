@@ -6,19 +6,21 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import yaml
-
 from doorbench import config
-from doorbench.data.sweep_store import JsonlStore, RecordingFrames
+from doorbench.data.arguments import add_recording_arguments, spec_from_args
+from doorbench.data.spec import RecordingSpec
 from doorbench.errors import DoorbenchError
-from doorbench.evaluate import papers_choices, tuning
-from doorbench.evaluate.sweep import Execution, SearchSpace, frame_blocks
+from doorbench.params import read_yaml
+from doorbench.report import papers_choices as papers_choices_report
+from doorbench.report import tuning as tuning_report
 from doorbench.report.html import write_html
 from doorbench.report.pdf import write_pdf
 from doorbench.report.section import Section
+from doorbench.tune import papers_choices, tuning
+from doorbench.tune.store import JsonlStore, RecordingFrames
+from doorbench.tune.sweep import Execution, SearchSpace, frame_blocks
 
 FRAME_BLOCK = 20  # --frames takes blocks of consecutive frames: the tracker needs sequences
-HELP = "tune thresholds (grid, random, Optuna) and sweep the papers' choices"
 DESCRIPTION = """\
 Search detector, tracker or classifier thresholds on a labelled recording, check the best
 ones on a held-out recording, and sweep every threshold the papers chose one at a time.
@@ -51,9 +53,11 @@ examples:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recording", type=Path, help="labelled MCAP recording to tune on")
-    p.add_argument("--holdout", type=Path, help="held-out recording to check the best ones on")
-    p.add_argument("--labels", type=Path, help="external JSON Lines labels of the recording")
+    add_recording_arguments(p)
+    p.add_argument(
+        "--holdout", type=Path, help="held-out recording to check the best ones on (read with "
+        "the same topics and pairing options)"
+    )  # fmt: skip
     p.add_argument("--holdout-labels", type=Path, help="external labels of the held-out one")
     p.add_argument("--space", type=Path, help="search space YAML (see above)")
     p.add_argument(
@@ -78,26 +82,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
-def _source(path: Path, labels: Path | None, frames: int) -> RecordingFrames:
-    if not path.exists():
-        raise DoorbenchError(f"{path}: no such recording")
-    if labels is not None and not labels.exists():
-        raise DoorbenchError(f"{labels}: no such labels file")
-    indices = None
-    if frames:
-        from doorbench.data.reader import open_recording
-
-        indices = frame_blocks(len(open_recording(path, labels=labels)), frames, FRAME_BLOCK)
-    return RecordingFrames(path, indices, labels)
+def _source(spec: RecordingSpec, frames: int) -> RecordingFrames:
+    if not spec.path.exists():
+        raise DoorbenchError(f"{spec.path}: no such recording")
+    if spec.labels is not None and not spec.labels.exists():
+        raise DoorbenchError(f"{spec.labels}: no such labels file")
+    indices = frame_blocks(len(spec.open()), frames, FRAME_BLOCK) if frames else None
+    return RecordingFrames(spec, indices)
 
 
 def _load_space(path: Path, base: config.Params) -> SearchSpace:
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise DoorbenchError(f"{path}: cannot read the search space ({exc.strerror})") from exc
-    except yaml.YAMLError as exc:
-        raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
+    data = read_yaml(path, "the search space")
     return SearchSpace.from_mapping(data, where=str(path), base=base)
 
 
@@ -120,7 +115,8 @@ def run(args: argparse.Namespace) -> int:
         batch_size=args.batch_size,
         progress=not args.no_progress,
     )
-    train = _source(args.recording, args.labels, args.frames)
+    spec = spec_from_args(args)
+    train = _source(spec, args.frames)
     print(
         f"{len(store)} stored results in {store.path} (reused where the frames, figures and "
         f"doorbench's code are the same; progress bars start at those); on "
@@ -130,13 +126,17 @@ def run(args: argparse.Namespace) -> int:
     lines = []
     if args.space:
         space = _load_space(args.space, base)
-        held = _source(args.holdout, args.holdout_labels, args.frames) if args.holdout else None
+        held = (
+            _source(spec.with_path(args.holdout, args.holdout_labels), args.frames)
+            if args.holdout
+            else None
+        )
         settings = tuning.TuneSettings(method=args.method, trials=args.trials, seed=args.seed)
         objective = tuning.Objective.parse(args.objective)
         result = tuning.tune(space, objective, base, train, store, held, settings, execution)
         result.table.to_csv(out / "results.csv", index=False)
         config.save(result.best, best_path)
-        sections += tuning.sections(result)
+        sections += tuning_report.sections(result)
         lines += [
             f"best {objective.name} on {args.recording.name}: "
             f"{result.score(result.best_hash, 'train'):.3f} ({result.best_hash})",
@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
             frames=f"{frames} frames of {args.recording.name}",
         )  # fmt: skip
         pc.rows.to_csv(out / "papers_choices.csv", index=False)
-        sections += papers_choices.sections(pc)
+        sections += papers_choices_report.sections(pc)
         for p in pc.plans:
             if not p.skipped:
                 lines.append(f"  {p.choice.label}: {papers_choices.verdict(p, pc.rows).text}")

@@ -1,5 +1,7 @@
-"""Command-line options every command that reads a recording shares (labels, topics, tolerance),
-so ``inspect``, ``eval``, ``detect`` ... spell them the same way."""
+"""The command-line options of every command that reads a recording (labels, topics, pairing),
+one group so that ``inspect``, ``eval``, ``detect``, ``bayes``, ``tune`` and ``bench`` spell
+them the same way and each option does something: they all end in one
+:class:`~doorbench.data.spec.RecordingSpec`."""
 
 from __future__ import annotations
 
@@ -7,12 +9,15 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
-from doorbench.data.reader import Recording, open_recording
+from doorbench.data.reader import Recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.data.topics import DEFAULT_TOPICS, Topics
 
 
-def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("recording", type=Path, metavar="REC.mcap", help="the recording")
+def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = True) -> None:
+    """The recording (positional unless ``positional`` is False) and how to read it."""
+    if positional:
+        parser.add_argument("recording", type=Path, metavar="REC", help="the recording")
     parser.add_argument(
         "--labels", type=Path, metavar="LABELS.jsonl", help="external labels (override in-file)"
     )
@@ -44,10 +49,15 @@ def topics_from_args(args: argparse.Namespace) -> Topics:
     return Topics(**{f.name: getattr(args, f"topic_{f.name}") for f in fields(Topics)})
 
 
-def open_from_args(args: argparse.Namespace) -> Recording:
-    return open_recording(
-        args.recording,
+def spec_from_args(args: argparse.Namespace) -> RecordingSpec:
+    return RecordingSpec(
+        path=args.recording,
         labels=args.labels,
         topics=topics_from_args(args),
         tolerance_s=args.tolerance,
+        max_delay_s=args.max_delay,
     )
+
+
+def open_from_args(args: argparse.Namespace) -> Recording:
+    return spec_from_args(args).open()

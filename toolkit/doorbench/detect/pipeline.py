@@ -19,16 +19,13 @@ import numpy as np
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.edges import EdgeParams, EdgeStage, edge_stage
-from doorbench.detect.extractors import (
-    ExtractorParams,
-    hough_segments,
-    lsd_segments,
-    segments_as_contours,
-)
+from doorbench.detect.extractors import ExtractorParams
 from doorbench.detect.lines import LineParams, LineStage, line_stage
-from doorbench.detect.linking import Contours, link_stage
+from doorbench.detect.linking import Contours
 from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
+from doorbench.detect.registry import line_extractor
 from doorbench.errors import DoorbenchError
+from doorbench.params import digest
 from doorbench.records import Detection
 
 
@@ -40,8 +37,11 @@ class DetectorParams:
     edges: EdgeParams = field(default_factory=EdgeParams)
     lines: LineParams = field(default_factory=LineParams)
     patterns: PatternParams = field(default_factory=PatternParams)
-    extractor: Literal["split", "lsd", "hough"] = "split"  # Posada §2.2: split
+    extractor: str = "split"  # Posada §2.2: split; any registered line extractor
     baselines: ExtractorParams = field(default_factory=ExtractorParams)
+
+    def __post_init__(self) -> None:
+        line_extractor(self.extractor)  # an unknown name is an error naming the known ones
 
 
 @dataclass(frozen=True)
@@ -58,13 +58,6 @@ class Stages:
         return [m.detection for m in self.matches]
 
 
-def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarray:
-    """Segments with both ends in the usable ring (baselines also see the mirror's rim)."""
-    r = np.hypot(segments[:, [0, 2]] - camera.cx, segments[:, [1, 3]] - camera.cy)
-    keep = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
-    return segments[keep.all(axis=1)]
-
-
 def upstream(
     image: np.ndarray,
     camera: OmniCamera,
@@ -77,13 +70,7 @@ def upstream(
     depend on the extractor, so the three extractors can share it."""
     if edges is None:
         edges = edge_stage(image, camera, params.edges)
-    if params.extractor == "split":
-        return edges, link_stage(edges)
-    if params.extractor == "lsd":
-        seg = lsd_segments(edges.equalised, params.baselines)
-    else:
-        seg = hough_segments(edges.cleaned, params.baselines)
-    return edges, segments_as_contours(_inside(seg, camera, params.edges.mask_margin))
+    return edges, line_extractor(params.extractor).contours(edges, camera, params)
 
 
 def downstream_matches(
@@ -154,3 +141,19 @@ def line_bearings(
         span = np.abs(np.diff(camera.elevation(ends), axis=1))[:, 0]
         ends = ends[span >= np.radians(min_span_deg)]
     return np.sort(camera.bearing(ends.mean(axis=1))) if len(ends) else np.zeros(0)
+
+
+@dataclass(frozen=True)
+class StageKeys:
+    """Digests of the detector parameters each stage depends on (computed once per
+    configuration): ``upstream`` (edges, extractor, baselines, Posada §2.1), ``lines`` (plus
+    the line stage, §2.2), ``detector`` (everything, with recognition, §2.3)."""
+
+    upstream: str
+    lines: str
+    detector: str
+
+    @classmethod
+    def of(cls, det: DetectorParams) -> StageKeys:
+        up = digest((det.edges, det.extractor, det.baselines))
+        return cls(up, up + digest(det.lines), digest(det))

@@ -2,8 +2,9 @@
 
 Frames are processed in parallel by worker processes; each opens the recording itself and
 reads its own slice of frame indices (``Recording.frames(indices)``), so no image crosses a
-process boundary. Every frame is detected with the three line extractors (the paper's split
-approach, LSD and Hough, Posada §2.2) with *all* patterns a–j enabled; which patterns the
+process boundary. Every frame is detected by every registered detector
+(:mod:`doorbench.detect.registry`: Posada's with the paper's split approach, LSD and Hough,
+§2.2, and any other) with *all* patterns a–j enabled; which patterns the
 configuration enables is kept as a flag, so the configured run is the all-pattern run
 filtered (the detector tries patterns in priority order and a–h come before i and j, so
 leaving out i and j does not change what a–h find). The frame is made grey once for all of
@@ -23,7 +24,6 @@ import multiprocessing
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import cv2
@@ -32,12 +32,12 @@ from tqdm import tqdm
 
 from doorbench.bayes.experiment import PassKey, observe, stage_bearings, truth_by_pass
 from doorbench.camera import OmniCamera
-from doorbench.data.reader import Recording, open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
+from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR
 from doorbench.evaluate.tables import (
-    EXTRACTORS,
     FrameResult,
     detections_table,
     frames_table,
@@ -97,17 +97,20 @@ def detect_frame(
     found: dict[str, tuple[Detection, ...]] = {}
     lines: dict[str, LineStage] = {}
     edges = None  # the edge stage does not depend on the extractor: computed once, shared
-    for extractor in EXTRACTORS:
+    for extractor in LINE_EXTRACTORS:
         p = dataclasses.replace(params.detector, extractor=extractor, patterns=everything)
         edges, contours = upstream(grey, camera, p, edges)
         lines[extractor], matches = downstream_matches(contours, camera, p)
         found[extractor] = tuple(m.detection for m in matches)
+    every = dataclasses.replace(params.detector, patterns=everything)
+    for name, detector in DETECTORS.items():
+        found[name] = detector.detect(grey, camera, every, {"edges": edges}).detections
     enabled = params.detector.patterns.patterns_enabled
     states = tuple(
         door_state(grey, camera, d, frame.scan, params.state)[0]
         if d.pattern in enabled and all(d.post_present)
         else ""
-        for d in found["split"]
+        for d in found[PAPER_DETECTOR]
     )
     areas = None
     if wall_areas:
@@ -125,18 +128,8 @@ def detect_frame(
 _worker: dict[str, Any] = {}
 
 
-def _open(path: str, labels: str | None, camera: OmniCamera | None) -> Recording:
-    return open_recording(Path(path), labels=Path(labels) if labels else None, camera=camera)
-
-
-def _init_worker(
-    path: str,
-    labels: str | None,
-    camera: OmniCamera | None,
-    params: Params,
-    wall_areas: Sequence[WallAreas],
-) -> None:
-    rec = _open(path, labels, camera)
+def _init_worker(spec: RecordingSpec, params: Params, wall_areas: Sequence[WallAreas]) -> None:
+    rec = spec.open()
     truth = truth_by_pass(wall_areas) if wall_areas else None
     _worker.update(recording=rec, camera=rec.camera, params=params, truth=truth)
 
@@ -159,22 +152,16 @@ def _chunks(n: int, size: int) -> list[list[int]]:
 
 
 def run_dataset(
-    recording_path: str | Path,
-    params: Params,
-    labels: str | Path | None = None,
-    workers: int = 2,
-    progress: bool = True,
-    camera: OmniCamera | None = None,
+    spec: RecordingSpec, params: Params, workers: int = 2, progress: bool = True
 ) -> DatasetResult:
     """Detect every frame of a recording with ``workers`` processes (1: in this process)."""
-    path, lab = str(recording_path), (str(labels) if labels else None)
-    rec = _open(path, lab, camera)
+    rec = spec.open()
     n = len(rec)
     wall_areas = tuple(rec.areas()) if rec.has_topic(rec.topics.areas) else ()
     bar = tqdm(total=n, desc="detect", unit="frame", disable=not progress, leave=False)
     chunks = _chunks(n, CHUNK)
     if workers <= 1:
-        _init_worker(path, lab, camera, params, wall_areas)
+        _init_worker(spec, params, wall_areas)
         results, skipped = _collect(map(_run_chunk, chunks), bar)
     else:
         threads = cv2.getNumThreads()
@@ -184,7 +171,7 @@ def run_dataset(
                 max_workers=workers,
                 mp_context=multiprocessing.get_context("fork"),
                 initializer=_init_worker,
-                initargs=(path, lab, camera, params, wall_areas),
+                initargs=(spec, params, wall_areas),
             ) as pool:
                 results, skipped = _collect(pool.map(_run_chunk, chunks), bar)
         finally:
@@ -194,7 +181,7 @@ def run_dataset(
     lost = rec.damage.lines() if rec.damage.damaged else []
     damage = tuple(line for line in lost if not line.startswith("skipped frame")) + tuple(skipped)
     return DatasetResult(
-        recording=path,
+        recording=str(spec.path),
         camera=rec.camera,
         description=dict(rec.description),
         params=params,

@@ -32,6 +32,7 @@ from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from doorbench.nanops import maximum, minimum
+from doorbench.params import digest
 from doorbench.records import Detection, DoorLabel
 
 
@@ -65,6 +66,12 @@ class MatchParams:
             or len(self.distance_bins_m) < 2
         ):
             raise ValueError("distance_bins_m must be at least two increasing edges")
+
+    @property
+    def key(self) -> str:
+        """What a frame's match outcome depends on besides its doors and detections: the key
+        under which tuning caches prepared doors and outcomes."""
+        return digest(self)
 
 
 def wrap(angle: float | np.ndarray) -> float | np.ndarray:

@@ -15,57 +15,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import pandas as pd
-from scipy.stats import binomtest
 
 from doorbench.evaluate.matching import MatchParams, angle_error, detection_bearing, in_span
+from doorbench.rates import Rate
 from doorbench.records import PATTERNS, Detection, DistractorLabel, DoorLabel
 
 PAPER_FALSE_POSITIVES = 0.03  # Posada §4: "False positives in single images ... 3%"
 PAPER_FALSE_NEGATIVES = 0.05  # Posada §4: "false negatives occur 5% of the time"
-
-
-@dataclass(frozen=True)
-class Rate:
-    """``k`` of ``n`` with a Wilson interval; value and interval are None when ``n == 0``."""
-
-    k: int
-    n: int
-    confidence: float = 0.95
-
-    @property
-    def value(self) -> float | None:
-        return self.k / self.n if self.n else None
-
-    @property
-    def interval(self) -> tuple[float, float] | None:
-        if not self.n:
-            return None
-        ci = binomtest(self.k, self.n).proportion_ci(self.confidence, method="wilson")
-        return float(ci.low), float(ci.high)
-
-    def complement(self) -> Rate:
-        return Rate(self.n - self.k, self.n, self.confidence)
-
-    def __str__(self) -> str:
-        return f"{self.value:.2f} ({self.k}/{self.n})" if self.n else "– (0/0)"
-
-    def with_interval(self) -> str:
-        ci = self.interval
-        return f"{self} [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else str(self)
-
-    def to_json(self) -> dict[str, Any]:
-        ci = self.interval
-        value = self.value
-        return {
-            "value": None if value is None else round(value, 6),
-            "k": self.k,
-            "n": self.n,
-            "ci": None if ci is None else [round(ci[0], 6), round(ci[1], 6)],
-        }
 
 
 # ---- causes (evaluation rules, documented in the report) ------------------------------------

@@ -30,9 +30,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
+from doorbench.detect.registry import PAPER_DETECTOR
 from doorbench.evaluate.matching import MatchParams, counted, match_frame
-from doorbench.evaluate.metrics import Rate, bin_columns, distance_bins
+from doorbench.evaluate.metrics import bin_columns, distance_bins
 from doorbench.evaluate.tables import FrameResult
+from doorbench.rates import Rate
 from doorbench.records import Detection
 from doorbench.track.tracker import TrackResult, identity_switches, track_sequence
 
@@ -62,7 +64,7 @@ class MultiframeResult:
 
 
 def tracked_detections(f: FrameResult, enabled: str) -> tuple[Detection, ...]:
-    return tuple(d for d in f.detections.get("split", ()) if d.pattern in enabled)
+    return tuple(d for d in f.detections.get(PAPER_DETECTOR, ()) if d.pattern in enabled)
 
 
 def runs(frames: Sequence[FrameResult]) -> list[list[FrameResult]]:

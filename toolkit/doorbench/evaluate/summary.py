@@ -13,6 +13,7 @@ from typing import Any
 
 import pandas as pd
 
+from doorbench.detect.registry import PAPER_DETECTOR, detector_names
 from doorbench.evaluate.dataset import DatasetResult
 from doorbench.evaluate.metrics import (
     PAPER_FALSE_NEGATIVES,
@@ -27,7 +28,7 @@ from doorbench.evaluate.multiframe import (
     state_metrics,
     track_metrics,
 )
-from doorbench.evaluate.tables import EXTRACTORS, MATCH_COLUMNS, frame_match_rows
+from doorbench.evaluate.tables import MATCH_COLUMNS, frame_match_rows
 from doorbench.params import to_mapping
 
 
@@ -101,7 +102,7 @@ def tolerance_sensitivity(r: DatasetResult) -> list[dict[str, Any]]:
         rows = [
             row
             for f in r.frames
-            for row in frame_match_rows(f, "split", "configured", r.enabled, match)
+            for row in frame_match_rows(f, PAPER_DETECTOR, "configured", r.enabled, match)
         ]
         m = pd.DataFrame(rows, columns=MATCH_COLUMNS)
         c = match.confidence
@@ -133,9 +134,10 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         labelled = ev.labelled_frames
         out["frame_by_frame"] = {
             e: frame_metrics(ev.matches[ev.matches.extractor == e], labelled, r.enabled, p.match)
-            for e in EXTRACTORS
+            for e in detector_names()
         }
-        split = ev.matches[(ev.matches.extractor == "split") & (ev.matches.run == "configured")]
+        paper = ev.matches.extractor == PAPER_DETECTOR
+        split = ev.matches[paper & (ev.matches.run == "configured")]
         out["state"] = state_metrics(split, p.match)
         out["tolerance_sensitivity"] = tolerance_sensitivity(r)
     if ev.multiframe is not None:

@@ -10,23 +10,17 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
+from doorbench.detect.registry import PAPER_DETECTOR, detector_names
 from doorbench.evaluate.matching import MatchParams, match_frame
 from doorbench.evaluate.metrics import bearing_error_deg, fn_cause, fp_cause
 from doorbench.records import PATTERNS, Detection, DoorLabel, Frame, FrameLabels, Pose2D
 
 if TYPE_CHECKING:
     from doorbench.bayes.experiment import FrameAreas
-
-EXTRACTORS: tuple[Literal["split", "lsd", "hough"], ...] = (
-    "split",
-    "lsd",
-    "hough",
-)  # Posada §2.2: split is the paper's; LSD, Hough baselines
-
 
 @dataclass(frozen=True)
 class FrameResult:
@@ -146,7 +140,7 @@ def detections_table(frames: Sequence[FrameResult], enabled: str) -> pd.DataFram
                         "post_bearing_1": d.post_bearing[1],
                         "has_lintel": d.has_lintel,
                         "score": d.score,
-                        "state": f.states[i] if extractor == "split" and f.states else "",
+                        "state": f.states[i] if extractor == PAPER_DETECTOR and f.states else "",
                     }
                 )
     return pd.DataFrame(rows, columns=DETECTION_COLUMNS)
@@ -164,7 +158,11 @@ def frame_match_rows(
     dets = [f.detections[extractor][i] for i in pick]
     doors = f.labels.doors
     result = match_frame(dets, doors, params)
-    states = f.states if extractor == "split" and f.states else ("",) * len(f.detections[extractor])
+    states = (
+        f.states
+        if extractor == PAPER_DETECTOR and f.states
+        else ("",) * len(f.detections[extractor])
+    )
     base = {"extractor": extractor, "run": run, "frame": f.index, "sequence": f.labels.sequence}
 
     def row(outcome: str, det: int | None, door: DoorLabel | None, error: float | None, cause: str):
@@ -198,7 +196,7 @@ def frame_match_rows(
 def matches_table(frames: Sequence[FrameResult], enabled: str, params: MatchParams) -> pd.DataFrame:
     rows = [
         r
-        for extractor in EXTRACTORS
+        for extractor in detector_names()
         for run in ("configured", "all")
         for f in frames
         if extractor in f.detections

@@ -9,7 +9,6 @@ the report always says what it does not show.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,11 +17,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from doorbench.bayes.experiment import run_observed
+from doorbench.data.spec import RecordingSpec
+from doorbench.detect.registry import PAPER_DETECTOR, detector_names
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.metrics import (
     PAPER_FALSE_NEGATIVES,
     PAPER_FALSE_POSITIVES,
-    Rate,
     by_distance,
     causes,
     confusion,
@@ -33,10 +34,13 @@ from doorbench.evaluate.metrics import (
 )
 from doorbench.evaluate.multiframe import ekf_by_distance
 from doorbench.evaluate.summary import Evaluation
-from doorbench.evaluate.tables import EXTRACTORS
+from doorbench.rates import Rate
 from doorbench.records import PATTERNS
 from doorbench.report import figures
+from doorbench.report.bayes import sections as bayes_sections
+from doorbench.report.papers_choices import sections as choices_sections
 from doorbench.report.section import Figure, Section, Table
+from doorbench.tune.threshold_study import study
 
 ImageLoader = Callable[[Sequence[int]], dict[int, np.ndarray]]
 EXAMPLE_FRAMES = 6  # example frames drawn, worst first
@@ -48,18 +52,25 @@ class ReportInput:
     the recording itself for providers that run their own experiment on it."""
 
     evaluation: Evaluation
-    recording: Path
-    labels: Path | None = None
+    spec: RecordingSpec
     images: ImageLoader | None = None
     progress: bool = False
     workers: int = 2  # for providers that run their own computation
     out: Path | None = None  # the report's folder, where providers may keep what they computed
+    sweep_store: Path | None = None  # the stored papers'-choices sweep (`make tune`'s)
 
 
 SectionProvider = Callable[[ReportInput], list[Section]]
 
 
-def _conf(ev: Evaluation, extractor: str = "split", run: str = "configured") -> pd.DataFrame:
+def sibling_sweep_store(out: Path) -> Path:
+    """Where the report in ``out`` looks for a stored papers'-choices sweep by default: the
+    ``tune`` folder beside it (``make tune`` writes ``reports/tune`` beside
+    ``reports/default``), so nothing depends on the working folder."""
+    return out.parent / "tune" / "results.jsonl"
+
+
+def _conf(ev: Evaluation, extractor: str = PAPER_DETECTOR, run: str = "configured") -> pd.DataFrame:
     m = ev.matches
     return m[(m.extractor == extractor) & (m.run == run)]
 
@@ -216,7 +227,7 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
             figures.rates_vs_distance(
                 {
                     e: by_distance(_conf(ev, e), ev.dataset.params.match.distance_bins_m, c)
-                    for e in EXTRACTORS
+                    for e in detector_names()
                 }
             ),
             "Recall against distance to the door, per line extractor",
@@ -290,7 +301,7 @@ def example_frames(inp: ReportInput) -> Section:
         return Section("examples", title, ("No frame has a false positive or a miss.",))
     worst = errors.sort_index().sort_values(ascending=False, kind="stable").index[:EXAMPLE_FRAMES]
     images = inp.images([int(i) for i in sorted(worst)])
-    dets = ev.detections[(ev.detections.extractor == "split")].set_index(["frame", "det"])
+    dets = ev.detections[(ev.detections.extractor == PAPER_DETECTOR)].set_index(["frame", "det"])
     labels = ev.labels.set_index(["frame", "door_id"])
     out = []
     for i in worst:
@@ -369,7 +380,7 @@ def baselines(inp: ReportInput) -> list[Section]:
         ]
     c = ev.dataset.params.match.confidence
     rows = []
-    for e in EXTRACTORS:
+    for e in detector_names():
         m = _conf(ev, e)
         rates = paper_rates(m, ev.labelled_frames, c)
         rows.append(
@@ -542,14 +553,6 @@ def door_state(inp: ReportInput) -> list[Section]:
 
 
 # ---- other parts' sections ------------------------------------------------------------------
-def _hook(module: str, name: str) -> tuple[Callable[..., Any] | None, str]:
-    """A function of another part, or None and the reason it is not there."""
-    try:
-        return getattr(importlib.import_module(module), name), ""
-    except (ImportError, AttributeError) as exc:
-        return None, f"{module}.{name} is not available ({exc})"
-
-
 def _guarded(section_id: str, title: str, make: Callable[[], list[Section]]) -> list[Section]:
     """Another part's sections; if it fails, a skipped section that says how, so one part's
     failure costs its own section and not the whole report (the error is in the report)."""
@@ -588,39 +591,34 @@ def bayes(inp: ReportInput) -> list[Section]:
                 "(/doors/areas) to score the classifier against",
             )
         ]
-    make, why = _hook("doorbench.bayes.experiment", "sections")
-    if make is None:
-        return [Section("bayes", BAYES_TITLE, skipped=why)]
-    from doorbench.bayes.experiment import run_observed
-
     params = ev.dataset.params.bayes
     observed = [f.bayes for f in ev.dataset.frames if f.bayes is not None]
     lines = "detector" if params.vertical_lines == "detector" else "truth"
 
     def build() -> list[Section]:
-        return make(run_observed(observed, ev.dataset.wall_areas, params, lines))
+        return bayes_sections(run_observed(observed, ev.dataset.wall_areas, params, lines))
 
     return _guarded("bayes", BAYES_TITLE, build)
 
 
 def papers_choices(inp: ReportInput) -> list[Section]:
-    """The threshold study of ``doorbench.evaluate.papers_choices.stored_sections`` (the
-    figures of ``make tune``'s sweep, or a reduced sweep kept in the report's folder),
-    scored against the same labels as the evaluation."""
-    stored, why = _hook("doorbench.evaluate.papers_choices", "stored_sections")
-    if stored is None:
-        return [Section("papers-choices", CHOICES_TITLE, skipped=why)]
+    """The threshold study (:func:`doorbench.tune.threshold_study.study`: the figures of
+    ``make tune``'s sweep, or a reduced sweep kept in the report's folder), scored against
+    the same labels as the evaluation."""
     params = inp.evaluation.dataset.params
+    store = inp.sweep_store or sibling_sweep_store(inp.out or Path("."))
     found = _guarded(
         "papers-choices",
         CHOICES_TITLE,
-        lambda: stored(
-            inp.recording,
-            params,
-            labels=inp.labels,
-            progress=inp.progress,
-            workers=inp.workers,
-            store_dir=inp.out,
+        lambda: choices_sections(
+            study(
+                inp.spec,
+                params,
+                store,
+                progress=inp.progress,
+                workers=inp.workers,
+                store_dir=inp.out,
+            )
         ),
     )
     return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]

@@ -22,9 +22,10 @@ OUTCOME_COLOURS = {"tp": "#1a9850", "fp": "#d73027", "fn": "#fdae61"}
 DPI = 110
 
 
-def _png(fig: plt.Figure) -> bytes:
+def png(fig: plt.Figure, dpi: int = DPI) -> bytes:
+    """The one PNG writer of every report figure (no software stamp, so files are stable)."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", metadata={"Software": None})
     plt.close(fig)
     return buf.getvalue()
 
@@ -63,7 +64,7 @@ def pr_per_pattern(table: pd.DataFrame) -> bytes:
     names = [f"{p}{'' if e else '*'}" for p, e in zip(table.pattern, table.enabled, strict=True)]
     _pr_bars(ax, names, table, [not e for e in table.enabled])
     ax.set_xlabel("pattern (* not enabled: from the all-pattern run)")
-    return _png(fig)
+    return png(fig)
 
 
 def confusion_heatmap(table: pd.DataFrame) -> bytes:
@@ -80,7 +81,7 @@ def confusion_heatmap(table: pd.DataFrame) -> bytes:
         if v:
             ax.text(j, i, str(v), ha="center", va="center", fontsize=7,
                     color="white" if np.log1p(v) > 0.6 * np.log1p(top) else "black")  # fmt: skip
-    return _png(fig)
+    return png(fig)
 
 
 def rates_vs_distance(tables: Mapping[str, pd.DataFrame]) -> bytes:
@@ -97,7 +98,7 @@ def rates_vs_distance(tables: Mapping[str, pd.DataFrame]) -> bytes:
     ax.set_ylim(0, 1.05)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return _png(fig)
+    return png(fig)
 
 
 def baselines(table: pd.DataFrame) -> bytes:
@@ -105,7 +106,7 @@ def baselines(table: pd.DataFrame) -> bytes:
     fig, ax = plt.subplots(figsize=(5.5, 3.0))
     _pr_bars(ax, list(table.extractor), table, [False] * len(table))
     ax.set_xlabel("line extractor (Posada §2.2)")
-    return _png(fig)
+    return png(fig)
 
 
 def example_frame(
@@ -130,7 +131,7 @@ def example_frame(
                     ls="--" if outcome == "fn" else "-")  # fmt: skip
     ax.set_title(title, fontsize=8)
     ax.set_axis_off()
-    return _png(fig)
+    return png(fig)
 
 
 def ekf_vs_truth(
@@ -153,7 +154,7 @@ def ekf_vs_truth(
     axes[0].set_title(title, fontsize=9)
     axes[0].legend(fontsize=7, ncol=3, loc="best")
     axes[-1].set_xlabel("time (s)")
-    return _png(fig)
+    return png(fig)
 
 
 def error_vs_distance(table: pd.DataFrame) -> bytes:
@@ -169,4 +170,4 @@ def error_vs_distance(table: pd.DataFrame) -> bytes:
     ax2.set_ylabel("heading error (°)")
     ax.grid(alpha=0.3)
     fig.legend(fontsize=7, loc="upper left")
-    return _png(fig)
+    return png(fig)

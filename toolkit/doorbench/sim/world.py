@@ -24,6 +24,7 @@ import numpy as np
 import yaml
 
 from doorbench.errors import DoorbenchError
+from doorbench.params import read_yaml
 from doorbench.records import DISTRACTOR_CLASSES, DOOR_STATES
 
 SIDES = ("left", "right")
@@ -329,13 +330,7 @@ def world_from_mapping(data: Any, where: str = "world") -> World:
 def load_world(path: str | Path) -> World:
     """Read a world YAML file; every error names the file and the field."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise DoorbenchError(f"{path}: cannot read world ({exc.strerror})") from exc
-    except yaml.YAMLError as exc:
-        raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
-    return world_from_mapping(data, path.name)
+    return world_from_mapping(read_yaml(path, "world"), path.name)
 
 
 def world_to_mapping(world: World) -> dict[str, Any]:

@@ -8,3 +8,17 @@
 - :mod:`.state`: open or closed from texture, range scan as failsafe (§3.2).
 - :mod:`.servo`: the visual-servo turn-rate law for the traversal (§3.2).
 """
+
+from doorbench.track.ekf import DoorEkf, EkfParams
+from doorbench.track.state import DoorStateParams, door_state
+from doorbench.track.tracker import TrackerParams, TrackResult, track_sequence
+
+__all__ = [
+    "DoorEkf",
+    "DoorStateParams",
+    "EkfParams",
+    "TrackResult",
+    "TrackerParams",
+    "door_state",
+    "track_sequence",
+]

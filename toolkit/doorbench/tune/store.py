@@ -1,4 +1,4 @@
-"""Files behind a parameter sweep (``doorbench.evaluate.sweep``): the append-only results
+"""Files behind a parameter sweep (:mod:`doorbench.tune.sweep`): the append-only results
 store that makes sweeps resumable, and the frames a worker reads from a recording.
 
 The store is JSON Lines, one finished configuration a line, written and flushed as each
@@ -16,9 +16,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from doorbench.data.spec import RecordingSpec
+from doorbench.data.topics import DEFAULT_TOPICS
+from doorbench.detect.edges import to_grey
 from doorbench.errors import DoorbenchError
-from doorbench.evaluate.sweep import SweepData
 from doorbench.params import to_mapping
+from doorbench.tune.sweep import SweepData
 
 Figures = dict[str, float]
 
@@ -91,28 +94,28 @@ def _stat_key(path: Path) -> str:
 class RecordingFrames:
     """Frames ``indices`` (all when None) of a recording, read by each worker itself.
 
-    On a Dask cluster every worker must see ``path`` (a shared file system). The key holds
-    the file's size and modification time, so results of a re-written recording are not
-    reused.
+    On a Dask cluster every worker must see the recording's path (a shared file system). The
+    key holds the file's size and modification time, so results of a re-written recording
+    are not reused, and how the recording is read (topics, pairing, camera).
     """
 
-    path: Path
+    spec: RecordingSpec
     indices: tuple[int, ...] | None = None
-    labels: Path | None = None
 
     @property
     def key(self) -> str:
-        parts = [_stat_key(self.path), _stat_key(self.labels) if self.labels else "-"]
+        s = self.spec
+        parts = [_stat_key(s.path), _stat_key(s.labels) if s.labels else "-"]
         parts.append("all" if self.indices is None else ",".join(map(str, self.indices)))
+        reading = (s.topics, s.tolerance_s, s.max_delay_s, s.camera)
+        if reading != (DEFAULT_TOPICS, 0.05, 1.0, None):
+            parts.append(repr(reading))
         return hashlib.sha256("|".join(parts).encode()).hexdigest()[:20]
 
     def load(self) -> SweepData:
         """The frames with grey images: every stage a sweep runs (detector, knob finder)
         converts to grey the same way first, and a worker holds a third of the memory."""
-        from doorbench.data.reader import open_recording
-        from doorbench.detect.edges import to_grey
-
-        recording = open_recording(self.path, labels=self.labels)
+        recording = self.spec.open()
         indices: Sequence[int] | None = self.indices
         frames = [replace(f, image=to_grey(f.image)) for f in recording.frames(indices)]
         return SweepData(recording.camera, frames, tuple(recording.areas()))

@@ -11,21 +11,17 @@ shared paper configuration is computed once and upstream stages are reused.
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from doorbench.errors import DoorbenchError  # noqa: E402
-from doorbench.evaluate.sweep import (  # noqa: E402
+from doorbench.errors import DoorbenchError
+from doorbench.params import replace_path
+from doorbench.tune.sweep import (
     Execution,
     FrameSource,
     ResultStore,
@@ -34,9 +30,7 @@ from doorbench.evaluate.sweep import (  # noqa: E402
     missing,
     run_sweep,
 )
-from doorbench.evaluate.tuning import DoorbenchEvaluator, Level  # noqa: E402
-from doorbench.params import replace_path  # noqa: E402
-from doorbench.report.section import Figure, Section, Table  # noqa: E402
+from doorbench.tune.tuning import DoorbenchEvaluator, Level
 
 CLOSE = 0.01  # "within 1 %": relative distance to the best that counts as as good as the best
 
@@ -312,108 +306,3 @@ def verdict(p: Plan, rows: pd.DataFrame) -> Verdict:
     return Verdict(pv, paper, sub.value[best_i], best, text)
 
 
-# ---- report section --------------------------------------------------------------------------
-def _png(fig: Any) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return buf.getvalue()
-
-
-def _figure(p: Plan, rows: pd.DataFrame, v: Verdict) -> Figure:
-    c = p.choice
-    sub = rows[rows.choice == c.key].reset_index(drop=True)
-    fig, ax = plt.subplots(figsize=(5.2, 3.0))
-    numeric = all(isinstance(x, int | float) for x in p.values)
-    x = np.array([float(x) * c.scale for x in p.values]) if numeric else np.arange(len(p.values))
-    for curve in c.curves:
-        if curve in sub:
-            short = curve.removeprefix("confirmed_").removeprefix("bayes_").replace("_", " ")
-            label = CRITERIA.get(curve, short) if c.lower_is_better else short
-            ax.plot(x, sub[curve].astype(float), marker="o", label=label)
-    paper_x = x[int(np.flatnonzero(sub.paper.to_numpy())[0])]
-    ax.axvline(paper_x, color="k", linestyle="--", linewidth=1, label="paper")
-    if v.best_value != "–":
-        bi = int(np.flatnonzero(sub.value.to_numpy() == v.best_value)[0])
-        ax.plot([x[bi]], [v.best_score], marker="*", markersize=14, color="gold",
-                markeredgecolor="k", linestyle="none", label="best")  # fmt: skip
-    if not numeric:
-        ax.set_xticks(x, list(sub.value), rotation=15, fontsize=7)
-    ax.set_xlabel(f"{c.label}{' (' + c.unit.strip() + ')' if c.unit else ''}")
-    if c.lower_is_better:
-        ax.set_ylabel(f"{CRITERIA.get(c.criterion, c.criterion)} (m)")  # the EKF's error
-    else:
-        ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    ax.set_title(f"{c.label} ({c.source})", fontsize=9)
-    return Figure(_png(fig), f"{c.label} ({c.source}): {v.text}.")
-
-
-def sections(result: PapersChoicesResult) -> list[Section]:
-    """The "Papers' threshold choices" section: a summary table and one figure per threshold."""
-    rows = result.rows
-    summary, figures = [], []
-    for p in result.plans:
-        if p.skipped:
-            continue
-        v = verdict(p, rows)
-        summary.append({
-            "threshold": p.choice.label,
-            "parameter": p.choice.key,
-            "source": p.choice.source,
-            "paper": v.paper_value,
-            "criterion": p.choice.criterion,
-            "paper score": _fmt(v.paper_score),
-            "best": v.best_value,
-            "best score": _fmt(v.best_score),
-            "verdict": v.text,
-        })  # fmt: skip
-        figures.append(_figure(p, rows, v))
-    paragraphs = [
-        "Each threshold the papers chose, swept one at a time around the paper's value with "
-        "every other parameter at its paper default: precision, recall and F1 (of single-frame "
-        "detections for the detector, of confirmed doors for the tracker, of door decisions "
-        "for Lee's classifier) against the value; dashed line: the paper's value; star: the "
-        f"best value found. Verdicts call a value as good as the best within {CLOSE:.0%}.",
-        f"Frames: {result.frames}." + (f" {result.note}" if result.note else ""),
-    ]
-    if result.skipped:
-        paragraphs.append(
-            "Not swept: " + "; ".join(f"{k} ({v})" for k, v in sorted(result.skipped.items())) + "."
-        )
-    table = Table(pd.DataFrame(summary), "The papers' choices against the best value measured.")
-    why = "; ".join(result.skipped.values())
-    return [
-        Section(
-            id="papers-choices",
-            title="The papers' threshold choices",
-            paragraphs=tuple(paragraphs),
-            tables=(table,) if summary else (),
-            figures=tuple(figures),
-            skipped="" if summary else "no threshold could be swept: " + why,
-        )
-    ]
-
-
-def _fmt(x: float) -> str:
-    return "–" if math.isnan(x) else f"{x:.3f}"
-
-
-def stored_sections(
-    recording: Any,
-    params: Any,
-    labels: Any = None,
-    progress: bool = False,
-    workers: int = 2,
-    store_dir: Any = None,
-) -> list[Section]:
-    """The eval report's hook: the section from ``make tune``'s stored sweep, or a reduced
-    sweep (file access lives in :mod:`doorbench.report.threshold_study`). Pass the eval's
-    external ``labels`` when it has them: the sweep must score against the same truth;
-    ``store_dir`` (the eval's output folder) keeps the reduced sweep's results."""
-    from doorbench.report.threshold_study import sections as study
-
-    return study(
-        recording, params, labels=labels, workers=workers, progress=progress, store_dir=store_dir
-    )

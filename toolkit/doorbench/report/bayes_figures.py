@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import io
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -11,7 +9,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-DPI = 110
+from doorbench.report.figures import png  # noqa: E402
+
 GROUP_COLOURS = {
     "door opened": "#1a9850",
     "door stayed closed": "#4575b4",
@@ -20,13 +19,6 @@ GROUP_COLOURS = {
     "wall": "#999999",
     "no truth": "#d73027",
 }
-
-
-def _png(fig: plt.Figure) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI, bbox_inches="tight", metadata={"Software": None})
-    plt.close(fig)
-    return buf.getvalue()
 
 
 def passes_bars(comparison: pd.DataFrame) -> bytes:
@@ -64,7 +56,7 @@ def passes_bars(comparison: pd.DataFrame) -> bytes:
     axes[1].set_xlabel("area number (along the first pass)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in GROUP_COLOURS.values()]
     fig.legend(handles, list(GROUP_COLOURS), loc="upper center", ncol=6, fontsize=7)
-    return _png(fig)
+    return png(fig)
 
 
 def threshold_curve(curve: pd.DataFrame, chosen: float) -> bytes:
@@ -77,7 +69,7 @@ def threshold_curve(curve: pd.DataFrame, chosen: float) -> bytes:
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
-    return _png(fig)
+    return png(fig)
 
 
 def calibration(curves: dict[str, tuple[np.ndarray, np.ndarray]]) -> bytes:
@@ -91,4 +83,4 @@ def calibration(curves: dict[str, tuple[np.ndarray, np.ndarray]]) -> bytes:
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
     ax.legend(fontsize=8)
-    return _png(fig)
+    return png(fig)

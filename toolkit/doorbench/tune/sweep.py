@@ -11,7 +11,7 @@ Why it is shaped like this:
   (e.g. the same Canny settings) share edge maps and contours. Batches are ordered by the
   evaluator's ``group_key`` so that sharing configurations travel together.
 - Finished configurations are handed to a :class:`ResultStore` as each batch returns; the
-  store decides how they persist (``doorbench.data.sweep_store`` appends JSON lines), and
+  store decides how they persist (``doorbench.tune.store`` appends JSON lines), and
   what it already holds is not computed again.
 - Local processes by default (a ``concurrent.futures`` process pool kept for the run), or
   an existing Dask cluster (``distributed.Client``) with a scheduler address; nothing
@@ -27,7 +27,6 @@ import functools
 import gc
 import hashlib
 import itertools
-import json
 import math
 import multiprocessing
 import threading
@@ -45,23 +44,12 @@ from tqdm import tqdm
 
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
-from doorbench.params import replace_path, to_mapping
+from doorbench.params import digest, replace_path
 from doorbench.records import Frame, WallAreas
 
 Figures = dict[str, float]
 
 # ---- identity ------------------------------------------------------------------------------
-
-
-def canonical_json(obj: Any) -> str:
-    """JSON of a (nested) parameter object with sorted keys and no whitespace: one text per
-    set of values (floats keep their shortest round-trip repr, tuples become lists)."""
-    return json.dumps(to_mapping(obj), sort_keys=True, separators=(",", ":"), allow_nan=True)
-
-
-def digest(obj: Any) -> str:
-    """SHA-256 (hex) of :func:`canonical_json` of ``obj``."""
-    return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
 
 
 def config_hash(params: Any) -> str:

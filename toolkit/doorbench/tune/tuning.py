@@ -1,5 +1,5 @@
 """Threshold tuning: the figures of one configuration, the objectives, and the searches
-(grid, random, Optuna's TPE) with a held-out check, on top of :mod:`doorbench.evaluate.sweep`.
+(grid, random, Optuna's TPE) with a held-out check, on top of :mod:`doorbench.tune.sweep`.
 
 The figures of a configuration come from the same parts ``doorbench eval`` uses: the
 detector (``doorbench.detect.pipeline``), the per-frame matching
@@ -35,9 +35,11 @@ from sklearn.metrics import precision_recall_curve
 from tqdm import tqdm
 
 from doorbench.camera import OmniCamera
+from doorbench.detect.pipeline import StageKeys
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.matching import FrameDoors, match_doors
-from doorbench.evaluate.sweep import (
+from doorbench.records import Detection, Frame
+from doorbench.tune.sweep import (
     Execution,
     Figures,
     FrameSource,
@@ -47,12 +49,9 @@ from doorbench.evaluate.sweep import (
     SweepData,
     apply,
     config_hash,
-    digest,
     get_path,
     run_sweep,
 )
-from doorbench.records import Detection, Frame
-from doorbench.report.section import Figure, Section, Table
 
 Level = Literal["detection", "tracking", "bayes"]
 LEVELS: tuple[Level, ...] = ("detection", "tracking", "bayes")
@@ -82,22 +81,6 @@ def recall_at_precision(
         ok = prec >= floor
         out.append(float(np.max(rec[ok]) * n_tp / positives) if ok.any() else 0.0)
     return out
-
-
-@dataclass(frozen=True)
-class StageKeys:
-    """Digests of the detector parameters each stage depends on (computed once per
-    configuration): ``upstream`` (edges, extractor, baselines, Posada §2.1), ``lines`` (plus
-    the line stage, §2.2), ``detector`` (everything, with recognition, §2.3)."""
-
-    upstream: str
-    lines: str
-    detector: str
-
-    @classmethod
-    def of(cls, det: Any) -> StageKeys:
-        up = digest((det.edges, det.extractor, det.baselines))
-        return cls(up, up + digest(det.lines), digest(det))
 
 
 def _detections(
@@ -158,7 +141,7 @@ def detection_figures(
     A frame's match is reused when its detections have the same posts and scores as for an
     earlier configuration (frequent when only a few lines change). Only labelled frames count;
     ``frames_evaluated`` says how many there were."""
-    keys, match_key = StageKeys.of(params.detector), digest(params.match)
+    keys, match_key = StageKeys.of(params.detector), params.match.key
     tp = fp = fn = 0
     scored: list[tuple[float, bool]] = []
     per_frame: list[list[Detection]] = []
@@ -481,103 +464,3 @@ def tune(
     )
 
 
-# ---- report section --------------------------------------------------------------------------
-def _png(fig: Any) -> bytes:
-    import io
-
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return buf.getvalue()
-
-
-def _figures(result: TuneResult) -> list[Figure]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    obj = result.objective.figure
-    t = result.table
-    train = t[(t.split == "train") & ~t.paper_default]
-    fig, ax = plt.subplots(figsize=(5.5, 3.0))
-    y = train[obj].astype(float).to_numpy()
-    ax.plot(np.arange(1, len(y) + 1), y, "o", markersize=3, label="configuration")
-    ax.plot(np.arange(1, len(y) + 1), np.fmax.accumulate(y), "-", label="best so far")
-    paper = result.score(config_hash(result.base)[:12], "train")
-    if paper is not None:
-        ax.axhline(paper, color="k", linestyle="--", linewidth=1, label="paper defaults")
-    ax.set_xlabel("configuration (in search order)")
-    ax.set_ylabel(result.objective.name)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    caption = f"{result.objective.name} of every configuration on the training frames."
-    out = [Figure(_png(fig), caption)]
-    if result.has_holdout:
-        held = t[t.split == "holdout"]
-        both = held.merge(_train(t), on="config", suffixes=("_holdout", "_train"))
-        fig, ax = plt.subplots(figsize=(5.5, 3.0))
-        x = np.arange(len(both))
-        ax.bar(x - 0.2, both[f"{obj}_train"], 0.4, label="training")
-        ax.bar(x + 0.2, both[f"{obj}_holdout"], 0.4, label="held-out")
-        ax.set_xticks(x, [("paper " if d else "") + c[:6] for c, d in
-                          zip(both.config, both.paper_default_holdout, strict=True)],
-                      rotation=30, fontsize=7)  # fmt: skip
-        ax.set_ylabel(result.objective.name)
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3, axis="y")
-        out.append(Figure(_png(fig), "Training against held-out score of the best configurations "
-                          "and the paper defaults: a large drop means over-fitting."))  # fmt: skip
-    return out
-
-
-def _train(table: pd.DataFrame) -> pd.DataFrame:
-    return table[table.split == "train"]
-
-
-def sections(result: TuneResult) -> list[Section]:
-    """The tuning section: what was searched, the best configurations on both splits."""
-    obj = result.objective.figure
-    t = result.table
-    train = _train(t).sort_values(obj, ascending=False, kind="stable")
-    held = t[t.split == "holdout"].set_index("config")[obj] if result.has_holdout else None
-    top = train.head(10)
-    rows = []
-    for _, r in top.iterrows():
-        row = {"config": r.config, f"{result.objective.name} (train)": f"{r[obj]:.3f}"}
-        if held is not None:
-            row[f"{result.objective.name} (held-out)"] = (
-                f"{held[r.config]:.3f}" if r.config in held.index else "–"
-            )
-        row["paper defaults"] = "yes" if r.paper_default else ""
-        rows.append(row | {n: r[n] for n in result.space.names})  # scores first, then values
-    best_train = result.score(result.best_hash, "train")
-    paper_hash = config_hash(result.base)[:12]
-    paper_train = result.score(paper_hash, "train")
-    paras = [
-        f"Objective {result.objective.name} ({obj}), {result.settings.method} search over "
-        f"{', '.join(result.space.names)}: {len(train) - int(train.paper_default.sum())} "
-        f"configurations on {result.execution}.",
-        f"Best on the training frames: {result.best_hash} with {best_train:.3f}; the paper "
-        f"defaults give {paper_train:.3f}."
-        if best_train is not None and paper_train is not None
-        else "",
-    ]
-    if held is not None and result.best_hash in held.index and paper_hash in held.index:
-        gap = (best_train or 0.0) - float(held[result.best_hash])
-        paras.append(
-            f"Held-out: the best configuration scores {held[result.best_hash]:.3f} "
-            f"(training minus held-out: {gap:+.3f}), the paper defaults "
-            f"{held[paper_hash]:.3f}."
-        )
-    return [
-        Section(
-            id="tuning",
-            title="Threshold tuning",
-            paragraphs=tuple(p for p in paras if p),
-            tables=(Table(pd.DataFrame(rows), "The ten best configurations (training frames)."),),
-            figures=tuple(_figures(result)),
-        )
-    ]

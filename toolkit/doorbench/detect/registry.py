@@ -1,0 +1,118 @@
+"""The line extractors and detectors doorbench knows, declared once: the evaluation, its
+tables, the benchmark and the command line list them from here.
+
+A **line extractor** turns a frame's edge stage (Posada §2.1) into contours for the line
+stage (§2.2): the paper's split segmentation of the linked edges, or a baseline's segments.
+A **detector** turns a grey frame into door detections; every line extractor makes one
+(Posada's detector with that line stage), and a detector that is not Posada's registers
+itself with :func:`register_detector`. A new extractor or detector is one call in one file:
+
+    register_extractor(LineExtractor("mine", "my segments", my_contours))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from doorbench.camera import OmniCamera
+from doorbench.detect.edges import EdgeStage
+from doorbench.detect.extractors import hough_segments, lsd_segments, segments_as_contours
+from doorbench.detect.linking import Contours, link_stage
+from doorbench.errors import DoorbenchError
+from doorbench.records import Detection
+
+if TYPE_CHECKING:
+    from doorbench.detect.lines import LineStage
+    from doorbench.detect.pipeline import DetectorParams
+
+PAPER_DETECTOR = "split"  # Posada §2.2: the paper's detector, the one tracked and state-checked
+
+
+@dataclass(frozen=True)
+class LineExtractor:
+    """``contours(edges, camera, detector_params)``: the frame's contours for the line stage."""
+
+    name: str
+    title: str
+    contours: Callable[[EdgeStage, OmniCamera, Any], Contours]
+
+
+@dataclass(frozen=True)
+class DetectorOutput:
+    """A detector's doors on one frame, and its line stage when it has one (Lee's classifier
+    and the report's stage panels read the vertical lines)."""
+
+    detections: tuple[Detection, ...]
+    lines: LineStage | None = None
+
+
+# detect(grey, camera, params, shared): ``shared`` holds what detectors of one frame may
+# share (the edge stage under "edges", computed once for all of Posada's variants)
+DetectFn = Callable[[np.ndarray, OmniCamera, "DetectorParams", dict[str, Any]], DetectorOutput]
+
+
+@dataclass(frozen=True)
+class Detector:
+    name: str
+    title: str
+    detect: DetectFn
+
+
+LINE_EXTRACTORS: dict[str, LineExtractor] = {}
+DETECTORS: dict[str, Detector] = {}  # detectors that are not a line extractor's Posada
+
+
+def register_extractor(extractor: LineExtractor) -> LineExtractor:
+    if extractor.name in LINE_EXTRACTORS or extractor.name in DETECTORS:
+        raise DoorbenchError(f"line extractor {extractor.name!r} is already registered")
+    LINE_EXTRACTORS[extractor.name] = extractor
+    return extractor
+
+
+def register_detector(detector: Detector) -> Detector:
+    if detector.name in LINE_EXTRACTORS or detector.name in DETECTORS:
+        raise DoorbenchError(f"detector {detector.name!r} is already registered")
+    DETECTORS[detector.name] = detector
+    return detector
+
+
+def line_extractor(name: str) -> LineExtractor:
+    if name not in LINE_EXTRACTORS:
+        known = ", ".join(LINE_EXTRACTORS)
+        raise DoorbenchError(f"unknown line extractor {name!r}; known: {known}")
+    return LINE_EXTRACTORS[name]
+
+
+def detector_names() -> tuple[str, ...]:
+    """Every detector the evaluation runs: Posada's with each line extractor, then the rest."""
+    return (*LINE_EXTRACTORS, *DETECTORS)
+
+
+def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarray:
+    """Segments with both ends in the usable ring (baselines also see the mirror's rim)."""
+    r = np.hypot(segments[:, [0, 2]] - camera.cx, segments[:, [1, 3]] - camera.cy)
+    keep = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
+    return segments[keep.all(axis=1)]
+
+
+def _split(edges: EdgeStage, camera: OmniCamera, params: Any) -> Contours:
+    return link_stage(edges)
+
+
+def _lsd(edges: EdgeStage, camera: OmniCamera, params: Any) -> Contours:
+    seg = lsd_segments(edges.equalised, params.baselines)
+    return segments_as_contours(_inside(seg, camera, params.edges.mask_margin))
+
+
+def _hough(edges: EdgeStage, camera: OmniCamera, params: Any) -> Contours:
+    seg = hough_segments(edges.cleaned, params.baselines)
+    return segments_as_contours(_inside(seg, camera, params.edges.mask_margin))
+
+
+register_extractor(LineExtractor("split", "split (Posada §2.2)", _split))
+register_extractor(LineExtractor("lsd", "LSD", _lsd))
+register_extractor(LineExtractor("hough", "probabilistic Hough", _hough))
