@@ -101,6 +101,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"doorbench {args.command}: interrupted", file=sys.stderr)
         return 130
+    except SystemError as exc:  # Ctrl-C inside a compiled (numba) kernel surfaces as this
+        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            print(f"doorbench {args.command}: interrupted", file=sys.stderr)
+            return 130
+        raise
 
 
 if __name__ == "__main__":

@@ -28,9 +28,9 @@ from doorbench.detect.lines import line_stage
 from doorbench.detect.linking import link_stage
 from doorbench.detect.patterns import recognise_matches
 from doorbench.detect.pipeline import DetectorParams, detect, run_stages
+from doorbench.detect.registry import LINE_EXTRACTORS, PAPER_DETECTOR
 
 GROUP = "detect"
-EXTRACTORS = ("split", "lsd", "hough")
 
 
 def _best(fn: Callable[[Any], object], items: Sequence[Any], repeats: int) -> float:
@@ -54,7 +54,7 @@ def _interleaved(
 
 
 def _detect(camera: OmniCamera, extractor: str, grey: np.ndarray) -> object:
-    return detect(grey, camera, DetectorParams(extractor=extractor))  # type: ignore[arg-type]
+    return detect(grey, camera, DetectorParams(extractor=extractor))
 
 
 def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
@@ -140,7 +140,8 @@ def _measure(
         ),
     ]
     timed = _interleaved(
-        {"floor": _floor(camera, ep)} | {ex: partial(_detect, camera, ex) for ex in EXTRACTORS},
+        {"floor": _floor(camera, ep)}
+        | {ex: partial(_detect, camera, ex) for ex in LINE_EXTRACTORS},
         images,
         repeats,
     )
@@ -156,7 +157,7 @@ def _measure(
                 f"detector ({ex}): frames/s, one core",
                 1.0 / t,
                 "frames/s",
-                "goal >= 250" if ex == "split" else "",
+                "goal >= 250" if ex == PAPER_DETECTOR else "",
             )
         )
         out.append(
@@ -165,7 +166,7 @@ def _measure(
                 f"detector ({ex}): ratio to floor",
                 t / floor,
                 "x",
-                "goal <= 3" if ex == "split" else "",
+                "goal <= 3" if ex == PAPER_DETECTOR else "",
             )
         )
     edge_px = float(np.mean([(s.edges.canny > 0).sum() for s in stages]))

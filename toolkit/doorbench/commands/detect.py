@@ -13,6 +13,7 @@ from tqdm import tqdm
 from doorbench.data.arguments import add_recording_arguments, open_from_args
 from doorbench.data.writer import RecordingWriter
 from doorbench.detect.pipeline import DetectorParams, detect, run_stages
+from doorbench.detect.registry import LINE_EXTRACTORS
 from doorbench.errors import DoorbenchError
 from doorbench.params import to_mapping
 from doorbench.records import Detection
@@ -45,7 +46,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stages", type=Path, metavar="OUT.png", help="draw Fig. 2 for --frame")
     parser.add_argument("--out", type=Path, metavar="RESULTS.mcap", help="detect on every frame")
     parser.add_argument("--params", type=Path, metavar="PARAMS.yaml", help="composite parameters")
-    parser.add_argument("--extractor", choices=("split", "lsd", "hough"), help="line extractor")
+    parser.add_argument(
+        "--extractor", choices=tuple(LINE_EXTRACTORS), help="line extractor (the registered ones)"
+    )
     parser.add_argument("--no-images", action="store_true", help="--out without copying the images")
 
 

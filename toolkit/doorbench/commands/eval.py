@@ -9,6 +9,7 @@ from typing import Any
 
 from doorbench import config
 from doorbench.data.arguments import add_recording_arguments, spec_from_args
+from doorbench.detect.registry import PLUGIN_GROUP, detector_names
 from doorbench.evaluate.summary import Evaluation
 from doorbench.evaluation import evaluate
 
@@ -27,10 +28,19 @@ examples:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.epilog = (
+        "detectors scored (registered, plug-ins of the entry-point group "
+        f"{PLUGIN_GROUP!r} included): {', '.join(detector_names())}"
+    )
     add_recording_arguments(p)
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument(
+        "--detections", type=Path, metavar="D.mcap|D.jsonl", help="another detector's output "
+        "to score beside doorbench's (DoorDetections MCAP as `doorbench detect --out` writes, "
+        "or JSON Lines; see the README)"
+    )  # fmt: skip
     p.add_argument(
         "--sweep-store", type=Path, metavar="RESULTS.jsonl", help="the stored papers'-choices "
         "sweep to read (default: tune/results.jsonl beside --out, where `make tune` writes)"
@@ -87,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     ev = evaluate(
         spec_from_args(args), args.out, params, args.workers, not args.no_progress,
-        sweep_store=args.sweep_store,
+        sweep_store=args.sweep_store, detections=args.detections,
     )  # fmt: skip
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
     return 0

@@ -77,9 +77,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument("--out", type=Path, required=True, help="output folder (or NAME.yaml)")
     p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
-    p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
+    p.add_argument(
+        "--scheduler", type=scheduler_address, help="address of an existing Dask scheduler, "
+        "tcp://HOST:PORT"
+    )  # fmt: skip
     p.add_argument("--batch-size", type=int, default=1, help="configurations per task (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def scheduler_address(text: str) -> str:
+    """``tcp://HOST:PORT`` (or ``HOST:PORT``) with a port number, else a usage error."""
+    address = text if "://" in text else f"tcp://{text}"
+    scheme, _, rest = address.partition("://")
+    host, _, port = rest.rpartition(":")
+    if scheme not in ("tcp", "tls", "inproc", "ucx") or not host or not port.isdigit():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a scheduler address tcp://HOST:PORT")
+    return address
 
 
 def _source(spec: RecordingSpec, frames: int) -> RecordingFrames:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from importlib.metadata import entry_points
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -23,7 +24,7 @@ from doorbench.detect.edges import EdgeStage
 from doorbench.detect.extractors import hough_segments, lsd_segments, segments_as_contours
 from doorbench.detect.linking import Contours, link_stage
 from doorbench.errors import DoorbenchError
-from doorbench.records import Detection
+from doorbench.records import Detection, Frame
 
 if TYPE_CHECKING:
     from doorbench.detect.lines import LineStage
@@ -50,9 +51,10 @@ class DetectorOutput:
     lines: LineStage | None = None
 
 
-# detect(grey, camera, params, shared): ``shared`` holds what detectors of one frame may
-# share (the edge stage under "edges", computed once for all of Posada's variants)
-DetectFn = Callable[[np.ndarray, OmniCamera, "DetectorParams", dict[str, Any]], DetectorOutput]
+# detect(frame, camera, params, shared): ``frame`` with its image made grey; ``shared`` holds
+# what detectors of one frame may share (the edge stage under "edges", computed once for all
+# of Posada's variants)
+DetectFn = Callable[[Frame, OmniCamera, "DetectorParams", dict[str, Any]], DetectorOutput]
 
 
 @dataclass(frozen=True)
@@ -88,8 +90,39 @@ def line_extractor(name: str) -> LineExtractor:
 
 
 def detector_names() -> tuple[str, ...]:
-    """Every detector the evaluation runs: Posada's with each line extractor, then the rest."""
+    """Every detector the evaluation runs: Posada's with each line extractor, then the rest
+    (installed plug-ins included, see :func:`load_plugins`)."""
+    load_plugins()
     return (*LINE_EXTRACTORS, *DETECTORS)
+
+
+PLUGIN_GROUP = "doorbench.detectors"
+_plugins_loaded = False
+
+
+def load_plugins() -> None:
+    """Register the detectors of installed packages: each entry point of the group
+    ``doorbench.detectors`` names a :class:`Detector` or :class:`LineExtractor` (or a
+    function returning one), loaded once per process."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    for ep in entry_points(group=PLUGIN_GROUP):
+        try:
+            obj = ep.load()
+            made = obj() if callable(obj) and not isinstance(obj, Detector | LineExtractor) else obj
+        except Exception as exc:  # a broken plug-in is named, not a traceback
+            raise DoorbenchError(f"plug-in {ep.name} ({ep.value}) does not load: {exc}") from exc
+        if isinstance(made, LineExtractor):
+            register_extractor(made)
+        elif isinstance(made, Detector):
+            register_detector(made)
+        else:
+            raise DoorbenchError(
+                f"plug-in {ep.name} ({ep.value}) gives {type(made).__name__}, expected a "
+                "doorbench.detect.Detector or LineExtractor"
+            )
 
 
 def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarray:

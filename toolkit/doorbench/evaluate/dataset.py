@@ -36,7 +36,7 @@ from doorbench.data.spec import RecordingSpec
 from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
-from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR
+from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR, load_plugins
 from doorbench.evaluate.tables import (
     FrameResult,
     detections_table,
@@ -46,6 +46,7 @@ from doorbench.evaluate.tables import (
 )
 from doorbench.records import PATTERNS, Detection, Frame, WallAreas
 from doorbench.track.state import door_state
+from doorbench.workers import leave_interrupts_to_parent
 
 if TYPE_CHECKING:
     from doorbench.config import Params
@@ -103,8 +104,9 @@ def detect_frame(
         lines[extractor], matches = downstream_matches(contours, camera, p)
         found[extractor] = tuple(m.detection for m in matches)
     every = dataclasses.replace(params.detector, patterns=everything)
+    seen = dataclasses.replace(frame, image=grey)
     for name, detector in DETECTORS.items():
-        found[name] = detector.detect(grey, camera, every, {"edges": edges}).detections
+        found[name] = detector.detect(seen, camera, every, {"edges": edges}).detections
     enabled = params.detector.patterns.patterns_enabled
     states = tuple(
         door_state(grey, camera, d, frame.scan, params.state)[0]
@@ -120,7 +122,6 @@ def detect_frame(
             if params.bayes.vertical_lines == "detector"
             else None
         )
-        seen = dataclasses.replace(frame, image=grey)
         areas = observe(seen, camera, wall_areas, params.bayes, bearings)
     return FrameResult.of(frame, found, states, areas)
 
@@ -132,6 +133,13 @@ def _init_worker(spec: RecordingSpec, params: Params, wall_areas: Sequence[WallA
     rec = spec.open()
     truth = truth_by_pass(wall_areas) if wall_areas else None
     _worker.update(recording=rec, camera=rec.camera, params=params, truth=truth)
+
+
+def _init_pool_worker(
+    spec: RecordingSpec, params: Params, wall_areas: Sequence[WallAreas]
+) -> None:
+    leave_interrupts_to_parent()
+    _init_worker(spec, params, wall_areas)
 
 
 def _run_chunk(indices: Sequence[int]) -> tuple[list[FrameResult], list[str]]:
@@ -155,6 +163,7 @@ def run_dataset(
     spec: RecordingSpec, params: Params, workers: int = 2, progress: bool = True
 ) -> DatasetResult:
     """Detect every frame of a recording with ``workers`` processes (1: in this process)."""
+    load_plugins()  # before the workers fork: they inherit the registry
     rec = spec.open()
     n = len(rec)
     wall_areas = tuple(rec.areas()) if rec.has_topic(rec.topics.areas) else ()
@@ -170,7 +179,7 @@ def run_dataset(
             with ProcessPoolExecutor(
                 max_workers=workers,
                 mp_context=multiprocessing.get_context("fork"),
-                initializer=_init_worker,
+                initializer=_init_pool_worker,
                 initargs=(spec, params, wall_areas),
             ) as pool:
                 results, skipped = _collect(pool.map(_run_chunk, chunks), bar)

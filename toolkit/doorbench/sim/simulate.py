@@ -38,6 +38,7 @@ from doorbench.sim.scenarios import (
     variant_world,
 )
 from doorbench.sim.world import World, default_world, world_to_mapping
+from doorbench.workers import leave_interrupts_to_parent
 
 LABEL_SCHEMA = "1"
 
@@ -87,6 +88,11 @@ def _init(world: World, camera: OmniCamera, params: SimParams, seed: int) -> Non
     _STAGE = _Stage(world, camera, params, seed)
 
 
+def _init_pool_worker(world: World, camera: OmniCamera, params: SimParams, seed: int) -> None:
+    leave_interrupts_to_parent()
+    _init(world, camera, params, seed)
+
+
 def _shoot(shot: Shot) -> tuple[np.ndarray, FrameLabels, Scan]:
     assert _STAGE is not None
     return _STAGE.shoot(shot)
@@ -112,7 +118,9 @@ def _results(
         yield from (stage.shoot(s) for s in shots)
         return
     with ProcessPoolExecutor(
-        workers, initializer=_init, initargs=(stage.world, stage.camera, stage.params, stage.seed)
+        workers,
+        initializer=_init_pool_worker,
+        initargs=(stage.world, stage.camera, stage.params, stage.seed),
     ) as ex:
         yield from ex.map(_shoot, shots, chunksize=4)
 

@@ -46,6 +46,7 @@ from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
 from doorbench.params import digest, replace_path
 from doorbench.records import Frame, WallAreas
+from doorbench.workers import leave_interrupts_to_parent
 
 Figures = dict[str, float]
 
@@ -469,6 +470,7 @@ class Execution:
     batch_size: int = 1
     progress: bool = True
     cache_entries: int = 0  # stage outputs a worker keeps; 0: five per frame (one a stage)
+    worker_timeout_s: float = 30.0  # how long a Dask cluster may be without a worker
 
     def describe(self) -> str:
         if self.scheduler:
@@ -491,7 +493,9 @@ def _pool(workers: int) -> ProcessPoolExecutor:
     if workers not in _POOLS:
         # spawn: no inherited threads or locks (OpenCV, tqdm) in the workers
         context = multiprocessing.get_context("spawn")
-        _POOLS[workers] = ProcessPoolExecutor(workers, mp_context=context)
+        _POOLS[workers] = ProcessPoolExecutor(
+            workers, mp_context=context, initializer=leave_interrupts_to_parent
+        )
     return _POOLS[workers]
 
 
@@ -521,20 +525,58 @@ def _run_local(batches: list[Batch], workers: int) -> Iterator[list[Outcome]]:
             f.cancel()
 
 
-def _run_dask(batches: list[Batch], scheduler: str) -> Iterator[list[Outcome]]:
-    from distributed import Client, as_completed
+def _run_dask(batches: list[Batch], execution: Execution) -> Iterator[list[Outcome]]:
+    """Batches on the Dask cluster at ``execution.scheduler``: an address that answers but is
+    no Dask scheduler, a cluster with no workers, or one whose workers are all lost is a
+    clear error within ``execution.worker_timeout_s``, never a silent wait; a lost worker's
+    tasks are retried on the others (Dask's own retry), and what finished stays stored."""
+    from distributed import Client, wait
+    from distributed.scheduler import KilledWorker
 
+    scheduler, patience = execution.scheduler, execution.worker_timeout_s
     try:
-        client = Client(scheduler, timeout="10s")
-    except OSError as exc:
-        raise DoorbenchError(f"cannot reach the Dask scheduler at {scheduler} ({exc})") from exc
+        client = Client(scheduler, timeout=f"{patience}s")
+    except (OSError, TimeoutError) as exc:
+        raise DoorbenchError(
+            f"cannot reach a Dask scheduler at {scheduler} within {patience:g} s ({exc}); "
+            "is it a Dask scheduler's address (tcp://HOST:PORT)?"
+        ) from exc
     with client:
-        futures = client.map(run_batch, batches, pure=False)
         try:
-            for f in as_completed(futures):
-                yield f.result()
+            client.wait_for_workers(1, timeout=patience)
+        except TimeoutError as exc:
+            raise DoorbenchError(
+                f"the Dask scheduler at {scheduler} has no workers (none joined within "
+                f"{patience:g} s); start some with `dask worker {scheduler}`"
+            ) from exc
+        pending = set(client.map(run_batch, batches, pure=False))
+        workerless_since: float | None = None
+        try:
+            while pending:
+                try:
+                    done, pending = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    done = set()
+                for f in done:
+                    try:
+                        yield f.result()
+                    except KilledWorker as exc:
+                        raise DoorbenchError(
+                            f"Dask workers at {scheduler} died running a batch ({exc}); the "
+                            "configurations that finished are stored: rerun to go on"
+                        ) from exc
+                if done or client.scheduler_info().get("workers"):
+                    workerless_since = None
+                    continue
+                workerless_since = workerless_since or time.monotonic()
+                if time.monotonic() - workerless_since > patience:
+                    raise DoorbenchError(
+                        f"every worker of the Dask scheduler at {scheduler} is gone, "
+                        f"{len(pending)} batch(es) unfinished; the finished ones are stored: "
+                        "rerun to go on"
+                    )
         finally:
-            client.cancel(futures)
+            client.cancel(list(pending))
 
 
 def missing(
@@ -579,7 +621,7 @@ def run_sweep(
     )
     with bar:
         results: Iterable[list[Outcome]] = (
-            _run_dask(batches, execution.scheduler)
+            _run_dask(batches, execution)
             if execution.scheduler
             else _run_local(batches, execution.workers)
         )
