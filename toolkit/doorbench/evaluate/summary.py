@@ -22,13 +22,16 @@ from doorbench.evaluate.metrics import (
     precision,
     recall,
 )
+from doorbench.evaluate.mot import mot_table
 from doorbench.evaluate.multiframe import (
     MultiframeResult,
     evaluate_tracks,
     state_metrics,
     track_metrics,
 )
+from doorbench.evaluate.precision_recall import PrCurve, curves, scored_matches
 from doorbench.evaluate.tables import MATCH_COLUMNS, frame_match_rows
+from doorbench.evaluate.trajectory import error_statistics
 from doorbench.params import to_mapping
 
 
@@ -41,6 +44,8 @@ class Evaluation:
     matches: pd.DataFrame
     multiframe: MultiframeResult | None
     skipped: dict[str, str]  # part -> reason it could not be evaluated
+    curves: dict[str, dict[str, PrCurve]] = field(default_factory=dict)  # detector -> pattern
+    mot: pd.DataFrame | None = None  # CLEAR MOT, IDF1, HOTA per run and combined
     metrics: dict[str, Any] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)  # wall time per part (not in metrics)
 
@@ -86,6 +91,11 @@ def summarise(result: DatasetResult) -> Evaluation:
         multiframe=multiframe,
         skipped=skipped,
     )
+    if "frame-by-frame" not in skipped:
+        scored = scored_matches(matches, ev.detections)
+        ev.curves = {e: curves(scored, e) for e in detector_names()}
+    if multiframe is not None:
+        ev.mot = mot_table(multiframe.runs, result.params.match)
     ev.metrics = _metrics(ev)
     return ev
 
@@ -134,6 +144,7 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         labelled = ev.labelled_frames
         out["frame_by_frame"] = {
             e: frame_metrics(ev.matches[ev.matches.extractor == e], labelled, r.enabled, p.match)
+            | {"average_precision": {k: c.to_json() for k, c in ev.curves[e].items()}}
             for e in detector_names()
         }
         paper = ev.matches.extractor == PAPER_DETECTOR
@@ -142,4 +153,10 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         out["tolerance_sensitivity"] = tolerance_sensitivity(r)
     if ev.multiframe is not None:
         out["multiframe"] = track_metrics(ev.multiframe, p.match)
+        errors = ev.multiframe.estimates.get("position_error_m", pd.Series(dtype=float))
+        out["multiframe"]["ekf"]["position_error_m_stats"] = {
+            k: round(v, 6) for k, v in error_statistics(errors.to_numpy(float)).items()
+        }
+        if ev.mot is not None:
+            out["multiframe"]["mot"] = ev.mot.round(6).to_dict("records")
     return out

@@ -38,6 +38,7 @@ from doorbench.rates import Rate
 from doorbench.records import PATTERNS
 from doorbench.report import figures
 from doorbench.report.bayes import sections as bayes_sections
+from doorbench.report.field_metrics import sections as field_sections
 from doorbench.report.papers_choices import sections as choices_sections
 from doorbench.report.section import Figure, Section, Table
 from doorbench.tune.threshold_study import study
@@ -624,10 +625,15 @@ def papers_choices(inp: ReportInput) -> list[Section]:
     return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]
 
 
+def field_metrics(inp: ReportInput) -> list[Section]:
+    return field_sections(inp.evaluation)
+
+
 PROVIDERS: tuple[SectionProvider, ...] = (
     overview,
     frame_by_frame,
     baselines,
+    field_metrics,
     multiframe,
     door_state,
     bayes,

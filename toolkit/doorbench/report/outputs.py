@@ -10,10 +10,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from doorbench import config
 from doorbench.config import Params
 from doorbench.evaluate.summary import Evaluation
+from doorbench.evaluate.trajectory import tum_text
 from doorbench.report.html import write_html
 from doorbench.report.pdf import write_pdf
 from doorbench.report.section import Section
@@ -46,12 +48,44 @@ def write_tables(out: Path, ev: Evaluation) -> list[Path]:
     if ev.multiframe is not None:
         tables["tracks"] = ev.multiframe.tracks
         tables["ekf"] = ev.multiframe.estimates
+    if ev.mot is not None:
+        tables["tracking_detailed"] = ev.mot  # TrackEval's per-sequence file
     paths = []
     for name, frame in tables.items():
         path = out / f"{name}.csv"
         frame.to_csv(path, index=False)
         paths.append(path)
+    if ev.mot is not None and len(ev.mot):
+        paths.append(write_tracking_summary(out / "tracking_summary.txt", ev.mot))
+    if ev.multiframe is not None and len(ev.multiframe.estimates):
+        paths += write_tum(ev.multiframe.estimates, out / "trajectories")
     return paths
+
+
+def write_tracking_summary(path: Path, mot: pd.DataFrame) -> Path:
+    """TrackEval's ``*_summary.txt``: the combined figures, names on one line, values below."""
+    combined = mot[mot.sequence == "COMBINED"].drop(columns="sequence").iloc[0]
+    path.write_text(
+        " ".join(combined.index) + "\n" + " ".join(f"{v:.6g}" for v in combined) + "\n"
+    )
+    return path
+
+
+def write_tum(estimates: pd.DataFrame, folder: Path) -> list[Path]:
+    """``run<R>-track<T>-<door>.est.tum`` and ``.true.tum`` per tracked door; their stamps
+    are seconds from the run's first frame."""
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for (run, track, door), g in estimates.groupby(["run", "track", "door_id"], sort=True):
+        g = g.sort_values("t_s", kind="stable").drop_duplicates("t_s")
+        stem = folder / f"run{run}-track{track}-{door}"
+        for suffix, cols in ((".est.tum", ("x", "y", "theta")),
+                             (".true.tum", ("true_x", "true_y", "true_theta"))):  # fmt: skip
+            path = stem.with_name(stem.name + suffix)
+            path.write_text(tum_text(g.t_s.to_numpy(), *(g[c].to_numpy() for c in cols)))
+            written.append(path)
+    return written
+
 
 
 def write_outputs(
