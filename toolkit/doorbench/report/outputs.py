@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -78,7 +79,8 @@ def write_tum(estimates: pd.DataFrame, folder: Path) -> list[Path]:
     written = []
     for (run, track, door), g in estimates.groupby(["run", "track", "door_id"], sort=True):
         g = g.sort_values("t_s", kind="stable").drop_duplicates("t_s")
-        stem = folder / f"run{run}-track{track}-{door}"
+        safe = re.sub(r"[^A-Za-z0-9._-]+", "_", str(door)).strip("_") or "door"
+        stem = folder / f"run{run}-track{track}-{safe}"
         for suffix, cols in ((".est.tum", ("x", "y", "theta")),
                              (".true.tum", ("true_x", "true_y", "true_theta"))):  # fmt: skip
             path = stem.with_name(stem.name + suffix)
