@@ -29,8 +29,8 @@ def test_reduced_sweep_uses_external_labels_and_the_out_folder(
     metrics = []
     for workers in (1, 2):
         out = tmp_path / f"out{workers}"
-        evaluate(RecordingSpec(rec, labels=jsonl), out, Params(), workers=workers, progress=False,
-                 providers=[papers_choices])  # fmt: skip
+        evaluate(RecordingSpec(rec, labels=jsonl), out, Params(), workers=workers,
+                 reduced_sweep=True, progress=False, providers=[papers_choices])  # fmt: skip
         (section,) = json.loads((out / "metrics.json").read_text())["sections"]
         assert section["id"] == "papers-choices" and section["skipped"] == ""
         stored = (out / "papers-choices.jsonl").read_text().splitlines()

@@ -141,7 +141,7 @@ def test_eval_report_section_reads_the_stored_sweep(tmp_path: Path) -> None:
                                                        "bayes.entropy_threshold")]  # fmt: skip
     tune_dir = tmp_path / "reports" / "tune"
     (first,) = sections(rec, config.Params(), workers=1, tune_dir=tune_dir, progress=False,
-                        choices=chosen)  # fmt: skip
+                        choices=chosen, reduced=True)  # fmt: skip
     assert "reduced sweep" in " ".join(first.paragraphs)
     assert len(first.figures) == 1  # Lee's threshold is left to make tune
     store = tune_dir / "results.jsonl"
@@ -154,6 +154,28 @@ def test_eval_report_section_reads_the_stored_sweep(tmp_path: Path) -> None:
     store.write_text((out / "results.jsonl").read_text())
     n = len(store.read_text().splitlines())
     (second,) = sections(rec, config.Params(), workers=1, tune_dir=tune_dir, progress=False,
-                         choices=chosen)  # fmt: skip
-    assert "written by `make tune`" in " ".join(second.paragraphs)
+                         choices=chosen, reduced=True)  # fmt: skip
+    assert "read from" in " ".join(second.paragraphs)
     assert len(second.figures) == 2 and len(store.read_text().splitlines()) == n
+
+
+def test_eval_sweeps_every_frame_by_default_and_reads_it_back(tmp_path: Path) -> None:
+    """Without --reduced-sweep the study runs on all frames (Lee's thresholds included),
+    keeps the figures in the store, and a second eval computes nothing."""
+    from doorbench.data.spec import RecordingSpec
+    from doorbench.tune.papers_choices import PAPERS_CHOICES
+    from doorbench.tune.threshold_study import study
+
+    rec = _recording(tmp_path / "r.mcap", 9, n=3)
+    chosen = [c for c in PAPERS_CHOICES if c.path in ("detector.lines.vertical_max_deg",
+                                                       "bayes.entropy_threshold")]  # fmt: skip
+    store = tmp_path / "tune" / "results.jsonl"
+    first = study(RecordingSpec(rec), config.Params(), store, workers=1, progress=False,
+                  choices=chosen)  # fmt: skip
+    assert first.frames == "all 3 frames of r.mcap" and "computed now" in first.note
+    assert {p.choice.level for p in first.plans if not p.skipped} >= {"detector"}
+    n = len(store.read_text().splitlines())
+    second = study(RecordingSpec(rec), config.Params(), store, workers=1, progress=False,
+                   choices=chosen)  # fmt: skip
+    assert "read from" in second.note and len(store.read_text().splitlines()) == n
+    assert second.rows.equals(first.rows)

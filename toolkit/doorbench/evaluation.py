@@ -48,20 +48,24 @@ def evaluate(
     providers: Sequence[SectionProvider] = PROVIDERS,
     sweep_store: Path | None = None,
     detections: Path | None = None,
+    reduced_sweep: bool = False,
 ) -> Evaluation:
     """Run, summarise and write every output; returns the evaluation.
 
     ``sweep_store``: the stored papers'-choices sweep the report reads (default: the
     ``tune`` folder beside ``out``, where ``make tune`` writes for ``make eval``).
     ``detections``: another detector's output (:mod:`doorbench.data.detections`), scored
-    beside doorbench's own detectors under its own name."""
+    beside doorbench's own detectors under its own name. ``reduced_sweep``: the threshold
+    study on a few frames when the store lacks figures, instead of on all frames."""
     if not spec.path.exists():
         raise DoorbenchError(f"{spec.path}: no such recording")
     if workers < 1:
         raise DoorbenchError(f"--workers: expected at least 1, got {workers}")
     check_output_folder(out)
     with scored_file(spec, detections) as check:
-        return _evaluate(spec, out, params, workers, progress, providers, sweep_store, check)
+        return _evaluate(
+            spec, out, params, workers, progress, providers, sweep_store, check, reduced_sweep
+        )
 
 
 @contextmanager
@@ -104,6 +108,7 @@ def _evaluate(
     providers: Sequence[SectionProvider],
     sweep_store: Path | None,
     check: Callable[[DatasetResult], None],
+    reduced_sweep: bool,
 ) -> Evaluation:
     start = time.perf_counter()
     result = run_dataset(spec, params, workers=workers, progress=progress)
@@ -117,7 +122,7 @@ def _evaluate(
 
     store = sweep_store or sibling_sweep_store(out)
     with report_folder(out, keep=[REDUCED_STORE]) as staging:
-        inp = ReportInput(ev, spec, images, progress, workers, staging, store)
+        inp = ReportInput(ev, spec, images, progress, workers, staging, store, reduced_sweep)
         sections = []
         for provider in providers:
             start = time.perf_counter()

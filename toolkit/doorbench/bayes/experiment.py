@@ -106,7 +106,8 @@ class BayesResult:
         return pd.DataFrame(rows)
 
     def entropy_summary(self) -> pd.DataFrame:
-        """How entropy and p(door) moved from the first to the second pass, per truth group."""
+        """How entropy and p(door) moved from the first to the second pass, per truth group
+        (numbers: means, and counts of the group's ``areas``)."""
         if self.comparison.empty:
             return pd.DataFrame()
         c = self.comparison.dropna(subset=["entropy_1", "entropy_2"])
@@ -120,12 +121,12 @@ class BayesResult:
                 {
                     "group": g,
                     "areas": len(s),
-                    "entropy pass 1 (mean)": s["entropy_1"].mean(),
-                    "entropy pass 2 (mean)": s["entropy_2"].mean(),
-                    "entropy fell": f"{int((dh < 0).sum())}/{len(s)}",
-                    "p(door) pass 1 (mean)": s["p_door_1"].mean(),
-                    "p(door) pass 2 (mean)": s["p_door_2"].mean(),
-                    "decision changed": f"{int(s['changed'].sum())}/{len(s)}",
+                    "entropy_pass1_mean_bits": s["entropy_1"].mean(),
+                    "entropy_pass2_mean_bits": s["entropy_2"].mean(),
+                    "entropy_fell": int((dh < 0).sum()),
+                    "p_door_pass1_mean": s["p_door_1"].mean(),
+                    "p_door_pass2_mean": s["p_door_2"].mean(),
+                    "decision_changed": int(s["changed"].sum()),
                 }
             )
         return pd.DataFrame(rows)

@@ -45,6 +45,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--sweep-store", type=Path, metavar="RESULTS.jsonl", help="the stored papers'-choices "
         "sweep to read (default: tune/results.jsonl beside --out, where `make tune` writes)"
     )  # fmt: skip
+    p.add_argument(
+        "--reduced-sweep", action="store_true", help="when the sweep store lacks the papers' "
+        "choices, sweep them on 30 frames only (quick, and the verdicts say so) instead of all"
+    )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -98,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
     ev = evaluate(
         spec_from_args(args), args.out, params, args.workers, not args.no_progress,
         sweep_store=args.sweep_store, detections=args.detections,
+        reduced_sweep=args.reduced_sweep,
     )  # fmt: skip
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
     return 0

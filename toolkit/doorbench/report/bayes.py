@@ -97,6 +97,22 @@ def _feature_agreement(areas: pd.DataFrame, params: BayesParams) -> pd.DataFrame
     return out
 
 
+def shown_summary(summary: pd.DataFrame) -> pd.DataFrame:
+    """The entropy summary as a reader reads it: counts as k/n, plain column names."""
+    if summary.empty:
+        return summary
+    out = pd.DataFrame({"group": summary["group"], "areas": summary["areas"]})
+    out["entropy pass 1 (mean, bits)"] = summary["entropy_pass1_mean_bits"]
+    out["entropy pass 2 (mean, bits)"] = summary["entropy_pass2_mean_bits"]
+    out["entropy fell"] = [f"{k}/{n}" for k, n in zip(summary.entropy_fell, summary.areas,
+                                                     strict=True)]  # fmt: skip
+    out["p(door) pass 1 (mean)"] = summary["p_door_pass1_mean"]
+    out["p(door) pass 2 (mean)"] = summary["p_door_pass2_mean"]
+    out["decision changed"] = [f"{k}/{n}" for k, n in zip(summary.decision_changed,
+                                                         summary.areas, strict=True)]  # fmt: skip
+    return out
+
+
 def _rounded(frame: pd.DataFrame) -> pd.DataFrame:
     return frame.round(3)
 
@@ -193,7 +209,7 @@ def sections(result: BayesResult) -> list[Section]:
                 "Entropy of doors that opened, stayed closed, and walls",
                 tables=(
                     Table(
-                        _rounded(result.entropy_summary()),
+                        _rounded(shown_summary(result.entropy_summary())),
                         "Per truth group: entropy and p(door), first and second pass",
                     ),
                 ),

@@ -41,6 +41,7 @@ from doorbench.report.bayes import sections as bayes_sections
 from doorbench.report.field_metrics import sections as field_sections
 from doorbench.report.papers_choices import sections as choices_sections
 from doorbench.report.section import Figure, Section, Table
+from doorbench.tune.papers_choices import PapersChoicesResult, verdicts
 from doorbench.tune.threshold_study import study
 
 ImageLoader = Callable[[Sequence[int]], dict[int, np.ndarray]]
@@ -59,6 +60,7 @@ class ReportInput:
     workers: int = 2  # for providers that run their own computation
     out: Path | None = None  # the report's folder, where providers may keep what they computed
     sweep_store: Path | None = None  # the stored papers'-choices sweep (`make tune`'s)
+    reduced_sweep: bool = False  # a quick papers'-choices sweep on a few frames, if not stored
 
 
 SectionProvider = Callable[[ReportInput], list[Section]]
@@ -597,7 +599,9 @@ def bayes(inp: ReportInput) -> list[Section]:
     lines = "detector" if params.vertical_lines == "detector" else "truth"
 
     def build() -> list[Section]:
-        return bayes_sections(run_observed(observed, ev.dataset.wall_areas, params, lines))
+        result = run_observed(observed, ev.dataset.wall_areas, params, lines)
+        ev.metrics["bayes"] = result.to_json()  # the figures, as numbers, in metrics.json
+        return bayes_sections(result)
 
     return _guarded("bayes", BAYES_TITLE, build)
 
@@ -611,22 +615,21 @@ def papers_choices(inp: ReportInput) -> list[Section]:
     found = _guarded(
         "papers-choices",
         CHOICES_TITLE,
-        lambda: choices_sections(
-            study(
-                inp.spec,
-                params,
-                store,
-                progress=inp.progress,
-                workers=inp.workers,
-                store_dir=inp.out,
-            )
-        ),
-    )
+        lambda: _choices(inp, study(
+            inp.spec, params, store, progress=inp.progress, workers=inp.workers,
+            store_dir=inp.out, reduced=inp.reduced_sweep,
+        )),
+    )  # fmt: skip
     return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]
 
 
 def field_metrics(inp: ReportInput) -> list[Section]:
     return field_sections(inp.evaluation)
+
+
+def _choices(inp: ReportInput, result: PapersChoicesResult) -> list[Section]:
+    inp.evaluation.metrics["papers_choices"] = verdicts(result)  # as numbers, in metrics.json
+    return choices_sections(result)
 
 
 PROVIDERS: tuple[SectionProvider, ...] = (

@@ -54,13 +54,29 @@ def write_tables(out: Path, ev: Evaluation) -> list[Path]:
     paths = []
     for name, frame in tables.items():
         path = out / f"{name}.csv"
-        frame.to_csv(path, index=False)
+        with_units(frame).to_csv(path, index=False)
         paths.append(path)
     if ev.mot is not None and len(ev.mot):
         paths.append(write_tracking_summary(out / "tracking_summary.txt", ev.mot))
     if ev.multiframe is not None and len(ev.multiframe.estimates):
         paths += write_tum(ev.multiframe.estimates, out / "trajectories")
     return paths
+
+
+# one convention in every file a user reads: metres and degrees, the unit in the column name
+RADIANS = ("post_bearing_0", "post_bearing_1", "robot_theta", "theta", "z_theta", "true_theta")
+METRES = ("robot_x", "robot_y", "x", "y", "z_x", "z_y", "true_x", "true_y")
+
+
+def with_units(table: pd.DataFrame) -> pd.DataFrame:
+    """The table as written: angles in degrees and lengths in metres, each column named with
+    its unit (the tables in memory keep radians, as the code computes)."""
+    out = table.copy()
+    for col in RADIANS:
+        if col in out:
+            out[col] = np.degrees(out[col].astype(float))
+    names = {c: f"{c}_deg" for c in RADIANS} | {c: f"{c}_m" for c in METRES}
+    return out.rename(columns={c: n for c, n in names.items() if c in out})
 
 
 def write_tracking_summary(path: Path, mot: pd.DataFrame) -> Path:

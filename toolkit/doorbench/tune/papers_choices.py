@@ -306,3 +306,19 @@ def verdict(p: Plan, rows: pd.DataFrame) -> Verdict:
     return Verdict(pv, paper, sub.value[best_i], best, text)
 
 
+def verdicts(result: PapersChoicesResult) -> dict[str, Any]:
+    """Every swept threshold's verdict as numbers (for metrics.json): the paper's value and
+    score, the best value and score by the choice's criterion, and on what frames."""
+    rows = []
+    for p in result.plans:
+        if p.skipped:
+            continue
+        v = verdict(p, result.rows)
+        rows.append({
+            "parameter": p.choice.key, "source": p.choice.source,
+            "criterion": p.choice.criterion, "lower_is_better": p.choice.lower_is_better,
+            "paper_value": v.paper_value, "paper_score": v.paper_score,
+            "best_value": v.best_value, "best_score": v.best_score, "verdict": v.text,
+        })  # fmt: skip
+    return {"frames": result.frames, "note": result.note, "choices": rows,
+            "not_swept": dict(sorted(result.skipped.items()))}  # fmt: skip
