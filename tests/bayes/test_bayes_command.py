@@ -16,6 +16,7 @@ from test_bayes_experiment import _frames, _p, _truth
 from doorbench.camera import OmniCamera
 from doorbench.cli import main
 from doorbench.data.writer import RecordingWriter
+from doorbench.provenance import validate
 
 
 def test_command_writes_the_report_with_hand_computed_doors(tmp_path: Path) -> None:
@@ -55,7 +56,9 @@ def test_command_writes_the_report_with_hand_computed_doors(tmp_path: Path) -> N
     assert doors[("A", 0)] == pytest.approx(closed, abs=2e-3)
     assert doors[("A", 1)] == pytest.approx(opened, abs=2e-3)
     assert doors[("B", 1)] == pytest.approx(closed, abs=2e-3)
-    metrics = json.loads((out / "metrics.json").read_text())["bayes"]
+    whole = json.loads((out / "metrics.json").read_text())
+    validate(whole)  # the shipped schema, bayes-metrics-1
+    metrics = whole["bayes"]
     assert metrics["accuracy"]["k"] == metrics["accuracy"]["n"]
     assert metrics["decision_changed"] == 1  # door A only
     assert not math.isnan(metrics["coverage"]["value"])

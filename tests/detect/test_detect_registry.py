@@ -58,7 +58,7 @@ def test_the_detector_runs_a_registered_extractor_by_name(toy: str) -> None:
 
 
 def test_an_unknown_extractor_is_refused_naming_the_known_ones() -> None:
-    with pytest.raises(DoorbenchError, match="known: split, lsd, hough"):
+    with pytest.raises(DoorbenchError, match=r"known: split, lsd, hough"):
         DetectorParams(extractor="sobel")
 
 

@@ -142,3 +142,21 @@ def test_report_renders_in_headless_chromium(report: Path, tmp_path: Path) -> No
     assert img is not None and img.shape == (2400, 1200)
     inked = np.mean(img < 200)  # text, tables and figures against the white page
     assert inked > 0.03, f"page looks blank ({inked:.1%} inked)"
+
+
+def test_metrics_validate_against_the_shipped_schema(report: Path) -> None:
+    import hashlib
+
+    from doorbench.errors import DoorbenchError
+    from doorbench.provenance import validate
+
+    metrics = json.loads((report / "metrics.json").read_text())
+    validate(metrics)
+    assert metrics["schema"] == "eval-metrics-1"
+    rec = metrics["inputs"]["recording"]
+    assert rec["sha256"] == hashlib.sha256(Path(rec["path"]).read_bytes()).hexdigest()
+    metrics["frame_by_frame"]["split"]["precision"]["k"] = -1  # no count is negative
+    with pytest.raises(DoorbenchError, match="frame_by_frame/split/precision/k"):
+        validate(metrics)
+    header = (report / "detections.csv").read_text().splitlines()[0].split(",")
+    assert "post_bearing_0_deg" in header and "post_bearing_0" not in header

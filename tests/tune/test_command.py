@@ -17,6 +17,7 @@ from doorbench import config
 from doorbench.commands import tune
 from doorbench.data.writer import RecordingWriter
 from doorbench.errors import DoorbenchError
+from doorbench.provenance import validate
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_tuning import CAMERA, _frames  # noqa: E402
@@ -71,6 +72,10 @@ def test_tune_writes_results_best_params_and_resumes(tmp_path: Path, capsys) -> 
     assert set(held_rows.config) == top5 | {paper}  # the five best, and the paper defaults
     assert n_held == len(top5 | {paper})
     assert (out / "report.html").stat().st_size > 1000 and (out / "report.pdf").exists()
+    metrics = json.loads((out / "metrics.json").read_text())
+    validate(metrics)  # the shipped schema, tune-metrics-1
+    assert metrics["search"]["configurations"] == 6
+    assert metrics["search"]["best_train"] == pytest.approx(float(top["f1"]))
     stored = (out / "results.jsonl").read_text().splitlines()
     assert "held-out (held.mcap)" in capsys.readouterr().out
 

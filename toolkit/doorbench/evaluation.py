@@ -25,6 +25,7 @@ from doorbench.detect.registry import (
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import DatasetResult, run_dataset
 from doorbench.evaluate.summary import Evaluation, summarise
+from doorbench.provenance import provenance
 from doorbench.records import Frame
 from doorbench.report.evaluation import (
     PROVIDERS,
@@ -63,9 +64,11 @@ def evaluate(
         raise DoorbenchError(f"--workers: expected at least 1, got {workers}")
     check_output_folder(out)
     with scored_file(spec, detections) as check:
-        return _evaluate(
-            spec, out, params, workers, progress, providers, sweep_store, check, reduced_sweep
-        )
+        ev = _evaluate(
+            spec, out, params, workers, progress, providers, sweep_store, check, reduced_sweep,
+            {"recording": spec.path, "labels": spec.labels, "detections": detections},
+        )  # fmt: skip
+    return ev
 
 
 @contextmanager
@@ -109,12 +112,15 @@ def _evaluate(
     sweep_store: Path | None,
     check: Callable[[DatasetResult], None],
     reduced_sweep: bool,
+    inputs: dict[str, Path | None],
 ) -> Evaluation:
     start = time.perf_counter()
     result = run_dataset(spec, params, workers=workers, progress=progress)
     check(result)
     ev = summarise(result)
     ev.seconds["detection and metrics"] = time.perf_counter() - start
+    intervals = {"method": "wilson", "confidence": params.match.confidence}
+    ev.metrics = provenance("eval", inputs, intervals=intervals) | ev.metrics
     rec = spec.open()
 
     def images(indices: Sequence[int]) -> dict[int, np.ndarray]:

@@ -12,7 +12,9 @@ from doorbench.bayes.experiment import evaluate_recording
 from doorbench.bayes.params import Tables
 from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.params import load_yaml
+from doorbench.provenance import provenance
 from doorbench.report.bayes import sections
+from doorbench.report.folder import check_output_folder, report_folder
 from doorbench.report.html import write_html
 from doorbench.report.outputs import write_metrics
 from doorbench.report.pdf import write_pdf
@@ -61,21 +63,24 @@ def run(args: argparse.Namespace) -> int:
         bayes = dataclasses.replace(bayes, vertical_lines=args.vertical_lines)
     if args.entropy_threshold is not None:
         bayes = dataclasses.replace(bayes, entropy_threshold=args.entropy_threshold)
+    out: Path = args.out
+    check_output_folder(out)
     recording = spec_from_args(args).open()
     result = evaluate_recording(recording, bayes, params.detector, progress=not args.no_progress)
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     secs = sections(result)
-    write_metrics(out / "metrics.json", {"bayes": result.to_json()})
-    result.areas.to_csv(out / "areas.csv", index=False)
-    result.comparison.to_csv(out / "comparison.csv", index=False)
-    result.threshold_curve().to_csv(out / "threshold.csv", index=False)
-    for name, png in _figures(secs):
-        (out / re.sub(r"[^a-z0-9.-]", "-", name)).write_bytes(png)
-    meta = [("recording", str(args.recording)), ("vertical lines", bayes.vertical_lines)]
-    title = f"doorbench bayes: {args.recording.name}"
-    write_html(out / "report.html", title, secs, meta)
-    write_pdf(out / "report.pdf", title, secs, meta)
+    inputs = {"recording": args.recording, "labels": args.labels, "tables": args.tables}
+    with report_folder(out) as staging:
+        metrics = provenance("bayes", inputs) | {"bayes": result.to_json()}
+        write_metrics(staging / "metrics.json", metrics)
+        result.areas.to_csv(staging / "areas.csv", index=False)
+        result.comparison.to_csv(staging / "comparison.csv", index=False)
+        result.threshold_curve().to_csv(staging / "threshold.csv", index=False)
+        for name, png in _figures(secs):
+            (staging / re.sub(r"[^a-z0-9.-]", "-", name)).write_bytes(png)
+        meta = [("recording", str(args.recording)), ("vertical lines", bayes.vertical_lines)]
+        title = f"doorbench bayes: {args.recording.name}"
+        write_html(staging / "report.html", title, secs, meta)
+        write_pdf(staging / "report.pdf", title, secs, meta)
     acc, cov = result.accuracy_coverage()
     print(
         f"{len(result.areas)} areas; accuracy {acc}, coverage {cov} at entropy threshold "

@@ -5,15 +5,19 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from doorbench import config
 from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.data.spec import RecordingSpec
 from doorbench.errors import DoorbenchError
 from doorbench.params import read_yaml
+from doorbench.provenance import provenance
 from doorbench.report import papers_choices as papers_choices_report
 from doorbench.report import tuning as tuning_report
+from doorbench.report.folder import check_output_folder
 from doorbench.report.html import write_html
+from doorbench.report.outputs import write_metrics
 from doorbench.report.pdf import write_pdf
 from doorbench.report.section import Section
 from doorbench.tune import papers_choices, tuning
@@ -118,10 +122,28 @@ def run(args: argparse.Namespace) -> int:
     out, best_path = args.out, args.out / "best.yaml"
     if out.suffix in (".yaml", ".yml"):
         out, best_path = out.with_suffix(""), out
+    check_output_folder(out)
     out.mkdir(parents=True, exist_ok=True)
     store = JsonlStore(out / "results.jsonl")
-    if store.dropped_partial_line:
-        print(f"{store.path}: dropped a half-written last line (an interrupted run)")
+    with store.locked():
+        if store.dropped_partial_line:
+            print(f"{store.path}: dropped a half-written last line (an interrupted run)")
+        written = _tune(args, base, out, best_path, store)
+    for name in OUTPUTS:  # an earlier search's files this one did not write again
+        if out / name not in written and (out / name).exists():
+            (out / name).unlink()
+    return 0
+
+
+OUTPUTS = ("results.csv", "best.yaml", "papers_choices.csv", "metrics.json", "report.html",
+           "report.pdf")  # fmt: skip
+
+
+def _tune(
+    args: argparse.Namespace, base: config.Params, out: Path, best_path: Path, store: JsonlStore
+) -> set[Path]:
+    """The search and the papers' choices; returns the files written."""
+    written = {out / "metrics.json", out / "report.html", out / "report.pdf"}
     execution = Execution(
         workers=args.workers,
         scheduler=args.scheduler,
@@ -130,6 +152,9 @@ def run(args: argparse.Namespace) -> int:
     )
     spec = spec_from_args(args)
     train = _source(spec, args.frames)
+    metrics: dict[str, Any] = provenance(
+        "tune", {"recording": args.recording, "labels": args.labels, "holdout": args.holdout}
+    )
     print(
         f"{len(store)} stored results in {store.path} (reused where the frames, figures and "
         f"doorbench's code are the same; progress bars start at those); on "
@@ -148,7 +173,16 @@ def run(args: argparse.Namespace) -> int:
         objective = tuning.Objective.parse(args.objective)
         result = tuning.tune(space, objective, base, train, store, held, settings, execution)
         result.table.to_csv(out / "results.csv", index=False)
+        written.add(out / "results.csv")
         config.save(result.best, best_path)
+        written.add(best_path)
+        metrics["search"] = {
+            "objective": objective.name, "method": args.method, "configurations": len(
+                result.table[result.table.split == "train"]),
+            "best_config": result.best_hash,
+            "best_train": result.score(result.best_hash, "train"),
+            "best_holdout": result.score(result.best_hash, "holdout") if held else None,
+        }  # fmt: skip
         sections += tuning_report.sections(result)
         lines += [
             f"best {objective.name} on {args.recording.name}: "
@@ -166,6 +200,8 @@ def run(args: argparse.Namespace) -> int:
             frames=f"{frames} frames of {args.recording.name}",
         )  # fmt: skip
         pc.rows.to_csv(out / "papers_choices.csv", index=False)
+        written.add(out / "papers_choices.csv")
+        metrics["papers_choices"] = papers_choices.verdicts(pc)
         sections += papers_choices_report.sections(pc)
         for p in pc.plans:
             if not p.skipped:
@@ -174,8 +210,9 @@ def run(args: argparse.Namespace) -> int:
     title = f"doorbench tuning: {args.recording.name}"
     meta = [("recording", str(args.recording)), ("held-out", str(args.holdout or "–")),
             ("run on", execution.describe())]  # fmt: skip
+    write_metrics(out / "metrics.json", metrics)
     write_html(out / "report.html", title, sections, meta)
     write_pdf(out / "report.pdf", title, sections, meta)
     lines += [f"  report: {out / 'report.html'}", f"  report: {out / 'report.pdf'}"]
     print("\n".join(lines))
-    return 0
+    return written

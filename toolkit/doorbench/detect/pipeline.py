@@ -23,7 +23,7 @@ from doorbench.detect.extractors import ExtractorParams
 from doorbench.detect.lines import LineParams, LineStage, line_stage
 from doorbench.detect.linking import Contours
 from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
-from doorbench.detect.registry import line_extractor
+from doorbench.detect.registry import LINE_EXTRACTORS, line_extractor
 from doorbench.errors import DoorbenchError
 from doorbench.params import digest
 from doorbench.records import Detection
@@ -41,7 +41,11 @@ class DetectorParams:
     baselines: ExtractorParams = field(default_factory=ExtractorParams)
 
     def __post_init__(self) -> None:
-        line_extractor(self.extractor)  # an unknown name is an error naming the known ones
+        if self.extractor not in LINE_EXTRACTORS:
+            raise DoorbenchError(
+                f"parameter detector.extractor: {self.extractor!r} is not a registered line "
+                f"extractor (known: {', '.join(LINE_EXTRACTORS)})"
+            )
 
 
 @dataclass(frozen=True)

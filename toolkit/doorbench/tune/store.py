@@ -8,10 +8,12 @@ which is dropped (and the file cut back to its last full line) when the store is
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -83,6 +85,25 @@ class JsonlStore:
 
     def __len__(self) -> int:
         return len(self.records)
+
+    @contextmanager
+    def locked(self) -> Iterator[None]:
+        """Hold the store for this process alone: a second sweep writing the same store
+        would duplicate every line, so it is refused (the lock goes with the process, even
+        when it is killed)."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.path.with_name(self.path.name + ".lock"), "w") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError as exc:
+                raise DoorbenchError(
+                    f"{self.path}: another doorbench tune is writing this store; wait for it "
+                    "to finish, or give another --out"
+                ) from exc
+            try:
+                yield
+            finally:
+                fcntl.flock(f, fcntl.LOCK_UN)
 
 
 def _stat_key(path: Path) -> str:

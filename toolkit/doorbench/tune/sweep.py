@@ -23,7 +23,6 @@ This module does no file I/O: frames come from a :class:`FrameSource` and result
 
 from __future__ import annotations
 
-import functools
 import gc
 import hashlib
 import itertools
@@ -36,7 +35,6 @@ from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Seq
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -45,6 +43,7 @@ from tqdm import tqdm
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
 from doorbench.params import digest, replace_path
+from doorbench.provenance import code_digest, tree_digest  # noqa: F401 (tests patch them here)
 from doorbench.records import Frame, WallAreas
 from doorbench.workers import leave_interrupts_to_parent
 
@@ -345,34 +344,6 @@ class MemoryStore:
 
     def put(self, context: str, config: str, params: Any, figures: Figures, seconds: float) -> None:
         self.records[(context, config)] = figures
-
-
-# Parts of doorbench that draw, parse or simulate, and so cannot change a sweep's figures
-# (recordings the simulator writes differ in their own key): a change there, a report's
-# wording say, keeps stored results. Everything else counts, new modules included.
-NOT_FIGURE_CODE = frozenset({"benchmarks", "commands", "report", "sim", "cli.py", "__main__.py"})
-
-
-@functools.cache
-def code_digest() -> str:
-    """Digest of the doorbench code that computes figures: a result stored by other code (an
-    older detector, say) is not reused, even for the same parameters and frames."""
-    return tree_digest(Path(__file__).resolve().parents[1])
-
-
-def tree_digest(root: Path) -> str:
-    """Digest of the source and data files below a doorbench package folder ``root``,
-    leaving out ``NOT_FIGURE_CODE``."""
-    h = hashlib.sha256()
-    for f in sorted(root.rglob("*")):
-        rel = f.relative_to(root)
-        if (
-            f.suffix in {".py", ".yaml", ".msg"}
-            and "__pycache__" not in rel.parts
-            and rel.parts[0] not in NOT_FIGURE_CODE
-        ):
-            h.update(rel.as_posix().encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()
 
 
 def sweep_context(source: FrameSource, evaluator: Evaluator) -> str:
