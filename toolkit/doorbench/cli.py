@@ -26,6 +26,7 @@ COMMANDS = {
     "open",
     "tune": "tune thresholds (grid, random, Optuna) and sweep the papers' choices",
     "bench": "measure speed: simulator, detector stages, evaluation, tuning",
+    "compare": "report folders side by side, with paired bootstrap intervals of differences",
 }
 
 
@@ -60,6 +61,10 @@ def command_module(name: str) -> ModuleType:
             from doorbench.commands import bench
 
             return bench
+        case "compare":
+            from doorbench.commands import compare
+
+            return compare
     raise KeyError(name)
 
 
