@@ -160,3 +160,30 @@ def test_metrics_validate_against_the_shipped_schema(report: Path) -> None:
         validate(metrics)
     header = (report / "detections.csv").read_text().splitlines()[0].split(",")
     assert "post_bearing_0_deg" in header and "post_bearing_0" not in header
+
+
+def test_pdf_columns_fit_their_content_and_headers_never_break_inside_a_word() -> None:
+    import io
+
+    import pandas as pd
+    from pypdf import PdfReader
+
+    from doorbench.report.pdf import column_widths
+
+    names = ["config", "f1 (train)", "sequence", "detector.edges.canny_sigma",
+             "detector.lines.vertical_max_deg", "detector.patterns.patterns_enabled",
+             "detector.lines.split_tolerance", "paper defaults", "tracker.confirm_frames",
+             "ekf.min_parallax_deg", "bayes.entropy_threshold", "match.max_distance_m",
+             "state.texture_threshold"]  # fmt: skip
+    row = ["4611a9469490", "0.431", "corridor <a>", "1.85", "15", "abcdefgh", "2.0", "yes",
+           "3", "10", "0.5", "3.0", "0.2"]  # fmt: skip
+    widths = column_widths(names, [row], 500.0)
+    assert sum(widths) == pytest.approx(500.0)
+    assert widths[0] > widths[7]  # a 12-character hash needs more room than "yes"
+    pdf = render_pdf("t", [Section("s", "S", tables=(Table(pd.DataFrame([row], columns=names),
+                                                                 "wide"),))], [])  # fmt: skip
+    text = "\n".join(p.extract_text() for p in PdfReader(io.BytesIO(pdf)).pages)
+    lines = [ln.strip() for ln in text.splitlines()]
+    for piece in ("config", "sequence", "canny", "sigma", "vertical", "patterns", "enabled",
+                  "confirm", "entropy", "threshold", "defaults", "4611a9469490"):  # fmt: skip
+        assert any(piece in ln for ln in lines), piece  # whole on one line

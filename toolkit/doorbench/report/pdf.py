@@ -5,6 +5,7 @@ platypus paragraphs parse a small markup language."""
 from __future__ import annotations
 
 import io
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from xml.sax.saxutils import escape
@@ -15,6 +16,7 @@ from reportlab.lib.pagesizes import A4
 from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 from reportlab.lib.units import cm
 from reportlab.lib.utils import ImageReader
+from reportlab.pdfbase.pdfmetrics import stringWidth
 from reportlab.platypus import (
     Flowable,
     Image,
@@ -58,20 +60,91 @@ class _Heading(Paragraph):
         self.canv.addOutlineEntry(self._text, self._key, level=self._level)
 
 
+_PAD = 6.5  # a cell's left and right padding (3 pt each) and a little
+
+
+SIZES = (7.0, 6.5, 6.0, 5.5, 5.0)  # a wide table's cells get smaller before words break
+
+
+def _text_width(text: str, bold: bool = False, size: float = 7.0) -> float:
+    return stringWidth(text, "Helvetica-Bold" if bold else _CELL.fontName, size)
+
+
+def _pieces(header: str) -> list[str]:
+    """A header's unbreakable pieces: words, and dotted or snake-case names cut after each
+    dot and underscore (``detector.edges.canny_sigma`` may wrap as ``detector.`` /
+    ``edges.`` / ``canny_`` / ``sigma``), never inside a word."""
+    return [p for word in header.split() for p in re.findall(r"[^._]+[._]?|[._]", word)]
+
+
+def _least_and_wanted(
+    header: Sequence[str], body: Sequence[Sequence[str]], size: float
+) -> tuple[list[float], list[float]]:
+    least = [max([_text_width(p, True, size) for p in _pieces(h)] or [0.0]) + _PAD
+             for h in header]  # fmt: skip
+    want = [_text_width(h, True, size) + _PAD for h in header]
+    for row in body:
+        for i, cell in enumerate(row):
+            words = cell.split() or [""]
+            least[i] = max(least[i], max(_text_width(w, False, size) for w in words) + _PAD)
+            want[i] = max(want[i], _text_width(cell, False, size) + _PAD)
+    return least, want
+
+
+def cell_size(header: Sequence[str], body: Sequence[Sequence[str]], width: float) -> float:
+    """The largest of :data:`SIZES` at which every unbreakable piece fits the page width."""
+    for size in SIZES:
+        if sum(_least_and_wanted(header, body, size)[0]) <= width:
+            return size
+    return SIZES[-1]
+
+
+def column_widths(
+    header: Sequence[str], body: Sequence[Sequence[str]], width: float, size: float = 7.0
+) -> list[float]:
+    """Widths from the content: every column at least as wide as its widest unbreakable piece
+    (so no header or word breaks inside), the room left shared in proportion to how much
+    more each column's longest text wants."""
+    least, want = _least_and_wanted(header, body, size)
+    if sum(least) >= width:  # nothing to share: squeeze evenly (wider than the page)
+        return [w * width / sum(least) for w in least]
+    if sum(want) <= width:
+        return [w * width / sum(want) for w in want]
+    room, extra = width - sum(least), [w - m for w, m in zip(want, least, strict=True)]
+    return [m + room * e / sum(extra) for m, e in zip(least, extra, strict=True)]
+
+
+def _header_cell(text: str, col_width: float, style: ParagraphStyle) -> Paragraph:
+    """Bold header; a name too wide for its column wraps after its dots and underscores."""
+    size = style.fontSize
+    if _text_width(text, True, size) + _PAD <= col_width:
+        return Paragraph(f"<b>{escape(text)}</b>", style)
+    lines: list[str] = []
+    for piece in _pieces(text):
+        if lines and _text_width(lines[-1] + piece, True, size) + _PAD <= col_width:
+            lines[-1] += piece
+        else:
+            lines.append(piece)
+    return Paragraph("<b>" + "<br/>".join(escape(line) for line in lines) + "</b>", style)
+
+
 def _table(t: ReportTable, width: float) -> Flowable:
-    header = [Paragraph(f"<b>{escape(str(c))}</b>", _CELL) for c in t.frame.columns]
-    body = [
-        [Paragraph(escape(format_cell(v)), _CELL) for v in row]
-        for row in t.frame.itertuples(index=False)
-    ]
-    n = max(len(header), 1)
-    table = Table([header, *body], colWidths=[width / n] * n, repeatRows=1)
+    names = [str(c) for c in t.frame.columns]
+    cells = [[format_cell(v) for v in row] for row in t.frame.itertuples(index=False)]
+    size = cell_size(names, cells, width)
+    style = ParagraphStyle(f"cell{size}", parent=_CELL, fontSize=size, leading=size * 1.2)
+    widths = column_widths(names, cells, width, size) if names else [width]
+    header = [_header_cell(c, w, style) for c, w in zip(names, widths, strict=True)]
+    body = [[Paragraph(escape(v), style) for v in row] for row in cells]
+    table = Table([header, *body], colWidths=widths, repeatRows=1)
     table.setStyle(
         TableStyle(
             [
                 ("GRID", (0, 0), (-1, -1), 0.4, colors.HexColor("#c8ced6")),
                 ("BACKGROUND", (0, 0), (-1, 0), colors.HexColor("#eef2f7")),
                 ("VALIGN", (0, 0), (-1, -1), "TOP"),
+                ("LEFTPADDING", (0, 0), (-1, -1), 3),
+                ("RIGHTPADDING", (0, 0), (-1, -1), 3),
             ]
         )
     )
