@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import re
+import sys
 from pathlib import Path
 
 from doorbench import config
@@ -86,4 +87,6 @@ def run(args: argparse.Namespace) -> int:
         f"{len(result.areas)} areas; accuracy {acc}, coverage {cov} at entropy threshold "
         f"{bayes.entropy_threshold:g}; wrote {out}"
     )
-    return 0
+    if recording.damage.damaged:
+        print(f"damage: {'; '.join(recording.damage.lines()[:3])}", file=sys.stderr)
+    return 1 if args.strict and recording.damage.damaged else 0

@@ -122,4 +122,6 @@ def run(args: argparse.Namespace) -> int:
         skipped = len(recording.skipped)
         note = f", {skipped} frame(s) skipped (see doorbench inspect)" if skipped else ""
         print(f"detections: {doors} door(s) in {frames_done} frame(s){note} -> {args.out}")
-    return 0
+    if recording.damage.damaged:
+        print(f"damage: {'; '.join(recording.damage.lines()[:3])}", file=sys.stderr)
+    return 1 if args.strict and recording.damage.damaged else 0

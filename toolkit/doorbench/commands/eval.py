@@ -84,6 +84,9 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
     )
     for part, reason in m["skipped"].items():
         lines.append(f"  skipped {part}: {reason}")
+    damage = m.get("damage", {}).get("report", [])
+    if damage:
+        lines.append(f"  damage: {len(damage)} problem(s) in the recording, e.g. {damage[0]}")
     lines += [
         f"  report: {out / 'report.html'}",
         f"  report: {out / 'report.pdf'}",
@@ -105,4 +108,4 @@ def run(args: argparse.Namespace) -> int:
         reduced_sweep=args.reduced_sweep,
     )  # fmt: skip
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
-    return 0
+    return 1 if args.strict and ev.metrics["damage"]["damaged"] else 0

@@ -35,6 +35,10 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
         metavar="S",
         help="how late a message may be logged after its header stamp (default 1 s)",
     )
+    parser.add_argument(
+        "--strict", action="store_true", help="exit with status 1 when the recording is "
+        "damaged or frames were skipped (for CI); the results are written all the same"
+    )  # fmt: skip
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
     for f in fields(Topics):
         group.add_argument(

@@ -139,6 +139,11 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         },
         "params": to_mapping(p),
         "skipped": dict(sorted(ev.skipped.items())),
+        "damage": {
+            "damaged": bool(r.damage),
+            "frames_skipped": sum(line.startswith("skipped frame") for line in r.damage),
+            "report": list(r.damage),
+        },
     }
     if "frame-by-frame" not in ev.skipped:
         labelled = ev.labelled_frames
