@@ -18,7 +18,7 @@ from doorbench.data.writer import RecordingWriter
 from doorbench.evaluation import evaluate
 
 
-def _subset(spec: RecordingSpec, frames: int, out: Path) -> RecordingSpec:
+def subset(spec: RecordingSpec, frames: int, out: Path) -> RecordingSpec:
     """The first ``frames`` frames of a recording, written to ``out`` (default topics)."""
     rec = spec.open()
     with RecordingWriter(out, rec.camera, rec.description, image_format="png") as w:
@@ -31,7 +31,7 @@ def run(spec: RecordingSpec, frames: int = 0, **_: object) -> list[BenchRow]:
     """``frames`` > 0 measures on the first ``frames`` frames (a copy); 0 on all of them."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        part = _subset(spec, frames, Path(tmp) / "subset.mcap") if frames else spec
+        part = subset(spec, frames, Path(tmp) / "subset.mcap") if frames else spec
         n = len(part.open())
         seconds, metrics, per_frame = {}, {}, {}
         for workers in (1, 2):

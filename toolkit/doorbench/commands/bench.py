@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
-from doorbench.benchmarks import BenchRow, data, detect, evaluate, sim, tune
+from doorbench.benchmarks import BenchRow, data, detect, evaluate, memory, sim, tune
 from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.errors import DoorbenchError
 
@@ -25,6 +25,7 @@ PARTS: dict[str, Callable[..., list[BenchRow]]] = {
     "detect": detect.run,
     "evaluate": evaluate.run,
     "tune": tune.run,
+    "memory": memory.run,
 }
 
 
