@@ -41,14 +41,14 @@ from doorbench.bayes.features import depth_sign, detect_knob, pass_features
 from doorbench.bayes.fit import P_CLIP, compare_with_paper
 from doorbench.bayes.network import FEATURE_NAMES, classify, combine, decide, entropy
 from doorbench.bayes.params import BayesParams
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.metrics import Rate
 from doorbench.records import Frame, Pose2D, WallArea, WallAreas
 from doorbench.report.section import Figure, Section, Table
 
 PassKey = tuple[str, int]  # (sequence, pass_index)
-Bearings = Callable[[Frame, OmniCamera], np.ndarray]
+Bearings = Callable[[Frame, Camera], np.ndarray]
 GROUPS = ("door opened", "door stayed closed", "door open both passes", "door other", "wall")
 
 
@@ -56,7 +56,7 @@ class RecordingLike(Protocol):
     """What :func:`evaluate_recording` needs of ``doorbench.data.reader.Recording``."""
 
     @property
-    def camera(self) -> OmniCamera: ...
+    def camera(self) -> Camera: ...
 
     def __len__(self) -> int: ...
 
@@ -171,7 +171,7 @@ def detector_bearings(detector_params: Any, params: BayesParams) -> Bearings:
     both = params.double_lines == "both"
     span = params.min_line_span_deg if both else 0.0
 
-    def bearings(frame: Frame, camera: OmniCamera) -> np.ndarray:
+    def bearings(frame: Frame, camera: Camera) -> np.ndarray:
         return vertical_bearings(
             frame.image, camera, dp, double_lines="both" if both else "one", min_span_deg=span
         )
@@ -179,7 +179,7 @@ def detector_bearings(detector_params: Any, params: BayesParams) -> Bearings:
     return bearings
 
 
-def stage_bearings(stage: Any, camera: OmniCamera, params: BayesParams) -> np.ndarray:
+def stage_bearings(stage: Any, camera: Camera, params: BayesParams) -> np.ndarray:
     """The bearings :func:`detector_bearings` gives, from a frame's line stage already
     computed (``detect.lines.LineStage``; the evaluation's workers have it from the
     detector): the same selection as ``detect.pipeline.vertical_bearings``."""
@@ -258,7 +258,7 @@ class FrameAreas:
 
 def observe(
     frame: Frame,
-    camera: OmniCamera,
+    camera: Camera,
     truth: dict[PassKey, WallAreas],
     params: BayesParams,
     bearings: Bearings | None = None,
@@ -460,7 +460,7 @@ def compare_passes(areas: pd.DataFrame) -> pd.DataFrame:
 
 def run_experiment(
     frames: Iterable[Frame],
-    camera: OmniCamera,
+    camera: Camera,
     truth: Sequence[WallAreas],
     params: BayesParams,
     bearings: Bearings | None = None,
@@ -827,7 +827,7 @@ def truth_from_labels(frames: Sequence[Frame], params: BayesParams) -> list[Wall
 
 def decision_figures(
     frames: Sequence[Frame],
-    camera: OmniCamera,
+    camera: Camera,
     params: BayesParams,
     truth: Sequence[WallAreas] | None = None,
     detector_params: Any = None,

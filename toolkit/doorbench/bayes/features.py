@@ -24,7 +24,7 @@ import numpy as np
 from doorbench.bayes.areas import AreaObservation, TrackedArea
 from doorbench.bayes.network import Features
 from doorbench.bayes.params import BayesParams
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 
 
 def depth_sign(depth_m: float, tolerance_m: float) -> str:
@@ -61,7 +61,7 @@ def open_close_change(depth_m: float, previous_depth_m: float | None, params: Ba
     return abs(depth_m - previous_depth_m) > params.oc_depth_change_m
 
 
-def knob_region(camera: OmniCamera, obs: AreaObservation, params: BayesParams) -> np.ndarray | None:
+def knob_region(camera: Camera, obs: AreaObservation, params: BayesParams) -> np.ndarray | None:
     """Image polygon (N, 2) of the area's surface between the knob heights, or None."""
     if len(obs.interior_bearings) < 2:
         return None
@@ -73,7 +73,7 @@ def knob_region(camera: OmniCamera, obs: AreaObservation, params: BayesParams) -
     return np.concatenate([top, bottom[::-1]])
 
 
-def knob_pixel_diameter(camera: OmniCamera, obs: AreaObservation, params: BayesParams) -> float:
+def knob_pixel_diameter(camera: Camera, obs: AreaObservation, params: BayesParams) -> float:
     """Expected image size (px) of a knob at the middle of the area, at mid handle height."""
     k = len(obs.interior_bearings) // 2
     b, r = obs.interior_bearings[k], obs.interior_ranges[k]
@@ -85,7 +85,7 @@ def knob_pixel_diameter(camera: OmniCamera, obs: AreaObservation, params: BayesP
 
 
 def detect_knob(
-    image: np.ndarray, camera: OmniCamera, obs: AreaObservation, params: BayesParams
+    image: np.ndarray, camera: Camera, obs: AreaObservation, params: BayesParams
 ) -> tuple[float, float] | None:
     """Pixel of a door-knob-like feature inside the area at handle height (Lee §2), or None.
 
@@ -118,7 +118,8 @@ def detect_knob(
     iyy = cv2.Sobel(g, cv2.CV_32F, 0, 2, ksize=3)
     ixy = cv2.Sobel(g, cv2.CV_32F, 1, 1, ksize=3)
     vv, uu = np.mgrid[v0 : v0 + crop.shape[0], u0 : u0 + crop.shape[1]]
-    nx, ny = uu - camera.cx, vv - camera.cy
+    cx, cy = camera.centre
+    nx, ny = uu - cx, vv - cy
     norm = np.hypot(nx, ny) + 1e-9
     nx, ny = nx / norm, ny / norm
     i_rr = nx * nx * ixx + 2 * nx * ny * ixy + ny * ny * iyy  # d2I/dr2

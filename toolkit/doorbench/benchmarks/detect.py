@@ -21,7 +21,7 @@ import cv2
 import numpy as np
 
 from doorbench.benchmarks import BenchRow
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.data.reader import open_recording
 from doorbench.detect import edges as E
 from doorbench.detect.extractors import hough_segments, lsd_segments, split_segments
@@ -54,11 +54,11 @@ def _interleaved(
     return {name: t / max(len(items), 1) for name, t in best.items()}
 
 
-def _detect(camera: OmniCamera, extractor: str, grey: np.ndarray) -> object:
+def _detect(camera: Camera, extractor: str, grey: np.ndarray) -> object:
     return detect(grey, camera, DetectorParams(extractor=extractor))  # type: ignore[arg-type]
 
 
-def _floor(camera: OmniCamera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
+def _floor(camera: Camera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
     usable, _ = E._masks(camera, p.mask_margin)
     return lambda g: E.canny(E.equalise(g, usable), p)
 
@@ -77,7 +77,7 @@ def run(recording: Path, frames: int = 200, repeats: int = 3, **_: object) -> li
 
 
 def _measure(
-    images: list[np.ndarray], camera: OmniCamera, repeats: int, note: str
+    images: list[np.ndarray], camera: Camera, repeats: int, note: str
 ) -> list[BenchRow]:
     p = DetectorParams()
     run_stages(images[0], camera, p)  # compile / load the numba kernels

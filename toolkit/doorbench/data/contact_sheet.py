@@ -11,7 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.data.reader import Recording
 from doorbench.errors import DoorbenchError
 from doorbench.records import Frame, Segment
@@ -28,7 +28,7 @@ def _text(img: np.ndarray, text: str, at: tuple[int, int], colour: tuple[int, in
     cv2.putText(img, text, at, cv2.FONT_HERSHEY_SIMPLEX, 0.38, colour, 1, cv2.LINE_AA)
 
 
-def _arc(img: np.ndarray, camera: OmniCamera, span: tuple[float, float], scale: float) -> None:
+def _arc(img: np.ndarray, camera: Camera, span: tuple[float, float], scale: float) -> None:
     """The bearing span [from, to] (counter-clockwise) drawn along the horizon circle."""
     width = (span[1] - span[0]) % (2 * np.pi)
     bearings = span[0] + np.linspace(0.0, width, max(int(width / 0.05), 2))
@@ -41,7 +41,7 @@ def _segment(img: np.ndarray, s: Segment, scale: float, colour: tuple[int, int, 
 
 
 def draw_frame(
-    frame: Frame, camera: OmniCamera | None, tile: int, near_m: float = NEAR_M
+    frame: Frame, camera: Camera | None, tile: int, near_m: float = NEAR_M
 ) -> np.ndarray:
     """One tile: the frame scaled to ``tile`` px wide with its labels drawn on.
 
@@ -82,7 +82,7 @@ def contact_sheet(
         raise DoorbenchError("contact sheet: frame count and columns must be at least 1")
     indices = sorted(set(np.linspace(0, len(recording) - 1, count).round().astype(int).tolist()))
     try:
-        camera: OmniCamera | None = recording.camera
+        camera: Camera | None = recording.camera
     except DoorbenchError:
         camera = None
     tiles = [draw_frame(f, camera, tile) for f in recording.frames(indices)]

@@ -113,9 +113,7 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
     unmatched = len(set(external) - stamps) if external is not None and decode else None
     try:
         cam = recording.camera
-        camera = (
-            f"{cam.width}x{cam.height} unified (Mei) model, xi={cam.xi:g}, radius {cam.radius:g} px"
-        )
+        camera = cam.describe()
     except (DoorbenchError, TypeError, ValueError) as exc:  # reported here, not fatal
         camera = f"none ({exc})"
     return Inspection(

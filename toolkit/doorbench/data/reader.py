@@ -20,7 +20,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera, Rig
 from doorbench.data import messages as m
 from doorbench.data.assembly import SIDE_STREAMS, FrameAssembler, PendingImage
 from doorbench.data.damage import Damage, LostBlock, SkippedFrame
@@ -42,7 +42,8 @@ class Recording:
     tolerance_s: float = 0.05
     max_delay_s: float = 1.0
     external_labels: dict[int, FrameLabels] | None = None
-    camera_override: OmniCamera | None = None
+    camera_override: Camera | None = None
+    rig_override: Rig | None = None
     _order: list[Block] = field(default_factory=list, repr=False)
 
     def __post_init__(self) -> None:
@@ -50,16 +51,19 @@ class Recording:
 
     # ---- what the file holds --------------------------------------------------------------
     @property
-    def camera(self) -> OmniCamera:
-        if self.camera_override is not None:
-            return self.camera_override
-        meta = self.layout.metadata.get("camera")
-        if meta is None:
-            raise DoorbenchError(
-                f"{self.path}: no 'camera' metadata record; pass the camera model explicitly "
-                "(open_recording(..., camera=OmniCamera(...)))"
-            )
-        return OmniCamera.from_metadata(meta, f"{self.path}: camera metadata")
+    def camera(self) -> Camera:
+        """The given camera, else the recording's; with the given rig's values over it."""
+        camera = self.camera_override
+        if camera is None:
+            meta = self.layout.metadata.get("camera")
+            if meta is None:
+                raise DoorbenchError(
+                    f"{self.path}: no 'camera' metadata record; give the camera with --camera "
+                    "FILE (doorbench camera YAML, Kalibr camchain, OCamCalib calib_results.txt "
+                    "or OpenCV omnidir YAML; open_recording(..., camera=...) in Python)"
+                )
+            camera = Camera.from_metadata(meta, f"{self.path}: camera metadata")
+        return camera if self.rig_override is None else camera.with_rig(self.rig_override)
 
     @property
     def description(self) -> dict[str, str]:
@@ -352,15 +356,18 @@ def open_recording(
     labels: str | Path | None = None,
     topics: Topics = DEFAULT_TOPICS,
     tolerance_s: float = 0.05,
-    camera: OmniCamera | None = None,
+    camera: Camera | None = None,
     max_delay_s: float = 1.0,
     verify: bool = True,
+    rig: Rig | None = None,
 ) -> Recording:
     """Scan ``path`` and return a :class:`Recording`.
 
     ``labels``: a JSON Lines file whose records override the in-file labels per stamp.
     ``tolerance_s``: how far in time a side message may be from its image.
     ``max_delay_s``: how late a message may be logged after its header stamp.
+    ``camera``: the camera model to use instead of the recording's; ``rig``: rig values
+    (mount height, centre up/down, yaw, radii) over the camera's.
     ``verify``: check every chunk's CRC now (the damage report is then complete at once);
     ``False`` trusts a sound summary, for workers re-opening a file the parent verified.
     """
@@ -374,6 +381,7 @@ def open_recording(
         max_delay_s=max_delay_s,
         external_labels=read_labels(labels) if labels is not None else None,
         camera_override=camera,
+        rig_override=rig,
     )
     types = recording.topic_types()
     if topics.image not in types:

@@ -19,7 +19,7 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from doorbench import __version__
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.data import messages as m
 from doorbench.data.annotations import image_annotations_msg
 from doorbench.data.topics import DEFAULT_TOPICS, TOPIC_TYPES, Topics
@@ -36,7 +36,7 @@ class RecordingWriter:
     def __init__(
         self,
         path: str | Path,
-        camera: OmniCamera,
+        camera: Camera,
         description: Mapping[str, str],
         topics: Topics = DEFAULT_TOPICS,
         image_format: str = "jpeg",

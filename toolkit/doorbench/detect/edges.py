@@ -44,7 +44,7 @@ import cv2
 import numpy as np
 from numba import njit
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.errors import DoorbenchError
 
 
@@ -520,13 +520,12 @@ def pixels(binary: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @lru_cache(maxsize=8)
-def _masks(camera: OmniCamera, margin: int) -> tuple[np.ndarray, np.ndarray]:
+def _masks(camera: Camera, margin: int) -> tuple[np.ndarray, np.ndarray]:
     """(usable mask for the histogram, 0/1; usable mask shrunk by ``margin`` for edges, 0/255)."""
     usable = camera.usable_mask().astype(np.uint8)
     inner = camera.usable_mask()
     if margin:
-        g = camera.pixel_grid()
-        r = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy)
+        r = camera.radius_of(camera.pixel_grid())
         inner = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
     return usable, inner.astype(np.uint8) * np.uint8(255)
 
@@ -608,7 +607,7 @@ def morphology(edges: np.ndarray, params: EdgeParams) -> tuple[np.ndarray, ...]:
     return tuple(out)
 
 
-def edge_stage(image: np.ndarray, camera: OmniCamera, params: EdgeParams) -> EdgeStage:
+def edge_stage(image: np.ndarray, camera: Camera, params: EdgeParams) -> EdgeStage:
     """Posada §2.1 on one frame; edges are kept only inside the usable mirror ring."""
     grey = to_grey(image)
     if grey.shape != (camera.height, camera.width):

@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.detect.extractors import split_segments
 from doorbench.detect.linking import Contours
 from doorbench.errors import DoorbenchError
@@ -173,12 +173,12 @@ class LineStage:
         )  # fmt: skip
 
 
-def classify(seg: np.ndarray, camera: OmniCamera, params: LineParams) -> tuple[np.ndarray, ...]:
+def classify(seg: np.ndarray, camera: Camera, params: LineParams) -> tuple[np.ndarray, ...]:
     """(angle to radial, length, vertical indices, horizontal indices) of the segments; the
     vertical and horizontal ones are long enough."""
-    p = params
+    p, (cx, cy) = params, camera.centre
     return _classify(
-        np.ascontiguousarray(seg, dtype=np.float64), camera.cx, camera.cy, p.min_length,
+        np.ascontiguousarray(seg, dtype=np.float64), cx, cy, p.min_length,
         p.vertical_max_deg, p.horizontal_min_deg,
     )  # fmt: skip
 
@@ -215,7 +215,7 @@ def select_lintels(
     seg: np.ndarray,
     length: np.ndarray,
     horizontal: np.ndarray,
-    camera: OmniCamera,
+    camera: Camera,
     params: LineParams,
 ) -> np.ndarray:
     """The horizontal segments (indices into ``seg``, whose lengths are ``length``) in the
@@ -227,7 +227,7 @@ def select_lintels(
     a door 1 m away has every point at >= 17 % of the radius but its chord's midpoint at 16 %).
     The elevation band likewise uses the mean elevation of the end points."""
     if params.lintel_band == "radius":
-        band = _mean_radius(seg, horizontal, camera.cx, camera.cy, camera.radius)
+        band = _mean_radius(seg, horizontal, *camera.centre, camera.radius)
         lo, hi = params.lintel_radius
     else:
         ends = seg[horizontal].reshape(-1, 2, 2)
@@ -261,9 +261,9 @@ def _in_band(length, idx, radius, len_lo, len_hi, band, lo, hi):  # type: ignore
     return out[:n].copy()
 
 
-def _orient_lintels(hor: np.ndarray, camera: OmniCamera) -> np.ndarray:
+def _orient_lintels(hor: np.ndarray, camera: Camera) -> np.ndarray:
     """Horizontals counter-clockwise in bearing (numpy's arctan2 of the rays, as
-    :meth:`OmniCamera.bearing` gives them: the sign of a bearing difference decides, and
+    :meth:`Camera.bearing` gives them: the sign of a bearing difference decides, and
     numba's arctan2 may differ from numpy's in the last bit)."""
     if not len(hor):
         return hor.copy()
@@ -403,13 +403,13 @@ def _parallel_pairs(
 
 
 def merge_verticals(
-    seg: np.ndarray, vertical: np.ndarray, camera: OmniCamera, params: LineParams
+    seg: np.ndarray, vertical: np.ndarray, camera: Camera, params: LineParams
 ) -> LineSet:
     """Merge collinear verticals ``seg[vertical]`` (``vertical`` ascending), oriented top end
     first, whose gap is small against their length; ordered by their first member."""
-    p = params
+    p, (cx, cy) = params, camera.centre
     ends, offsets, members = _merge(
-        np.ascontiguousarray(seg, dtype=np.float64), vertical, camera.cx, camera.cy,
+        np.ascontiguousarray(seg, dtype=np.float64), vertical, cx, cy,
         camera.centre_up, p.merge_angle_deg, p.merge_offset, p.merge_gap_ratio,
     )  # fmt: skip
     n = len(ends)
@@ -625,7 +625,7 @@ def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # 
     return out_ends, out_vertical, out_double, out_offsets, out_members
 
 
-def line_stage(contours: Contours, camera: OmniCamera, params: LineParams) -> LineStage:
+def line_stage(contours: Contours, camera: Camera, params: LineParams) -> LineStage:
     """Posada §2.2 on linked contours (or two-point contours from a baseline extractor)."""
     seg = split_segments(contours, params.split_tolerance)
     angle, length, vertical, horizontal = classify(seg, camera, params)

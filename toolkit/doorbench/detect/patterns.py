@@ -43,7 +43,7 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
 from doorbench.nanops import maximum
@@ -150,7 +150,7 @@ _TWO_PI = 2 * np.pi
 
 
 def recognise_matches(
-    lines: LineStage, camera: OmniCamera, params: PatternParams
+    lines: LineStage, camera: Camera, params: PatternParams
 ) -> list[DoorMatch]:
     """Match the frame's lines with the enabled patterns in priority order (Posada §2.3).
 
@@ -164,8 +164,9 @@ def recognise_matches(
     ends = lines.door_lines
     min_len = params.min_post_length * camera.radius
     lo, hi = params.post_top_radius
+    cx, cy = camera.centre
     pts, post, lone, n_post = _points(
-        ends, lines.door_vertical, lines.door_double, min_len, camera.cx, camera.cy,
+        ends, lines.door_vertical, lines.door_double, min_len, cx, cy,
         camera.radius, lo, hi, alone,
     )  # fmt: skip
     if not n_post or not len(names):  # every pattern has a post

@@ -17,7 +17,7 @@ from typing import Literal
 
 import numpy as np
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.detect.edges import EdgeParams, EdgeStage, edge_stage
 from doorbench.detect.extractors import (
     ExtractorParams,
@@ -58,16 +58,16 @@ class Stages:
         return [m.detection for m in self.matches]
 
 
-def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarray:
+def _inside(segments: np.ndarray, camera: Camera, margin: float) -> np.ndarray:
     """Segments with both ends in the usable ring (baselines also see the mirror's rim)."""
-    r = np.hypot(segments[:, [0, 2]] - camera.cx, segments[:, [1, 3]] - camera.cy)
+    r = camera.radius_of(segments.reshape(-1, 2, 2))
     keep = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
     return segments[keep.all(axis=1)]
 
 
 def upstream(
     image: np.ndarray,
-    camera: OmniCamera,
+    camera: Camera,
     params: DetectorParams,
     edges: EdgeStage | None = None,
 ) -> tuple[EdgeStage, Contours]:
@@ -87,28 +87,28 @@ def upstream(
 
 
 def downstream_matches(
-    contours: Contours, camera: OmniCamera, params: DetectorParams
+    contours: Contours, camera: Camera, params: DetectorParams
 ) -> tuple[LineStage, list[DoorMatch]]:
     lines = line_stage(contours, camera, params.lines)
     return lines, recognise_matches(lines, camera, params.patterns)
 
 
 def downstream(
-    contours: Contours, camera: OmniCamera, params: DetectorParams
+    contours: Contours, camera: Camera, params: DetectorParams
 ) -> tuple[LineStage, list[Detection]]:
     """Line processing (§2.2) and door-frame recognition (§2.3)."""
     lines, matches = downstream_matches(contours, camera, params)
     return lines, [m.detection for m in matches]
 
 
-def run_stages(image: np.ndarray, camera: OmniCamera, params: DetectorParams) -> Stages:
+def run_stages(image: np.ndarray, camera: Camera, params: DetectorParams) -> Stages:
     edges, contours = upstream(image, camera, params)
     lines, matches = downstream_matches(contours, camera, params)
     return Stages(edges, contours, lines, matches)
 
 
 def detect(
-    image: np.ndarray, camera: OmniCamera, params: DetectorParams | None = None
+    image: np.ndarray, camera: Camera, params: DetectorParams | None = None
 ) -> list[Detection]:
     """Doors in one omni frame (grey or BGR uint8, the camera's size)."""
     return run_stages(image, camera, params or DetectorParams()).detections
@@ -116,7 +116,7 @@ def detect(
 
 def vertical_bearings(
     image: np.ndarray,
-    camera: OmniCamera,
+    camera: Camera,
     params: DetectorParams | None = None,
     *,
     double_lines: Literal["one", "both"] = "one",
@@ -138,7 +138,7 @@ def vertical_bearings(
 
 def line_bearings(
     stage: LineStage,
-    camera: OmniCamera,
+    camera: Camera,
     *,
     double_lines: Literal["one", "both"] = "one",
     min_span_deg: float = 0.0,

@@ -31,7 +31,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from doorbench.bayes.experiment import PassKey, observe, stage_bearings, truth_by_pass
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.data.reader import Recording, open_recording
 from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
@@ -57,7 +57,7 @@ class DatasetResult:
     """All frame results in frame order, with the tables built from them."""
 
     recording: str
-    camera: OmniCamera
+    camera: Camera
     description: dict[str, str]
     params: Params
     frames: list[FrameResult]
@@ -85,7 +85,7 @@ class DatasetResult:
 # ---- per-frame work (runs in the workers) ---------------------------------------------------
 def detect_frame(
     frame: Frame,
-    camera: OmniCamera,
+    camera: Camera,
     params: Params,
     wall_areas: dict[PassKey, WallAreas] | None = None,
 ) -> FrameResult:
@@ -125,14 +125,14 @@ def detect_frame(
 _worker: dict[str, Any] = {}
 
 
-def _open(path: str, labels: str | None, camera: OmniCamera | None) -> Recording:
+def _open(path: str, labels: str | None, camera: Camera | None) -> Recording:
     return open_recording(Path(path), labels=Path(labels) if labels else None, camera=camera)
 
 
 def _init_worker(
     path: str,
     labels: str | None,
-    camera: OmniCamera | None,
+    camera: Camera | None,
     params: Params,
     wall_areas: Sequence[WallAreas],
 ) -> None:
@@ -164,7 +164,7 @@ def run_dataset(
     labels: str | Path | None = None,
     workers: int = 2,
     progress: bool = True,
-    camera: OmniCamera | None = None,
+    camera: Camera | None = None,
 ) -> DatasetResult:
     """Detect every frame of a recording with ``workers`` processes (1: in this process)."""
     path, lab = str(recording_path), (str(labels) if labels else None)

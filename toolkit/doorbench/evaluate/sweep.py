@@ -43,7 +43,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 from tqdm import tqdm
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.errors import DoorbenchError
 from doorbench.params import replace_path, to_mapping
 from doorbench.records import Frame, WallAreas
@@ -293,7 +293,7 @@ class SweepData:
     """What every configuration is evaluated on: frames in time order, their camera, and
     the wall areas' truth of each pass (Lee's classifier; empty if the recording has none)."""
 
-    camera: OmniCamera
+    camera: Camera
     frames: Sequence[Frame]
     areas: Sequence[WallAreas] = ()
 
@@ -311,7 +311,7 @@ class FrameSource(Protocol):
 class InMemoryFrames:
     """Frames already in memory (tests, notebooks); pickled to each worker with each batch."""
 
-    camera: OmniCamera
+    camera: Camera
     frames: tuple[Frame, ...]
     name: str = "in-memory"
     areas: tuple[WallAreas, ...] = ()

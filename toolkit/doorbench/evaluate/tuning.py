@@ -34,7 +34,7 @@ import pandas as pd
 from sklearn.metrics import precision_recall_curve
 from tqdm import tqdm
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.matching import FrameDoors, match_doors
 from doorbench.evaluate.sweep import (
@@ -101,7 +101,7 @@ class StageKeys:
 
 
 def _detections(
-    det: Any, keys: StageKeys, camera: OmniCamera, frame: Frame, cache: StageCache
+    det: Any, keys: StageKeys, camera: Camera, frame: Frame, cache: StageCache
 ) -> list[Detection]:
     """The configured detector on one frame, each stage reused from the cache when the
     parameters it depends on are unchanged (see :class:`StageKeys`)."""
@@ -148,7 +148,7 @@ def _posts_and_scores(dets: Sequence[Detection]) -> list[tuple[Any, ...]]:
 
 def detection_figures(
     params: Any,
-    camera: OmniCamera,
+    camera: Camera,
     frames: Sequence[Frame],
     cache: StageCache,
     floors: Sequence[float] = DEFAULT_FLOORS,

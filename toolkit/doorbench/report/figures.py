@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from doorbench.camera import OmniCamera  # noqa: E402
+from doorbench.camera import Camera  # noqa: E402
 
 OUTCOME_COLOURS = {"tp": "#1a9850", "fp": "#d73027", "fn": "#fdae61"}
 DPI = 110
@@ -110,7 +110,7 @@ def baselines(table: pd.DataFrame) -> bytes:
 
 def example_frame(
     image: np.ndarray,
-    camera: OmniCamera,
+    camera: Camera,
     marks: Sequence[tuple[str, Sequence[float]]],
     title: str,
 ) -> bytes:

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.detect.patterns import PATTERN_TABLE
 from doorbench.records import (
     DistractorLabel,
@@ -124,7 +124,7 @@ class Labeller:
     """Computes FrameLabels for poses in one world (scene and camera fixed)."""
 
     def __init__(
-        self, world: World, scene: Scene, camera: OmniCamera, params: LabelParams = LabelParams()
+        self, world: World, scene: Scene, camera: Camera, params: LabelParams = LabelParams()
     ):
         self.world, self.scene, self.camera, self.params = world, scene, camera, params
         e = scene.p1 - scene.p0
@@ -134,8 +134,7 @@ class Labeller:
         in_room = np.array([scene.owners[o].kind == "room" for o in scene.owner], bool)
         self._faces = tuple(np.ascontiguousarray(c) for c in cols)
         self._corridor_faces = tuple(np.ascontiguousarray(c[~in_room]) for c in cols)
-        self._e_min = float(camera.elevation_of_radius(camera.radius))
-        self._e_max = float(camera.elevation_of_radius(camera.blind_radius))
+        self._e_min, self._e_max = camera.elevation_range()
         self._kind = np.array([o.kind for o in scene.owners])
 
     # ---- geometry helpers ---------------------------------------------------------------
@@ -219,10 +218,7 @@ class Labeller:
                 visible = (
                     free >= p.visible_fraction and length * free >= p.min_part_fraction * cam.radius
                 )
-                radius_mid = (
-                    np.hypot(top[0] - cam.cx, top[1] - cam.cy)
-                    + np.hypot(bot[0] - cam.cx, bot[1] - cam.cy)
-                ) / 2
+                radius_mid = (cam.radius_of(top) + cam.radius_of(bot)) / 2
                 dbl = (
                     double_edged
                     and abs(float(_wrap(b_outer - b_inner))) * radius_mid >= p.double_px

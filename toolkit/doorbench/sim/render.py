@@ -30,7 +30,7 @@ import cv2
 import numpy as np
 from numba import njit
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.records import Pose2D
 from doorbench.sim import scene as sc
 from doorbench.sim.world import World, bgr
@@ -578,7 +578,7 @@ def shade(
 class Renderer:
     """Renders omni frames of one world for one camera (tables built once)."""
 
-    def __init__(self, world: World, camera: OmniCamera, params: RenderParams = RenderParams()):
+    def __init__(self, world: World, camera: Camera, params: RenderParams = RenderParams()):
         self.world = world
         self.camera = camera
         self.params = params
@@ -607,10 +607,10 @@ class Renderer:
         self._ptan = tan_e.ravel()[self._pix].astype(np.float64)
         self._col_bearing = -np.pi + (np.arange(ncol) + 0.5) * 2 * np.pi / ncol
         g = camera.pixel_grid()
-        rad = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy) / camera.radius
+        rad = camera.radius_of(g) / camera.radius
         self._vignette = (1.0 - params.vignetting * np.clip(rad, 0, 1) ** 2.5).astype(np.float32)
         self._usable = usable
-        self._blind = np.hypot(g[..., 0] - camera.cx, g[..., 1] - camera.cy) < camera.blind_radius
+        self._blind = camera.radius_of(g) < camera.blind_radius
         self._noise = _noise_texture(params.texture_seed)
         H = world.corridor.height
         corridor = [

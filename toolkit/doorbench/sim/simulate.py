@@ -19,7 +19,7 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera, OmniCamera
 from doorbench.params import to_mapping
 from doorbench.records import Frame, FrameLabels, Odometry, Scan
 from doorbench.sim import rangefinder
@@ -57,7 +57,7 @@ class SimParams:
 class _Stage:
     """Renderer, labeller and scene per world variant, built once per process."""
 
-    def __init__(self, world: World, camera: OmniCamera, params: SimParams, seed: int):
+    def __init__(self, world: World, camera: Camera, params: SimParams, seed: int):
         self.world, self.camera, self.params, self.seed = world, camera, params, seed
         self._by_variant: dict[str, tuple[Renderer, Labeller]] = {}
 
@@ -82,7 +82,7 @@ class _Stage:
 _STAGE: _Stage | None = None
 
 
-def _init(world: World, camera: OmniCamera, params: SimParams, seed: int) -> None:
+def _init(world: World, camera: Camera, params: SimParams, seed: int) -> None:
     global _STAGE
     _STAGE = _Stage(world, camera, params, seed)
 
@@ -122,7 +122,7 @@ def frames(
     scenario: str = "corridor",
     n: int = 20,
     seed: int = 0,
-    camera: OmniCamera | None = None,
+    camera: Camera | None = None,
     params: SimParams = SimParams(),
     jpeg: bool = True,
 ) -> Iterator[Frame]:
@@ -164,7 +164,7 @@ def simulate(
     seed: int = 0,
     workers: int = 1,
     progress: bool = True,
-    camera: OmniCamera | None = None,
+    camera: Camera | None = None,
     params: SimParams = SimParams(),
     default: bool = False,
 ) -> SimSummary:
@@ -221,7 +221,7 @@ def simulate(
 
 
 def default_labels(
-    seed: int = 0, params: SimParams = SimParams(), camera: OmniCamera | None = None
+    seed: int = 0, params: SimParams = SimParams(), camera: Camera | None = None
 ) -> Iterator[tuple[Shot, FrameLabels]]:
     """The default dataset's labels without rendering a pixel (labels are pure geometry)."""
     world = default_world()

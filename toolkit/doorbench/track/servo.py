@@ -9,7 +9,7 @@ when the robot is on the door's centreline heading through the door:
 
 * heading error: the bearing of the posts' bisector (the triangle's axis), wanted at 0;
 * symmetry error: the difference of the two posts' elevations at the same height (e.g. their
-  tops; ``OmniCamera.elevation`` of the post end pixels), i.e. of their image radii, wanted
+  tops; ``Camera.elevation`` of the post end pixels), i.e. of their image radii, wanted
   at 0 (equal sides: the robot is equidistant from the posts).
 
 The paper gives no gains; the defaults below are ours (tested in closed loop). No EKF and no

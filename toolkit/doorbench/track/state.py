@@ -25,7 +25,7 @@ from typing import Literal
 import cv2
 import numpy as np
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.records import Detection, Scan, Segment
 
 Evidence = dict[str, float | str]
@@ -71,7 +71,7 @@ def _span(detection: Detection) -> tuple[float, float]:
 
 
 def _elevation_band(
-    camera: OmniCamera, segments: tuple[Segment, Segment], params: DoorStateParams
+    camera: Camera, segments: tuple[Segment, Segment], params: DoorStateParams
 ) -> tuple[float, float]:
     """Elevations common to both posts (or spanned by them), shrunk by the margin."""
     ends = [seg.as_array() for seg in segments]
@@ -87,20 +87,20 @@ def _elevation_band(
 
 
 @functools.lru_cache(maxsize=4)
-def _angle_maps(camera: OmniCamera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _angle_maps(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Bearing, elevation and radius of every pixel, computed once per camera."""
     grid = camera.pixel_grid()
     ray = camera.pixel_to_ray(grid)
     bearing = np.arctan2(ray[..., 1], ray[..., 0])
     elevation = np.arcsin(np.clip(ray[..., 2], -1.0, 1.0))
-    radius = np.hypot(grid[..., 0] - camera.cx, grid[..., 1] - camera.cy)
+    radius = camera.radius_of(grid)
     for a in (bearing, elevation, radius):
         a.flags.writeable = False
     return bearing, elevation, radius
 
 
 def region_mask(
-    camera: OmniCamera, detection: Detection, params: DoorStateParams
+    camera: Camera, detection: Detection, params: DoorStateParams
 ) -> tuple[tuple[slice, slice], np.ndarray]:
     """The wedge between the posts: (row/column slices of its bounding box, mask in the box)."""
     start, width = _span(detection)
@@ -173,7 +173,7 @@ def scan_verdict(scan: Scan, detection: Detection, params: DoorStateParams) -> E
 
 def door_state(
     image: np.ndarray,
-    camera: OmniCamera,
+    camera: Camera,
     detection: Detection,
     scan: Scan | None,
     params: DoorStateParams | None = None,
