@@ -76,9 +76,7 @@ def run(recording: Path, frames: int = 200, repeats: int = 3, **_: object) -> li
         cv2.setNumThreads(threads)
 
 
-def _measure(
-    images: list[np.ndarray], camera: Camera, repeats: int, note: str
-) -> list[BenchRow]:
+def _measure(images: list[np.ndarray], camera: Camera, repeats: int, note: str) -> list[BenchRow]:
     p = DetectorParams()
     run_stages(images[0], camera, p)  # compile / load the numba kernels
     stages = [run_stages(g, camera, p) for g in images]

@@ -64,8 +64,10 @@ def rig_from_mapping(raw: Any, where: str) -> Rig:
     values: dict[str, Any] = {}
     for key, value in raw.items():
         kind = _RIG_KEYS[key]
-        ok = isinstance(value, bool) if kind is bool else (
-            isinstance(value, int | float) and not isinstance(value, bool)
+        ok = (
+            isinstance(value, bool)
+            if kind is bool
+            else (isinstance(value, int | float) and not isinstance(value, bool))
         )
         if kind is int and ok and float(value) != int(value):
             ok = False
@@ -124,9 +126,10 @@ def assumed_warning(path: str | Path, assumed: list[str]) -> str | None:
 
 
 # ---- cameras ----------------------------------------------------------------------------------
-def load_camera(path: str | Path, rig: Rig = Rig()) -> tuple[Camera, list[str]]:
+def load_camera(path: str | Path, rig: Rig | None = None) -> tuple[Camera, list[str]]:
     """The camera in ``path`` (any supported format; ``FILE#cam1`` picks a camchain's camera)
     on ``rig``'s values over the file's, and the rig values that had to be assumed."""
+    rig = Rig() if rig is None else rig
     text_path, _, choice = str(path).partition("#")
     p = Path(text_path)
     if not p.is_file():
@@ -221,7 +224,8 @@ def _kalibr(doc: dict[str, Any], where: str, choice: str) -> tuple[Camera, Rig]:
         name = next(iter(cams))
     else:
         raise DoorbenchError(
-            f"{where}: {len(cams)} cameras ({', '.join(cams)}); pick one as {where}#{next(iter(cams))}"
+            f"{where}: {len(cams)} cameras ({', '.join(cams)}); "
+            f"pick one as {where}#{next(iter(cams))}"
         )
     cam, at = cams[name], f"{where}: {name}"
     model = cam.get("camera_model")
@@ -271,9 +275,7 @@ def _ocamcalib(path: Path) -> tuple[Camera, Rig]:
     height, width = (int(v) for v in _numbers(rows[4], 2, "image size", where))
     if not polys[0] or polys[0][0] >= 0.0:
         raise DoorbenchError(f"{where}: the DIRECT polynomial's a0 must be negative (OCamCalib's)")
-    cam = ScaramuzzaCamera(
-        polys[0], polys[1], xc, yc, c=c, d=d, e=e, **_placeholder(width, height)
-    )
+    cam = ScaramuzzaCamera(polys[0], polys[1], xc, yc, c=c, d=d, e=e, **_placeholder(width, height))
     return cam, Rig(width=width, height=height)
 
 

@@ -149,9 +149,7 @@ class DoorMatch:
 _TWO_PI = 2 * np.pi
 
 
-def recognise_matches(
-    lines: LineStage, camera: Camera, params: PatternParams
-) -> list[DoorMatch]:
+def recognise_matches(lines: LineStage, camera: Camera, params: PatternParams) -> list[DoorMatch]:
     """Match the frame's lines with the enabled patterns in priority order (Posada §2.3).
 
     The frame's geometry is computed once: the points (post midpoints and tops, lintel ends;
