@@ -227,26 +227,26 @@ def _kalibr(doc: dict[str, Any], where: str, choice: str) -> tuple[Camera, Rig]:
             f"{where}: {len(cams)} cameras ({', '.join(cams)}); "
             f"pick one as {where}#{next(iter(cams))}"
         )
-    cam, at = cams[name], f"{where}: {name}"
-    model = cam.get("camera_model")
-    dist_model = cam.get("distortion_model", "none")
-    width, height = (int(v) for v in _numbers(cam.get("resolution"), 2, "resolution", at))
+    entry, at = cams[name], f"{where}: {name}"
+    model = entry.get("camera_model")
+    dist_model = entry.get("distortion_model", "none")
+    width, height = (int(v) for v in _numbers(entry.get("resolution"), 2, "resolution", at))
     size = _placeholder(width, height)
     if model == "omni" and dist_model in ("radtan", "none"):
-        xi, fx, fy, cx, cy = _numbers(cam.get("intrinsics"), 5, "intrinsics", at)
+        xi, fx, fy, cx, cy = _numbers(entry.get("intrinsics"), 5, "intrinsics", at)
         k = (
-            radtan.check(_numbers(cam.get("distortion_coeffs"), 4, "distortion_coeffs", at), at)
+            radtan.check(_numbers(entry.get("distortion_coeffs"), 4, "distortion_coeffs", at), at)
             if dist_model == "radtan"
             else (0.0, 0.0, 0.0, 0.0)
         )
         cam: Camera = OmniCamera(xi=xi, fx=fx, fy=fy, cx=cx, cy=cy, distortion=k, **size)
         return cam, Rig(width=width, height=height)
     if model == "ds" and dist_model == "none":
-        xi, alpha, fx, fy, cx, cy = _numbers(cam.get("intrinsics"), 6, "intrinsics", at)
+        xi, alpha, fx, fy, cx, cy = _numbers(entry.get("intrinsics"), 6, "intrinsics", at)
         cam = DoubleSphereCamera(fx, fy, cx, cy, xi=xi, alpha=alpha, **size)
         return cam, Rig(width=width, height=height)
     if model == "eucm" and dist_model == "none":
-        alpha, beta, fx, fy, cx, cy = _numbers(cam.get("intrinsics"), 6, "intrinsics", at)
+        alpha, beta, fx, fy, cx, cy = _numbers(entry.get("intrinsics"), 6, "intrinsics", at)
         cam = EucmCamera(fx, fy, cx, cy, alpha=alpha, beta=beta, **size)
         return cam, Rig(width=width, height=height)
     raise DoorbenchError(

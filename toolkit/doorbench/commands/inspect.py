@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from doorbench.camera.files import camera_yaml
 from doorbench.data.arguments import add_recording_arguments, open_from_args
 from doorbench.data.contact_sheet import save_contact_sheet
 from doorbench.data.inspect import format_inspection, inspect
@@ -21,6 +22,7 @@ examples:
   doorbench inspect data/default.mcap
   doorbench inspect data/default.mcap --contact-sheet sheet.png --sheet-frames 12
   doorbench inspect run.mcap --image-topic /camera/omni/compressed --export-labels run.jsonl
+  doorbench inspect run.mcap --export-camera cam.yaml
 """
 
 
@@ -53,6 +55,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="write the recording's labels as JSON Lines",
     )
     parser.add_argument(
+        "--export-camera",
+        type=Path,
+        metavar="OUT.yaml",
+        help="write the recording's camera (intrinsics and rig) as a doorbench camera YAML",
+    )
+    parser.add_argument(
         "--no-decode",
         action="store_true",
         help="do not decode every image (faster; bad images go unnoticed)",
@@ -62,6 +70,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     recording = open_from_args(args)
     print(format_inspection(inspect(recording, decode=not args.no_decode)))
+    if args.export_camera:
+        args.export_camera.write_text(camera_yaml(recording.camera))
+        print(f"camera: wrote {args.export_camera}")
     if args.export_labels:
         n = write_labels(args.export_labels, recording.labels())
         print(f"labels: wrote {n} records to {args.export_labels}")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera, OmniCamera
+from doorbench.data.arguments import add_camera_arguments, camera_from_args
 from doorbench.errors import DoorbenchError
 from doorbench.sim.rangefinder import RangeFinderParams
 from doorbench.sim.scenarios import SCENARIOS
@@ -28,6 +29,11 @@ examples:
   doorbench simulate --default --out data/default.mcap --workers 2
   doorbench simulate --world my.yaml --scenario approach --frames 200 --out approach.mcap
   doorbench simulate --random-world 5 --scenario corridor two-pass --out random5.mcap
+  doorbench simulate --camera calib_results.txt --rig rig.yaml --frames 300 --out mine.mcap
+
+--camera renders through any camera model doorbench reads (Mei, Scaramuzza, double sphere,
+EUCM; see `doorbench camera --help`), --rig sets the mount height, centre up or down, yaw and
+radii; the labels are projected through the same camera.
 """
 
 
@@ -45,7 +51,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--frames", type=int, help="frames in all (default: ~0.1 m apart)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--workers", type=int, default=1, help="rendering processes (default 1)")
-    p.add_argument("--size", type=int, default=388, help="image width = height in px (default 388)")
+    p.add_argument(
+        "--size", type=int, help="image width = height in px, the default rig scaled (388)"
+    )
+    add_camera_arguments(p)
     p.add_argument(
         "--range-finder",
         choices=("laser", "sonar"),
@@ -55,6 +64,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jpeg-quality", type=int, default=90, help="JPEG quality 1-100 (default 90)")
     p.add_argument("--default", action="store_true", help="write the embedded default dataset")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _camera(args: argparse.Namespace) -> Camera:
+    """--camera (on --rig), else the default rig (scaled by --size, on --rig)."""
+    if args.size is not None and args.camera is not None:
+        raise DoorbenchError("--size and --camera: choose one (the camera file has its size)")
+    if args.size is not None and args.size < 32:
+        raise DoorbenchError(f"--size: expected at least 32 px, got {args.size}")
+    camera, rig = camera_from_args(args)
+    if camera is not None:
+        return camera
+    base = OmniCamera() if args.size in (None, 388) else OmniCamera.fitted(args.size)
+    return base if rig is None else base.with_rig(rig)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -71,9 +93,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if not 1 <= args.jpeg_quality <= 100:
         raise DoorbenchError(f"--jpeg-quality: expected 1..100, got {args.jpeg_quality}")
-    if args.size < 32:
-        raise DoorbenchError(f"--size: expected at least 32 px, got {args.size}")
-    camera = OmniCamera() if args.size == 388 else OmniCamera.fitted(args.size)
+    camera = _camera(args)
     ranges = RangeFinderParams.sonar_ring() if args.range_finder == "sonar" else RangeFinderParams()
     params = SimParams(rangefinder=ranges, jpeg_quality=args.jpeg_quality)
     summary = simulate(
