@@ -17,6 +17,7 @@ col, z) is doorbench's (v, u, -z): a proper rotation, so image handedness is kep
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, ClassVar
 
 import numpy as np
@@ -80,7 +81,10 @@ class ScaramuzzaCamera(Camera):
         norm = np.hypot(row, col)
         with np.errstate(divide="ignore", invalid="ignore"):
             t = z / norm  # tan(theta)
-            rho = P.polyval(np.arctan(t), self.invpol) if self.invpol else np.zeros_like(t)
+            if self.invpol:
+                rho = P.polyval(np.arctan(t), self.invpol)
+            else:
+                rho = np.interp(np.arctan(t), *self._theta_table, left=np.nan, right=np.nan)
             dpol = P.polyder(self.pol)
             for _ in range(30):
                 step = (P.polyval(rho, self.pol) - rho * t) / (P.polyval(rho, dpol) - t)
@@ -94,6 +98,16 @@ class ScaramuzzaCamera(Camera):
         r = x * self.c + y * self.d + self.xc
         c = x * self.e + y + self.yc
         return np.stack([c, r], axis=-1)
+
+    @cached_property
+    def _theta_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """theta(rho) over the image, up to where it stops rising: Newton's start when the
+        file has no ``invpol``."""
+        rho = np.linspace(1e-9, float(np.hypot(self.width, self.height)), 4000)
+        theta = np.arctan(P.polyval(rho, self.pol) / rho)
+        stop = np.flatnonzero(np.diff(theta) <= 0)
+        n = stop[0] + 1 if len(stop) else len(rho)
+        return theta[:n], rho[:n]
 
 
 def fitted_to(camera: Camera, degree: int = 4, invpol_degree: int = 12) -> ScaramuzzaCamera:
