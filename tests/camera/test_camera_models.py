@@ -11,8 +11,8 @@ from doorbench.camera import (
     OmniCamera,
     Rig,
     ScaramuzzaCamera,
+    radtan,
 )
-from doorbench.camera import radtan
 from doorbench.camera.scaramuzza import fitted_to
 from doorbench.errors import DoorbenchError
 
