@@ -6,9 +6,10 @@ import cv2
 import numpy as np
 import pytest
 
-from doorbench.camera import OmniCamera, ScaramuzzaCamera
+from doorbench.camera import OmniCamera, Rig, ScaramuzzaCamera
 from doorbench.camera.files import camera_yaml, load_camera
-from doorbench.cli import main
+from doorbench.cli import build_parser, main
+from doorbench.data.arguments import spec_from_args
 from doorbench.data.reader import open_recording
 from doorbench.report.camera_check import SCALE
 
@@ -77,3 +78,36 @@ def test_detect_takes_the_camera_from_a_file(pair: tuple[Path, Path, Path], caps
     assert main(["detect", str(pair[0]), "--camera", str(pair[2])]) == 0
     err = capsys.readouterr().err
     assert err.count("warning:") == 1 and "mount height" in err
+
+
+def test_a_centre_down_rig_is_simulated_and_labelled_within_its_view(tmp_path: Path) -> None:
+    rig = tmp_path / "down.yaml"
+    rig.write_text("rig:\n  centre_up: false\n  mount_height_m: 0.9\n")
+    out = tmp_path / "down.mcap"
+    args = ["simulate", "--size", str(SIZE), "--rig", str(rig), "--out", str(out)]
+    assert main([*args, "--scenario", "corridor", "--frames", "5", "--quiet"]) == 0
+    rec = open_recording(out)
+    cam = rec.camera
+    assert (cam.centre_up, cam.mount_height_m) == (False, 0.9)
+    lo, hi = cam.elevation_range()
+    seen = 0
+    for frame in rec.frames():
+        for door in frame.labels.doors if frame.labels else ():
+            for s, visible in zip(door.post_segment, door.post_visible, strict=True):
+                if visible:
+                    seen += 1
+                    e = cam.elevation(np.array([[s.u0, s.v0], [s.u1, s.v1]]))
+                    assert (e >= lo - 1e-9).all() and (e <= hi + 1e-9).all()
+                    # the centre sees down: the post's top (first end) is the farther out
+                    assert cam.radius_of(np.array([s.u0, s.v0])) > cam.radius_of(
+                        np.array([s.u1, s.v1])
+                    )
+    assert seen > 0
+
+
+def test_a_rig_file_alone_changes_the_recordings_camera(pair: tuple[Path, Path, Path]) -> None:
+    rig = pair[0].parent / "low.yaml"
+    rig.write_text("rig:\n  mount_height_m: 0.6\n")
+    args = build_parser().parse_args(["detect", str(pair[0]), "--rig", str(rig)])
+    cam = spec_from_args(args).open().camera
+    assert cam == MEI.with_rig(Rig(mount_height_m=0.6))
