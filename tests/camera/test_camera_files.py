@@ -203,3 +203,15 @@ def test_bad_camera_files_are_clear_errors(tmp_path: Path) -> None:
     (tmp_path / "r.yaml").write_text("rig:\n  radius: 10.0\n  blind_radius: 20.0\n")
     with pytest.raises(DoorbenchError, match="bad rig"):
         load_camera(OCAM, load_rig(tmp_path / "r.yaml"))
+
+
+def test_a_usable_radius_beyond_the_models_view_is_a_clear_error(tmp_path: Path) -> None:
+    chain = tmp_path / "ds.yaml"
+    chain.write_text(
+        "cam0:\n  camera_model: ds\n  intrinsics: [-0.2, 0.6, 60.0, 60.0, 193.5, 193.5]\n"
+        "  distortion_model: none\n  resolution: [388, 388]\n"
+    )  # alpha 0.6: rays only out to r^2 = 1 / (2 alpha - 1), 134 px
+    with pytest.raises(DoorbenchError, match="beyond where the double-sphere model has rays"):
+        load_camera(chain, Rig(radius=186.0))
+    cam, _ = load_camera(chain, Rig(radius=120.0, blind_radius=10.0))
+    assert cam.radius == 120.0

@@ -164,8 +164,8 @@ class Camera(ABC):
         return np.hypot(uv[..., 0] - cx, uv[..., 1] - cy)
 
     def radius_of_elevation(self, elevation: np.ndarray | float) -> np.ndarray:
-        """Image radius (px) at which rays of this elevation land, measured along the image's
-        +u axis (the same all round for a radially symmetric model)."""
+        """Image radius (px) at which rays of this elevation land, for the bearing seen along
+        the image's +u axis (the same all round for a radially symmetric model)."""
         e = np.asarray(elevation, dtype=float)
         return self.radius_of(self.pixel_of(np.full_like(e, self.yaw), e))
 
@@ -240,5 +240,14 @@ def check_rig(camera: Camera, where: str) -> None:
         )
     if not camera.mount_height_m > 0.0:
         problems.append(f"mount height {camera.mount_height_m:g} m must be above the floor")
+    if not problems:
+        t = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
+        cx, cy = camera.centre
+        rim = np.stack([cx + camera.radius * np.cos(t), cy + camera.radius * np.sin(t)], -1)
+        if not np.isfinite(camera.pixel_to_ray(rim)).all():
+            problems.append(
+                f"the usable radius {camera.radius:g} px reaches beyond where the "
+                f"{camera.model} model has rays (give a smaller radius)"
+            )
     if problems:
         raise DoorbenchError(f"{where}: bad rig: {'; '.join(problems)}")
