@@ -27,6 +27,7 @@ COMMANDS = {
     "tune": "tune thresholds (grid, random, Optuna) and sweep the papers' choices",
     "bench": "measure speed: simulator, detector stages, evaluation, tuning",
     "compare": "report folders side by side, with paired bootstrap intervals of differences",
+    "camera": "check a recording's camera and rig: draw the rings, bands and horizon on a frame",
 }
 
 

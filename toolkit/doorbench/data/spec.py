@@ -7,21 +7,22 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera, Rig
 from doorbench.data.reader import Recording, open_recording
 from doorbench.data.topics import DEFAULT_TOPICS, Topics
 
 
 @dataclass(frozen=True)
 class RecordingSpec:
-    """A recording and how to read it: topics, camera, external labels, pairing."""
+    """A recording and how to read it: topics, camera and rig, external labels, pairing."""
 
     path: Path
     labels: Path | None = None  # external JSON Lines labels; override in-file ones
     topics: Topics = DEFAULT_TOPICS
-    camera: OmniCamera | None = None  # None: the recording's own camera metadata
+    camera: Camera | None = None  # instead of the recording's camera metadata (--camera FILE)
     tolerance_s: float = 0.05  # how far a side message (odometry, scan, pose) may be
     max_delay_s: float = 1.0  # how late a message may be logged after its header stamp
+    rig: Rig | None = None  # rig values over the camera's (--rig FILE)
 
     def open(self, verify: bool = True) -> Recording:
         return open_recording(
@@ -32,6 +33,7 @@ class RecordingSpec:
             camera=self.camera,
             max_delay_s=self.max_delay_s,
             verify=verify,
+            rig=self.rig,
         )
 
     def with_path(self, path: Path, labels: Path | None = None) -> RecordingSpec:

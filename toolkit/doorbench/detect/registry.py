@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.detect.edges import EdgeStage
 from doorbench.detect.extractors import hough_segments, lsd_segments, segments_as_contours
 from doorbench.detect.linking import Contours, link_stage
@@ -39,7 +39,7 @@ class LineExtractor:
 
     name: str
     title: str
-    contours: Callable[[EdgeStage, OmniCamera, Any], Contours]
+    contours: Callable[[EdgeStage, Camera, Any], Contours]
 
 
 @dataclass(frozen=True)
@@ -54,7 +54,7 @@ class DetectorOutput:
 # detect(frame, camera, params, shared): ``frame`` with its image made grey; ``shared`` holds
 # what detectors of one frame may share (the edge stage under "edges", computed once for all
 # of Posada's variants)
-DetectFn = Callable[[Frame, OmniCamera, "DetectorParams", dict[str, Any]], DetectorOutput]
+DetectFn = Callable[[Frame, Camera, "DetectorParams", dict[str, Any]], DetectorOutput]
 
 
 @dataclass(frozen=True)
@@ -125,23 +125,23 @@ def load_plugins() -> None:
             )
 
 
-def _inside(segments: np.ndarray, camera: OmniCamera, margin: float) -> np.ndarray:
+def _inside(segments: np.ndarray, camera: Camera, margin: float) -> np.ndarray:
     """Segments with both ends in the usable ring (baselines also see the mirror's rim)."""
-    r = np.hypot(segments[:, [0, 2]] - camera.cx, segments[:, [1, 3]] - camera.cy)
+    r = camera.radius_of(segments.reshape(-1, 2, 2))
     keep = (r >= camera.blind_radius + margin) & (r <= camera.radius - margin)
     return segments[keep.all(axis=1)]
 
 
-def _split(edges: EdgeStage, camera: OmniCamera, params: Any) -> Contours:
+def _split(edges: EdgeStage, camera: Camera, params: Any) -> Contours:
     return link_stage(edges)
 
 
-def _lsd(edges: EdgeStage, camera: OmniCamera, params: Any) -> Contours:
+def _lsd(edges: EdgeStage, camera: Camera, params: Any) -> Contours:
     seg = lsd_segments(edges.equalised, params.baselines)
     return segments_as_contours(_inside(seg, camera, params.edges.mask_margin))
 
 
-def _hough(edges: EdgeStage, camera: OmniCamera, params: Any) -> Contours:
+def _hough(edges: EdgeStage, camera: Camera, params: Any) -> Contours:
     seg = hough_segments(edges.cleaned, params.baselines)
     return segments_as_contours(_inside(seg, camera, params.edges.mask_margin))
 

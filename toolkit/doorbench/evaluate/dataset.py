@@ -31,7 +31,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from doorbench.bayes.experiment import PassKey, observe, stage_bearings, truth_by_pass
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.data.spec import RecordingSpec
 from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
@@ -58,7 +58,7 @@ class DatasetResult:
     """All frame results in frame order, with the tables built from them."""
 
     recording: str
-    camera: OmniCamera
+    camera: Camera
     description: dict[str, str]
     params: Params
     frames: list[FrameResult]
@@ -86,7 +86,7 @@ class DatasetResult:
 # ---- per-frame work (runs in the workers) ---------------------------------------------------
 def detect_frame(
     frame: Frame,
-    camera: OmniCamera,
+    camera: Camera,
     params: Params,
     wall_areas: dict[PassKey, WallAreas] | None = None,
 ) -> FrameResult:

@@ -40,7 +40,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 from tqdm import tqdm
 
-from doorbench.camera import OmniCamera
+from doorbench.camera import Camera
 from doorbench.errors import DoorbenchError
 from doorbench.params import digest, replace_path
 from doorbench.provenance import code_digest, tree_digest  # noqa: F401 (tests patch them here)
@@ -281,7 +281,7 @@ class SweepData:
     """What every configuration is evaluated on: frames in time order, their camera, and
     the wall areas' truth of each pass (Lee's classifier; empty if the recording has none)."""
 
-    camera: OmniCamera
+    camera: Camera
     frames: Sequence[Frame]
     areas: Sequence[WallAreas] = ()
 
@@ -299,7 +299,7 @@ class FrameSource(Protocol):
 class InMemoryFrames:
     """Frames already in memory (tests, notebooks); pickled to each worker with each batch."""
 
-    camera: OmniCamera
+    camera: Camera
     frames: tuple[Frame, ...]
     name: str = "in-memory"
     areas: tuple[WallAreas, ...] = ()
