@@ -41,7 +41,7 @@ def test_missing_file(tmp_path: Path) -> None:
 def test_no_image_topic_names_the_topics_it_has(tmp_path: Path) -> None:
     path = tmp_path / "odom_only.mcap"
     with RecordingWriter(path, OmniCamera(), {}) as w:
-        w.write_odom(Odometry(1, Pose2D()))
+        w.write("odom", 1, Odometry(1, Pose2D()))
     with pytest.raises(DoorbenchError) as info:
         open_recording(path)
     assert "no image topic '/omni/image/compressed'" in str(info.value)
@@ -52,7 +52,7 @@ def test_no_image_topic_names_the_topics_it_has(tmp_path: Path) -> None:
 def test_image_topic_of_wrong_type(tmp_path: Path) -> None:
     path = tmp_path / "odom_as_image.mcap"
     with RecordingWriter(path, OmniCamera(), {}) as w:
-        w.write_odom(Odometry(1, Pose2D()))
+        w.write("odom", 1, Odometry(1, Pose2D()))
     with pytest.raises(DoorbenchError, match="is nav_msgs/msg/Odometry, expected"):
         open_recording(path, topics=Topics(image="/odom"))
 
@@ -62,7 +62,7 @@ def test_missing_camera_is_clear_and_can_be_supplied(tmp_path: Path) -> None:
     with RecordingWriter(path, OmniCamera(), {}) as w:
         w.write_image(5, make_frame(0).image)
     rec = open_recording(path)
-    rec.layout.metadata.pop("camera")
+    rec.container.metadata.pop("camera")
     with pytest.raises(DoorbenchError, match="no 'camera' metadata record"):
         _ = rec.camera
     cam = OmniCamera.fitted(64)

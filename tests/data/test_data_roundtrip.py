@@ -101,7 +101,7 @@ def test_anyreader_reads_identical_messages(recording: Written) -> None:
 def test_subset_reads_equal_full_read(tmp_path: Path) -> None:
     written = write_recording(tmp_path / "s.mcap", 60, chunk_size=4096)
     rec = open_recording(written.path)
-    assert len(rec.layout.blocks) > 10  # many chunks, so the subset path is exercised
+    assert len(rec.container.layout.blocks) > 10  # many chunks, so the subset path is exercised
     full = {f.index: f for f in rec.frames()}
     for subset in ([0], [59], [3, 4, 30], list(range(0, 60, 7))):
         got = list(rec.frames(subset))
@@ -122,12 +122,24 @@ def test_nearest_within_tolerance_else_flag(tmp_path: Path) -> None:
     t0 = 1_000_000_000
     with RecordingWriter(path, OmniCamera.fitted(64), {}, image_format="png") as w:
         w.write_image(t0, make_frame(0).image)
-        w.write_odom(Odometry(t0 + 30_000_000, Pose2D(1, 0, 0)))
+        w.write("odom", t0 + 30_000_000, Odometry(t0 + 30_000_000, Pose2D(1, 0, 0)))
         w.write_image(t0 + PERIOD_NS, make_frame(1).image)
-        w.write_odom(Odometry(t0 + PERIOD_NS + 49_000_000, Pose2D(2, 0, 0)))
-        w.write_odom(Odometry(t0 + PERIOD_NS + 51_000_000, Pose2D(3, 0, 0)))
+        w.write(
+            "odom",
+            t0 + PERIOD_NS + 49_000_000,
+            Odometry(t0 + PERIOD_NS + 49_000_000, Pose2D(2, 0, 0)),
+        )
+        w.write(
+            "odom",
+            t0 + PERIOD_NS + 51_000_000,
+            Odometry(t0 + PERIOD_NS + 51_000_000, Pose2D(3, 0, 0)),
+        )
         w.write_image(t0 + 3 * PERIOD_NS, make_frame(2).image)
-        w.write_odom(Odometry(t0 + 3 * PERIOD_NS + 70_000_000, Pose2D(4, 0, 0)))
+        w.write(
+            "odom",
+            t0 + 3 * PERIOD_NS + 70_000_000,
+            Odometry(t0 + 3 * PERIOD_NS + 70_000_000, Pose2D(4, 0, 0)),
+        )
     frames = list(open_recording(path, tolerance_s=0.05).frames())
     assert [f.odom.pose.x if f.odom else None for f in frames] == [1, 2, None]
     assert frames[2].flags == ("no-odom-within-tolerance",)

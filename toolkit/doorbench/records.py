@@ -1,14 +1,16 @@
 """In-memory records that flow through doorbench: frames, labels, detections.
 
-They mirror the ``doorbench_msgs`` definitions under ``labels/doorbench_msgs/msg`` field for
-field, so the MCAP layer converts them one to one and the pure core (camera, detect, track,
-bayes, evaluate) never touches a file. Angles are radians, lengths metres, image coordinates
+They mirror the ``doorbench_msgs`` definitions (``doorbench/data/msg/doorbench_msgs/msg``)
+field for field, so the data layer converts them one to one and the pure core (camera, detect,
+track, bayes, evaluate) never touches a file. Angles are radians, lengths metres, image coordinates
 pixels (u right, v down). Bearings are in the robot frame, counter-clockwise from forward.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -154,6 +156,8 @@ class Frame:
 
     ``odom``/``scan``/``ground_truth`` are ``None`` when the recording has none within the
     reader's tolerance; ``flags`` then says why (e.g. ``"no-odom-within-tolerance"``).
+    ``extra``: values of streams registered beyond these (``doorbench.data.streams``), by
+    stream name.
     """
 
     index: int
@@ -164,3 +168,4 @@ class Frame:
     scan: Scan | None = None
     ground_truth: Pose2D | None = None
     flags: tuple[str, ...] = field(default_factory=tuple)
+    extra: Mapping[str, Any] = field(default_factory=dict)

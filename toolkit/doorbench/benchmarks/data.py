@@ -35,7 +35,7 @@ def run(recording: Path, **kw: Any) -> list[BenchRow]:
             "open: scan + CRC of every chunk",
             size_mb / t_open,
             "MB/s",
-            f"{size_mb:.1f} MB, {len(rec.layout.blocks)} chunks",
+            f"{size_mb:.1f} MB, {rec.kind}",
         ),
         BenchRow(
             "data",

@@ -1,18 +1,25 @@
-"""Command-line options every command that reads a recording shares (labels, topics, tolerance),
-so ``inspect``, ``eval``, ``detect`` ... spell them the same way."""
+"""Command-line options every command that reads a recording shares (labels, topics,
+tolerance, frame rate), so ``inspect``, ``eval``, ``detect`` ... spell them the same way."""
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import fields
 from pathlib import Path
 
-from doorbench.data.reader import Recording, open_recording
-from doorbench.data.topics import DEFAULT_TOPICS, Topics
+from doorbench.data.reader import Recording
+from doorbench.data.spec import RecordingSpec
+from doorbench.data.streams import STREAMS
+from doorbench.data.topics import CORE_NAMES, DEFAULT_TOPICS, Topics
 
 
 def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("recording", type=Path, metavar="REC.mcap", help="the recording")
+    parser.add_argument(
+        "recording",
+        type=Path,
+        metavar="REC",
+        help="the recording: an MCAP file, a rosbag2 directory, a ROS 1 .bag, a folder of "
+        "images or a video file",
+    )
     parser.add_argument(
         "--labels", type=Path, metavar="LABELS.jsonl", help="external labels (override in-file)"
     )
@@ -30,24 +37,43 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="how late a message may be logged after its header stamp (default 1 s)",
     )
+    parser.add_argument(
+        "--rate",
+        type=float,
+        metavar="HZ",
+        help="frame rate of a folder of images or a video: frame i at i/HZ s (default: the "
+        "file names' nanosecond stamps or stamps.csv; the video's own frame times)",
+    )
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
-    for f in fields(Topics):
+    for name in STREAMS:
         group.add_argument(
-            f"--{f.name.replace('_', '-')}-topic",
-            dest=f"topic_{f.name}",
-            default=getattr(DEFAULT_TOPICS, f.name),
+            f"--{name.replace('_', '-')}-topic",
+            dest=f"topic_{name}",
+            default=DEFAULT_TOPICS.of(name),
             metavar="TOPIC",
         )
 
 
 def topics_from_args(args: argparse.Namespace) -> Topics:
-    return Topics(**{f.name: getattr(args, f"topic_{f.name}") for f in fields(Topics)})
+    core = {name: getattr(args, f"topic_{name}") for name in CORE_NAMES}
+    extra = tuple(
+        (name, getattr(args, f"topic_{name}"))
+        for name in STREAMS
+        if name not in CORE_NAMES and hasattr(args, f"topic_{name}")
+    )
+    return Topics(**core, extra=extra)
 
 
-def open_from_args(args: argparse.Namespace) -> Recording:
-    return open_recording(
-        args.recording,
+def spec_from_args(args: argparse.Namespace) -> RecordingSpec:
+    return RecordingSpec(
+        path=args.recording,
         labels=args.labels,
         topics=topics_from_args(args),
         tolerance_s=args.tolerance,
+        max_delay_s=args.max_delay,
+        rate_hz=args.rate,
     )
+
+
+def open_from_args(args: argparse.Namespace) -> Recording:
+    return spec_from_args(args).open()

@@ -1,9 +1,11 @@
 """Assemble frames from a time-ordered message stream: each image with its labels (same
-stamp) and the nearest odometry, scan and ground truth within the tolerance.
+stamp) and the nearest message of every side stream (odometry, scan, ground truth, and any
+registered in :mod:`doorbench.data.streams`) within the tolerance.
 
 An image waits until the stream has moved past its stamp by the tolerance plus the largest
 expected logging delay, so a side message stamped just after the image (but logged later)
-is still seen; then the image is decoded and released. Only that short window is held.
+is still seen; then the image is decoded and released. Only that short window is held. The
+same code assembles frames from every container.
 """
 
 from __future__ import annotations
@@ -13,13 +15,10 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
-import cv2
-import numpy as np
-
+from doorbench.data.images import image_pixels
 from doorbench.data.pairing import NearestWindow
+from doorbench.data.streams import FRAME_FIELDS, side_streams
 from doorbench.records import Frame, FrameLabels
-
-SIDE_STREAMS = ("odom", "scan", "ground_truth")
 
 
 @dataclass
@@ -27,20 +26,7 @@ class PendingImage:
     index: int
     stamp_ns: int
     log_time: int
-    fmt: str
-    data: np.ndarray  # still compressed
-
-
-def decode_image(data: np.ndarray) -> np.ndarray | str:
-    """Grey or BGR uint8 image as stored, or why it cannot be used."""
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
-    if image is None:
-        return "does not decode"
-    if image.dtype != np.uint8:
-        return f"is {image.dtype}, not 8-bit"
-    if image.ndim == 3 and image.shape[2] == 4:
-        image = cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
-    return image
+    message: Any  # the image message, pixels still encoded
 
 
 class FrameAssembler:
@@ -50,7 +36,7 @@ class FrameAssembler:
     ``has_labels``: frames without a label for their stamp are flagged.
     ``external``: labels by stamp that win over in-file ones.
     ``wanted``: image indices to decode and yield (None: all).
-    ``skip(image, topic, reason)``: called for each frame that cannot be yielded.
+    ``skip(image, stream, reason)``: called for each frame that cannot be yielded.
     """
 
     def __init__(
@@ -67,7 +53,7 @@ class FrameAssembler:
         self.sides, self.has_labels, self.external = sides, has_labels, external
         self.wanted, self.skip = wanted, skip
         self.windows: dict[str, NearestWindow[Any]] = {
-            k: NearestWindow(tolerance_ns) for k in SIDE_STREAMS
+            s.name: NearestWindow(tolerance_ns) for s in side_streams()
         }
         self.labels: dict[int, FrameLabels | str] = {}
         self.pending: deque[PendingImage] = deque()
@@ -79,8 +65,8 @@ class FrameAssembler:
         """Labels of the image stamped ``stamp_ns``, or why that label record is unusable."""
         self.labels[stamp_ns] = labels
 
-    def add_side(self, kind: str, stamp_ns: int, value: Any) -> None:
-        self.windows[kind].add(stamp_ns, value)
+    def add_side(self, name: str, stamp_ns: int, value: Any) -> None:
+        self.windows[name].add(stamp_ns, value)
 
     def ready(self, log_time: int) -> Iterator[Frame]:
         """Frames that nothing logged at or after ``log_time`` can still change."""
@@ -100,10 +86,10 @@ class FrameAssembler:
     def _release(self, p: PendingImage) -> Iterator[Frame]:
         if self.wanted is not None and p.index not in self.wanted:
             return
-        found = {k: self.windows[k].nearest(p.stamp_ns) for k in SIDE_STREAMS}
+        found = {k: w.nearest(p.stamp_ns) for k, w in self.windows.items()}
         flags = tuple(
             f"no-{k.replace('_', '-')}-within-tolerance"
-            for k in SIDE_STREAMS
+            for k in self.windows
             if k in self.sides and found[k] is None
         )
         label = self.external.get(p.stamp_ns) if self.external else None
@@ -114,17 +100,18 @@ class FrameAssembler:
                 return
             label = infile
             flags += ("no-labels-for-stamp",) if label is None else ()
-        image = decode_image(p.data)
+        image = image_pixels(p.message)
         if isinstance(image, str):
-            self.skip(p, "image", f"{p.fmt or 'compressed'} image {image}")
+            self.skip(p, "image", image)
             return
+        core = {k: v for k, v in found.items() if k in FRAME_FIELDS}
+        extra = {k: v for k, v in found.items() if k not in FRAME_FIELDS and v is not None}
         yield Frame(
             index=p.index,
             stamp_ns=p.stamp_ns,
             image=image,
             labels=label,
-            odom=found["odom"],
-            scan=found["scan"],
-            ground_truth=found["ground_truth"],
             flags=flags,
+            extra=extra,
+            **core,
         )

@@ -20,6 +20,7 @@ class LostBlock:
     end_ns: int | None = None
     counts: dict[str, int] | None = None  # messages per topic, when an index survived
     complete: bool = True  # False: counts are only what could be seen of a cut chunk
+    place: str = ""  # where, in containers without byte offsets (e.g. "after log time 3.2 s")
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,7 @@ class Damage:
     def lines(self) -> list[str]:
         """Plain sentences for a terminal or a report."""
         if not self.damaged:
-            return ["no damage found: every chunk's CRC checked"]
+            return ["no damage found"]
         out: list[str] = []
         if self.summary == "missing":
             out.append("no summary section: the writer never finished the file")
@@ -87,7 +88,8 @@ class Damage:
                 if b.counts
                 else "message count unknown"
             )
-            out.append(f"lost block at byte {b.offset}: {b.reason}{span}: {what}")
+            where = b.place or f"at byte {b.offset}"
+            out.append(f"lost block {where}: {b.reason}{span}: {what}")
         if self.lost_messages:
             total = ", ".join(f"{n} on {t}" for t, n in sorted(self.lost_messages.items()))
             exact = "" if self.counts_exact else " (at least: some counts are not known)"

@@ -54,6 +54,7 @@ class LabelStats:
 @dataclass
 class Inspection:
     path: str
+    kind: str
     description: dict[str, str]
     camera: str
     topics: list[TopicTiming]
@@ -65,20 +66,19 @@ class Inspection:
     unmatched_labels: int | None = None  # external label records whose stamp has no image
 
 
-def _timings(recording: Recording) -> dict[int, TopicTiming]:
-    types = recording.topic_types()
-    out = {c.id: TopicTiming(c.topic, types[c.topic]) for c in recording.layout.channels.values()}
-    previous: dict[int, int] = {}
-    for channel, log_time, _payload in recording.raw_messages(set(out)):
-        t = out[channel]
+def _timings(recording: Recording) -> dict[str, TopicTiming]:
+    out = {topic: TopicTiming(topic, kind) for topic, kind in recording.topic_types().items()}
+    previous: dict[str, int] = {}
+    for topic, log_time, _payload in recording.container.read(set(out)):
+        t = out[topic]
         t.count += 1
         t.first_ns = log_time if t.first_ns is None else min(t.first_ns, log_time)
         t.last_ns = log_time if t.last_ns is None else max(t.last_ns, log_time)
-        if channel in previous:
-            heapq.heappush(t.gaps, (log_time - previous[channel], previous[channel]))
+        if topic in previous:
+            heapq.heappush(t.gaps, (log_time - previous[topic], previous[topic]))
             if len(t.gaps) > GAPS_SHOWN:
                 heapq.heappop(t.gaps)
-        previous[channel] = log_time
+        previous[topic] = log_time
     for t in out.values():
         t.gaps.sort(reverse=True)
     return out
@@ -120,6 +120,7 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
         camera = f"none ({exc})"
     return Inspection(
         path=str(recording.path),
+        kind=recording.kind,
         description=recording.description,
         camera=camera,
         topics=sorted(timings.values(), key=lambda t: t.topic),
@@ -147,7 +148,7 @@ def _short(value: str, width: int = 60) -> str:
 
 def format_inspection(r: Inspection) -> str:
     """Plain text for the terminal."""
-    lines = [f"recording: {r.path}", f"camera: {r.camera}"]
+    lines = [f"recording: {r.path}", f"container: {r.kind}", f"camera: {r.camera}"]
     if r.description:
         lines.append(
             "dataset: " + ", ".join(f"{k}={_short(v)}" for k, v in sorted(r.description.items()))

@@ -2,14 +2,15 @@
 
 rosbags' type store supplies the standard definitions (sensor_msgs, nav_msgs, geometry_msgs)
 without a ROS installation; ``doorbench_msgs`` and ``foxglove_msgs`` come from the ``.msg``
-files under ``labels/`` so the definitions users read are the ones the code uses.
+files shipped inside the package (``doorbench/data/msg/<package>/msg``, package data of the
+wheel), so the definitions users read are the ones the code uses.
 """
 
 from __future__ import annotations
 
 import math
 from functools import cache
-from pathlib import Path
+from importlib.resources import files
 from typing import Any
 
 import numpy as np
@@ -31,18 +32,20 @@ from doorbench.records import (
     WallAreas,
 )
 
-LABELS_DIR = Path(__file__).resolve().parents[3] / "labels"
 CUSTOM_PACKAGES = ("doorbench_msgs", "foxglove_msgs")
 
 
 @cache
 def typestore() -> Typestore:
-    """ROS 2 Humble store plus the doorbench and foxglove definitions from ``labels/``."""
+    """ROS 2 Humble store plus the doorbench and foxglove definitions shipped in the package."""
     store = get_typestore(Stores.ROS2_HUMBLE)
     types: dict[str, Any] = {}
     for package in CUSTOM_PACKAGES:
-        for path in sorted((LABELS_DIR / package / "msg").glob("*.msg")):
-            types.update(get_types_from_msg(path.read_text(), f"{package}/msg/{path.stem}"))
+        folder = files("doorbench.data").joinpath("msg", package, "msg")
+        for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+            if entry.name.endswith(".msg"):
+                name = f"{package}/msg/{entry.name.removesuffix('.msg')}"
+                types.update(get_types_from_msg(entry.read_text(), name))
     store.register(types)
     return store
 
@@ -152,6 +155,21 @@ def scan(msg: Any) -> Scan:
 def compressed_image_msg(stamp_ns: int, data: bytes, fmt: str) -> Any:
     return _cls("sensor_msgs/msg/CompressedImage")(
         header=header(stamp_ns, "omni_camera"), format=fmt, data=np.frombuffer(data, dtype=np.uint8)
+    )
+
+
+def image_msg(
+    stamp_ns: int, data: np.ndarray, encoding: str, width: int, height: int, step: int
+) -> Any:
+    """A raw ``sensor_msgs/msg/Image`` (little-endian data, rows of ``step`` bytes)."""
+    return _cls("sensor_msgs/msg/Image")(
+        header=header(stamp_ns, "omni_camera"),
+        height=height,
+        width=width,
+        encoding=encoding,
+        is_bigendian=0,
+        step=step,
+        data=np.asarray(data, dtype=np.uint8).reshape(-1),
     )
 
 

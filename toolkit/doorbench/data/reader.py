@@ -1,59 +1,61 @@
 """Streaming reader of recordings: frames with their labels and nearest side messages.
 
-``open_recording`` scans the file once (every chunk's CRC checked, damage recorded; see
-:mod:`doorbench.data.mcapscan`) and keeps only the layout: metadata, channels and one small
-entry per chunk. ``Recording.frames`` then decompresses chunks one at a time in log-time
-order, so memory stays flat however long the recording; ``frames(indices)`` reads only the
-chunks that hold those frames (plus neighbours within the pairing window). A worker
-re-opening a file its parent verified can pass ``verify=False``: the layout then comes from
-the summary's chunk and message indexes without decompressing anything, or the worker is
-handed the pickled :class:`Recording`.
+``open_recording`` opens the container the path holds (:mod:`doorbench.data.containers`: an
+MCAP file, a rosbag2 directory, a ROS 1 bag, a folder of images or a video) and checks the
+image topic. ``Recording.frames`` then assembles frames from the container's messages in
+log-time order with one code path for every container (:mod:`doorbench.data.assembly`),
+decoding each stream by the table of :mod:`doorbench.data.streams`; ``frames(indices)``
+reads only the pieces that hold those frames (plus neighbours within the pairing window).
+A :class:`Recording` is cheap to pickle: a worker can be handed it.
 """
 
 from __future__ import annotations
 
-import heapq
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+import dataclasses
+import logging
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
-
-import numpy as np
+from typing import Any
 
 from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
-from doorbench.data.assembly import SIDE_STREAMS, FrameAssembler, PendingImage
-from doorbench.data.damage import Damage, LostBlock, SkippedFrame
+from doorbench.data.assembly import FrameAssembler, PendingImage
+from doorbench.data.containers import Container, open_container
+from doorbench.data.damage import Damage, SkippedFrame
 from doorbench.data.jsonl import read_labels
-from doorbench.data.mcaprecords import CHUNK_ERRORS, Block, block_bytes, messages_of
-from doorbench.data.mcapscan import Layout, scan
-from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
+from doorbench.data.streams import Stream, frame_streams, side_streams, stamp_of
+from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPES, Topics
 from doorbench.errors import DoorbenchError
-from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
+from doorbench.records import Detection, Frame, FrameLabels, WallAreas
+
+log = logging.getLogger("doorbench")
+_noted: set[tuple[str, str]] = set()  # (path, topic) of image topics already picked once
 
 
 @dataclass
 class Recording:
-    """An opened recording. Cheap to pickle: it holds the layout, not the data."""
+    """An opened recording: a container, the topics to read, the pairing settings."""
 
     path: Path
-    layout: Layout
+    container: Container
     topics: Topics = DEFAULT_TOPICS
     tolerance_s: float = 0.05
     max_delay_s: float = 1.0
     external_labels: dict[int, FrameLabels] | None = None
     camera_override: OmniCamera | None = None
-    _order: list[Block] = field(default_factory=list, repr=False)
 
-    def __post_init__(self) -> None:
-        self._order = sorted(self.layout.blocks, key=lambda b: (b.start_ns, b.offset))
+    # ---- what the recording holds ---------------------------------------------------------
+    @property
+    def kind(self) -> str:
+        """What container the recording is (e.g. ``rosbag2 directory (mcap storage)``)."""
+        return self.container.kind
 
-    # ---- what the file holds --------------------------------------------------------------
     @property
     def camera(self) -> OmniCamera:
         if self.camera_override is not None:
             return self.camera_override
-        meta = self.layout.metadata.get("camera")
+        meta = self.container.metadata.get("camera")
         if meta is None:
             raise DoorbenchError(
                 f"{self.path}: no 'camera' metadata record; pass the camera model explicitly "
@@ -63,126 +65,46 @@ class Recording:
 
     @property
     def description(self) -> dict[str, str]:
-        return dict(self.layout.metadata.get("dataset", {}))
+        return dict(self.container.metadata.get("dataset", {}))
 
     @property
     def damage(self) -> Damage:
-        return self.layout.damage
+        return self.container.damage
 
     @property
     def skipped(self) -> list[SkippedFrame]:
         return [self.damage.skipped[i] for i in sorted(self.damage.skipped)]
 
-    def channel_ids(self, topic: str) -> set[int]:
-        return {c.id for c in self.layout.channels.values() if c.topic == topic}
-
     def topic_types(self) -> dict[str, str]:
-        """Topic -> schema (type) name of every channel the file defines."""
-        out = {}
-        for c in self.layout.channels.values():
-            schema = self.layout.schemas.get(c.schema_id)
-            out[c.topic] = schema.name if schema else "(no schema)"
-        return out
+        """Topic -> type name of every topic the recording defines."""
+        return self.container.topic_types()
 
     def topic_counts(self) -> dict[str, int]:
-        """Messages per topic in the intact chunks."""
-        counts = dict.fromkeys(self.topic_types(), 0)
-        counts.update(self._topic_counts([b for b in self.layout.blocks if not b.lost]))
-        return counts
-
-    def _topic_counts(self, blocks: Sequence[Block]) -> dict[str, int]:
-        counts: dict[str, int] = {}
-        for block in blocks:
-            for ch, n in block.counts.items():
-                channel = self.layout.channels.get(ch)
-                if channel is not None:
-                    counts[channel.topic] = counts.get(channel.topic, 0) + n
-        return counts
+        """Readable messages per topic."""
+        return self.container.topic_counts()
 
     def has_topic(self, topic: str) -> bool:
         return self.topic_counts().get(topic, 0) > 0
 
     def __len__(self) -> int:
-        """Image messages the file holds: the range of frame indices. Images in chunks lost
-        to damage keep their indices (when the chunk's message index survived) but are not
-        yielded, so ``frames(range(len(rec)))`` reads everything that can be read."""
-        images = self.channel_ids(self.topics.image)
-        return sum(b.counts.get(c, 0) for b in self.layout.blocks for c in images)
+        """Image messages the recording holds: the range of frame indices. Images lost to
+        damage keep their indices where their place is known (an MCAP chunk whose message
+        index survived) but are not yielded, so ``frames(range(len(rec)))`` reads
+        everything that can be read."""
+        return self.container.image_count(self.topics.image)
 
     # ---- messages -------------------------------------------------------------------------
-    def raw_messages(
-        self,
-        channels: set[int],
-        blocks: Sequence[Block] | None = None,
-        on_lost: Callable[[Block], None] | None = None,
-    ) -> Iterator[tuple[int, int, memoryview]]:
-        """(channel id, log time, CDR bytes) in log-time order, one chunk in memory at a time
-        (more only where chunks overlap in time). A chunk that turns out corrupt when read
-        (possible only for layouts taken on trust) is added to the damage report, and
-        ``on_lost`` is called at the place in time its messages would have come."""
-        order = self._order if blocks is None else blocks
-        heap: list[tuple[int, int, int, memoryview]] = []
-        lost_at: dict[int, Block] = {}
-        serial, nxt = 0, 0
-        with open(self.path, "rb") as f:
-            while True:
-                while nxt < len(order) and (not heap or order[nxt].start_ns <= heap[0][0]):
-                    block = order[nxt]
-                    nxt += 1
-                    if not channels & block.counts.keys():
-                        continue
-                    data = None if block.lost else self._read_block(f, block)
-                    if data is None:
-                        lost_at[serial] = block
-                        heapq.heappush(heap, (block.start_ns, serial, -1, memoryview(b"")))
-                        serial += 1
-                        continue
-                    for msg in messages_of(data):
-                        if msg.channel_id in channels:
-                            heapq.heappush(heap, (msg.log_time, serial, msg.channel_id, msg.data))
-                            serial += 1
-                if not heap:
-                    return
-                log_time, at, channel, payload = heapq.heappop(heap)
-                if channel >= 0:
-                    yield channel, log_time, payload
-                elif on_lost is not None:
-                    on_lost(lost_at.pop(at))
-
-    def _read_block(self, f: BinaryIO, block: Block) -> bytes | None:
-        """The block's records, or None (and the block reported lost) if it is corrupt."""
-        try:
-            return block_bytes(f, block)
-        except CHUNK_ERRORS as exc:
-            block.lost = True
-            self.damage.lost.append(
-                LostBlock(
-                    block.offset,
-                    f"corrupt chunk found while reading ({exc})",
-                    block.start_ns,
-                    block.end_ns,
-                    self._topic_counts([block]),
-                )
-            )
-            return None
-
     def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
         """(log time, deserialised message) of one topic; a record that does not parse is
         noted in the damage report and skipped."""
-        ids = self.channel_ids(topic)
-        types = {c.id: self._typename(c.id) for c in self.layout.channels.values() if c.id in ids}
-        for index, (channel, log_time, payload) in enumerate(self.raw_messages(ids)):
+        for index, (_t, log_time, payload) in enumerate(self.container.read({topic})):
             try:
-                yield log_time, m.deserialize(payload, types[channel])
+                yield log_time, self.container.decode(topic, payload)
             except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
                 self._note(
                     f"{self.path}: {topic} record {index} (log time {log_time} ns) "
                     f"does not parse: {exc}"
                 )
-
-    def _typename(self, channel_id: int) -> str:
-        schema = self.layout.schemas.get(self.layout.channels[channel_id].schema_id)
-        return schema.name if schema else ""
 
     def areas(self) -> list[WallAreas]:
         """The wall areas of each pass (Lee §2), in log-time order."""
@@ -209,15 +131,15 @@ class Recording:
 
     # ---- frames ---------------------------------------------------------------------------
     def frames(self, indices: Sequence[int] | None = None) -> Iterator[Frame]:
-        """Frames in log-time order (``indices``: only those image ordinals, counted over the
-        intact chunks). A frame whose image does not decode or whose label does not parse is
-        skipped and recorded in :attr:`skipped`; indices of the other frames do not move.
+        """Frames in log-time order (``indices``: only those image ordinals). A frame whose
+        image does not decode or whose label does not parse is skipped and recorded in
+        :attr:`skipped`; indices of the other frames do not move.
 
         ``Frame.labels`` is ``None`` when there is no label for the frame's stamp (flagged
         ``no-labels-for-stamp`` if the recording has labels at all): unknown, which is not
         the same as ``FrameLabels()``, a frame labelled as showing no door."""
         if indices is None:
-            yield from self._frames(self._order, 0, None)
+            yield from self._frames(None, 0, None)
             return
         wanted = {int(i) for i in indices}
         if wanted and (min(wanted) < 0 or max(wanted) >= len(self)):
@@ -225,56 +147,16 @@ class Recording:
                 f"{self.path}: frame index out of range: {min(wanted)}..{max(wanted)} "
                 f"requested, the recording has frames 0..{len(self) - 1}"
             )
-        for blocks, first in self._runs(wanted):
-            yield from self._frames(blocks, first, wanted)
-
-    def _runs(self, wanted: set[int]) -> list[tuple[list[Block], int]]:
-        """Consecutive chunks to read for ``wanted`` images, each with its first image index.
-
-        Needs the image chunks not to overlap in time (true of recordings written in time
-        order); otherwise everything is read and filtered.
-        """
-        images = self.channel_ids(self.topics.image)
-        counts = [sum(b.counts.get(c, 0) for c in images) for b in self._order]
-        spans = [[b.spans[c] for c in images if c in b.spans] for b in self._order]
-        bounds = [(min(s[0] for s in sp), max(s[1] for s in sp)) for sp in spans if sp]
-        if any(a[1] > b[0] for a, b in zip(bounds, bounds[1:], strict=False)):
-            return [(self._order, 0)]
         margin = int((self.tolerance_s + self.max_delay_s) * 1e9)
-        first = np.concatenate([[0], np.cumsum(counts)]).astype(int)
-        hit = {
-            i
-            for i, n in enumerate(counts)
-            if n and any(first[i] <= w < first[i] + n for w in wanted)
-        }
-        take = sorted(
-            j
-            for j, b in enumerate(self._order)
-            if any(
-                b.end_ns >= self._order[i].start_ns - margin
-                and b.start_ns <= self._order[i].end_ns + margin
-                for i in hit
-            )
-        )
-        runs: list[tuple[list[Block], int]] = []
-        for k, j in enumerate(take):
-            if k and take[k - 1] == j - 1:
-                runs[-1][0].append(self._order[j])
-            else:
-                runs.append(([self._order[j]], int(first[j])))
-        return runs
+        for window, first in self.container.runs(self.topics.image, wanted, margin):
+            yield from self._frames(window, first, wanted)
 
-    def _frames(
-        self, blocks: Sequence[Block], first: int, wanted: set[int] | None
-    ) -> Iterator[Frame]:
+    def _frames(self, window: Any, first: int, wanted: set[int] | None) -> Iterator[Frame]:
         t = self.topics
-        kinds: dict[int, str] = {}
-        for name in ("image", "labels", *SIDE_STREAMS):
-            for ch in self.channel_ids(getattr(t, name)):
-                kinds[ch] = name
+        streams = {t.of(s.name): s for s in frame_streams()}
 
         def skip(p: PendingImage, stream: str, reason: str) -> None:
-            topic = getattr(t, stream)
+            topic = t.of(stream)
             where = f"{self.path}: {topic} record at log time {p.log_time} ns"
             text = reason if reason.startswith(str(self.path)) else f"{where}: {reason}"
             self.damage.skipped[p.index] = SkippedFrame(p.index, p.stamp_ns, topic, text)
@@ -282,39 +164,38 @@ class Recording:
         assembler = FrameAssembler(
             tolerance_ns=int(self.tolerance_s * 1e9),
             max_delay_ns=int(self.max_delay_s * 1e9),
-            sides={k for k in SIDE_STREAMS if self.has_topic(getattr(t, k))},
+            sides={s.name for s in side_streams() if self.has_topic(t.of(s.name))},
             has_labels=self.external_labels is not None or self.has_topic(t.labels),
             external=self.external_labels,
             wanted=wanted,
             skip=skip,
         )
         index = first - 1
-        images = self.channel_ids(t.image)
 
-        def lost(block: Block) -> None:  # keep the indices of later frames where they were
+        def lost(counts: dict[str, int]) -> None:  # keep the indices of later frames
             nonlocal index
-            index += sum(block.counts.get(c, 0) for c in images)
+            index += counts.get(t.image, 0)
 
-        for channel, log_time, payload in self.raw_messages(set(kinds), blocks, lost):
-            kind = kinds[channel]
-            if kind == "image" and wanted is not None and index + 1 not in wanted:
+        for topic, log_time, payload in self.container.read(set(streams), window, lost):
+            stream = streams[topic]
+            if stream.role == "image" and wanted is not None and index + 1 not in wanted:
                 index += 1  # a neighbour read only for its side messages: not decoded
                 yield from assembler.ready(log_time)
                 continue
-            decoded = self._decode(kind, channel, log_time, payload)
-            if kind == "image":
+            decoded = self._decode(stream, topic, log_time, payload)
+            if stream.role == "image":
                 index += 1
                 if isinstance(decoded, str):
-                    skip(PendingImage(index, log_time, log_time, "", np.empty(0)), kind, decoded)
+                    skip(PendingImage(index, log_time, log_time, None), "image", decoded)
                 else:
-                    assembler.add_image(PendingImage(index, decoded[0], log_time, *decoded[1:]))
-            elif kind == "labels":
+                    assembler.add_image(PendingImage(index, decoded[0], log_time, decoded[1]))
+            elif stream.role == "labels":
                 stamp, value = (log_time, decoded) if isinstance(decoded, str) else decoded
                 assembler.add_labels(stamp, value)
             elif isinstance(decoded, str):
                 self._note(decoded)
             else:
-                assembler.add_side(kind, *decoded)
+                assembler.add_side(stream.name, *decoded)
             yield from assembler.ready(log_time)
         yield from assembler.finish()
 
@@ -322,29 +203,47 @@ class Recording:
         if text not in self.damage.notes:
             self.damage.notes.append(text)
 
-    def _decode(self, kind: str, channel: int, log_time: int, payload: memoryview) -> Any:
-        """Typed content of one record, or a sentence saying why it is unusable."""
-        typename = self._typename(channel)
-        topic = self.layout.channels[channel].topic
+    def _decode(self, stream: Stream, topic: str, log_time: int, payload: Any) -> Any:
+        """(stamp, value) of one record, or a sentence saying why it is unusable."""
+        assert stream.decode is not None, f"stream {stream.name} has no decoder"
         try:
-            msg = m.deserialize(payload, typename)
-            stamp = m.time_ns(msg.header.stamp) or log_time
-            if kind == "image":
-                return stamp, msg.format, np.asarray(msg.data, dtype=np.uint8)
-            if kind == "labels":
-                _, value = m.frame_labels(msg)
-                return stamp, value
-            if kind == "odom":
-                return stamp, Odometry(stamp, m.pose2d(msg.pose.pose))
-            if kind == "scan":
-                s: Scan = m.scan(msg)
-                return stamp, Scan(
-                    stamp, s.angle_min, s.angle_increment, s.ranges, s.range_min, s.range_max
-                )
-            pose: Pose2D = m.pose2d(msg.pose)
-            return stamp, pose
+            msg = self.container.decode(topic, payload)
+            stamp = stamp_of(msg, log_time)
+            return stamp, stream.decode(msg, stamp)
         except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
             return f"{self.path}: {topic} record at log time {log_time} ns does not parse ({exc})"
+
+
+def _image_topic(container: Container, topics: Topics) -> Topics:
+    """``topics`` with the image topic checked: the default topic, when missing, is replaced
+    by the one image topic the recording has (with a one-line note); several, or none, is an
+    error listing what there is."""
+    types = container.topic_types()
+    path = container.path
+    images = sorted(k for k, v in types.items() if v in IMAGE_TYPES)
+    if topics.image in types:
+        if types[topics.image] not in IMAGE_TYPES:
+            raise DoorbenchError(
+                f"{path}: topic {topics.image} is {types[topics.image]}, expected "
+                f"{' or '.join(IMAGE_TYPES)}"
+                + (f" (image topics: {', '.join(images)})" if images else "")
+            )
+        return topics
+    if topics.image == DEFAULT_TOPICS.image and len(images) == 1:
+        if len(types) > 1 and (str(path), images[0]) not in _noted:
+            _noted.add((str(path), images[0]))
+            log.warning("note: %s: reading images from %s (the only image topic)", path, images[0])
+        return dataclasses.replace(topics, image=images[0])
+    have = ", ".join(f"{k} ({v})" for k, v in sorted(types.items())) or "none"
+    if len(images) > 1:
+        raise DoorbenchError(
+            f"{path}: no image topic {topics.image!r}, and several image topics: "
+            f"{', '.join(images)}. Choose one with --image-topic."
+        )
+    raise DoorbenchError(
+        f"{path}: no image topic {topics.image!r}; the recording has: {have}. "
+        "Name the image topic of this recording (e.g. --image-topic)."
+    )
 
 
 def open_recording(
@@ -355,35 +254,28 @@ def open_recording(
     camera: OmniCamera | None = None,
     max_delay_s: float = 1.0,
     verify: bool = True,
+    rate_hz: float | None = None,
 ) -> Recording:
-    """Scan ``path`` and return a :class:`Recording`.
+    """Open ``path`` (any container :func:`~doorbench.data.containers.open_container` reads)
+    and return a :class:`Recording`.
 
     ``labels``: a JSON Lines file whose records override the in-file labels per stamp.
     ``tolerance_s``: how far in time a side message may be from its image.
     ``max_delay_s``: how late a message may be logged after its header stamp.
-    ``verify``: check every chunk's CRC now (the damage report is then complete at once);
-    ``False`` trusts a sound summary, for workers re-opening a file the parent verified.
+    ``verify``: check every MCAP chunk's CRC now (the damage report is then complete at
+    once); ``False`` trusts a sound summary, for workers re-opening a file the parent
+    verified.
+    ``rate_hz``: frame rate of a folder of images or a video, when stamps are to be
+    ``index / rate`` rather than the file names' or the container's.
     """
     path = Path(path)
-    layout = scan(path, verify=verify)
-    recording = Recording(
+    container = open_container(path, verify=verify, rate_hz=rate_hz)
+    return Recording(
         path=path,
-        layout=layout,
-        topics=topics,
+        container=container,
+        topics=_image_topic(container, topics),
         tolerance_s=tolerance_s,
         max_delay_s=max_delay_s,
         external_labels=read_labels(labels) if labels is not None else None,
         camera_override=camera,
     )
-    types = recording.topic_types()
-    if topics.image not in types:
-        have = ", ".join(f"{k} ({v})" for k, v in sorted(types.items())) or "none"
-        raise DoorbenchError(
-            f"{path}: no image topic {topics.image!r}; the recording has: {have}. "
-            "Name the image topic of this recording (e.g. --image-topic)."
-        )
-    if types[topics.image] != IMAGE_TYPE:
-        raise DoorbenchError(
-            f"{path}: topic {topics.image} is {types[topics.image]}, expected {IMAGE_TYPE}"
-        )
-    return recording

@@ -22,9 +22,10 @@ from doorbench import __version__
 from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
 from doorbench.data.annotations import image_annotations_msg
-from doorbench.data.topics import DEFAULT_TOPICS, TOPIC_TYPES, Topics
+from doorbench.data.streams import STREAMS, frame_streams, frame_value
+from doorbench.data.topics import DEFAULT_TOPICS, Topics
 from doorbench.errors import DoorbenchError
-from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
+from doorbench.records import Detection, Frame, FrameLabels, WallAreas
 
 CHUNK_SIZE = 1 << 20
 IMAGE_FORMATS = ("jpeg", "png")
@@ -135,50 +136,38 @@ class RecordingWriter:
 
     def write_image(self, stamp_ns: int, image: np.ndarray) -> None:
         msg = m.compressed_image_msg(stamp_ns, self.encode_image(image), self.image_format)
-        self.write_message(self.topics.image, TOPIC_TYPES["image"], stamp_ns, msg)
+        self.write_message(self.topics.image, STREAMS["image"].type, stamp_ns, msg)
 
-    def write_labels(self, stamp_ns: int, labels: FrameLabels) -> None:
-        self.write_message(
-            self.topics.labels, TOPIC_TYPES["labels"], stamp_ns, m.labels_msg(stamp_ns, labels)
-        )
-
-    def write_odom(self, odom: Odometry) -> None:
-        self.write_message(
-            self.topics.odom, TOPIC_TYPES["odom"], odom.stamp_ns, m.odometry_msg(odom)
-        )
-
-    def write_scan(self, scan: Scan) -> None:
-        self.write_message(self.topics.scan, TOPIC_TYPES["scan"], scan.stamp_ns, m.scan_msg(scan))
-
-    def write_ground_truth(self, stamp_ns: int, pose: Pose2D) -> None:
-        msg = m.pose_stamped_msg(stamp_ns, pose)
-        self.write_message(self.topics.ground_truth, TOPIC_TYPES["ground_truth"], stamp_ns, msg)
+    def write(self, stream: str, frame_stamp_ns: int, value: Any) -> None:
+        """Write one value of a frame stream (labels, odometry, scan, ground truth, or a
+        registered one) by the stream table's encoder."""
+        s = STREAMS[stream]
+        if s.encode is None:
+            raise DoorbenchError(f"stream {stream!r} has no encoder: it cannot be written")
+        stamp, msg = s.encode(frame_stamp_ns, value)
+        self.write_message(self.topics.of(stream), s.type, stamp, msg)
 
     def write_areas(self, areas: WallAreas) -> None:
-        self.write_message(
-            self.topics.areas, TOPIC_TYPES["areas"], areas.stamp_ns, m.areas_msg(areas)
-        )
+        msg = m.areas_msg(areas)
+        self.write_message(self.topics.areas, STREAMS["areas"].type, areas.stamp_ns, msg)
 
     def write_detections(
         self, stamp_ns: int, detections: Sequence[Detection], detector: str
     ) -> None:
         msg = m.detections_msg(stamp_ns, list(detections), detector)
-        self.write_message(self.topics.detections, TOPIC_TYPES["detections"], stamp_ns, msg)
+        self.write_message(self.topics.detections, STREAMS["detections"].type, stamp_ns, msg)
 
     def write_annotations(
         self, stamp_ns: int, detections: Sequence[Detection], labels: FrameLabels | None = None
     ) -> None:
         msg = image_annotations_msg(stamp_ns, detections, labels)
-        self.write_message(self.topics.annotations, TOPIC_TYPES["annotations"], stamp_ns, msg)
+        self.write_message(self.topics.annotations, STREAMS["annotations"].type, stamp_ns, msg)
 
     def write_frame(self, frame: Frame) -> None:
-        """Image, then whatever the frame carries: labels, odometry, scan, ground truth."""
+        """Image, then whatever the frame carries, in the stream table's order: labels,
+        odometry, scan, ground truth, registered streams."""
         self.write_image(frame.stamp_ns, frame.image)
-        if frame.labels is not None:
-            self.write_labels(frame.stamp_ns, frame.labels)
-        if frame.odom is not None:
-            self.write_odom(frame.odom)
-        if frame.scan is not None:
-            self.write_scan(frame.scan)
-        if frame.ground_truth is not None:
-            self.write_ground_truth(frame.stamp_ns, frame.ground_truth)
+        for s in frame_streams():
+            value = frame_value(frame, s.name) if s.role != "image" else None
+            if value is not None:
+                self.write(s.name, frame.stamp_ns, value)

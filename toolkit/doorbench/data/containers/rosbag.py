@@ -1,0 +1,171 @@
+"""A rosbag2 directory (``metadata.yaml`` with MCAP or sqlite3 storage, one file or split
+into several) or a ROS 1 ``.bag``, read by rosbags' ``AnyReader``.
+
+Opening reads every message once (raw, nothing deserialised): the counts, the log time of
+each image, and damage. Where rosbags' reader stops on damage (a truncated sqlite3 file, a
+corrupted ROS 1 chunk), what it yielded before is kept, and the messages the bag's own index
+announces but that could not be read are counted as lost, per topic, in the same
+:class:`~doorbench.data.damage.Damage` report the MCAP reader fills. Message definitions
+come from the bag where it has them, else from doorbench's store (ROS 2 Humble plus
+doorbench's own). A rosbag2 ``metadata.yaml`` whose ``custom_data`` has ``doorbench.camera``
+or ``doorbench.dataset`` (JSON objects of strings) gives those metadata records.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from collections.abc import Collection, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag1 import ReaderError as Ros1Error
+from rosbags.rosbag2 import ReaderError as Ros2Error
+import yaml
+from rosbags.typesys.store import Typestore
+
+from doorbench.data import messages as m
+from doorbench.data.containers.base import Lost, time_runs
+from doorbench.data.damage import Damage, LostBlock
+from doorbench.data.streams import STREAMS
+from doorbench.errors import DoorbenchError
+
+# what rosbags' readers (and the storage under them) raise on a damaged bag
+BAG_ERRORS = (AnyReaderError, Ros1Error, Ros2Error, sqlite3.Error, OSError, ValueError, KeyError)
+CUSTOM_PREFIX = "doorbench."
+
+
+@dataclass
+class RosbagContainer:
+    path: Path
+    kind: str
+    damage: Damage
+    types: dict[str, str]
+    counts: dict[str, int]
+    times: dict[str, list[int]]  # log times of each image topic's messages
+    custom: dict[str, dict[str, str]] = field(default_factory=dict)
+    _store: Typestore | None = field(default=None, repr=False, compare=False)
+    _ros1: bool = False
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_store": None}  # rebuilt from the bag on first read
+
+    @classmethod
+    def open(cls, path: Path) -> RosbagContainer:
+        ros1 = path.suffix == ".bag"
+        damage = Damage(path=str(path))
+        try:
+            with AnyReader([path], default_typestore=m.typestore()) as reader:
+                types = {c.topic: c.msgtype for c in reader.connections}
+                announced: dict[str, int] = {}
+                for c in reader.connections:
+                    announced[c.topic] = announced.get(c.topic, 0) + c.msgcount
+                info = _info(path)
+                kind, custom = _kind(path, info), _custom(path, info)
+                images = {t for t, v in types.items() if v in STREAMS["image"].types}
+                counts = dict.fromkeys(types, 0)
+                times: dict[str, list[int]] = {t: [] for t in images}
+                last = None
+                try:
+                    for conn, log_time, _raw in reader.messages():
+                        counts[conn.topic] += 1
+                        last = log_time
+                        if conn.topic in images:
+                            times[conn.topic].append(log_time)
+                except BAG_ERRORS as exc:
+                    lost = {t: n - counts[t] for t, n in announced.items() if n > counts[t]}
+                    damage.lost.append(
+                        LostBlock(
+                            0,
+                            f"rosbags stopped reading ({type(exc).__name__}: {exc})",
+                            last,
+                            None,
+                            lost,
+                            place=f"after log time {last / 1e9:.3f} s" if last else "at start",
+                        )
+                    )
+                    damage.lost_messages.update(lost)
+        except BAG_ERRORS as exc:
+            raise DoorbenchError(f"{path}: cannot read the {_what(path)} ({exc})") from exc
+        for t in times.values():
+            t.sort()
+        return cls(path, kind, damage, types, counts, times, custom, _ros1=ros1)
+
+    @property
+    def metadata(self) -> dict[str, dict[str, str]]:
+        return self.custom
+
+    def topic_types(self) -> dict[str, str]:
+        return dict(self.types)
+
+    def topic_counts(self) -> dict[str, int]:
+        return dict(self.counts)
+
+    def image_count(self, topic: str) -> int:
+        return len(self.times.get(topic, ()))
+
+    def read(
+        self, topics: Collection[str], window: Any = None, on_lost: Lost | None = None
+    ) -> Iterator[tuple[str, int, Any]]:
+        start, stop = window if window is not None else (None, None)
+        with AnyReader([self.path], default_typestore=m.typestore()) as reader:
+            self._store = reader.typestore
+            conns = [c for c in reader.connections if c.topic in topics]
+            if not conns:
+                return
+            try:
+                for conn, log_time, raw in reader.messages(conns, start=start, stop=stop):
+                    yield conn.topic, log_time, raw
+            except BAG_ERRORS:
+                return  # counted as lost when the bag was opened
+
+    def decode(self, topic: str, payload: Any) -> Any:
+        if self._store is None:
+            with AnyReader([self.path], default_typestore=m.typestore()) as reader:
+                self._store = reader.typestore
+        typename = self.types[topic]
+        if self._ros1:
+            return self._store.deserialize_ros1(payload, typename)
+        return self._store.deserialize_cdr(payload, typename)
+
+    def runs(self, image_topic: str, wanted: set[int], margin_ns: int) -> list[tuple[Any, int]]:
+        return time_runs(self.times.get(image_topic, []), wanted, margin_ns)
+
+
+def _what(path: Path) -> str:
+    if path.is_dir():
+        return "rosbag2 directory"
+    return "ROS 1 bag" if path.suffix == ".bag" else "rosbag2 sqlite3 file"
+
+
+def _info(path: Path) -> dict[str, Any]:
+    """The ``rosbag2_bagfile_information`` of a rosbag2 directory's metadata.yaml."""
+    if not path.is_dir():
+        return {}
+    info = yaml.safe_load(path.joinpath("metadata.yaml").read_text())
+    info = info.get("rosbag2_bagfile_information") if isinstance(info, dict) else None
+    return info if isinstance(info, dict) else {}
+
+
+def _kind(path: Path, info: dict[str, Any]) -> str:
+    if not path.is_dir():
+        return _what(path)
+    store = info.get("storage_identifier", "sqlite3")
+    files = len(info.get("relative_file_paths", ())) or 1
+    return f"rosbag2 directory ({store} storage" + (f", {files} files)" if files > 1 else ")")
+
+
+def _custom(path: Path, info: dict[str, Any]) -> dict[str, dict[str, str]]:
+    """doorbench's metadata records kept in a rosbag2 ``custom_data``."""
+    custom = info.get("custom_data") or {}
+    out = {}
+    for key, value in custom.items():
+        if str(key).startswith(CUSTOM_PREFIX):
+            try:
+                record = json.loads(value)
+            except (TypeError, ValueError) as exc:
+                raise DoorbenchError(f"{path}: custom_data {key} is not JSON ({exc})") from exc
+            out[str(key).removeprefix(CUSTOM_PREFIX)] = {str(k): str(v) for k, v in record.items()}
+    return out
