@@ -9,7 +9,8 @@
 - ``bayer_rggb8``, ``bayer_bggr8``, ``bayer_gbrg8``, ``bayer_grbg8`` → BGR by OpenCV's
   demosaicing. OpenCV names a Bayer layout by the second row's second and third pixels, so
   ROS's ``bayer_rggb8`` is ``COLOR_BayerBG2BGR`` (as in cv_bridge), and so on;
-- ``yuv422`` (ROS: UYVY byte order) and ``yuv422_yuy2`` (YUYV) → BGR.
+- ``yuv422`` (ROS: UYVY byte order) and ``yuv422_yuy2`` (YUYV) → BGR, ITU-R BT.601 limited
+  range (studio swing, Y 16-235), as OpenCV converts and UVC cameras send.
 
 ``is_bigendian`` is honoured for 16-bit data and ``step`` (bytes per row, rows may be
 padded) for all. ``sensor_msgs/msg/CompressedImage``: anything ``cv2.imdecode`` reads (JPEG,

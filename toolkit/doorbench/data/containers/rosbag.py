@@ -13,17 +13,18 @@ or ``doorbench.dataset`` (JSON objects of strings) gives those metadata records.
 
 from __future__ import annotations
 
+import dataclasses
 import json
-import sqlite3
-from collections.abc import Collection, Iterator
+from collections.abc import Callable, Collection, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import apsw
+import yaml
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import ReaderError as Ros1Error
 from rosbags.rosbag2 import ReaderError as Ros2Error
-import yaml
 from rosbags.typesys.store import Typestore
 
 from doorbench.data import messages as m
@@ -33,7 +34,7 @@ from doorbench.data.streams import STREAMS
 from doorbench.errors import DoorbenchError
 
 # what rosbags' readers (and the storage under them) raise on a damaged bag
-BAG_ERRORS = (AnyReaderError, Ros1Error, Ros2Error, sqlite3.Error, OSError, ValueError, KeyError)
+BAG_ERRORS = (AnyReaderError, Ros1Error, Ros2Error, apsw.Error, OSError, ValueError, KeyError)
 CUSTOM_PREFIX = "doorbench."
 
 
@@ -67,28 +68,27 @@ class RosbagContainer:
                 images = {t for t, v in types.items() if v in STREAMS["image"].types}
                 counts = dict.fromkeys(types, 0)
                 times: dict[str, list[int]] = {t: [] for t in images}
-                last = None
-                try:
-                    for conn, log_time, _raw in reader.messages():
-                        counts[conn.topic] += 1
-                        last = log_time
-                        if conn.topic in images:
-                            times[conn.topic].append(log_time)
-                except BAG_ERRORS as exc:
-                    lost = {t: n - counts[t] for t, n in announced.items() if n > counts[t]}
+                failures: list[tuple[int | None, int | None, str]] = []
+                for conn, log_time, _raw in resilient(reader, [], None, None, failures.append):
+                    counts[conn.topic] += 1
+                    if conn.topic in images:
+                        times[conn.topic].append(log_time)
+                for last, resumed, why in failures:
+                    span = f"after log time {last / 1e9:.3f} s" if last is not None else "at start"
+                    until = f", read again from {resumed / 1e9:.3f} s" if resumed else ""
                     damage.lost.append(
                         LostBlock(
-                            0,
-                            f"rosbags stopped reading ({type(exc).__name__}: {exc})",
-                            last,
-                            None,
-                            lost,
-                            place=f"after log time {last / 1e9:.3f} s" if last else "at start",
+                            0, f"rosbags stopped reading ({why}){until}", last, resumed, place=span
                         )
                     )
-                    damage.lost_messages.update(lost)
+                lost = {t: n - counts[t] for t, n in announced.items() if n > counts[t]}
+                damage.lost_messages.update(lost)
+                if len(failures) == 1:  # the one stop lost all of it
+                    damage.lost[0] = dataclasses.replace(damage.lost[0], counts=lost)
         except BAG_ERRORS as exc:
-            raise DoorbenchError(f"{path}: cannot read the {_what(path)} ({exc})") from exc
+            raise DoorbenchError(
+                f"{path}: cannot read the {_what(path)} ({exc}){_repair(path, exc)}"
+            ) from exc
         for t in times.values():
             t.sort()
         return cls(path, kind, damage, types, counts, times, custom, _ros1=ros1)
@@ -115,11 +115,8 @@ class RosbagContainer:
             conns = [c for c in reader.connections if c.topic in topics]
             if not conns:
                 return
-            try:
-                for conn, log_time, raw in reader.messages(conns, start=start, stop=stop):
-                    yield conn.topic, log_time, raw
-            except BAG_ERRORS:
-                return  # counted as lost when the bag was opened
+            for conn, log_time, raw in resilient(reader, conns, start, stop, lambda _f: None):
+                yield conn.topic, log_time, raw  # what cannot be read was counted at open
 
     def decode(self, topic: str, payload: Any) -> Any:
         if self._store is None:
@@ -132,6 +129,74 @@ class RosbagContainer:
 
     def runs(self, image_topic: str, wanted: set[int], margin_ns: int) -> list[tuple[Any, int]]:
         return time_runs(self.times.get(image_topic, []), wanted, margin_ns)
+
+
+def resilient(
+    reader: AnyReader,
+    conns: list[Any],
+    start: int | None,
+    stop: int | None,
+    failed: Callable[[tuple[int | None, int | None, str]], None],
+) -> Iterator[tuple[Any, int, bytes]]:
+    """rosbags' messages, read on past damage: where the reader raises, the earliest later
+    start time from which it reads again is found by bisection (to 1 µs) and reading goes
+    on from there; ``failed((last good time, resumed at or None, why))`` for each stop."""
+    last: int | None = None
+    begin = start
+    while True:
+        try:
+            for item in reader.messages(conns, start=begin, stop=stop):
+                last = item[1]
+                yield item
+            return
+        except BAG_ERRORS as exc:
+            why = f"{type(exc).__name__}: {exc}"
+            after = (last if last is not None else (begin or reader.start_time)) + 1
+            resumed = _first_readable(reader, conns, after, stop or reader.end_time)
+            failed((last, resumed, why))
+            if resumed is None:
+                return
+            begin = resumed
+
+
+def _readable(reader: AnyReader, conns: list[Any], start: int, stop: int) -> bool:
+    try:
+        next(iter(reader.messages(conns, start=start, stop=stop)), None)
+    except BAG_ERRORS:
+        return False
+    return True
+
+
+def _first_readable(reader: AnyReader, conns: list[Any], lo: int, stop: int) -> int | None:
+    """Earliest start in [lo, stop) from which reading does not fail at once (None: none)."""
+    step = 1_000
+    bad, good = lo - 1, None
+    while lo + step < stop:  # widen until a start reads
+        if _readable(reader, conns, lo + step, stop):
+            good = lo + step
+            break
+        bad, step = lo + step, step * 2
+    if good is None:
+        return None
+    while good - bad > 1_000:  # narrow to the earliest such start
+        mid = (bad + good) // 2
+        bad, good = (bad, mid) if _readable(reader, conns, mid, stop) else (mid, good)
+    return good
+
+
+def _repair(path: Path, exc: BaseException) -> str:
+    text = str(exc)
+    if path.suffix == ".bag" and "index" in text.lower():
+        return (
+            "; its index (at the end of the file) is damaged or missing, as when a recording "
+            "is cut short: `rosbag reindex` (ROS 1) rebuilds it"
+        )
+    if "malformed" in text or "not a database" in text:
+        return (
+            "; rosbags cannot open this sqlite3 file: `sqlite3 FILE.db3 .recover | sqlite3 "
+            "fixed.db3` may save what is left"
+        )
+    return ""
 
 
 def _what(path: Path) -> str:
