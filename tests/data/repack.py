@@ -43,12 +43,12 @@ def _messages(src: Path, start: int | None = None, stop: int | None = None) -> l
 def to_rosbag2(
     src: Path, out: Path, storage: str = "mcap", start: int | None = None, stop: int | None = None
 ) -> Path:
-    """A rosbag2 directory with every topic of ``src``; doorbench's camera and dataset
-    records go in ``custom_data``."""
+    """A rosbag2 directory with every topic of ``src``; doorbench's camera record goes in
+    ``custom_data`` (not the dataset description: rosbags' YAML writer folds long strings
+    with escapes in a way PyYAML reads back differently)."""
     box = McapContainer.open(src)
     writer = Writer2(out, version=9, storage_plugin=STORAGE[storage])
-    for name, record in box.metadata.items():
-        writer.set_custom_data(f"doorbench.{name}", json.dumps(record))
+    writer.set_custom_data("doorbench.camera", json.dumps(box.metadata["camera"]))
     writer.open()
     conns = {
         topic: writer.add_connection(topic, typename, typestore=m.typestore())

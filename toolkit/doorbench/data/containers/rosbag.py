@@ -75,11 +75,8 @@ class RosbagContainer:
                         times[conn.topic].append(log_time)
                 for last, resumed, why in failures:
                     span = f"after log time {last / 1e9:.3f} s" if last is not None else "at start"
-                    until = f", read again from {resumed / 1e9:.3f} s" if resumed else ""
                     damage.lost.append(
-                        LostBlock(
-                            0, f"rosbags stopped reading ({why}){until}", last, resumed, place=span
-                        )
+                        LostBlock(0, f"rosbags stopped reading ({why})", last, resumed, place=span)
                     )
                 lost = {t: n - counts[t] for t, n in announced.items() if n > counts[t]}
                 damage.lost_messages.update(lost)
