@@ -13,6 +13,7 @@ from repack import to_folder, to_rosbag1, to_rosbag2, to_split_rosbag2, to_video
 
 from doorbench import config
 from doorbench.camera import OmniCamera
+from doorbench.data.inspect import format_inspection, inspect
 from doorbench.data.reader import open_recording
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import run_dataset
@@ -169,3 +170,9 @@ def test_folder_stamps_from_csv_or_rate(containers: dict, tmp_path: Path) -> Non
     (plain / "stamps.csv").write_text("file,stamp_ns\nframe1.jpg,30\n")
     with pytest.raises(DoorbenchError, match="2 images have no stamp"):
         open_recording(plain)
+
+
+def test_inspect_names_the_container(containers: dict) -> None:
+    for kind, (path, labels) in containers.items():
+        text = format_inspection(inspect(open_recording(path, labels=labels), decode=False))
+        assert f"container: {kind}" in text

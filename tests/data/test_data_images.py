@@ -14,7 +14,9 @@ from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
 from doorbench.data.images import image_pixels
 from doorbench.data.reader import open_recording
+from doorbench.data.topics import Topics
 from doorbench.data.writer import RecordingWriter
+from doorbench.errors import DoorbenchError
 
 H, W = 6, 8
 
@@ -147,8 +149,11 @@ def test_empty_and_bad_image_messages_are_skipped_named_frames(tmp_path: Path) -
     assert "jpeg image does not decode" in two.reason
 
 
-def test_raw_image_topic_reads_like_compressed(tmp_path: Path) -> None:
-    """A recording whose only image topic is sensor_msgs/Image (another name) is read."""
+def test_raw_image_topic_reads_like_compressed(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A recording whose only image topic is sensor_msgs/Image (another name) is read, with a
+    one-line note saying which topic."""
     path = tmp_path / "raw.mcap"
     frames = [make_frame(i) for i in range(3)]
     with RecordingWriter(path, OmniCamera.fitted(64), {}) as w:
@@ -157,7 +162,23 @@ def test_raw_image_topic_reads_like_compressed(tmp_path: Path) -> None:
             msg = m.image_msg(f.stamp_ns, img.reshape(-1), "bgr8", img.shape[1], img.shape[0],
                               img.shape[1] * 3)  # fmt: skip
             w.write_message("/camera/image_raw", "sensor_msgs/msg/Image", f.stamp_ns, msg)
+            w.write("odom", f.stamp_ns, f.odom)
     rec = open_recording(path)
+    assert "reading images from /camera/image_raw (the only image topic)" in caplog.text
     assert rec.topics.image == "/camera/image_raw"
     got = list(rec.frames())
     assert all(np.array_equal(a.image, b.image) for a, b in zip(got, frames, strict=True))
+
+
+def test_several_image_topics_and_none_chosen_is_an_error_listing_them(tmp_path: Path) -> None:
+    path = tmp_path / "two.mcap"
+    f = make_frame(0)
+    with RecordingWriter(path, OmniCamera.fitted(64), {}) as w:
+        for topic in ("/left/image/compressed", "/right/image/compressed"):
+            msg = m.compressed_image_msg(f.stamp_ns, w.encode_image(f.image), "jpeg")
+            w.write_message(topic, "sensor_msgs/msg/CompressedImage", f.stamp_ns, msg)
+    with pytest.raises(DoorbenchError, match="several image topics: /left/image/compressed, "
+                       "/right/image/compressed. Choose one with --image-topic"):  # fmt: skip
+        open_recording(path)
+    chosen = open_recording(path, topics=Topics(image="/right/image/compressed"))
+    assert len(list(chosen.frames())) == 1

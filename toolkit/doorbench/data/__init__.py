@@ -1,5 +1,6 @@
-"""MCAP in and out: topics and message definitions, the writer, the damage-surviving streaming
-reader, and external JSON Lines labels."""
+"""Recordings in and out: the table of sensor streams, message definitions, containers (MCAP,
+rosbag2, ROS 1, image folders, video), the writer, the streaming frame reader, and external
+JSON Lines labels."""
 
 from doorbench.data.reader import Recording, open_recording
 from doorbench.data.topics import Topics
