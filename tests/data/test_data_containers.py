@@ -115,6 +115,30 @@ def test_corrupt_ros1_chunk_keeps_the_rest_and_counts_the_loss(
     assert any("rosbags stopped reading" in line for line in rec.damage.lines())
 
 
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_split_bag_with_a_damaged_file_keeps_the_other(
+    original: Path, tmp_path: Path, storage: str
+) -> None:
+    """The second storage file cut to a third: the first file's messages are all read, the
+    second file's are counted lost per topic (from metadata.yaml); without metadata.yaml (a
+    recorder killed) the files are still read one by one."""
+    bag = to_split_rosbag2(original, tmp_path / "split", storage)
+    whole = open_recording(bag)
+    first, second = sorted(p for p in bag.iterdir() if p.suffix != ".yaml")
+    second.write_bytes(second.read_bytes()[: second.stat().st_size // 3])
+    rec = open_recording(bag)
+    assert rec.kind == f"rosbag2 directory ({storage} storage, 2 files, 1 readable)"
+    kept, lost = rec.topic_counts(), rec.damage.lost_messages
+    assert all(kept[t] + lost.get(t, 0) == n for t, n in whole.topic_counts().items())
+    assert 0 < kept[IMAGES] < len(whole) and len(list(rec.frames())) == kept[IMAGES]
+    assert f"storage file {second.name}" in rec.damage.lines()[0]
+    (bag / "metadata.yaml").unlink()
+    bare = open_recording(bag)
+    assert bare.kind.startswith("rosbag2 directory without metadata.yaml")
+    assert len(list(bare.frames())) == kept[IMAGES]
+    assert any("ros2 bag reindex" in line for line in bare.damage.lines())
+
+
 def test_truncated_ros1_bag_and_damaged_sqlite_say_what_to_do(
     containers: dict, tmp_path: Path
 ) -> None:

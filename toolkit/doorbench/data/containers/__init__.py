@@ -40,12 +40,8 @@ def open_container(path: Path, verify: bool = True, rate_hz: float | None = None
             return RosbagContainer.open(path)
         if image_files(path):
             return FolderContainer.open(path, rate_hz)
-        storage = sorted(p.name for p in path.iterdir() if p.suffix in (".db3", ".mcap"))
-        if storage:
-            raise DoorbenchError(
-                f"{path}: a rosbag2 directory without metadata.yaml ({', '.join(storage[:3])}); "
-                "recreate it with `ros2 bag reindex` or open one .mcap file directly"
-            )
+        if any(p.suffix in (".db3", ".mcap") for p in path.iterdir()):
+            return RosbagContainer.open(path)  # a rosbag2 directory without metadata.yaml
         raise DoorbenchError(f"{path}: this folder holds no recording; doorbench reads {ACCEPTED}")
     try:
         with path.open("rb") as f:

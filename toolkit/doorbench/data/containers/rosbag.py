@@ -47,6 +47,7 @@ class RosbagContainer:
     counts: dict[str, int]
     times: dict[str, list[int]]  # log times of each image topic's messages
     custom: dict[str, dict[str, str]] = field(default_factory=dict)
+    sources: list[Path] = field(default_factory=list)  # what rosbags opens: the bag, or its files
     _store: Typestore | None = field(default=None, repr=False, compare=False)
     _ros1: bool = False
 
@@ -55,40 +56,77 @@ class RosbagContainer:
 
     @classmethod
     def open(cls, path: Path) -> RosbagContainer:
-        ros1 = path.suffix == ".bag"
-        damage = Damage(path=str(path))
+        """``path``: a ROS 1 bag, a rosbag2 directory, or a rosbag2 storage file. A rosbag2
+        directory whose bag rosbags cannot open whole (a storage file damaged or missing, or
+        no metadata.yaml, as when ``ros2 bag record`` was killed) is read file by file:
+        each storage file that opens is kept, each that does not is reported lost."""
+        info = _info(path)
         try:
-            with AnyReader([path], default_typestore=m.typestore()) as reader:
-                types = {c.topic: c.msgtype for c in reader.connections}
-                announced: dict[str, int] = {}
+            return cls._open([path], path, info, Damage(path=str(path)))
+        except BAG_ERRORS as exc:
+            files = _storage_files(path, info)
+            if len(files) < 1 or (files == [path]):
+                raise DoorbenchError(
+                    f"{path}: cannot read the {_what(path)} ({exc}){_repair(path, exc)}"
+                ) from exc
+        damage = Damage(path=str(path))
+        if not info:
+            damage.notes.append(
+                f"{path}: no metadata.yaml (the recorder never finished?): its storage files "
+                "were read one by one; `ros2 bag reindex` rebuilds the metadata"
+            )
+        readable = []
+        for file in files:
+            try:
+                with AnyReader([file], default_typestore=m.typestore()):
+                    readable.append(file)
+            except BAG_ERRORS as exc:
+                damage.lost.append(
+                    LostBlock(
+                        0, f"rosbags cannot read it ({exc})", place=f"storage file {file.name}"
+                    )
+                )
+        if not readable:
+            raise DoorbenchError(
+                f"{path}: no storage file of this rosbag2 directory can be read "
+                f"({'; '.join(b.reason for b in damage.lost)})"
+            )
+        return cls._open(readable, path, info, damage)
+
+    @classmethod
+    def _open(
+        cls, sources: list[Path], path: Path, info: dict[str, Any], damage: Damage
+    ) -> RosbagContainer:
+        ros1 = path.suffix == ".bag"
+        with AnyReader(sources, default_typestore=m.typestore()) as reader:
+            types = {c.topic: c.msgtype for c in reader.connections}
+            announced = _announced(info) if len(sources) > 1 or sources != [path] else {}
+            if not announced:
                 for c in reader.connections:
                     announced[c.topic] = announced.get(c.topic, 0) + c.msgcount
-                info = _info(path)
-                kind, custom = _kind(path, info), _custom(path, info)
-                images = {t for t, v in types.items() if v in STREAMS["image"].types}
-                counts = dict.fromkeys(types, 0)
-                times: dict[str, list[int]] = {t: [] for t in images}
-                failures: list[tuple[int | None, int | None, str]] = []
-                for conn, log_time, _raw in resilient(reader, [], None, None, failures.append):
-                    counts[conn.topic] += 1
-                    if conn.topic in images:
-                        times[conn.topic].append(log_time)
-                for last, resumed, why in failures:
-                    span = f"after log time {last / 1e9:.3f} s" if last is not None else "at start"
-                    damage.lost.append(
-                        LostBlock(0, f"rosbags stopped reading ({why})", last, resumed, place=span)
-                    )
-                lost = {t: n - counts[t] for t, n in announced.items() if n > counts[t]}
-                damage.lost_messages.update(lost)
-                if len(failures) == 1:  # the one stop lost all of it
-                    damage.lost[0] = dataclasses.replace(damage.lost[0], counts=lost)
-        except BAG_ERRORS as exc:
-            raise DoorbenchError(
-                f"{path}: cannot read the {_what(path)} ({exc}){_repair(path, exc)}"
-            ) from exc
+            images = {t for t, v in types.items() if v in STREAMS["image"].types}
+            counts = dict.fromkeys(types, 0)
+            times: dict[str, list[int]] = {t: [] for t in images}
+            failures: list[tuple[int | None, int | None, str]] = []
+            for conn, log_time, _raw in resilient(reader, [], None, None, failures.append):
+                counts[conn.topic] += 1
+                if conn.topic in images:
+                    times[conn.topic].append(log_time)
+        for last, resumed, why in failures:
+            span = f"after log time {last / 1e9:.3f} s" if last is not None else "at start"
+            damage.lost.append(
+                LostBlock(0, f"rosbags stopped reading ({why})", last, resumed, place=span)
+            )
+        lost = {t: n - counts.get(t, 0) for t, n in announced.items() if n > counts.get(t, 0)}
+        damage.lost_messages.update(lost)
+        if len(damage.lost) == 1:  # the one piece lost all of it
+            damage.lost[0] = dataclasses.replace(damage.lost[0], counts=lost)
         for t in times.values():
             t.sort()
-        return cls(path, kind, damage, types, counts, times, custom, _ros1=ros1)
+        kind = _kind(path, info, None if sources == [path] else len(sources))
+        return cls(
+            path, kind, damage, types, counts, times, _custom(path, info), sources, _ros1=ros1
+        )
 
     @property
     def metadata(self) -> dict[str, dict[str, str]]:
@@ -107,7 +145,7 @@ class RosbagContainer:
         self, topics: Collection[str], window: Any = None, on_lost: Lost | None = None
     ) -> Iterator[tuple[str, int, Any]]:
         start, stop = window if window is not None else (None, None)
-        with AnyReader([self.path], default_typestore=m.typestore()) as reader:
+        with AnyReader(self.sources, default_typestore=m.typestore()) as reader:
             self._store = reader.typestore
             conns = [c for c in reader.connections if c.topic in topics]
             if not conns:
@@ -117,7 +155,7 @@ class RosbagContainer:
 
     def decode(self, topic: str, payload: Any) -> Any:
         if self._store is None:
-            with AnyReader([self.path], default_typestore=m.typestore()) as reader:
+            with AnyReader(self.sources, default_typestore=m.typestore()) as reader:
                 self._store = reader.typestore
         typename = self.types[topic]
         if self._ros1:
@@ -204,19 +242,45 @@ def _what(path: Path) -> str:
 
 def _info(path: Path) -> dict[str, Any]:
     """The ``rosbag2_bagfile_information`` of a rosbag2 directory's metadata.yaml."""
-    if not path.is_dir():
+    if not (path / "metadata.yaml").is_file():
         return {}
     info = yaml.safe_load(path.joinpath("metadata.yaml").read_text())
     info = info.get("rosbag2_bagfile_information") if isinstance(info, dict) else None
     return info if isinstance(info, dict) else {}
 
 
-def _kind(path: Path, info: dict[str, Any]) -> str:
+def _storage_files(path: Path, info: dict[str, Any]) -> list[Path]:
+    """The storage files of a rosbag2 directory: those metadata.yaml lists that exist, or,
+    without metadata.yaml, every .db3 and .mcap file in name order."""
+    if not path.is_dir():
+        return [path]
+    listed = [path / str(f) for f in info.get("relative_file_paths", ())]
+    if listed:
+        return [f for f in listed if f.exists()]
+    return sorted(p for p in path.iterdir() if p.suffix in (".db3", ".mcap"))
+
+
+def _announced(info: dict[str, Any]) -> dict[str, int]:
+    """Messages per topic that a rosbag2 metadata.yaml says the bag holds."""
+    out: dict[str, int] = {}
+    for entry in info.get("topics_with_message_count", ()) or ():
+        name = entry.get("topic_metadata", {}).get("name")
+        if name:
+            out[name] = out.get(name, 0) + int(entry.get("message_count", 0))
+    return out
+
+
+def _kind(path: Path, info: dict[str, Any], sources: int | None) -> str:
+    """What the container is; ``sources``: storage files read one by one (None: the bag
+    was read whole)."""
     if not path.is_dir():
         return _what(path)
+    if not info:
+        return f"rosbag2 directory without metadata.yaml ({sources} storage files read)"
     store = info.get("storage_identifier", "sqlite3")
     files = len(info.get("relative_file_paths", ())) or 1
-    return f"rosbag2 directory ({store} storage" + (f", {files} files)" if files > 1 else ")")
+    read = "" if sources is None else f", {sources} readable"
+    return f"rosbag2 directory ({store} storage" + (f", {files} files{read})" if files > 1 else ")")
 
 
 def _custom(path: Path, info: dict[str, Any]) -> dict[str, dict[str, str]]:
