@@ -31,11 +31,15 @@ class McapContainer:
 
     path: Path
     layout: Layout
-    kind: str = "MCAP file"
+    kind: str = field(init=False)
     _order: list[Block] = field(default_factory=list, repr=False)
+    _types: dict[str, str] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self._order = sorted(self.layout.blocks, key=lambda b: (b.start_ns, b.offset))
+        chunks = sum(b.compression is not None for b in self.layout.blocks)
+        self.kind = f"MCAP file ({chunks} chunks)"
+        self._types = self.topic_types()
 
     @classmethod
     def open(cls, path: Path, verify: bool = True) -> McapContainer:
@@ -81,7 +85,7 @@ class McapContainer:
         return sum(b.counts.get(c, 0) for b in self.layout.blocks for c in images)
 
     def decode(self, topic: str, payload: Any) -> Any:
-        return m.deserialize(payload, self.topic_types()[topic])
+        return m.deserialize(payload, self._types[topic])
 
     def read(
         self, topics: Collection[str], window: Any = None, on_lost: Lost | None = None
