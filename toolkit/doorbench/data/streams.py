@@ -18,7 +18,7 @@ and tracker read, and a mapping for what a user adds, so neither needs the other
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, Literal
 
 from doorbench.data import messages as m
@@ -103,7 +103,7 @@ CORE_STREAMS = (
 )
 
 STREAMS: dict[str, Stream] = {s.name: s for s in CORE_STREAMS}
-FRAME_FIELDS = ("image", "labels", "odom", "scan", "ground_truth")  # typed fields of Frame
+FRAME_FIELDS = tuple(f.name for f in fields(Frame) if f.name in STREAMS)  # Frame's typed ones
 
 
 def register_stream(stream: Stream) -> Stream:

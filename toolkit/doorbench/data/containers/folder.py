@@ -16,8 +16,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from doorbench.data import messages as m
 from doorbench.data.containers.base import Lost, time_runs
 from doorbench.data.damage import Damage
@@ -129,9 +127,8 @@ class FolderContainer:
 
     def decode(self, topic: str, payload: Any) -> Any:
         stamp, file = payload
-        data = np.frombuffer(Path(file).read_bytes(), dtype=np.uint8)
         fmt = Path(file).suffix.lower().lstrip(".").replace("jpg", "jpeg")
-        return m.compressed_image_msg(stamp, data.tobytes(), fmt)
+        return m.compressed_image_msg(stamp, Path(file).read_bytes(), fmt)
 
     def runs(self, image_topic: str, wanted: set[int], margin_ns: int) -> list[tuple[Any, int]]:
         return time_runs([s for s, _ in self.files], wanted, margin_ns)

@@ -38,9 +38,9 @@ def _capture(path: Path) -> cv2.VideoCapture:
 class VideoContainer:
     path: Path
     stamps: list[int]
-    kind: str = "video file"
+    announced: int = 0  # frames the header announces
+    kind: str = field(init=False)
     damage: Damage = field(init=False)
-    announced: int = 0
 
     def __post_init__(self) -> None:
         self.damage = Damage(path=str(self.path))
