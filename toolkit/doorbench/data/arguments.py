@@ -1,26 +1,32 @@
 """The command-line options of every command that reads a recording (labels, topics, pairing,
-camera and rig files), one group so that ``inspect``, ``eval``, ``detect``, ``bayes``,
-``tune`` and ``bench`` spell them the same way and each option does something: they all end
-in one :class:`~doorbench.data.spec.RecordingSpec`."""
+frame rate, camera and rig files), one group so that ``inspect``, ``eval``, ``detect``,
+``bayes``, ``tune`` and ``bench`` spell them the same way and each option does something:
+they all end in one :class:`~doorbench.data.spec.RecordingSpec`."""
 
 from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import fields
 from pathlib import Path
 
 from doorbench.camera import Camera, Rig
 from doorbench.camera.files import assumed_warning, load_camera, load_rig
 from doorbench.data.reader import Recording
 from doorbench.data.spec import RecordingSpec
-from doorbench.data.topics import DEFAULT_TOPICS, Topics
+from doorbench.data.streams import STREAMS
+from doorbench.data.topics import CORE_NAMES, DEFAULT_TOPICS, Topics
 
 
 def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = True) -> None:
     """The recording (positional unless ``positional`` is False) and how to read it."""
     if positional:
-        parser.add_argument("recording", type=Path, metavar="REC", help="the recording")
+        parser.add_argument(
+            "recording",
+            type=Path,
+            metavar="REC",
+            help="the recording: an MCAP file, a rosbag2 directory, a ROS 1 .bag, a folder of "
+            "images or a video file",
+        )
     parser.add_argument(
         "--labels", type=Path, metavar="LABELS.jsonl", help="external labels (override in-file)"
     )
@@ -39,22 +45,35 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
         help="how late a message may be logged after its header stamp (default 1 s)",
     )
     parser.add_argument(
+        "--rate",
+        type=float,
+        metavar="HZ",
+        help="frame rate of a folder of images or a video: frame i at i/HZ s (default: the "
+        "file names' nanosecond stamps or stamps.csv; the video's own frame times)",
+    )
+    parser.add_argument(
         "--strict", action="store_true", help="exit with status 1 when the recording is "
         "damaged or frames were skipped (for CI); the results are written all the same"
     )  # fmt: skip
     add_camera_arguments(parser)
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
-    for f in fields(Topics):
+    for name in STREAMS:
         group.add_argument(
-            f"--{f.name.replace('_', '-')}-topic",
-            dest=f"topic_{f.name}",
-            default=getattr(DEFAULT_TOPICS, f.name),
+            f"--{name.replace('_', '-')}-topic",
+            dest=f"topic_{name}",
+            default=DEFAULT_TOPICS.of(name),
             metavar="TOPIC",
         )
 
 
 def topics_from_args(args: argparse.Namespace) -> Topics:
-    return Topics(**{f.name: getattr(args, f"topic_{f.name}") for f in fields(Topics)})
+    core = {name: getattr(args, f"topic_{name}") for name in CORE_NAMES}
+    extra = tuple(
+        (name, getattr(args, f"topic_{name}"))
+        for name in STREAMS
+        if name not in CORE_NAMES and hasattr(args, f"topic_{name}")
+    )
+    return Topics(**core, extra=extra)
 
 
 def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
@@ -96,6 +115,7 @@ def spec_from_args(args: argparse.Namespace) -> RecordingSpec:
         tolerance_s=args.tolerance,
         max_delay_s=args.max_delay,
         rig=rig,
+        rate_hz=args.rate,
     )
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from doorbench.data import messages as m
-from doorbench.data.mcapscan import scan
+from doorbench.data.containers import open_container
 from doorbench.data.reader import Recording
 from doorbench.data.topics import DEFAULT_TOPICS, Topics
 from doorbench.errors import DoorbenchError
@@ -35,7 +35,7 @@ def read_detections(path: Path, topics: Topics = DEFAULT_TOPICS) -> tuple[str, D
         raise DoorbenchError(f"{path}: no such detections file")
     if path.suffix in (".jsonl", ".json"):
         return _read_jsonl(path)
-    recording = Recording(path=path, layout=scan(path), topics=topics)
+    recording = Recording(path=path, container=open_container(path), topics=topics)
     if not recording.has_topic(topics.detections):
         raise DoorbenchError(
             f"{path}: no {topics.detections} topic of doorbench_msgs/msg/DoorDetections "

@@ -23,6 +23,7 @@ class RecordingSpec:
     tolerance_s: float = 0.05  # how far a side message (odometry, scan, pose) may be
     max_delay_s: float = 1.0  # how late a message may be logged after its header stamp
     rig: Rig | None = None  # rig values over the camera's (--rig FILE)
+    rate_hz: float | None = None  # frame rate of a folder of images or a video (stamps i / rate)
 
     def open(self, verify: bool = True) -> Recording:
         return open_recording(
@@ -34,6 +35,7 @@ class RecordingSpec:
             max_delay_s=self.max_delay_s,
             verify=verify,
             rig=self.rig,
+            rate_hz=self.rate_hz,
         )
 
     def with_path(self, path: Path, labels: Path | None = None) -> RecordingSpec:
