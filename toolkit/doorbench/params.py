@@ -3,16 +3,23 @@
 Every stage has one frozen dataclass whose defaults are the paper's values, each with a
 comment naming the section. :func:`from_mapping` builds (nested) dataclasses from plain
 mappings with a message naming the offending key; :func:`to_mapping` is its inverse.
+
+What a value may be is declared beside it, once, by its type: a field typed with one of the
+range aliases below (``canny_sigma: Positive = 1.85``) or ``Annotated[float, Range(...)]``
+is checked by :func:`from_mapping`, and every float must be finite, so ``canny_sigma: -1.85``
+or ``split_tolerance: .nan`` is refused with the dotted key and the allowed range.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import types
 import typing
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Annotated, Any, TypeVar
 
 import yaml
 
@@ -21,8 +28,48 @@ from doorbench.errors import DoorbenchError
 T = TypeVar("T")
 
 
+@dataclass(frozen=True)
+class Range:
+    """Closed (or, with ``*_open``, open) bounds of a number; ``None``: unbounded."""
+
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+
+    def contains(self, value: float) -> bool:
+        lo_ok = self.lo is None or (value > self.lo if self.lo_open else value >= self.lo)
+        hi_ok = self.hi is None or (value < self.hi if self.hi_open else value <= self.hi)
+        return lo_ok and hi_ok
+
+    def __str__(self) -> str:
+        lo = "(-inf" if self.lo is None else f"{'(' if self.lo_open else '['}{self.lo:g}"
+        hi = "inf)" if self.hi is None else f"{self.hi:g}{')' if self.hi_open else ']'}"
+        return f"{lo}, {hi}"
+
+
+# The ranges parameter fields are declared with (one mechanism for every parameter class).
+Positive = Annotated[float, Range(0.0, None, lo_open=True)]
+NonNegative = Annotated[float, Range(0.0, None)]
+Fraction = Annotated[float, Range(0.0, 1.0)]  # shares, probabilities, fractions of a radius
+OpenFraction = Annotated[float, Range(0.0, 1.0, lo_open=True, hi_open=True)]
+Degrees90 = Annotated[float, Range(0.0, 90.0)]  # an angle between a line and an axis
+ElevationDeg = Annotated[float, Range(-90.0, 90.0)]
+Margin = Annotated[float, Range(0.0, 0.5, hi_open=True)]  # a share cut off at each side
+LogBase = Annotated[float, Range(1.0, None, lo_open=True)]
+PositiveInt = Annotated[int, Range(1, None)]
+NonNegativeInt = Annotated[int, Range(0, None)]
+
+
 def _coerce(tp: Any, value: Any, key: str) -> Any:
     origin = typing.get_origin(tp)
+    if origin is Annotated:
+        base, *extras = typing.get_args(tp)
+        out = _coerce(base, value, key)
+        for bound in (e for e in extras if isinstance(e, Range)):
+            if not bound.contains(out):
+                raise DoorbenchError(f"parameter {key}: {value!r} is outside {bound}")
+        return out
     if dataclasses.is_dataclass(tp) and isinstance(tp, type):
         if not isinstance(value, Mapping):
             raise DoorbenchError(f"parameter {key}: expected a mapping, got {value!r}")
@@ -66,6 +113,8 @@ def _coerce(tp: Any, value: Any, key: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise DoorbenchError(f"parameter {key}: expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise DoorbenchError(f"parameter {key}: expected a finite number, got {value!r}")
         return float(value)
     if tp is str:
         if not isinstance(value, str):
@@ -76,7 +125,7 @@ def _coerce(tp: Any, value: Any, key: str) -> Any:
 
 def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
     """Build dataclass ``cls`` from ``data``; unknown keys and bad values name the key."""
-    hints = typing.get_type_hints(cls)
+    hints = typing.get_type_hints(cls, include_extras=True)
     names = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     unknown = sorted(set(data) - names)
     if unknown:

@@ -14,6 +14,16 @@ from typing import Literal
 
 import yaml
 
+from doorbench.params import (
+    Degrees90,
+    Fraction,
+    LogBase,
+    NonNegative,
+    OpenFraction,
+    Positive,
+    PositiveInt,
+)
+
 
 def _check_probability(name: str, value: float) -> None:
     if not 0.0 <= value <= 1.0:
@@ -37,19 +47,19 @@ class Tables:
     give only the values it changes.
     """
 
-    width_mean_mm: float = _PAPER["width_mean_mm"]  # Table 2 (DW)
-    width_sd_mm: float = _PAPER["width_sd_mm"]  # Table 2
-    width_divisor: float = _PAPER["width_divisor"]  # Table 2: the Gaussian's peak is 1/divisor
-    frames_2: float = _PAPER["frames_2"]  # Table 3 (DF)
-    frames_1: float = _PAPER["frames_1"]
-    frames_0: float = _PAPER["frames_0"]
-    depth_minus: float = _PAPER["depth_minus"]  # Table 4 (D; its title is printed as Table 5's)
-    depth_zero: float = _PAPER["depth_zero"]
-    depth_plus: float = _PAPER["depth_plus"]
-    knob_exist: float = _PAPER["knob_exist"]  # Table 5 (DK; printed as "difference of depth")
-    knob_not_exist: float = _PAPER["knob_not_exist"]
-    oc_change: float = _PAPER["oc_change"]  # Table 6 (OC)
-    oc_no_change: float = _PAPER["oc_no_change"]
+    width_mean_mm: Positive = _PAPER["width_mean_mm"]  # Table 2 (DW)
+    width_sd_mm: Positive = _PAPER["width_sd_mm"]  # Table 2
+    width_divisor: Positive = _PAPER["width_divisor"]  # Table 2: the Gaussian's peak is 1/divisor
+    frames_2: Fraction = _PAPER["frames_2"]  # Table 3 (DF)
+    frames_1: Fraction = _PAPER["frames_1"]
+    frames_0: Fraction = _PAPER["frames_0"]
+    depth_minus: Fraction = _PAPER["depth_minus"]  # Table 4 (D; its title is printed as Table 5's)
+    depth_zero: Fraction = _PAPER["depth_zero"]
+    depth_plus: Fraction = _PAPER["depth_plus"]
+    knob_exist: Fraction = _PAPER["knob_exist"]  # Table 5 (DK; printed as "difference of depth")
+    knob_not_exist: Fraction = _PAPER["knob_not_exist"]
+    oc_change: Fraction = _PAPER["oc_change"]  # Table 6 (OC)
+    oc_no_change: Fraction = _PAPER["oc_no_change"]
 
     def __post_init__(self) -> None:
         if self.width_sd_mm <= 0:
@@ -81,37 +91,40 @@ class BayesParams:
     # features; the paper's last line of eq. 1 writes p(X|DW) five times). "mean": the
     # alternative reading, an average of the five p(X | f) (linear opinion pool).
     combination: Literal["product", "mean"] = "product"
-    door_prior: float = 0.5  # not in the paper: eq. (1)'s product is exact for a uniform prior
-    entropy_base: float = 2.0  # eq. (2) gives no base; 2 puts H in [0, 1] bits
-    entropy_threshold: float = 0.5  # §3 "if the entropy is small": no value given; bits
+    # not in the paper: eq. (1)'s product is exact for a uniform prior
+    door_prior: OpenFraction = 0.5
+    entropy_base: LogBase = 2.0  # eq. (2) gives no base; 2 puts H in [0, 1] bits
+    entropy_threshold: NonNegative = 0.5  # §3 "if the entropy is small": no value given; bits
     # --- features (§2) -----------------------------------------------------------------
-    frame_width_m: float = 0.05  # §2 "the doorframe is less than about 50mm"
-    frame_width_margin_m: float = 0.04  # "about": with the detector a 50 mm case measures 45-90
-    depth_tolerance_m: float = 0.03  # D: |depth| within this is "0"; not in the paper
-    oc_depth_change_m: float = 0.15  # OC "abruptly changed"; not in the paper (an opened
+    frame_width_m: Positive = 0.05  # §2 "the doorframe is less than about 50mm"
+    # "about": with the detector a 50 mm case measures 45-90
+    frame_width_margin_m: NonNegative = 0.04
+    depth_tolerance_m: NonNegative = 0.03  # D: |depth| within this is "0"; not in the paper
+    oc_depth_change_m: NonNegative = 0.15  # OC "abruptly changed"; not in the paper (an opened
     # narrow leaf swung into the doorway still hides most of the room: 0.18 m measured)
-    knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
-    knob_diameter_m: float = 0.06  # expected knob/rosette size; not in the paper
-    knob_min_z: float = 7.0  # knob response over the region's MAD; set on the simulator
-    knob_min_contrast: float = 15.0  # grey levels (scale-normalised); set on the simulator
-    knob_vote_fraction: float = 0.3  # DK "exist" if a knob is seen in this share of views
+    # handle height; not in the paper (~1 m)
+    knob_height_m: tuple[NonNegative, NonNegative] = (0.9, 1.1)
+    knob_diameter_m: Positive = 0.06  # expected knob/rosette size; not in the paper
+    knob_min_z: NonNegative = 7.0  # knob response over the region's MAD; set on the simulator
+    knob_min_contrast: NonNegative = 15.0  # grey levels (scale-normalised); set on the simulator
+    knob_vote_fraction: Fraction = 0.3  # DK "exist" if a knob is seen in this share of views
     # --- areas (§2 "we divided the wall into individual areas by vertical lines") ---------
     vertical_lines: Literal["detector", "truth"] = "detector"  # truth: the truth areas' ends
     # a double line (Posada §2.2) gives both its lines: the frame between them is Lee's
     # narrow door-frame area; "one": one bearing per double (the detector's vertical_bearings)
     double_lines: Literal["both", "one"] = "both"
-    min_line_span_deg: float = 15.0  # shorter verticals (levers, texture) cut no area; ours
+    min_line_span_deg: NonNegative = 15.0  # shorter verticals (levers, texture) cut no area; ours
     pose_source: Literal["ground_truth", "odom"] = "ground_truth"  # stands in for GVG-SLAM
-    sector_half_width_deg: float = 60.0  # side walls: bearings within this of ±90°
-    max_range_m: float = 4.0  # scan points used for the wall line and areas
-    merge_bearing_deg: float = 0.3  # vertical lines closer than this are one line
-    min_area_width_m: float = 0.01  # lines closer along the wall bound no area (recess sides)
-    edge_inset_deg: float = 0.5  # an area's interior starts this far inside its lines
-    association_distance_m: float = 0.12  # both ends this close: the same area again
-    min_observations: int = 2  # areas seen fewer times in a pass are dropped as noise
+    sector_half_width_deg: Degrees90 = 60.0  # side walls: bearings within this of ±90°
+    max_range_m: Positive = 4.0  # scan points used for the wall line and areas
+    merge_bearing_deg: NonNegative = 0.3  # vertical lines closer than this are one line
+    min_area_width_m: NonNegative = 0.01  # lines closer along the wall bound no area (recess sides)
+    edge_inset_deg: NonNegative = 0.5  # an area's interior starts this far inside its lines
+    association_distance_m: NonNegative = 0.12  # both ends this close: the same area again
+    min_observations: PositiveInt = 2  # areas seen fewer times in a pass are dropped as noise
     # pairing an area with its record on an earlier pass, or with its truth (WallArea):
-    min_overlap_iou: float = 0.5  # overlap along the wall (intersection over union)
-    max_lateral_m: float = 0.6  # the middles this close across (furniture stands out)
+    min_overlap_iou: Fraction = 0.5  # overlap along the wall (intersection over union)
+    max_lateral_m: NonNegative = 0.6  # the middles this close across (furniture stands out)
 
     def __post_init__(self) -> None:
         _check_probability("door_prior", self.door_prior)

@@ -46,24 +46,26 @@ from numba import njit
 
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
+from doorbench.params import NonNegative, NonNegativeInt, Positive, PositiveInt
 
 
 @dataclass(frozen=True)
 class EdgeParams:
     """Parameters of the image processing stage (Posada §2.1)."""
 
-    equalize: Literal["mask", "image", "none"] = (
-        "mask"  # Posada §2.1 (histogram over usable pixels)
-    )
-    gaussian_size: int = 9  # Posada §2.1: "a kernel of nine pixels"
-    canny_sigma: float = 1.85  # Posada §2.1
-    canny_low: float = 15.0  # Posada §2.1
-    canny_high: float = 30.0  # Posada §2.1
+    # Posada §2.1 (histogram over usable pixels)
+    equalize: Literal["mask", "image", "none"] = "mask"
+    gaussian_size: PositiveInt = 9  # Posada §2.1: "a kernel of nine pixels"
+    canny_sigma: Positive = 1.85  # Posada §2.1
+    canny_low: NonNegative = 15.0  # Posada §2.1
+    canny_high: NonNegative = 30.0  # Posada §2.1
     threshold_scale: Literal["opencv", "relative"] = "opencv"  # see module docstring
     l2_gradient: bool = False  # OpenCV's default L1 magnitude (see module docstring)
-    mask_margin: int = 5  # px kept clear inside the mirror rim and blind centre (not in paper)
-    bridge_gap: int = 1  # px; 1 = the 3x3 hit-or-miss bridge of Posada §2.1
-    prune_length: int = 5  # px; spurs up to this long are removed (Posada §2.1 gives none)
+    # px kept clear inside the mirror rim and blind centre (not in paper)
+    mask_margin: NonNegativeInt = 5
+    bridge_gap: NonNegativeInt = 1  # px; 1 = the 3x3 hit-or-miss bridge of Posada §2.1
+    # px; spurs up to this long are removed (Posada §2.1 gives none)
+    prune_length: NonNegativeInt = 5
 
     def __post_init__(self) -> None:
         if self.gaussian_size < 1 or self.gaussian_size % 2 == 0:

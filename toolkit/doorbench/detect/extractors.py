@@ -17,6 +17,7 @@ from numba import njit
 
 from doorbench.detect.linking import Contours
 from doorbench.errors import DoorbenchError
+from doorbench.params import NonNegative, Positive, PositiveInt
 
 
 @dataclass(frozen=True)
@@ -24,12 +25,12 @@ class ExtractorParams:
     """Parameters of the baselines (OpenCV's defaults unless said; not in the paper)."""
 
     lsd_refine: bool = True  # cv2.LSD_REFINE_STD
-    lsd_scale: float = 0.8  # OpenCV's default
-    hough_rho: float = 1.0  # px
-    hough_theta_deg: float = 1.0
-    hough_threshold: int = 15  # votes
-    hough_min_length: float = 6.0  # px, as the split's minimal segment length
-    hough_max_gap: float = 2.0  # px
+    lsd_scale: Positive = 0.8  # OpenCV's default
+    hough_rho: Positive = 1.0  # px
+    hough_theta_deg: Positive = 1.0
+    hough_threshold: PositiveInt = 15  # votes
+    hough_min_length: NonNegative = 6.0  # px, as the split's minimal segment length
+    hough_max_gap: NonNegative = 2.0  # px
 
     def __post_init__(self) -> None:
         if self.hough_rho <= 0 or self.hough_theta_deg <= 0 or self.hough_threshold < 1:

@@ -30,31 +30,34 @@ from doorbench.camera import OmniCamera
 from doorbench.detect.extractors import split_segments
 from doorbench.detect.linking import Contours
 from doorbench.errors import DoorbenchError
+from doorbench.params import Degrees90, ElevationDeg, Fraction, NonNegative, Positive
 
 
 @dataclass(frozen=True)
 class LineParams:
     """Parameters of line processing (Posada §2.2)."""
 
-    split_tolerance: float = 2.0  # px, Posada §2.2 ("less than 2 pixels")
-    min_length: float = 6.0  # px, shortest segment kept (not in the paper)
-    vertical_max_deg: float = 15.0  # Posada §2.2
-    horizontal_min_deg: float = 45.0  # Posada §2.2
-    lintel_length: tuple[float, float] = (0.05, 0.20)  # fraction of the radius, Posada §2.2
+    split_tolerance: Positive = 2.0  # px, Posada §2.2 ("less than 2 pixels")
+    min_length: NonNegative = 6.0  # px, shortest segment kept (not in the paper)
+    vertical_max_deg: Degrees90 = 15.0  # Posada §2.2
+    horizontal_min_deg: Degrees90 = 45.0  # Posada §2.2
+    lintel_length: tuple[Fraction, Fraction] = (0.05, 0.20)  # fraction of the radius, Posada §2.2
     lintel_band: Literal["radius", "elevation"] = "radius"
-    lintel_radius: tuple[float, float] = (0.17, 0.28)  # fraction of the radius, Posada §2.2
-    lintel_elevation_deg: tuple[float, float] = (15.69, 40.18)  # default rig at 28 %, 17 %
+    lintel_radius: tuple[Fraction, Fraction] = (0.17, 0.28)  # fraction of the radius, Posada §2.2
+    # default rig at 28 %, 17 %
+    lintel_elevation_deg: tuple[ElevationDeg, ElevationDeg] = (15.69, 40.18)
     # collinear: directions within this, or within what the shorter segment's length
     # resolves (atan(merge_offset / length)); not in the paper
-    merge_angle_deg: float = 3.0
-    merge_offset: float = 2.0  # px, collinear: end points within this of the other line
-    merge_gap_ratio: float = 0.5  # gap at most this times the sum of the two lengths
+    merge_angle_deg: Degrees90 = 3.0
+    merge_offset: NonNegative = 2.0  # px, collinear: end points within this of the other line
+    merge_gap_ratio: NonNegative = 0.5  # gap at most this times the sum of the two lengths
     # parallel: directions within this (not in the paper); the two radial lines of a double
     # post differ in direction by their bearing difference, several degrees at 1-2 m
-    double_angle_deg: float = 10.0
-    double_distance: tuple[float, float] = (2.0, 12.0)  # px, separation of a double line
-    double_length_ratio: float = 0.5  # similar length: shorter / longer at least this
-    double_overlap: float = 0.5  # the pair overlaps along its direction by this of the shorter
+    double_angle_deg: Degrees90 = 10.0
+    # px, separation of a double line
+    double_distance: tuple[NonNegative, NonNegative] = (2.0, 12.0)
+    double_length_ratio: Fraction = 0.5  # similar length: shorter / longer at least this
+    double_overlap: Fraction = 0.5  # the pair overlaps along its direction by this of the shorter
 
     def __post_init__(self) -> None:
         for name in ("lintel_length", "lintel_radius", "lintel_elevation_deg", "double_distance"):

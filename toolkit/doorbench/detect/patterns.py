@@ -47,6 +47,7 @@ from doorbench.camera import OmniCamera
 from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
 from doorbench.nanops import maximum
+from doorbench.params import Fraction, NonNegative, Positive
 from doorbench.records import Detection, Segment
 
 
@@ -96,15 +97,16 @@ class PatternParams:
 
     patterns_enabled: str = "abcdefgh"  # Posada §2.3: i and j are ambiguous
     table: tuple[PatternSpec, ...] = PATTERN_TABLE  # Posada Fig. 3 (design notes)
-    corner_distance: float = 0.05  # lintel end off the post's line, fraction of the radius
-    corner_gap: float = 0.05  # post top short of the lintel end, fraction of the radius
-    min_post_length: float = 0.08  # fraction of the image radius
-    post_top_radius: tuple[float, float] = (0.12, 0.33)  # lintel band (§2.2) +- corner_distance
-    door_height_m: float = 2.05  # height of the top corners (design notes' lintel)
+    corner_distance: NonNegative = 0.05  # lintel end off the post's line, fraction of the radius
+    corner_gap: NonNegative = 0.05  # post top short of the lintel end, fraction of the radius
+    min_post_length: Fraction = 0.08  # fraction of the image radius
+    # lintel band (§2.2) +- corner_distance
+    post_top_radius: tuple[Fraction, Fraction] = (0.12, 0.33)
+    door_height_m: Positive = 2.05  # height of the top corners (design notes' lintel)
     # plausible widths: single doors 0.6-1.0 m, double doors to 1.8 m, with a margin for
     # the measurement (not in the paper)
-    door_width_m: tuple[float, float] = (0.5, 2.0)
-    max_overlap: float = 0.5  # a door may cover at most this of an accepted door's bearings
+    door_width_m: tuple[NonNegative, Positive] = (0.5, 2.0)
+    max_overlap: Fraction = 0.5  # a door may cover at most this of an accepted door's bearings
 
     def __post_init__(self) -> None:
         names = [p.name for p in self.table]

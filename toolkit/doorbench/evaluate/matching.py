@@ -32,6 +32,7 @@ from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from doorbench.nanops import maximum, minimum
+from doorbench.params import Fraction, NonNegative, OpenFraction, Positive
 from doorbench.records import Detection, DoorLabel
 
 
@@ -39,19 +40,19 @@ from doorbench.records import Detection, DoorLabel
 class MatchParams:
     """How detections are matched and how results are binned (design notes, Metrics)."""
 
-    bearing_tolerance_deg: float = 3.0  # design notes, Metrics: "default 3°"
-    confidence: float = 0.95  # level of the Wilson intervals on every rate
+    bearing_tolerance_deg: Positive = 3.0  # design notes, Metrics: "default 3°"
+    confidence: OpenFraction = 0.95  # level of the Wilson intervals on every rate
     # Posada §3.2 "detected ... for the first time at ... about two to three meters"; §4 the
     # robot is guided to the vicinity of the door: doors farther away are not counted.
-    max_distance_m: float = 3.0
-    distance_bins_m: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0)  # last bin open
+    max_distance_m: NonNegative = 3.0
+    distance_bins_m: tuple[NonNegative, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0)  # last bin open
     # False negatives by cause (first rule that applies; evaluation choices, not paper values)
-    occlusion_cause: float = 0.25  # occluded fraction of the door's span from which it counts
-    far_cause_m: float = 2.0  # farther than this: "distance" (Posada §3.2: first seen at 2-3 m)
-    contrast_cause: float = 0.15  # case/wall contrast below this: "contrast"
-    distractor_margin_deg: float = (
-        3.0  # a false door this close to a distractor's span is blamed on it
-    )
+    occlusion_cause: Fraction = 0.25  # occluded fraction of the door's span from which it counts
+    # farther than this: "distance" (Posada §3.2: first seen at 2-3 m)
+    far_cause_m: NonNegative = 2.0
+    contrast_cause: Fraction = 0.15  # case/wall contrast below this: "contrast"
+    # a false door this close to a distractor's span is blamed on it
+    distractor_margin_deg: NonNegative = 3.0
 
     def __post_init__(self) -> None:
         if self.bearing_tolerance_deg <= 0:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from doorbench.params import NonNegative, Positive, PositiveInt
 from doorbench.records import Pose2D
 from doorbench.track.motion import (
     OdometryIncrement,
@@ -29,23 +30,28 @@ from doorbench.track.triangulation import as_vector
 @dataclass(frozen=True)
 class EkfParams:
     # sigma_x^2 (m^2), sigma_y^2 (m^2), sigma_theta^2 (rad^2) of z_t  # Posada §3.1
-    measurement_noise: tuple[float, float, float] = (1.0, 1.0, 0.5)
+    measurement_noise: tuple[Positive, Positive, Positive] = (1.0, 1.0, 0.5)
     # Thrun et al. 2005 §5.4 alpha1..alpha4 (rad^2/rad^2, rad^2/m^2, m^2/m^2, m^2/rad^2);
     # Posada §3.1 uses the model but gives no values: the simulator's Pioneer 3DX odometry
     # (sim.odometry.OdometryParams), so the filter assumes the noise the default data has.
-    motion_alphas: tuple[float, float, float, float] = (0.01, 0.002, 0.0025, 0.001)
+    motion_alphas: tuple[NonNegative, NonNegative, NonNegative, NonNegative] = (
+        0.01,
+        0.002,
+        0.0025,
+        0.001,
+    )
     # Initial covariance diagonal; None = the measurement noise, since the filter starts from
     # one measurement (Posada §3.1, last sentence).
-    initial_covariance: tuple[float, float, float] | None = None
+    initial_covariance: tuple[Positive, Positive, Positive] | None = None
     # Triangulation (eq. 5) is refused when the two rays to a post are closer than this to
     # parallel. Not in the paper: consecutive frames at 20 Hz (§4) barely move, so the tracker
     # triangulates against an earlier view with at least this parallax. The range error grows
     # as 1/sin(parallax); with the paper's fixed R, poor early z_t bias the filter for long, so
     # the default is strict (ours, chosen on a synthetic corridor run; tune it).
-    min_parallax_deg: float = 10.0
+    min_parallax_deg: NonNegative = 10.0
     # How many earlier views of a post the tracker keeps to find that baseline (ours; longer
     # windows admit earlier, farther and drift-laden z_t).
-    max_baseline_frames: int = 60
+    max_baseline_frames: PositiveInt = 60
 
     def __post_init__(self) -> None:
         if min(self.measurement_noise) <= 0.0:

@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 
 from doorbench.camera import OmniCamera
+from doorbench.params import ElevationDeg, Margin, NonNegative, PositiveInt
 from doorbench.records import Detection, Scan, Segment
 
 Evidence = dict[str, float | str]
@@ -39,18 +40,20 @@ class DoorStateParams:
     # Mean gradient in grey levels/px. On simulated approaches (206 detections) 2.0 keeps 97 %
     # of closed doors closed but calls only ~30 % of open ones open: the simulator's rooms are
     # plain, not the "random texture" §3.2 assumes; a false "open" is the costly error.
-    open_threshold: float = 2.0
-    bearing_margin: float = 0.15  # fraction of the post-to-post span left out at each side
-    elevation_margin: float = 0.1  # fraction of the posts' elevation span left out, top/bottom
+    open_threshold: NonNegative = 2.0
+    bearing_margin: Margin = 0.15  # fraction of the post-to-post span left out at each side
+    elevation_margin: Margin = 0.1  # fraction of the posts' elevation span left out, top/bottom
     # Elevation band (deg) used when the detection carries no post segments.
-    fallback_elevation_deg: tuple[float, float] = (-25.0, 25.0)
-    blur_sigma: float = 1.0  # Gaussian smoothing (px) before measuring, against sensor noise
-    min_pixels: int = 30  # fewer usable pixels in the region: no visual verdict
-    entropy_bins: int = 32
+    fallback_elevation_deg: tuple[ElevationDeg, ElevationDeg] = (-25.0, 25.0)
+    blur_sigma: NonNegative = 1.0  # Gaussian smoothing (px) before measuring, against sensor noise
+    min_pixels: PositiveInt = 30  # fewer usable pixels in the region: no visual verdict
+    entropy_bins: PositiveInt = 32
     # Range scan as failsafe (Posada §3.2, a sonar scan there).
     use_scan: bool = True
-    scan_beyond_m: float = 0.5  # range between the posts beyond the farther post by this: open
-    scan_post_window_deg: float = 3.0  # a post's range: nearest return within this of its bearing
+    # range between the posts beyond the farther post by this: open
+    scan_beyond_m: NonNegative = 0.5
+    # a post's range: nearest return within this of its bearing
+    scan_post_window_deg: NonNegative = 3.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.bearing_margin < 0.5 or not 0.0 <= self.elevation_margin < 0.5:

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from doorbench.params import NonNegative, NonNegativeInt, Positive, PositiveInt
 from doorbench.records import Detection, Pose2D
 from doorbench.track.ekf import DoorEkf, EkfParams
 from doorbench.track.motion import odometry_increment, relative_pose, wrap
@@ -54,20 +55,20 @@ _INFEASIBLE = 1e6  # cost of a gated-out pair for the assignment solver
 class TrackerParams:
     # Frames a hypothesis must be seen in before it counts as a door. Posada §4 confirms
     # tracked doors "eventually" without a number: ours.
-    confirm_frames: int = 3
+    confirm_frames: PositiveInt = 3
     # Largest bearing error (deg) between a predicted post and a detected one (ours): the
     # detector's post error (a few degrees when it takes the other edge of a double line) plus
     # the prediction error over a gap. 8 halved the track fragmentation against 6 on simulated
     # approaches at 10 Hz without more confirmed false doors.
-    gate_deg: float = 8.0
+    gate_deg: Positive = 8.0
     # Frames a track may go undetected before it ends (ours; covers brief occlusions, §4's
     # person standing in front of a door).
-    max_missed: int = 5
+    max_missed: NonNegativeInt = 5
     # A post triangulated from rays this far from parallel (deg) is good enough to predict its
     # bearing in later frames, though not for the EKF's z_t (EkfParams.min_parallax_deg): at
     # close range the bearings move several degrees a frame, which a bearing carried over
     # only with the odometry's rotation cannot follow (ours).
-    predict_parallax_deg: float = 1.0
+    predict_parallax_deg: NonNegative = 1.0
 
     def __post_init__(self) -> None:
         if self.confirm_frames < 1:
