@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 from doorbench import config
+from doorbench.argtypes import non_negative_float
 from doorbench.bayes.experiment import evaluate_recording, sections
 from doorbench.bayes.params import Tables
 from doorbench.data.reader import open_recording
@@ -39,7 +40,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--tables", type=Path, help="Tables 2-6 replacement (keys of tables.yaml)")
     p.add_argument("--vertical-lines", choices=("detector", "truth"), help="area boundaries")
-    p.add_argument("--entropy-threshold", type=float, help="decision threshold (bits)")
+    p.add_argument("--entropy-threshold", type=non_negative_float, help="decision threshold (bits)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 

@@ -6,6 +6,7 @@ import argparse
 import importlib
 from pathlib import Path
 
+from doorbench.argtypes import positive_int
 from doorbench.benchmarks import BenchRow
 from doorbench.errors import DoorbenchError
 
@@ -28,10 +29,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--only", choices=PARTS, action="append", help="measure only this part (repeatable)"
     )
-    p.add_argument("--frames", type=int, default=200, help="frames to measure on (default 200)")
+    p.add_argument(
+        "--frames", type=positive_int, default=200, help="frames to measure on (default 200)"
+    )
     p.add_argument(
         "--sweep-configs",
-        type=int,
+        type=positive_int,
         default=40,
         help="configurations of the tuning part's real sweep (default 40; 1000 with "
         "--frames 1000 measures the tuning goal itself, about 5 min)",

@@ -10,6 +10,7 @@ from pathlib import Path
 import yaml
 from tqdm import tqdm
 
+from doorbench.argtypes import non_negative_int
 from doorbench.data.arguments import add_recording_arguments, open_from_args
 from doorbench.data.writer import RecordingWriter
 from doorbench.detect.pipeline import DetectorParams, detect, run_stages
@@ -42,7 +43,9 @@ examples:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_recording_arguments(parser)
-    parser.add_argument("--frame", type=int, default=0, metavar="N", help="frame index (default 0)")
+    parser.add_argument(
+        "--frame", type=non_negative_int, default=0, metavar="N", help="frame index (default 0)"
+    )
     parser.add_argument("--stages", type=Path, metavar="OUT.png", help="draw Fig. 2 for --frame")
     parser.add_argument("--out", type=Path, metavar="RESULTS.mcap", help="detect on every frame")
     parser.add_argument("--params", type=Path, metavar="PARAMS.yaml", help="composite parameters")

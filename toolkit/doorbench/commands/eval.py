@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from doorbench import config
+from doorbench.argtypes import positive_int
 from doorbench.evaluate.summary import Evaluation
 from doorbench.report.outputs import evaluate
 
@@ -33,7 +34,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--workers", type=positive_int, default=2, help="worker processes (default 2)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from doorbench.argtypes import positive_int
 from doorbench.data.arguments import add_recording_arguments, open_from_args
 from doorbench.data.contact_sheet import save_contact_sheet
 from doorbench.data.inspect import format_inspection, inspect
@@ -34,14 +35,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--sheet-frames",
-        type=int,
+        type=positive_int,
         default=16,
         metavar="N",
         help="frames on the contact sheet (default 16)",
     )
     parser.add_argument(
         "--sheet-columns",
-        type=int,
+        type=positive_int,
         default=4,
         metavar="N",
         help="columns of the contact sheet (default 4)",

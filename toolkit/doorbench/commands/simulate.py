@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from doorbench.argtypes import non_negative_int, positive_int
 from doorbench.camera import OmniCamera
 from doorbench.errors import DoorbenchError
 from doorbench.sim.rangefinder import RangeFinderParams
@@ -34,7 +35,9 @@ examples:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="MCAP file to write")
     p.add_argument("--world", type=Path, help="world YAML (default: the packaged office floor)")
-    p.add_argument("--random-world", type=int, metavar="SEED", help="a random world from SEED")
+    p.add_argument(
+        "--random-world", type=non_negative_int, metavar="SEED", help="a random world from SEED"
+    )
     p.add_argument(
         "--scenario",
         nargs="+",
@@ -42,10 +45,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=list(SCENARIOS),
         help="scenarios to run (default: all three)",
     )
-    p.add_argument("--frames", type=int, help="frames in all (default: ~0.1 m apart)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--workers", type=int, default=1, help="rendering processes (default 1)")
-    p.add_argument("--size", type=int, default=388, help="image width = height in px (default 388)")
+    p.add_argument("--frames", type=positive_int, help="frames in all (default: ~0.1 m apart)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--workers", type=positive_int, default=1, help="rendering processes (default 1)"
+    )
+    p.add_argument(
+        "--size", type=positive_int, default=388, help="image width = height in px (default 388)"
+    )
     p.add_argument(
         "--range-finder",
         choices=("laser", "sonar"),

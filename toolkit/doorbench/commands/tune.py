@@ -9,6 +9,7 @@ from pathlib import Path
 import yaml
 
 from doorbench import config
+from doorbench.argtypes import non_negative_int, positive_int
 from doorbench.data.sweep_store import JsonlStore, RecordingFrames
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate import papers_choices, tuning
@@ -60,21 +61,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--objective", default="f1", help="f1, recall@p0.9, f1_confirmed or bayes_accuracy"
     )
     p.add_argument("--method", choices=("grid", "random", "optuna"), default="grid")
-    p.add_argument("--trials", type=int, default=50, help="configurations for random/optuna")
-    p.add_argument("--seed", type=int, default=0, help="seed of random and Optuna searches")
+    p.add_argument(
+        "--trials", type=positive_int, default=50, help="configurations for random/optuna"
+    )
+    p.add_argument(
+        "--seed", type=non_negative_int, default=0, help="seed of random and Optuna searches"
+    )
     p.add_argument(
         "--params", type=Path, help="base parameters of the search (default: the papers'); the "
         "papers' choices always sweep around the papers' values, with its matching settings"
     )  # fmt: skip
     p.add_argument("--papers-choices", action="store_true", help="sweep the papers' thresholds")
     p.add_argument(
-        "--frames", type=int, default=0, help=f"use about N frames, in blocks of {FRAME_BLOCK} "
-        "consecutive frames spread over the recording (0: all)"
+        "--frames", type=non_negative_int, default=0, help="use about N frames, in blocks of "
+        f"{FRAME_BLOCK} consecutive frames spread over the recording (0: all)"
     )  # fmt: skip
     p.add_argument("--out", type=Path, required=True, help="output folder (or NAME.yaml)")
-    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    p.add_argument(
+        "--workers", type=positive_int, default=2, help="local worker processes (default 2)"
+    )
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
-    p.add_argument("--batch-size", type=int, default=1, help="configurations per task (default 1)")
+    p.add_argument(
+        "--batch-size", type=positive_int, default=1, help="configurations per task (default 1)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 

@@ -7,6 +7,7 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
+from doorbench.argtypes import non_negative_float
 from doorbench.data.reader import Recording, open_recording
 from doorbench.data.topics import DEFAULT_TOPICS, Topics
 
@@ -18,14 +19,14 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--tolerance",
-        type=float,
+        type=non_negative_float,
         default=0.05,
         metavar="S",
         help="max time between an image and its odometry/scan/ground truth (default 0.05 s)",
     )
     parser.add_argument(
         "--max-delay",
-        type=float,
+        type=non_negative_float,
         default=1.0,
         metavar="S",
         help="how late a message may be logged after its header stamp (default 1 s)",
