@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,14 +39,18 @@ def synthetic_image(i: int, size: int = 64, noise: bool = False) -> np.ndarray:
     return img
 
 
+def _wrapped(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
 def labels_for(i: int) -> FrameLabels:
     door = DoorLabel(
         id=f"door{i % 3}",
-        post_bearing=(0.1 * i, 0.1 * i + 0.4),
+        post_bearing=(_wrapped(0.1 * i), _wrapped(0.1 * i + 0.4)),  # bearings are in [-pi, pi]
         post_segment=(Segment(10, 11, 12, 13 + i), Segment(20, 21, 22, 23)),
         post_visible=(True, i % 2 == 0),
         post_double=(i % 3 == 0, False),
-        lintel_bearing=0.1 * i + 0.2,
+        lintel_bearing=_wrapped(0.1 * i + 0.2),
         lintel_segment=Segment(1.5, 2.5, 3.5, 4.5),
         lintel_visible=i % 4 != 0,
         lintel_double=True,

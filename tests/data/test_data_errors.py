@@ -152,13 +152,20 @@ def test_jsonl_errors_name_file_line_field(tmp_path: Path, broken: object, messa
         read_labels(path)
 
 
-def test_jsonl_minimal_record_uses_message_defaults(tmp_path: Path) -> None:
+def test_jsonl_bearings_only_record_leaves_the_rest_unknown(tmp_path: Path) -> None:
+    """Two post bearings and nothing else: both posts seen, no lintel (none given), so the
+    expected pattern is two single posts, 'i'; state, angle, distance, contrast and double-ness
+    are unknown, not invented."""
     path = _write_jsonl(
         tmp_path / "min.jsonl", [{"stamp_ns": 5, "doors": [{"id": "d", "post_bearing": [1, 2]}]}]
     )
     labels = read_labels(path)[5]
-    assert labels.doors[0].post_bearing == (1.0, 2.0)
-    assert labels.doors[0].state == "closed" and labels.doors[0].pattern == ""
+    door = labels.doors[0]
+    assert door.post_bearing == (1.0, 2.0) and door.post_visible == (True, True)
+    assert not door.lintel_visible and door.pattern == "i"
+    assert door.state is None and door.open_angle is None and door.distance is None
+    assert door.contrast is None and door.post_double == (None, None)
+    assert door.lintel_double is None and door.double_door is None
     assert labels.sequence == "" and labels.pass_index == 0
 
 

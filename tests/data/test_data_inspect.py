@@ -203,7 +203,8 @@ def test_external_labels_that_match_no_image_are_reported(tmp_path: Path) -> Non
     write_labels(labels, [(written.frames[1].stamp_ns, labels_for(1)), (123, labels_for(2))])
     report = inspect(open_recording(written.path, labels=labels))
     assert report.unmatched_labels == 1
-    assert report.labels.frames == 2 and report.labels.source == "external JSON Lines"
+    assert report.labels.frames == 1 and report.labels.source == "external JSON Lines"
+    assert any("1 of 2 records" in n and "l.jsonl:2" in n for n in report.label_notes)
 
 
 def test_contact_sheet_draws_labels_where_they_are(tmp_path: Path) -> None:

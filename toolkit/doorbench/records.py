@@ -39,24 +39,29 @@ class Pose2D:
 
 @dataclass(frozen=True)
 class DoorLabel:
-    """Ground truth of one door in one frame (see ``DoorLabel.msg`` for each field)."""
+    """Ground truth of one door in one frame (see ``DoorLabel.msg`` for each field).
+
+    ``None`` is "unknown" (a person could not tell): the double-ness of each part, the state,
+    the open angle, the distance and the contrast. A metric that needs such a field counts only
+    the doors where it is known and says how many were not (``labels/README.md``).
+    """
 
     id: str
     post_bearing: tuple[float, float]
     post_segment: tuple[Segment, Segment] = (Segment(), Segment())
     post_visible: tuple[bool, bool] = (True, True)
-    post_double: tuple[bool, bool] = (False, False)
+    post_double: tuple[bool | None, bool | None] = (False, False)
     lintel_bearing: float = 0.0
     lintel_segment: Segment = Segment()
     lintel_visible: bool = True
-    lintel_double: bool = False
-    double_door: bool = False
+    lintel_double: bool | None = False
+    double_door: bool | None = False
     pattern: str = ""  # 'a'..'j' or '' when nothing detectable is visible
-    state: str = "closed"
-    open_angle: float = 0.0
-    distance: float = 0.0
+    state: str | None = "closed"
+    open_angle: float | None = 0.0
+    distance: float | None = 0.0
     width: float = 0.0
-    contrast: float = 1.0
+    contrast: float | None = 1.0
     occlusion: float = 0.0
     occluded_by: str = ""
     robot_in_door: Pose2D = Pose2D()

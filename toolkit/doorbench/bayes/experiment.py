@@ -802,7 +802,7 @@ def truth_from_labels(frames: Sequence[Frame], params: BayesParams) -> list[Wall
             )
             key = (f.labels.sequence, f.labels.pass_index, door.id)
             posts.setdefault(key, []).append(to_world(local, f.ground_truth))
-            states[key] = door.state
+            states[key] = door.state or ""  # unknown: as a wall area's ''
     by_pass: dict[PassKey, list[WallArea]] = {}
     for (seq, pas, ident), segs in sorted(posts.items()):
         e = np.median(np.stack(segs), axis=0)

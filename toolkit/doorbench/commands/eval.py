@@ -9,6 +9,7 @@ from typing import Any
 
 from doorbench import config
 from doorbench.argtypes import positive_int
+from doorbench.data.arguments import add_label_tolerance
 from doorbench.evaluate.summary import Evaluation
 from doorbench.report.outputs import evaluate
 
@@ -32,6 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--labels", type=Path, help="external labels (JSON Lines); override in-file labels"
     )
+    add_label_tolerance(p)
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
     p.add_argument("--workers", type=positive_int, default=2, help="worker processes (default 2)")
@@ -70,6 +72,16 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
     )
     for part, reason in m["skipped"].items():
         lines.append(f"  skipped {part}: {reason}")
+    lines += [f"  {note}" for note in ev.dataset.label_notes]
+    if "verdicts" in m:
+        lines.append(f"  verdicts: {m['verdicts']}")
+    told = {k: n for k, n in m.get("unknown", {}).items() if k != "door_views" and n}
+    if told:
+        lines.append(
+            "  unknown in the labels: "
+            + ", ".join(f"{k} {n}" for k, n in told.items())
+            + f" (of {m['unknown']['door_views']} door views; counted only where known)"
+        )
     lines += [
         f"  report: {out / 'report.html'}",
         f"  report: {out / 'report.pdf'}",
@@ -85,6 +97,14 @@ def _rate(j: dict[str, Any]) -> str:
 def run(args: argparse.Namespace) -> int:
     params = config.load(args.params) if args.params else config.Params()
     start = time.perf_counter()
-    ev = evaluate(args.recording, args.out, params, args.labels, args.workers, not args.no_progress)
+    ev = evaluate(
+        args.recording,
+        args.out,
+        params,
+        args.labels,
+        args.workers,
+        not args.no_progress,
+        label_tolerance_s=args.label_tolerance,
+    )
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
     return 0

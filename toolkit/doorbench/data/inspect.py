@@ -63,6 +63,7 @@ class Inspection:
     frames: int
     frames_read: int
     unmatched_labels: int | None = None  # external label records whose stamp has no image
+    label_notes: tuple[str, ...] = ()  # what the external labels did (overrides, unmatched)
 
 
 def _timings(recording: Recording) -> dict[int, TopicTiming]:
@@ -97,7 +98,7 @@ def label_stats(recording: Recording) -> LabelStats:
             stats.doors += 1
             stats.door_ids.add(door.id)
             stats.patterns[door.pattern] += 1
-            stats.states[door.state] += 1
+            stats.states[door.state or "unknown"] += 1
         for d in labels.distractors:
             stats.distractors[d.cls] += 1
     return stats
@@ -108,9 +109,9 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
     timings = _timings(recording)
     labels = label_stats(recording)
     read = [f.stamp_ns for f in recording.frames()] if decode else []
-    stamps, frames_read = set(read), len(read)
-    external = recording.external_labels
-    unmatched = len(set(external) - stamps) if external is not None and decode else None
+    frames_read = len(read)
+    match = recording.label_match
+    unmatched = len(match.unmatched) if match is not None else None
     try:
         cam = recording.camera
         camera = (
@@ -129,6 +130,7 @@ def inspect(recording: Recording, decode: bool = True) -> Inspection:
         frames=len(recording),
         frames_read=frames_read,
         unmatched_labels=unmatched,
+        label_notes=recording.label_notes,
     )
 
 
@@ -175,8 +177,7 @@ def format_inspection(r: Inspection) -> str:
             f"  distractors: {_counts(s.distractors)}",
             f"  sequences: {_counts(s.sequences)}",
         ]
-    if r.unmatched_labels:
-        lines.append(f"  {r.unmatched_labels} external label records match no image stamp")
+    lines += [f"  {note}" for note in r.label_notes]
     lines.append("damage:" if r.damaged else "damage: none")
     lines += [f"  {line}" for line in r.damage] if r.damaged else []
     return "\n".join(lines)

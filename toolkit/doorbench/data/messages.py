@@ -16,9 +16,8 @@ import numpy as np
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
+from doorbench.label_rules import check_distractor, check_door, check_frame
 from doorbench.records import (
-    DOOR_STATES,
-    PATTERNS,
     Detection,
     DistractorLabel,
     DoorLabel,
@@ -175,18 +174,18 @@ def door_label_msg(d: DoorLabel) -> Any:
         post_bearing=np.array(d.post_bearing, dtype=np.float64),
         post_segment=[segment_msg(s) for s in d.post_segment],
         post_visible=np.array(d.post_visible, dtype=bool),
-        post_double=np.array(d.post_double, dtype=bool),
+        post_double=np.array([bool(x) for x in d.post_double], dtype=bool),  # unknown: false
         lintel_bearing=d.lintel_bearing,
         lintel_segment=segment_msg(d.lintel_segment),
         lintel_visible=d.lintel_visible,
-        lintel_double=d.lintel_double,
-        double_door=d.double_door,
+        lintel_double=bool(d.lintel_double),
+        double_door=bool(d.double_door),
         pattern=d.pattern,
-        state=d.state,
-        open_angle=d.open_angle,
-        distance=d.distance,
+        state=d.state or "",
+        open_angle=_nan_unknown(d.open_angle),
+        distance=_nan_unknown(d.distance),
         width=d.width,
-        contrast=d.contrast,
+        contrast=_nan_unknown(d.contrast),
         occlusion=d.occlusion,
         occluded_by=d.occluded_by,
         robot_x=d.robot_in_door.x,
@@ -195,17 +194,19 @@ def door_label_msg(d: DoorLabel) -> Any:
     )
 
 
-def check_label_values(pattern: str, state: str, where: str) -> None:
-    """Reject a door label whose pattern or state the evaluation cannot interpret."""
-    if pattern != "" and (len(pattern) != 1 or pattern not in PATTERNS):
-        raise ValueError(f"{where}.pattern: {pattern!r} is not one of a..j or ''")
-    if state not in DOOR_STATES:
-        raise ValueError(f"{where}.state: {state!r} is not one of {', '.join(DOOR_STATES)}")
+def _nan_unknown(v: float | None) -> float:
+    """The message's convention for an unknown number: NaN."""
+    return math.nan if v is None else v
+
+
+def _known(v: float) -> float | None:
+    return None if math.isnan(v) else v
 
 
 def door_label(m: Any, where: str = "door") -> DoorLabel:
-    check_label_values(m.pattern, m.state, where)
-    return DoorLabel(
+    """A door label message as a record; NaN numbers and an empty state are unknown (None).
+    Values no door can have raise ValueError naming the field (:func:`check_door`)."""
+    door = DoorLabel(
         id=m.id,
         post_bearing=_pair(m.post_bearing, float),
         post_segment=(segment(m.post_segment[0]), segment(m.post_segment[1])),
@@ -217,15 +218,17 @@ def door_label(m: Any, where: str = "door") -> DoorLabel:
         lintel_double=bool(m.lintel_double),
         double_door=bool(m.double_door),
         pattern=m.pattern,
-        state=m.state,
-        open_angle=float(m.open_angle),
-        distance=float(m.distance),
+        state=m.state or None,
+        open_angle=_known(float(m.open_angle)),
+        distance=_known(float(m.distance)),
         width=float(m.width),
-        contrast=float(m.contrast),
+        contrast=_known(float(m.contrast)),
         occlusion=float(m.occlusion),
         occluded_by=m.occluded_by,
         robot_in_door=Pose2D(float(m.robot_x), float(m.robot_y), float(m.robot_theta)),
     )
+    check_door(door, where)
+    return door
 
 
 def distractor_msg(d: DistractorLabel) -> Any:
@@ -234,10 +237,12 @@ def distractor_msg(d: DistractorLabel) -> Any:
     )
 
 
-def distractor(m: Any) -> DistractorLabel:
-    return DistractorLabel(
+def distractor(m: Any, where: str = "distractor") -> DistractorLabel:
+    d = DistractorLabel(
         id=m.id, cls=m.cls, bearing=_pair(m.bearing, float), distance=float(m.distance)
     )
+    check_distractor(d, where)
+    return d
 
 
 def labels_msg(stamp_ns: int, labels: FrameLabels) -> Any:
@@ -253,12 +258,15 @@ def labels_msg(stamp_ns: int, labels: FrameLabels) -> Any:
 def frame_labels(m: Any) -> tuple[int, FrameLabels]:
     """(image stamp, labels) of a ``DoorLabels`` message; ValueError names a bad field."""
     doors = tuple(door_label(d, f"doors[{i}]") for i, d in enumerate(m.doors))
-    return time_ns(m.header.stamp), FrameLabels(
+    stamp = time_ns(m.header.stamp)
+    labels = FrameLabels(
         doors=doors,
-        distractors=tuple(distractor(d) for d in m.distractors),
+        distractors=tuple(distractor(d, f"distractors[{i}]") for i, d in enumerate(m.distractors)),
         sequence=m.sequence,
         pass_index=int(m.pass_index),
     )
+    check_frame(labels, stamp, "labels")
+    return stamp, labels
 
 
 # ---- wall areas and detections -------------------------------------------------------------

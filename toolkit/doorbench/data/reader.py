@@ -13,6 +13,7 @@ handed the pickled :class:`Recording`.
 from __future__ import annotations
 
 import heapq
+import struct
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,9 +25,10 @@ from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
 from doorbench.data.assembly import SIDE_STREAMS, FrameAssembler, PendingImage
 from doorbench.data.damage import Damage, LostBlock, SkippedFrame
-from doorbench.data.jsonl import read_labels
+from doorbench.data.jsonl import LabelFile, read_label_file
 from doorbench.data.mcaprecords import CHUNK_ERRORS, Block, block_bytes, messages_of
 from doorbench.data.mcapscan import Layout, scan
+from doorbench.data.pairing import LabelMatch, default_label_tolerance_ns, match_labels
 from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPE, Topics
 from doorbench.errors import DoorbenchError
 from doorbench.records import Detection, Frame, FrameLabels, Odometry, Pose2D, Scan, WallAreas
@@ -41,8 +43,10 @@ class Recording:
     topics: Topics = DEFAULT_TOPICS
     tolerance_s: float = 0.05
     max_delay_s: float = 1.0
-    external_labels: dict[int, FrameLabels] | None = None
+    external_labels: dict[int, FrameLabels] | None = None  # by the stamp of their image
     camera_override: OmniCamera | None = None
+    label_match: LabelMatch | None = None  # how the external labels met the images
+    label_notes: tuple[str, ...] = ()  # one line each: what the external labels did
     _order: list[Block] = field(default_factory=list, repr=False)
 
     def __post_init__(self) -> None:
@@ -179,6 +183,49 @@ class Recording:
                     f"{self.path}: {topic} record {index} (log time {log_time} ns) "
                     f"does not parse: {exc}"
                 )
+
+    def image_stamps(self) -> list[int]:
+        """Header stamps of every image in the intact chunks (log time where a header is
+        zero), read from the first bytes of each record: nothing is decoded."""
+        out = []
+        for _channel, log_time, payload in self.raw_messages(self.channel_ids(self.topics.image)):
+            stamp = 0
+            if len(payload) >= 12:  # CDR: encapsulation (4 bytes), then header.stamp
+                sec, nsec = struct.unpack_from("<iI" if payload[1] else ">iI", payload, 4)
+                stamp = sec * 1_000_000_000 + nsec
+            out.append(stamp or log_time)
+        return out
+
+    def match_external(self, file: LabelFile, tolerance_s: float | None = None) -> None:
+        """Take ``file``'s records as this recording's labels, each on the image nearest its
+        stamp within ``tolerance_s`` (default half a frame period); notes what happened."""
+        stamps = self.image_stamps()
+        tol = default_label_tolerance_ns(stamps) if tolerance_s is None else int(tolerance_s * 1e9)
+        match = match_labels(list(file.labels), stamps, tol, file.where)
+        self.external_labels = {img: file.labels[lab] for img, lab in match.by_image.items()}
+        self.label_match = match
+        notes = []
+        infile = self.topic_counts().get(self.topics.labels, 0)
+        if infile:
+            notes.append(
+                f"LABELS: {file.path} overrides the recording's {infile} in-file label "
+                f"records ({self.topics.labels})"
+            )
+        seconds = f"{tol / 1e9:.6g} s"
+        if match.unmatched:
+            first = match.unmatched[0]
+            notes.append(
+                f"LABELS: {len(match.unmatched)} of {match.records} records are within "
+                f"{seconds} of no image stamp and are not used (first: {file.where(first)}, "
+                f"stamp_ns {first})"
+            )
+        if match.nearer_of_two:
+            first = match.nearer_of_two[0]
+            notes.append(
+                f"LABELS: {len(match.nearer_of_two)} records are within {seconds} of two "
+                f"images and label the nearer (first: {file.where(first)})"
+            )
+        self.label_notes = tuple(notes)
 
     def _typename(self, channel_id: int) -> str:
         schema = self.layout.schemas.get(self.layout.channels[channel_id].schema_id)
@@ -355,10 +402,12 @@ def open_recording(
     camera: OmniCamera | None = None,
     max_delay_s: float = 1.0,
     verify: bool = True,
+    label_tolerance_s: float | None = None,
 ) -> Recording:
     """Scan ``path`` and return a :class:`Recording`.
 
-    ``labels``: a JSON Lines file whose records override the in-file labels per stamp.
+    ``labels``: a JSON Lines file whose records override the in-file labels, each on the
+    image nearest its stamp within ``label_tolerance_s`` (default half a frame period).
     ``tolerance_s``: how far in time a side message may be from its image.
     ``max_delay_s``: how late a message may be logged after its header stamp.
     ``verify``: check every chunk's CRC now (the damage report is then complete at once);
@@ -372,7 +421,6 @@ def open_recording(
         topics=topics,
         tolerance_s=tolerance_s,
         max_delay_s=max_delay_s,
-        external_labels=read_labels(labels) if labels is not None else None,
         camera_override=camera,
     )
     types = recording.topic_types()
@@ -386,4 +434,12 @@ def open_recording(
         raise DoorbenchError(
             f"{path}: topic {topics.image} is {types[topics.image]}, expected {IMAGE_TYPE}"
         )
+    if labels is not None:
+        known = camera
+        if known is None and "camera" in layout.metadata:
+            try:
+                known = recording.camera
+            except DoorbenchError:  # a record that needs the camera says so itself
+                known = None
+        recording.match_external(read_label_file(labels, known), label_tolerance_s)
     return recording

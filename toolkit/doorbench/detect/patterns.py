@@ -46,46 +46,10 @@ from numba import njit
 from doorbench.camera import OmniCamera
 from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
+from doorbench.frame_patterns import PATTERN_TABLE, PatternSpec
 from doorbench.nanops import maximum
 from doorbench.params import Fraction, NonNegative, Positive
 from doorbench.records import Detection, Segment
-
-
-@dataclass(frozen=True)
-class PatternSpec:
-    """One door-frame pattern: its posts ("DD", "SS", "D", "S" or "") and lintel ("D", "S", "")."""
-
-    name: str
-    posts: str
-    lintel: str
-
-    def __post_init__(self) -> None:
-        if (
-            len(self.posts) > 2
-            or set(self.posts + self.lintel) - {"D", "S"}
-            or len(self.lintel) > 1
-        ):
-            raise DoorbenchError(
-                f"patterns.table: pattern {self.name!r}: posts must be up to two of D/S and "
-                f"lintel one of D, S or empty, got posts={self.posts!r} lintel={self.lintel!r}"
-            )
-        if len(self.posts) + len(self.lintel) < 2:
-            raise DoorbenchError(f"patterns.table: pattern {self.name!r} needs at least two parts")
-
-
-# Posada §2.3 / Fig. 3 as reconstructed in the design notes, in priority order.
-PATTERN_TABLE: tuple[PatternSpec, ...] = (
-    PatternSpec("a", "DD", "D"),
-    PatternSpec("b", "DD", "S"),
-    PatternSpec("c", "SS", "D"),
-    PatternSpec("d", "SS", "S"),
-    PatternSpec("e", "DD", ""),
-    PatternSpec("f", "D", "D"),
-    PatternSpec("g", "D", "S"),
-    PatternSpec("h", "S", "D"),
-    PatternSpec("i", "SS", ""),
-    PatternSpec("j", "S", "S"),
-)
 
 # Slot kinds as the kernel reads them: 1 a double line, 0 a single one, -1 no slot.
 _KIND = {"D": 1, "S": 0, "": -1}

@@ -64,6 +64,8 @@ class DatasetResult:
     topics: dict[str, int] = field(default_factory=dict)  # message count per topic
     damage: tuple[str, ...] = ()  # the reader's account of what was lost or skipped
     wall_areas: tuple[WallAreas, ...] = ()  # the recording's wall-area truth (Lee), per pass
+    label_notes: tuple[str, ...] = ()  # what the external labels did (overrides, unmatched)
+    external_labels: dict[str, Any] = field(default_factory=dict)  # how they met the images
 
     @property
     def enabled(self) -> str:
@@ -125,8 +127,15 @@ def detect_frame(
 _worker: dict[str, Any] = {}
 
 
-def _open(path: str, labels: str | None, camera: OmniCamera | None) -> Recording:
-    return open_recording(Path(path), labels=Path(labels) if labels else None, camera=camera)
+def _open(
+    path: str, labels: str | None, camera: OmniCamera | None, label_tolerance_s: float | None
+) -> Recording:
+    return open_recording(
+        Path(path),
+        labels=Path(labels) if labels else None,
+        camera=camera,
+        label_tolerance_s=label_tolerance_s,
+    )
 
 
 def _init_worker(
@@ -135,8 +144,9 @@ def _init_worker(
     camera: OmniCamera | None,
     params: Params,
     wall_areas: Sequence[WallAreas],
+    label_tolerance_s: float | None = None,
 ) -> None:
-    rec = _open(path, labels, camera)
+    rec = _open(path, labels, camera, label_tolerance_s)
     truth = truth_by_pass(wall_areas) if wall_areas else None
     _worker.update(recording=rec, camera=rec.camera, params=params, truth=truth)
 
@@ -165,16 +175,18 @@ def run_dataset(
     workers: int = 2,
     progress: bool = True,
     camera: OmniCamera | None = None,
+    label_tolerance_s: float | None = None,
 ) -> DatasetResult:
-    """Detect every frame of a recording with ``workers`` processes (1: in this process)."""
+    """Detect every frame of a recording with ``workers`` processes (1: in this process).
+    ``label_tolerance_s``: how far an external label's stamp may be from its image's."""
     path, lab = str(recording_path), (str(labels) if labels else None)
-    rec = _open(path, lab, camera)
+    rec = _open(path, lab, camera, label_tolerance_s)
     n = len(rec)
     wall_areas = tuple(rec.areas()) if rec.has_topic(rec.topics.areas) else ()
     bar = tqdm(total=n, desc="detect", unit="frame", disable=not progress, leave=False)
     chunks = _chunks(n, CHUNK)
     if workers <= 1:
-        _init_worker(path, lab, camera, params, wall_areas)
+        _init_worker(path, lab, camera, params, wall_areas, label_tolerance_s)
         results, skipped = _collect(map(_run_chunk, chunks), bar)
     else:
         threads = cv2.getNumThreads()
@@ -184,7 +196,7 @@ def run_dataset(
                 max_workers=workers,
                 mp_context=multiprocessing.get_context("fork"),
                 initializer=_init_worker,
-                initargs=(path, lab, camera, params, wall_areas),
+                initargs=(path, lab, camera, params, wall_areas, label_tolerance_s),
             ) as pool:
                 results, skipped = _collect(pool.map(_run_chunk, chunks), bar)
         finally:
@@ -202,7 +214,25 @@ def run_dataset(
         topics=dict(rec.topic_counts()),
         damage=damage,
         wall_areas=wall_areas,
+        label_notes=rec.label_notes,
+        external_labels=_label_summary(rec, lab),
     )
+
+
+def _label_summary(rec: Recording, labels: str | None) -> dict[str, Any]:
+    """For metrics.json: the external labels file and how its records met the images."""
+    match = rec.label_match
+    if match is None:
+        return {}
+    return {
+        "file": Path(labels).name if labels else "",
+        "records": match.records,
+        "matched": len(match.by_image),
+        "unmatched": len(match.unmatched),
+        "nearer_of_two_images": len(match.nearer_of_two),
+        "tolerance_s": match.tolerance_ns / 1e9,
+        "overrides_in_file_labels": rec.has_topic(rec.topics.labels),
+    }
 
 
 def _collect(

@@ -234,8 +234,9 @@ def match_doors(
 
 
 def counted(door: DoorLabel, params: MatchParams) -> bool:
-    """Does finding or missing this door count (detectable and within range)?"""
-    return door.detectable and door.distance <= params.max_distance_m
+    """Does finding or missing this door count (detectable and within range)? A door of
+    unknown distance counts: a person saw it, nothing says it is beyond the range."""
+    return door.detectable and (door.distance is None or door.distance <= params.max_distance_m)
 
 
 def detection_bearing(det: Detection) -> float:

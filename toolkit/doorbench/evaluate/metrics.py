@@ -93,12 +93,13 @@ def fn_cause(door: DoorLabel, patterns_enabled: str, params: MatchParams) -> str
     """Why a miss, first rule that applies: ``occlusion`` (occluded fraction at least
     ``occlusion_cause``), ``distance`` (beyond ``far_cause_m``), ``contrast`` (below
     ``contrast_cause``), ``pattern`` (its visible pattern is not enabled, Posada §2.3 leaves
-    out i and j), else ``detector`` (a visible, near, contrasted door the detector missed)."""
+    out i and j), else ``detector`` (a visible, near, contrasted door the detector missed).
+    A rule whose field the label leaves unknown does not apply."""
     if door.occlusion >= params.occlusion_cause:
         return "occlusion"
-    if door.distance > params.far_cause_m:
+    if door.distance is not None and door.distance > params.far_cause_m:
         return "distance"
-    if door.contrast < params.contrast_cause:
+    if door.contrast is not None and door.contrast < params.contrast_cause:
         return "contrast"
     if door.pattern not in patterns_enabled:
         return "pattern"
@@ -185,12 +186,14 @@ def bin_columns(interval: pd.Interval) -> dict[str, Any]:
 def by_distance(m: pd.DataFrame, bins: Sequence[float], confidence: float = 0.95) -> pd.DataFrame:
     """Share of detectable doors found, and mean bearing error of the hits, per distance bin.
     Doors beyond the counting range are included here, found (``ignored`` rows with a
-    pattern) or not (``unseen``), so the curve goes on past it. A false door has no distance."""
+    pattern) or not (``unseen``), so the curve goes on past it. A false door has no distance,
+    nor has a door whose labelled distance is unknown (:func:`unknown_distance` counts them)."""
     pattern = (m.outcome == "ignored") & (m.label_pattern != "")
-    doors = m[m.outcome.isin(["tp", "fn", "unseen"]) | pattern]
+    doors = m[(m.outcome.isin(["tp", "fn", "unseen"]) | pattern) & m.distance_m.notna()]
     found = doors.outcome.isin(["tp", "ignored"])
     rows = []
-    for interval, group in doors.groupby(distance_bins(doors.distance_m, bins), observed=False):
+    distance = doors.distance_m.astype(float)
+    for interval, group in doors.groupby(distance_bins(distance, bins), observed=False):
         hit = group[found[group.index]]
         rows.append(
             {
@@ -200,6 +203,11 @@ def by_distance(m: pd.DataFrame, bins: Sequence[float], confidence: float = 0.95
             }
         )
     return pd.DataFrame(rows)
+
+
+def unknown_distance(m: pd.DataFrame) -> int:
+    """Counted doors (hits and misses) whose labelled distance is unknown."""
+    return int((m.outcome.isin(["tp", "fn"]) & m.distance_m.isna()).sum())
 
 
 def frame_metrics(
@@ -236,5 +244,6 @@ def frame_metrics(
             {"distance_m": r.distance_m, "recall": r.recall.to_json(), "error_deg": r.error_deg}
             for r in by_distance(conf, params.distance_bins_m, c).itertuples()
         ],
+        "by_distance_unknown": unknown_distance(conf),
         "ignored_detections": int((conf.outcome == "ignored").sum()),
     }

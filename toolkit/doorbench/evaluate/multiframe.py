@@ -315,8 +315,9 @@ def ekf_metrics(estimates: pd.DataFrame, params: MatchParams) -> dict[str, Any]:
 def state_metrics(m: pd.DataFrame, params: MatchParams) -> dict[str, Any]:
     """Door state (Posada §3.2) of matched split detections against the labels; ``ajar`` is
     counted as ``open`` (a leaf off the frame leaves the gap textured, and the paper's test is
-    binary: traverse or not)."""
-    rows = m[(m.outcome == "tp") & (m.det_state != "")]
+    binary: traverse or not). Doors whose labelled state is unknown are left out and counted."""
+    assessed = m[(m.outcome == "tp") & (m.det_state != "")]
+    rows = assessed[assessed.label_state != "unknown"]
     truth = rows.label_state.replace("ajar", "open")
     agree = int((truth == rows.det_state).sum())
     table = pd.crosstab(truth, rows.det_state).reindex(
@@ -324,5 +325,6 @@ def state_metrics(m: pd.DataFrame, params: MatchParams) -> dict[str, Any]:
     )
     return {
         "accuracy": Rate(agree, len(rows), params.confidence).to_json(),
+        "unknown_state": len(assessed) - len(rows),
         "confusion": {k: {kk: int(vv) for kk, vv in r.items()} for k, r in table.iterrows()},
     }

@@ -3,6 +3,12 @@
 :func:`summarise` turns a :class:`~doorbench.evaluate.dataset.DatasetResult` into an
 :class:`Evaluation`; ``Evaluation.metrics`` is what ``metrics.json`` holds (numbers with their
 counts, nothing that depends on timing or on the number of workers).
+
+A part the recording cannot support is skipped with the reason (:func:`skip_reasons`): with
+no labels the evaluation is of detections only (counts, no rates, no verdicts); with no
+odometry there is no tracking; with fewer than :data:`MIN_VERDICT_FRAMES` labelled frames
+the verdicts are marked as resting on too few frames. Label fields a person left unknown are
+counted (``unknown``), and each figure that needs one counts only the known values.
 """
 
 from __future__ import annotations
@@ -28,7 +34,17 @@ from doorbench.evaluate.multiframe import (
     track_metrics,
 )
 from doorbench.evaluate.tables import EXTRACTORS, MATCH_COLUMNS, frame_match_rows
+from doorbench.label_rules import UNKNOWABLE, unknown_fields
 from doorbench.params import to_mapping
+from doorbench.records import PATTERNS
+
+NO_LABELS = (
+    "no labels: the recording has no door labels (no /doors/labels messages and no --labels "
+    "file), so only detections are counted"
+)
+# Below this many labelled frames a verdict (a claim of the paper held or not) is marked as
+# resting on too few frames: Posada §4 reports its rates on 1000 labelled images.
+MIN_VERDICT_FRAMES = 100
 
 
 @dataclass
@@ -47,16 +63,24 @@ class Evaluation:
     def labelled_frames(self) -> pd.DataFrame:
         return self.frames[self.frames.labelled]
 
+    @property
+    def verdict_caveat(self) -> str:
+        """'' or why the verdicts cannot be trusted: "too few frames (N)"."""
+        n = int(self.frames.labelled.sum()) if len(self.frames) else 0
+        return f"too few frames ({n})" if 0 < n < MIN_VERDICT_FRAMES else ""
+
 
 def skip_reasons(frames: pd.DataFrame, labels: pd.DataFrame) -> dict[str, str]:
     """Which parts cannot be evaluated on this recording, and why."""
     out: dict[str, str] = {}
-    if not frames.labelled.any():
-        out["frame-by-frame"] = (
-            "the recording has no door labels (no /doors/labels messages and no --labels file)"
-        )
-    if not frames.has_odom.any():
+    if not len(frames) or not frames.labelled.any():
+        out["frame-by-frame"] = NO_LABELS
+    if not len(frames) or not frames.has_odom.any():
         out["ekf"] = "the recording has no odometry: the EKF (Posada §3.1) needs it to predict"
+        out["multiframe"] = (
+            "the recording has no odometry: tracking (Posada §3.1) predicts each door's bearing "
+            "from the robot's motion"
+        )
     elif (
         not frames.has_ground_truth.any()
         and not labels[["robot_x", "robot_y"]].abs().to_numpy().any()
@@ -64,7 +88,8 @@ def skip_reasons(frames: pd.DataFrame, labels: pd.DataFrame) -> dict[str, str]:
         out["ekf"] = "neither ground-truth poses nor labelled robot-in-door poses to compare with"
     if "frame-by-frame" in out:
         out["multiframe"] = out["state"] = out["baselines"] = out["frame-by-frame"]
-    if not frames.has_scan.any():
+        out["papers-choices"] = out["frame-by-frame"]
+    if not len(frames) or not frames.has_scan.any():
         out["scan-failsafe"] = "the recording has no range scans: door state from texture only"
     return out
 
@@ -129,7 +154,14 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         "params": to_mapping(p),
         "skipped": dict(sorted(ev.skipped.items())),
     }
-    if "frame-by-frame" not in ev.skipped:
+    if r.external_labels:
+        out["external_labels"] = dict(r.external_labels)
+    if ev.verdict_caveat:
+        out["verdicts"] = f"{ev.verdict_caveat}: fewer than {MIN_VERDICT_FRAMES} labelled frames"
+    out["unknown"] = unknown_counts(r)
+    if "frame-by-frame" in ev.skipped:
+        out["detections_only"] = detection_counts(ev.detections, len(ev.frames))
+    else:
         labelled = ev.labelled_frames
         out["frame_by_frame"] = {
             e: frame_metrics(ev.matches[ev.matches.extractor == e], labelled, r.enabled, p.match)
@@ -140,4 +172,25 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         out["tolerance_sensitivity"] = tolerance_sensitivity(r)
     if ev.multiframe is not None:
         out["multiframe"] = track_metrics(ev.multiframe, p.match)
+    return out
+
+
+def unknown_counts(r: DatasetResult) -> dict[str, int]:
+    """Door views (a door in a labelled frame) whose label leaves each field unknown."""
+    views = [d for f in r.frames if f.labels for d in f.labels.doors]
+    unknown = [unknown_fields(d) for d in views]
+    return {"door_views": len(views), **{k: sum(k in u for u in unknown) for k in UNKNOWABLE}}
+
+
+def detection_counts(detections: pd.DataFrame, frames: int) -> dict[str, Any]:
+    """Per extractor, what was found without labels to score it: detections, frames with one,
+    detections per pattern (configured patterns only)."""
+    out: dict[str, Any] = {"frames": frames}
+    for e in EXTRACTORS:
+        d = detections[(detections.extractor == e) & detections.enabled]
+        out[e] = {
+            "detections": len(d),
+            "frames_with_detections": int(d.frame.nunique()),
+            "per_pattern": {p: int((d.pattern == p).sum()) for p in PATTERNS},
+        }
     return out

@@ -179,7 +179,7 @@ def frame_match_rows(
             "label_pattern": door.pattern if door else "",
             "distance_m": door.distance if door else None,
             "cause": cause,
-            "label_state": door.state if door else "",
+            "label_state": (door.state or "unknown") if door else "",
             "det_state": states[pick[det]] if det is not None else "",
         }
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +32,7 @@ from doorbench.evaluate.metrics import (
     recall,
 )
 from doorbench.evaluate.multiframe import ekf_by_distance
-from doorbench.evaluate.summary import Evaluation
+from doorbench.evaluate.summary import MIN_VERDICT_FRAMES, Evaluation
 from doorbench.evaluate.tables import EXTRACTORS
 from doorbench.records import PATTERNS
 from doorbench.report import figures
@@ -92,6 +92,21 @@ def overview(inp: ReportInput) -> list[Section]:
     ]
     if r.damage:
         paras.append("Damage found by the reader: " + "; ".join(r.damage))
+    for line in r.label_notes:
+        paras.append(line)
+    unknown = ev.metrics.get("unknown", {})
+    told = {k: n for k, n in unknown.items() if k != "door_views" and n}
+    if told:
+        paras.append(
+            f"Left unknown in the labels (of {unknown['door_views']} door views): "
+            + ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in told.items())
+            + ". Each figure that needs a field counts only the doors where it is known."
+        )
+    if ev.verdict_caveat:
+        paras.append(
+            f"Verdicts are marked {ev.verdict_caveat}: fewer than {MIN_VERDICT_FRAMES} labelled "
+            "frames, so a claim of the papers holding or not rests on little data."
+        )
     topics = pd.DataFrame(
         [{"topic": t, "messages": n} for t, n in sorted(r.topics.items())],
         columns=["topic", "messages"],
@@ -124,14 +139,45 @@ def overview(inp: ReportInput) -> list[Section]:
 
 
 # ---- frame by frame -------------------------------------------------------------------------
+def _marked(ev: Evaluation, verdict: str) -> str:
+    """A verdict, marked when it rests on too few labelled frames."""
+    return f"[{ev.verdict_caveat}] {verdict}" if ev.verdict_caveat else verdict
+
+
+def detections_only(ev: Evaluation) -> Section:
+    """What can be said without labels: how much each extractor found, per pattern."""
+    counts = ev.metrics["detections_only"]
+    rows = [
+        {"extractor": e, "detections": counts[e]["detections"],
+         "frames with a detection": counts[e]["frames_with_detections"],
+         **{p: n for p, n in counts[e]["per_pattern"].items() if p in ev.dataset.enabled}}
+        for e in EXTRACTORS
+    ]  # fmt: skip
+    return Section(
+        "detections",
+        "Detections (no labels)",
+        (
+            ev.skipped["frame-by-frame"] + ". Without labels nothing can be called a hit, a "
+            "false door or a miss: no rates, no per-pattern tables and no verdicts are shown.",
+        ),
+        (Table(pd.DataFrame(rows), f"Detections in {counts['frames']} frames, per extractor"),),
+    )
+
+
 def frame_by_frame(inp: ReportInput) -> list[Section]:
     ev = inp.evaluation
     if "frame-by-frame" in ev.skipped:
-        return [
-            Section(
-                "frame-by-frame", "Frame by frame (Posada §4)", skipped=ev.skipped["frame-by-frame"]
-            )
-        ]
+        return (
+            [detections_only(ev)]
+            if "detections_only" in ev.metrics
+            else [
+                Section(
+                    "frame-by-frame",
+                    "Frame by frame (Posada §4)",
+                    skipped=ev.skipped["frame-by-frame"],
+                )
+            ]
+        )
     c = ev.dataset.params.match.confidence
     conf, every = _conf(ev), _conf(ev, run="all")
     rates = paper_rates(conf, ev.labelled_frames, c)
@@ -191,7 +237,7 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
         "includes the doors beyond the range.",
         "Per-pattern precision and recall and the confusion table come from the run with all "
         "patterns a–j enabled; the headline figures from the configured patterns only.",
-        ambiguous_verdict(every, ev.dataset.enabled, c),
+        _marked(ev, ambiguous_verdict(every, ev.dataset.enabled, c)),
         "False positives by cause: the class of the distractor whose bearing span the false "
         "door falls on (Posada §4 names shelves, pillars, cabinets); 'door-offset' when it falls "
         "on a door's span beyond the tolerance; 'other' when nothing labelled is there (noise, "
@@ -383,7 +429,7 @@ def baselines(inp: ReportInput) -> list[Section]:
         )
     frame = pd.DataFrame(rows)
     shown = frame.assign(**{k: frame[k].map(str) for k in frame.columns if k != "extractor"})
-    verdict = hough_verdict(frame.recall[0], frame.recall[2])
+    verdict = _marked(ev, hough_verdict(frame.recall[0], frame.recall[2]))
     return [
         Section(
             "baselines",
@@ -524,8 +570,13 @@ def door_state(inp: ReportInput) -> list[Section]:
     st = ev.metrics["state"]
     table = pd.DataFrame(st["confusion"]).T.rename_axis("labelled").reset_index()
     paras = [
-        f"Accuracy on matched detections with both posts: {_fmt_rate(st['accuracy'])}. "
-        "Texture between the posts decides; 'ajar' labels count as open (a leaf off the frame "
+        f"Accuracy on matched detections with both posts: {_fmt_rate(st['accuracy'])}"
+        + (
+            f" ({st['unknown_state']} more whose labelled state is unknown are not counted). "
+            if st.get("unknown_state")
+            else ". "
+        )
+        + "Texture between the posts decides; 'ajar' labels count as open (a leaf off the frame "
         "shows the room behind, and the paper's check is binary: traverse or not).",
         "Range-scan failsafe: "
         + ev.skipped.get("scan-failsafe", "used (the recording has scans)")
@@ -607,6 +658,9 @@ def papers_choices(inp: ReportInput) -> list[Section]:
     """The threshold study of ``doorbench.evaluate.papers_choices.stored_sections`` (the
     figures of ``make tune``'s sweep, or a reduced sweep kept in the report's folder),
     scored against the same labels as the evaluation."""
+    ev = inp.evaluation
+    if "papers-choices" in ev.skipped:
+        return [Section("papers-choices", CHOICES_TITLE, skipped=ev.skipped["papers-choices"])]
     stored, why = _hook("doorbench.evaluate.papers_choices", "stored_sections")
     if stored is None:
         return [Section("papers-choices", CHOICES_TITLE, skipped=why)]
@@ -623,6 +677,11 @@ def papers_choices(inp: ReportInput) -> list[Section]:
             store_dir=inp.out,
         ),
     )
+    if ev.verdict_caveat:  # the study's verdicts rest on the same few frames
+        note = f"Verdicts below: {ev.verdict_caveat}, fewer than {MIN_VERDICT_FRAMES} labelled."
+        found = [
+            replace(s, paragraphs=(note, *s.paragraphs)) if not s.skipped else s for s in found
+        ]
     return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]
 
 

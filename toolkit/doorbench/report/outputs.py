@@ -71,6 +71,7 @@ def evaluate(
     workers: int = 2,
     progress: bool = True,
     providers: Sequence[SectionProvider] = PROVIDERS,
+    label_tolerance_s: float | None = None,
 ) -> Evaluation:
     """Run, summarise and write every output; returns the evaluation."""
     if not recording.exists():
@@ -78,11 +79,18 @@ def evaluate(
     if workers < 1:
         raise DoorbenchError(f"--workers: expected at least 1, got {workers}")
     start = time.perf_counter()
-    result = run_dataset(recording, params, labels=labels, workers=workers, progress=progress)
+    result = run_dataset(
+        recording,
+        params,
+        labels=labels,
+        workers=workers,
+        progress=progress,
+        label_tolerance_s=label_tolerance_s,
+    )
     ev = summarise(result)
     ev.seconds["detection and metrics"] = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
-    rec = open_recording(recording, labels=labels)
+    rec = open_recording(recording, labels=labels, label_tolerance_s=label_tolerance_s)
 
     def images(indices: Sequence[int]) -> dict[int, np.ndarray]:
         return {f.index: f.image for f in rec.frames(list(indices))}

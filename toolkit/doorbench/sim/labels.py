@@ -3,8 +3,10 @@
 Per frame and door: the posts' bearings and image segments, the lintel's chord, which parts a
 perfect line extractor would see (in the usable annulus, not hidden by anything nearer, long
 enough) and whether each is a resolvable double line, hence the expected pattern a–j (the
-detector's table, ``doorbench.detect.patterns.PATTERN_TABLE``: double lines first, a before j;
-'' when fewer than two parts are visible).
+pattern table, ``doorbench.frame_patterns.PATTERN_TABLE``: double lines first, a before j;
+'' when fewer than two parts are visible). Post order, the length rule, the pattern and the
+robot's door-frame pose come from :mod:`doorbench.label_rules`, the rules labels a person
+writes are completed with.
 
 A post's line lies where a perfect extractor finds the strong edges: a double-edged post
 (architrave) has its outer edge against the wall and its inner edge where the case meets the
@@ -28,7 +30,15 @@ import numpy as np
 from numba import njit
 
 from doorbench.camera import OmniCamera
-from doorbench.detect.patterns import PATTERN_TABLE
+from doorbench.label_rules import (
+    MIN_PART_FRACTION,
+    counter_clockwise,
+    expected_pattern,
+    line_kind,
+    long_enough,
+    robot_in_door,
+    wrap,
+)
 from doorbench.records import (
     DistractorLabel,
     DoorLabel,
@@ -45,33 +55,13 @@ from doorbench.sim.world import World, luminance
 
 @dataclass(frozen=True)
 class LabelParams:
-    # a part shorter than this fraction of the image radius is not a line: Posada §2.2 keeps
-    # horizontal lines of 5-20 % of the radius (9.3 px at 388x388); the same floor for posts
-    min_part_fraction: float = 0.05
+    # a part shorter than this fraction of the image radius is not a line (label_rules)
+    min_part_fraction: float = MIN_PART_FRACTION
     double_px: float = 3.0  # case edges closer than this in the image merge into one line
     visible_fraction: float = 0.5  # a part hidden more than this is not visible
     max_distance: float = 15.0  # doors and distractors farther away are not labelled, m
     samples: int = 16  # points per part for the occlusion tests
     occlusion_height: float = 1.0  # m: height at which a door's bearing span is tested
-
-
-def expected_pattern(posts: list[str], lintel: str | None) -> str:
-    """First pattern of the detector's table (``doorbench.detect.patterns.PATTERN_TABLE``, in
-    its priority order, Posada §2.3) the visible parts satisfy ('' if fewer than two parts).
-    ``posts`` holds 'D'/'S' for each visible post, ``lintel`` 'D'/'S' or None; a double line
-    may fill a single slot."""
-    if len(posts) + (lintel is not None) < 2:
-        return ""
-    have_lintel = lintel or ""
-    for spec in PATTERN_TABLE:
-        if len(spec.posts) != len(posts) or bool(spec.lintel) != bool(have_lintel):
-            continue
-        pairs = list(zip(sorted(posts), sorted(spec.posts), strict=True))
-        if spec.lintel:
-            pairs.append((have_lintel, spec.lintel))
-        if all(have == "D" or need == "S" for have, need in pairs):
-            return spec.name
-    return ""
 
 
 @njit(cache=True)
@@ -114,10 +104,6 @@ class _Part:
     bearing: float = 0.0
     world: np.ndarray = field(default_factory=lambda: np.zeros(2))  # a post's opening edge (xy)
     distance: float = 0.0
-
-
-def _wrap(a: np.ndarray | float) -> np.ndarray:
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
 class Labeller:
@@ -192,13 +178,13 @@ class Labeller:
         for k in (0, 1):
             inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, door.recess)]
             inner_b = [float(self._bearing(pose, q)) for q in inner_pts]
-            k_in = int(np.argmin([abs(_wrap(b - b_centre)) for b in inner_b]))
+            k_in = int(np.argmin([abs(wrap(b - b_centre)) for b in inner_b]))
             inner, b_inner = inner_pts[k_in], inner_b[k_in]
             double_edged = door.post_edges[k] == "double"
             if double_edged:
                 outer = g.outer_edge(k)
                 b_outer = float(self._bearing(pose, outer))
-                bearing = float(_wrap(b_inner + _wrap(b_outer - b_inner) / 2))
+                bearing = float(wrap(b_inner + wrap(b_outer - b_inner) / 2))
                 line = (outer + g.opening_edge(k, 0.0)) / 2
             else:
                 b_outer = b_inner
@@ -216,27 +202,24 @@ class Labeller:
                 z = cam.mount_height_m + d * np.tan(e)
                 pts = np.column_stack([np.repeat(line[None] + into_corridor, p.samples, 0), z])
                 free = float(np.mean(self._hidden_by(pose, pts, skip) < 0))
-                visible = (
-                    free >= p.visible_fraction and length * free >= p.min_part_fraction * cam.radius
+                visible = free >= p.visible_fraction and long_enough(
+                    length * free, cam.radius, p.min_part_fraction
                 )
                 radius_mid = (
                     np.hypot(top[0] - cam.cx, top[1] - cam.cy)
                     + np.hypot(bot[0] - cam.cx, bot[1] - cam.cy)
                 ) / 2
                 dbl = (
-                    double_edged
-                    and abs(float(_wrap(b_outer - b_inner))) * radius_mid >= p.double_px
+                    double_edged and abs(float(wrap(b_outer - b_inner))) * radius_mid >= p.double_px
                 )
             posts.append(_Part(seg, visible, dbl, bearing, g.opening_edge(k, 0.0), d))
         # order the posts so that post 0 -> post 1 runs counter-clockwise as seen by the robot
-        if float(_wrap(posts[1].bearing - posts[0].bearing)) < 0:
+        if not counter_clockwise(posts[0].bearing, posts[1].bearing):
             posts = posts[::-1]
         lintel = self._lintel(pose, g, posts, skip)
         occlusion, occluder = self._occlusion(pose, g, skip)
-        parts = [("D" if q.double else "S") for q in posts if q.visible]
-        pattern = expected_pattern(
-            parts, ("D" if lintel.double else "S") if lintel.visible else None
-        )
+        parts = [line_kind(q.double) for q in posts if q.visible]
+        pattern = expected_pattern(parts, line_kind(lintel.double) if lintel.visible else None)
         edge_c = door.case_colour if "double" in door.post_edges else door.leaf_colour
         return DoorLabel(
             id=door.id,
@@ -257,17 +240,8 @@ class Labeller:
             contrast=abs(luminance(edge_c) - luminance(self.world.surfaces.wall)),
             occlusion=occlusion,
             occluded_by=occluder,
-            robot_in_door=self.robot_in_door(pose, posts[0].world, posts[1].world),
+            robot_in_door=robot_in_door(pose, posts[0].world, posts[1].world),
         )
-
-    @staticmethod
-    def robot_in_door(pose: Pose2D, post0: np.ndarray, post1: np.ndarray) -> Pose2D:
-        """Robot pose in the door frame (Posada eq. 7): x_D from post 1 to post 0."""
-        x_d = (post0 - post1) / np.linalg.norm(post0 - post1)
-        y_d = np.array([-x_d[1], x_d[0]])
-        rel = np.array([pose.x, pose.y]) - (post0 + post1) / 2
-        theta = float(_wrap(pose.theta - np.arctan2(x_d[1], x_d[0])))
-        return Pose2D(float(rel @ x_d), float(rel @ y_d), theta)
 
     def _lintel(self, pose: Pose2D, g: DoorGeometry, posts: list[_Part], skip: np.ndarray) -> _Part:
         door, p, cam = g.door, self.params, self.camera
@@ -284,7 +258,9 @@ class Labeller:
         in_view = (elev >= self._e_min) & (elev <= self._e_max)
         hidden = self._hidden_by(pose, np.column_stack([pts, np.full(len(s), h)]), skip) >= 0
         free = float(np.mean(in_view & ~hidden))
-        visible = free >= p.visible_fraction and chord * free >= p.min_part_fraction * cam.radius
+        visible = free >= p.visible_fraction and long_enough(
+            chord * free, cam.radius, p.min_part_fraction
+        )
         dbl = False
         if door.lintel_edges == "double":
             mid = g.frame.point((g.lo + g.hi) / 2, 0.0)
@@ -336,12 +312,12 @@ class Labeller:
                 continue
             b = self._bearing(pose, pts)
             b_c = float(self._bearing(pose, centre))
-            off = _wrap(b - b_c)
+            off = wrap(b - b_c)
             out.append(
                 DistractorLabel(
                     id=item.id,
                     cls=item.cls,
-                    bearing=(float(_wrap(b_c + off.min())), float(_wrap(b_c + off.max()))),
+                    bearing=(float(wrap(b_c + off.min())), float(wrap(b_c + off.max()))),
                     distance=dist,
                 )
             )
