@@ -35,10 +35,12 @@ def _seg(s: Segment) -> list[float]:
 
 def minimal(d: DoorLabel) -> dict:
     """What a person marks: the visible parts' end points (in either order) and double-ness."""
+    posts = zip(d.post_segment, d.post_visible, strict=True)
     record: dict = {
         "id": d.id,
+        # post 1's ends given bottom first: the order of a segment's ends does not matter
         "post_segment": [(_seg(s)[2:] + _seg(s)[:2] if k else _seg(s)) if seen else None
-                         for k, (s, seen) in enumerate(zip(d.post_segment, d.post_visible, strict=True))],
+                         for k, (s, seen) in enumerate(posts)],
         "post_double": list(d.post_double),
         "lintel_double": d.lintel_double,
     }  # fmt: skip
