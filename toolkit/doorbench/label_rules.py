@@ -140,8 +140,10 @@ def complete_door(
     marked = [given_segment(door.post_segment[k], "post_segment", given) for k in (0, 1)]
     lintel = given_segment(door.lintel_segment, "lintel_segment", given)
     points = any(s is not None for s in (*marked, lintel))
-    derive_visible = points and not {"post_visible", "lintel_visible"} <= set(given)
-    if camera is None and ("post_bearing" not in given or derive_visible):
+    measure = ("post_visible" not in given and any(s is not None for s in marked)) or (
+        "lintel_visible" not in given and lintel is not None
+    )  # a marked part's length decides whether it is visible
+    if camera is None and ("post_bearing" not in given or measure):
         raise ValueError(
             f"{where}.post_segment: deriving the label from image points needs the camera "
             "model (the recording's camera record)"
@@ -149,7 +151,7 @@ def complete_door(
     b = list(door.post_bearing)
     if "post_bearing" not in given and camera is not None:
         b = _post_bearings(camera, marked, lintel, where)
-    radius = camera.radius if camera is not None else math.inf  # (inf: never used, see above)
+    radius = camera.radius if camera is not None else math.inf  # inf: only unmarked parts
     visible = list(door.post_visible)
     lintel_visible = door.lintel_visible
     if points and "post_visible" not in given:
