@@ -39,6 +39,9 @@ MIN_PART_FRACTION = 0.05
 # A foot this close (px) to the usable ring's border or the blind disc is cut by it, not where
 # the post meets the floor, so it gives no distance.
 CUT_MARGIN_PX = 1.0
+# The fields complete_door derives when a record leaves them out.
+DERIVABLE = frozenset(("post_bearing", "post_visible", "lintel_visible", "pattern", "distance",
+                       "width", "lintel_bearing", "robot_in_door"))  # fmt: skip
 # The fields a label may leave unknown (None), as the metrics name them.
 UNKNOWABLE = ("state", "open_angle", "contrast", "double", "distance")
 
@@ -137,6 +140,8 @@ def complete_door(
     nearer to it), post order, visibility (marked and long enough), robot pose in the door
     frame, distance, width and lintel bearing (from both posts' feet, with the camera's mount
     height) and the expected pattern. Raises ValueError naming the field it cannot derive."""
+    if set(given) >= DERIVABLE and counter_clockwise(*door.post_bearing):
+        return door  # the record says everything: nothing to derive
     marked = [given_segment(door.post_segment[k], "post_segment", given) for k in (0, 1)]
     lintel = given_segment(door.lintel_segment, "lintel_segment", given)
     points = any(s is not None for s in (*marked, lintel))
@@ -171,7 +176,9 @@ def complete_door(
         post_double=(dbl[0], dbl[1]),
         lintel_visible=bool(lintel_visible),
     )
-    feet = [foot(camera, s) if s is not None and camera else None for s in marked]
+    from_feet = {"distance", "width", "lintel_bearing", "robot_in_door"}
+    located = camera is not None and not from_feet <= set(given)
+    feet = [foot(camera, s) if s is not None and located else None for s in marked]  # type: ignore[arg-type]
     if feet[0] is not None and feet[1] is not None:
         centre = (feet[0] + feet[1]) / 2
         out = replace(
@@ -244,10 +251,10 @@ def check_door(d: DoorLabel, where: str) -> None:
     for k, b in enumerate(d.post_bearing):
         _bearing(where, f"post_bearing[{k}]", b)
     _bearing(where, "lintel_bearing", d.lintel_bearing)
-    for name, segs in (("post_segment", d.post_segment), ("lintel_segment", (d.lintel_segment,))):
-        for k, s in enumerate(segs):
-            for v in (s.u0, s.v0, s.u1, s.v1):
-                _finite(where, f"{name}[{k}]" if name == "post_segment" else name, v)
+    for key, s in (("post_segment[0]", d.post_segment[0]), ("post_segment[1]", d.post_segment[1]),
+                   ("lintel_segment", d.lintel_segment)):  # fmt: skip
+        if not all(map(math.isfinite, (s.u0, s.v0, s.u1, s.v1))):
+            raise ValueError(f"{where}.{key}: expected finite numbers, got {s}")
     if d.pattern != "" and (len(d.pattern) != 1 or d.pattern not in PATTERNS):
         raise ValueError(f"{where}.pattern: {d.pattern!r} is not one of a..j or ''")
     if d.state is not None and d.state not in DOOR_STATES:
@@ -278,15 +285,11 @@ def check_distractor(d: DistractorLabel, where: str) -> None:
 
 
 def check_frame(labels: FrameLabels, stamp_ns: int, where: str) -> None:
-    """Every door and distractor of a frame, its pass index and its stamp."""
+    """A frame's stamp and pass index (its doors and distractors are checked as they are read)."""
     if stamp_ns < 0:
         raise ValueError(f"{where}.stamp_ns: {stamp_ns} is negative")
     if labels.pass_index < 0:
         raise ValueError(f"{where}.pass_index: {labels.pass_index} is negative")
-    for i, d in enumerate(labels.doors):
-        check_door(d, f"doors[{i}]")
-    for i, x in enumerate(labels.distractors):
-        check_distractor(x, f"distractors[{i}]")
 
 
 def unknown_fields(d: DoorLabel) -> set[str]:

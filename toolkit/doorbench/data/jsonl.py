@@ -205,10 +205,8 @@ def door_from_json(data: Any, where: str, camera: OmniCamera | None = None) -> D
         occluded_by=f.string("occluded_by", ""),
         robot_in_door=Pose2D(*f.vector("robot_in_door", 3, "number", [0.0, 0.0, 0.0])),
     )
-    check_door(door, where)  # as written (field names as in the record), then as completed
-    door = complete_door(door, given, camera, where)
-    check_door(door, where)
-    return door
+    check_door(door, where)  # as written: errors name the fields as the record has them
+    return complete_door(door, given, camera, where)  # derived values are valid by the rules
 
 
 def distractor_from_json(data: Any, where: str) -> DistractorLabel:
