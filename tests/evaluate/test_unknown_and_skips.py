@@ -12,11 +12,12 @@ import pytest
 from eval_recording import labels, stamp, write_recording
 
 from doorbench.argtypes import non_negative_float, positive_int
+from doorbench.commands.eval import summary_lines
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.matching import MatchParams, counted
-from doorbench.evaluate.metrics import fn_cause
+from doorbench.evaluate.metrics import distance_bins, fn_cause
 from doorbench.evaluate.multiframe import state_metrics
 from doorbench.evaluate.summary import summarise
 from doorbench.records import DoorLabel, FrameLabels
@@ -34,6 +35,11 @@ def test_state_accuracy_counts_only_known_states() -> None:
     st = state_metrics(rows, MatchParams())
     assert (st["accuracy"]["k"], st["accuracy"]["n"]) == (2, 3)  # ajar counts as open
     assert st["unknown_state"] == 1
+
+
+def test_unknown_distances_fall_in_no_bin() -> None:
+    bins = distance_bins(pd.Series([None, 0.5, None], dtype=object), (0.0, 1.0))
+    assert bins.isna().tolist() == [True, False, True]
 
 
 def test_rules_needing_an_unknown_field_do_not_apply() -> None:
@@ -78,6 +84,9 @@ def test_unknown_fields_are_counted_in_the_metrics(unlabelled: Path, tmp_path: P
     )  # fmt: skip
     assert m["external_labels"]["matched"] == 6 and m["external_labels"]["unmatched"] == 0
     assert m["verdicts"].startswith("too few frames (6)")
+    console = "\n".join(summary_lines(ev, tmp_path, 1.0))
+    assert "verdicts: too few frames (6)" in console
+    assert "unknown in the labels: state 3, distance 2 (of 6 door views" in console
 
 
 def test_no_labels_gives_a_detections_only_report(unlabelled: Path) -> None:

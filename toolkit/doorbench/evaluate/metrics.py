@@ -171,8 +171,9 @@ def causes(m: pd.DataFrame, outcome: str) -> pd.Series:
 
 
 def distance_bins(distance: pd.Series, bins: Sequence[float]) -> pd.Series:
-    """Distance bin of each value; the last bin is open-ended (``bins`` are its left edges)."""
-    return pd.cut(distance, bins=[*bins, math.inf], right=False)
+    """Distance bin of each value; the last bin is open-ended (``bins`` are its left edges).
+    An unknown distance (None or NaN) falls in no bin."""
+    return pd.cut(distance.astype(float), bins=[*bins, math.inf], right=False)
 
 
 def bin_columns(interval: pd.Interval) -> dict[str, Any]:
@@ -192,8 +193,7 @@ def by_distance(m: pd.DataFrame, bins: Sequence[float], confidence: float = 0.95
     doors = m[(m.outcome.isin(["tp", "fn", "unseen"]) | pattern) & m.distance_m.notna()]
     found = doors.outcome.isin(["tp", "ignored"])
     rows = []
-    distance = doors.distance_m.astype(float)
-    for interval, group in doors.groupby(distance_bins(distance, bins), observed=False):
+    for interval, group in doors.groupby(distance_bins(doors.distance_m, bins), observed=False):
         hit = group[found[group.index]]
         rows.append(
             {
