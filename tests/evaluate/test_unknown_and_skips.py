@@ -104,6 +104,9 @@ def test_no_labels_gives_a_detections_only_report(unlabelled: Path) -> None:
     assert not section.skipped and section.tables
     (study,) = papers_choices(inp)
     assert study.skipped.startswith("no labels")
+    split = only["split"]
+    console = "\n".join(summary_lines(ev, unlabelled, 1.0))
+    assert f"no labels, detections only: split {split['detections']} in " in console
 
 
 def test_no_odometry_no_tracking_and_verdicts_marked(tmp_path: Path) -> None:

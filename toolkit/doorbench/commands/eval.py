@@ -61,6 +61,15 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
             "  paper (Posada §4): 3 % false positives, 5 % false negatives; per detection "
             f"{_rate(split['false_positive_detections'])} / {_rate(split['false_negative_doors'])}"
         )
+    only = m.get("detections_only")
+    if only:
+        lines.append(
+            "  no labels, detections only: "
+            + ", ".join(
+                f"{e} {only[e]['detections']} in {only[e]['frames_with_detections']} frames"
+                for e in ("split", "lsd", "hough")
+            )
+        )
     mf = m.get("multiframe")
     if mf:
         lines.append(
