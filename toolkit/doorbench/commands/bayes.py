@@ -11,6 +11,7 @@ from doorbench import config
 from doorbench.argtypes import non_negative_float
 from doorbench.bayes.experiment import evaluate_recording, sections
 from doorbench.bayes.params import Tables
+from doorbench.data.arguments import add_label_tolerance
 from doorbench.data.reader import open_recording
 from doorbench.params import load_yaml
 from doorbench.report.html import write_html
@@ -37,6 +38,7 @@ examples:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("recording", type=Path, help="MCAP recording with scans and /doors/areas")
     p.add_argument("--labels", type=Path, help="external labels (JSON Lines)")
+    add_label_tolerance(p)
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--tables", type=Path, help="Tables 2-6 replacement (keys of tables.yaml)")
     p.add_argument("--vertical-lines", choices=("detector", "truth"), help="area boundaries")
@@ -63,7 +65,9 @@ def run(args: argparse.Namespace) -> int:
         bayes = dataclasses.replace(bayes, vertical_lines=args.vertical_lines)
     if args.entropy_threshold is not None:
         bayes = dataclasses.replace(bayes, entropy_threshold=args.entropy_threshold)
-    recording = open_recording(args.recording, labels=args.labels)
+    recording = open_recording(
+        args.recording, labels=args.labels, label_tolerance_s=args.label_tolerance
+    )
     result = evaluate_recording(recording, bayes, params.detector, progress=not args.no_progress)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
