@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from doorbench import config
+from doorbench.argtypes import positive_int
 from doorbench.data.arguments import add_recording_arguments, spec_from_args
 from doorbench.detect.registry import PLUGIN_GROUP, detector_names
 from doorbench.evaluate.summary import Evaluation
@@ -35,7 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_recording_arguments(p)
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--workers", type=positive_int, default=2, help="worker processes (default 2)")
     p.add_argument(
         "--detections", type=Path, metavar="D.mcap|D.jsonl", help="another detector's output "
         "to score beside doorbench's (DoorDetections MCAP as `doorbench detect --out` writes, "
@@ -73,6 +74,15 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
             "  paper (Posada §4): 3 % false positives, 5 % false negatives; per detection "
             f"{_rate(split['false_positive_detections'])} / {_rate(split['false_negative_doors'])}"
         )
+    only = m.get("detections_only")
+    if only:
+        lines.append(
+            "  no labels, detections only: "
+            + ", ".join(
+                f"{e} {only[e]['detections']} in {only[e]['frames_with_detections']} frames"
+                for e in ("split", "lsd", "hough")
+            )
+        )
     mf = m.get("multiframe")
     if mf:
         lines.append(
@@ -87,6 +97,16 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
     damage = m.get("damage", {}).get("report", [])
     if damage:
         lines.append(f"  damage: {len(damage)} problem(s) in the recording, e.g. {damage[0]}")
+    lines += [f"  {note}" for note in ev.dataset.label_notes]
+    if "verdicts" in m:
+        lines.append(f"  verdicts: {m['verdicts']}")
+    told = {k: n for k, n in m.get("unknown", {}).items() if k != "door_views" and n}
+    if told:
+        lines.append(
+            "  unknown in the labels: "
+            + ", ".join(f"{k} {n}" for k, n in told.items())
+            + f" (of {m['unknown']['door_views']} door views; counted only where known)"
+        )
     lines += [
         f"  report: {out / 'report.html'}",
         f"  report: {out / 'report.pdf'}",

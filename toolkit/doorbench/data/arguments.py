@@ -9,6 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from doorbench.argtypes import non_negative_float, positive_float
 from doorbench.camera import Camera, Rig
 from doorbench.camera.files import assumed_warning, load_camera, load_rig
 from doorbench.data.reader import Recording
@@ -32,21 +33,21 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
     )
     parser.add_argument(
         "--tolerance",
-        type=float,
+        type=non_negative_float,
         default=0.05,
         metavar="S",
         help="max time between an image and its odometry/scan/ground truth (default 0.05 s)",
     )
     parser.add_argument(
         "--max-delay",
-        type=float,
+        type=non_negative_float,
         default=1.0,
         metavar="S",
         help="how late a message may be logged after its header stamp (default 1 s)",
     )
     parser.add_argument(
         "--rate",
-        type=float,
+        type=positive_float,
         metavar="HZ",
         help="frame rate of a folder of images or a video: frame i at i/HZ s (default: the "
         "file names' nanosecond stamps or stamps.csv; the video's own frame times)",
@@ -56,6 +57,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
         "damaged or frames were skipped (for CI); the results are written all the same"
     )  # fmt: skip
     add_camera_arguments(parser)
+    add_label_tolerance(parser)
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
     for name in STREAMS:
         group.add_argument(
@@ -64,6 +66,17 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
             default=DEFAULT_TOPICS.of(name),
             metavar="TOPIC",
         )
+
+
+def add_label_tolerance(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--label-tolerance",
+        type=non_negative_float,
+        default=None,
+        metavar="S",
+        help="max time between an external label's stamp and its image's "
+        "(default half a frame period)",
+    )
 
 
 def topics_from_args(args: argparse.Namespace) -> Topics:
@@ -116,6 +129,7 @@ def spec_from_args(args: argparse.Namespace) -> RecordingSpec:
         max_delay_s=args.max_delay,
         rig=rig,
         rate_hz=args.rate,
+        label_tolerance_s=args.label_tolerance,
     )
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import struct
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +24,8 @@ from doorbench.data import messages as m
 from doorbench.data.assembly import FrameAssembler, PendingImage
 from doorbench.data.containers import Container, open_container
 from doorbench.data.damage import Damage, SkippedFrame
-from doorbench.data.jsonl import read_labels
+from doorbench.data.jsonl import LabelFile, read_label_file
+from doorbench.data.pairing import LabelMatch, default_label_tolerance_ns, match_labels
 from doorbench.data.streams import Stream, frame_streams, side_streams, stamp_of
 from doorbench.data.topics import DEFAULT_TOPICS, IMAGE_TYPES, Topics
 from doorbench.errors import DoorbenchError
@@ -45,6 +47,8 @@ class Recording:
     external_labels: dict[int, FrameLabels] | None = None
     camera_override: Camera | None = None
     rig_override: Rig | None = None
+    label_match: LabelMatch | None = None  # how the external labels met the images
+    label_notes: tuple[str, ...] = ()  # one line each: what the external labels did
 
     # ---- what the recording holds ---------------------------------------------------------
     @property
@@ -109,6 +113,50 @@ class Recording:
                     f"{self.path}: {topic} record {index} (log time {log_time} ns) "
                     f"does not parse: {exc}"
                 )
+
+    def image_stamps(self) -> list[int]:
+        """Header stamps of every readable image (log time where a container has no header
+        or it is zero), read from the first bytes of each CDR record: nothing is decoded."""
+        out = []
+        for _topic, log_time, payload in self.container.read({self.topics.image}):
+            stamp = 0
+            if isinstance(payload, bytes | bytearray | memoryview) and len(payload) >= 12:
+                # CDR: encapsulation (4 bytes, the second says the byte order), header.stamp
+                sec, nsec = struct.unpack_from("<iI" if payload[1] else ">iI", payload, 4)
+                stamp = sec * 1_000_000_000 + nsec
+            out.append(stamp or log_time)
+        return out
+
+    def match_external(self, file: LabelFile, tolerance_s: float | None = None) -> None:
+        """Take ``file``'s records as this recording's labels, each on the image nearest its
+        stamp within ``tolerance_s`` (default half a frame period); notes what happened."""
+        stamps = self.image_stamps()
+        tol = default_label_tolerance_ns(stamps) if tolerance_s is None else int(tolerance_s * 1e9)
+        match = match_labels(list(file.labels), stamps, tol, file.where)
+        self.external_labels = {img: file.labels[lab] for img, lab in match.by_image.items()}
+        self.label_match = match
+        notes = []
+        infile = self.topic_counts().get(self.topics.labels, 0)
+        if infile:
+            notes.append(
+                f"LABELS: {file.path} overrides the recording's {infile} in-file label "
+                f"records ({self.topics.labels})"
+            )
+        seconds = f"{tol / 1e9:.6g} s"
+        if match.unmatched:
+            first = match.unmatched[0]
+            notes.append(
+                f"LABELS: {len(match.unmatched)} of {match.records} records are within "
+                f"{seconds} of no image stamp and are not used (first: {file.where(first)}, "
+                f"stamp_ns {first})"
+            )
+        if match.nearer_of_two:
+            first = match.nearer_of_two[0]
+            notes.append(
+                f"LABELS: {len(match.nearer_of_two)} records are within {seconds} of two "
+                f"images and label the nearer (first: {file.where(first)})"
+            )
+        self.label_notes = tuple(notes)
 
     def areas(self) -> list[WallAreas]:
         """The wall areas of each pass (Lee §2), in log-time order."""
@@ -260,11 +308,13 @@ def open_recording(
     verify: bool = True,
     rig: Rig | None = None,
     rate_hz: float | None = None,
+    label_tolerance_s: float | None = None,
 ) -> Recording:
     """Open ``path`` (any container :func:`~doorbench.data.containers.open_container` reads)
     and return a :class:`Recording`.
 
-    ``labels``: a JSON Lines file whose records override the in-file labels per stamp.
+    ``labels``: a JSON Lines file whose records override the in-file labels, each on the
+    image nearest its stamp within ``label_tolerance_s`` (default half a frame period).
     ``tolerance_s``: how far in time a side message may be from its image.
     ``max_delay_s``: how late a message may be logged after its header stamp.
     ``camera``: the camera model to use instead of the recording's; ``rig``: rig values
@@ -277,13 +327,21 @@ def open_recording(
     """
     path = Path(path)
     container = open_container(path, verify=verify, rate_hz=rate_hz)
-    return Recording(
+    recording = Recording(
         path=path,
         container=container,
         topics=_image_topic(container, topics),
         tolerance_s=tolerance_s,
         max_delay_s=max_delay_s,
-        external_labels=read_labels(labels) if labels is not None else None,
         camera_override=camera,
         rig_override=rig,
     )
+    if labels is not None:
+        known = camera
+        if known is None and "camera" in container.metadata:
+            try:
+                known = recording.camera
+            except DoorbenchError:  # a record that needs the camera says so itself
+                known = None
+        recording.match_external(read_label_file(labels, known), label_tolerance_s)
+    return recording

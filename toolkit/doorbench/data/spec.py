@@ -24,6 +24,7 @@ class RecordingSpec:
     max_delay_s: float = 1.0  # how late a message may be logged after its header stamp
     rig: Rig | None = None  # rig values over the camera's (--rig FILE)
     rate_hz: float | None = None  # frame rate of a folder of images or a video (stamps i / rate)
+    label_tolerance_s: float | None = None  # external labels to images (None: half a period)
 
     def open(self, verify: bool = True) -> Recording:
         return open_recording(
@@ -36,6 +37,7 @@ class RecordingSpec:
             verify=verify,
             rig=self.rig,
             rate_hz=self.rate_hz,
+            label_tolerance_s=self.label_tolerance_s,
         )
 
     def with_path(self, path: Path, labels: Path | None = None) -> RecordingSpec:

@@ -46,45 +46,10 @@ from numba import njit
 from doorbench.camera import Camera
 from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
+from doorbench.frame_patterns import PATTERN_TABLE, PatternSpec
 from doorbench.nanops import maximum
+from doorbench.params import Fraction, NonNegative, Positive
 from doorbench.records import Detection, Segment
-
-
-@dataclass(frozen=True)
-class PatternSpec:
-    """One door-frame pattern: its posts ("DD", "SS", "D", "S" or "") and lintel ("D", "S", "")."""
-
-    name: str
-    posts: str
-    lintel: str
-
-    def __post_init__(self) -> None:
-        if (
-            len(self.posts) > 2
-            or set(self.posts + self.lintel) - {"D", "S"}
-            or len(self.lintel) > 1
-        ):
-            raise DoorbenchError(
-                f"patterns.table: pattern {self.name!r}: posts must be up to two of D/S and "
-                f"lintel one of D, S or empty, got posts={self.posts!r} lintel={self.lintel!r}"
-            )
-        if len(self.posts) + len(self.lintel) < 2:
-            raise DoorbenchError(f"patterns.table: pattern {self.name!r} needs at least two parts")
-
-
-# Posada §2.3 / Fig. 3 as reconstructed in the design notes, in priority order.
-PATTERN_TABLE: tuple[PatternSpec, ...] = (
-    PatternSpec("a", "DD", "D"),
-    PatternSpec("b", "DD", "S"),
-    PatternSpec("c", "SS", "D"),
-    PatternSpec("d", "SS", "S"),
-    PatternSpec("e", "DD", ""),
-    PatternSpec("f", "D", "D"),
-    PatternSpec("g", "D", "S"),
-    PatternSpec("h", "S", "D"),
-    PatternSpec("i", "SS", ""),
-    PatternSpec("j", "S", "S"),
-)
 
 # Slot kinds as the kernel reads them: 1 a double line, 0 a single one, -1 no slot.
 _KIND = {"D": 1, "S": 0, "": -1}
@@ -96,15 +61,16 @@ class PatternParams:
 
     patterns_enabled: str = "abcdefgh"  # Posada §2.3: i and j are ambiguous
     table: tuple[PatternSpec, ...] = PATTERN_TABLE  # Posada Fig. 3 (design notes)
-    corner_distance: float = 0.05  # lintel end off the post's line, fraction of the radius
-    corner_gap: float = 0.05  # post top short of the lintel end, fraction of the radius
-    min_post_length: float = 0.08  # fraction of the image radius
-    post_top_radius: tuple[float, float] = (0.12, 0.33)  # lintel band (§2.2) +- corner_distance
-    door_height_m: float = 2.05  # height of the top corners (design notes' lintel)
+    corner_distance: NonNegative = 0.05  # lintel end off the post's line, fraction of the radius
+    corner_gap: NonNegative = 0.05  # post top short of the lintel end, fraction of the radius
+    min_post_length: Fraction = 0.08  # fraction of the image radius
+    # lintel band (§2.2) +- corner_distance
+    post_top_radius: tuple[Fraction, Fraction] = (0.12, 0.33)
+    door_height_m: Positive = 2.05  # height of the top corners (design notes' lintel)
     # plausible widths: single doors 0.6-1.0 m, double doors to 1.8 m, with a margin for
     # the measurement (not in the paper)
-    door_width_m: tuple[float, float] = (0.5, 2.0)
-    max_overlap: float = 0.5  # a door may cover at most this of an accepted door's bearings
+    door_width_m: tuple[NonNegative, Positive] = (0.5, 2.0)
+    max_overlap: Fraction = 0.5  # a door may cover at most this of an accepted door's bearings
 
     def __post_init__(self) -> None:
         names = [p.name for p in self.table]

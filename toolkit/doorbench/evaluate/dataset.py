@@ -24,6 +24,7 @@ import multiprocessing
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import cv2
@@ -32,6 +33,7 @@ from tqdm import tqdm
 
 from doorbench.bayes.experiment import PassKey, observe, stage_bearings, truth_by_pass
 from doorbench.camera import Camera
+from doorbench.data.reader import Recording
 from doorbench.data.spec import RecordingSpec
 from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
@@ -65,6 +67,8 @@ class DatasetResult:
     topics: dict[str, int] = field(default_factory=dict)  # message count per topic
     damage: tuple[str, ...] = ()  # the reader's account of what was lost or skipped
     wall_areas: tuple[WallAreas, ...] = ()  # the recording's wall-area truth (Lee), per pass
+    label_notes: tuple[str, ...] = ()  # what the external labels did (overrides, unmatched)
+    external_labels: dict[str, Any] = field(default_factory=dict)  # how they met the images
 
     @property
     def enabled(self) -> str:
@@ -198,7 +202,25 @@ def run_dataset(
         topics=dict(rec.topic_counts()),
         damage=damage,
         wall_areas=wall_areas,
+        label_notes=rec.label_notes,
+        external_labels=_label_summary(rec, spec.labels),
     )
+
+
+def _label_summary(rec: Recording, labels: Path | None) -> dict[str, Any]:
+    """For metrics.json: the external labels file and how its records met the images."""
+    match = rec.label_match
+    if match is None:
+        return {}
+    return {
+        "file": labels.name if labels else "",
+        "records": match.records,
+        "matched": len(match.by_image),
+        "unmatched": len(match.unmatched),
+        "nearer_of_two_images": len(match.nearer_of_two),
+        "tolerance_s": match.tolerance_ns / 1e9,
+        "overrides_in_file_labels": rec.has_topic(rec.topics.labels),
+    }
 
 
 def _collect(
