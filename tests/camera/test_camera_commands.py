@@ -24,7 +24,7 @@ def pair(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path]:
     (d / "mei.yaml").write_text(camera_yaml(MEI))
     assert main(["camera", "fit-scaramuzza", "--camera", str(d / "mei.yaml"),
                  "--out", str(d / "poly.txt")]) == 0  # fmt: skip
-    common = ["--scenario", "corridor", "--frames", "6", "--seed", "3", "--quiet"]
+    common = ["--scenario", "corridor", "--frames", "6", "--seed", "3", "--no-progress"]
     assert (
         main(["simulate", "--camera", str(d / "mei.yaml"), "--out", str(d / "m.mcap"), *common])
         == 0
@@ -85,7 +85,7 @@ def test_a_centre_down_rig_is_simulated_and_labelled_within_its_view(tmp_path: P
     rig.write_text("rig:\n  centre_up: false\n  mount_height_m: 0.9\n")
     out = tmp_path / "down.mcap"
     args = ["simulate", "--size", str(SIZE), "--rig", str(rig), "--out", str(out)]
-    assert main([*args, "--scenario", "corridor", "--frames", "5", "--quiet"]) == 0
+    assert main([*args, "--scenario", "corridor", "--frames", "5", "--no-progress"]) == 0
     rec = open_recording(out)
     cam = rec.camera
     assert (cam.centre_up, cam.mount_height_m) == (False, 0.9)

@@ -86,7 +86,7 @@ def test_cli_reports_the_field_and_exits_2(
             str(tmp_path / "x.mcap"),
             "--frames",
             "2",
-            "--quiet",
+            "--no-progress",
         ]
     )
     assert status == 2

@@ -92,6 +92,10 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         module.add_arguments(p)
+        p.add_argument(
+            "--no-progress", action="store_true", help="no progress bars (they are off by "
+            "themselves when stderr is not a terminal)"
+        )  # fmt: skip
         p.set_defaults(_run=module.run)
     return parser
 

@@ -469,7 +469,7 @@ def run_experiment(
     (``vertical_lines: truth``), which isolates the classifier from the line detector.
     """
     by_pass = truth_by_pass(truth)
-    bar = tqdm(frames, total=total, desc="bayes areas", disable=not progress)
+    bar = tqdm(frames, total=total, desc="bayes areas", disable=None if progress else True)
     observed = (observe(f, camera, by_pass, params, bearings) for f in bar)
     return run_observed(observed, truth, params, "truth" if bearings is None else "detector")
 

@@ -44,7 +44,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vertical-lines", choices=("detector", "truth"), help="area boundaries")
     p.add_argument("--entropy-threshold", type=non_negative_float, help="decision threshold (bits)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
 def _figures(secs: list[Section]) -> list[tuple[str, bytes]]:

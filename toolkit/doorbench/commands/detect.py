@@ -113,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
         doors = frames_done = 0
         with RecordingWriter(args.out, camera, description) as writer:
             for frame in tqdm(
-                recording.frames(), total=len(recording), unit="frame", file=sys.stderr
+                recording.frames(), total=len(recording), unit="frame", file=sys.stderr,
+                disable=True if args.no_progress else None,
             ):
                 detections = detect(frame.image, camera, params)
                 if not args.no_images:

@@ -50,7 +50,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--reduced-sweep", action="store_true", help="when the sweep store lacks the papers' "
         "choices, sweep them on 30 frames only (quick, and the verdicts say so) instead of all"
     )  # fmt: skip
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
 def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:

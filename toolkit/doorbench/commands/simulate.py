@@ -67,7 +67,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--jpeg-quality", type=int, default=90, help="JPEG quality 1-100 (default 90)")
     p.add_argument("--default", action="store_true", help="write the embedded default dataset")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _camera(args: argparse.Namespace) -> Camera:
@@ -107,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         frames=args.frames,
         seed=args.seed,
         workers=args.workers,
-        progress=not args.quiet,
+        progress=not args.no_progress,
         camera=camera,
         params=params,
         default=args.default,

@@ -95,7 +95,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--batch-size", type=positive_int, default=1, help="configurations per task (default 1)"
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
 def scheduler_address(text: str) -> str:

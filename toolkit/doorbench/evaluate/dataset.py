@@ -171,7 +171,8 @@ def run_dataset(
     rec = spec.open()
     n = len(rec)
     wall_areas = tuple(rec.areas()) if rec.has_topic(rec.topics.areas) else ()
-    bar = tqdm(total=n, desc="detect", unit="frame", disable=not progress, leave=False)
+    off = None if progress else True  # None: off by itself when stderr is no terminal
+    bar = tqdm(total=n, desc="detect", unit="frame", disable=off, leave=False)
     chunks = _chunks(n, CHUNK)
     if workers <= 1:
         _init_worker(spec, params, wall_areas)

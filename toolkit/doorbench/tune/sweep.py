@@ -587,7 +587,7 @@ def run_sweep(
         initial=unique - len(ordered),
         desc=desc,
         unit="config",
-        disable=not execution.progress,
+        disable=None if execution.progress else True,
         dynamic_ncols=True,
     )
     with bar:

@@ -386,7 +386,8 @@ def _optuna(
     figures: list[Figures] = []
     quiet = replace(execution, progress=False)
     with tqdm(
-        total=settings.trials, desc="tune (optuna)", unit="trial", disable=not execution.progress
+        total=settings.trials, desc="tune (optuna)", unit="trial",
+        disable=None if execution.progress else True,
     ) as bar:
         while len(configs) < settings.trials:
             trials = [
