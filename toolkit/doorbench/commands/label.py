@@ -80,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
             raise DoorbenchError(
                 f"cannot listen on {args.host}:{args.port} ({exc.strerror})"
             ) from exc
+        sock.listen(128)  # connections wait in the backlog until uvicorn takes them
         port = sock.getsockname()[1]
         hosts = [args.host, "127.0.0.1", "localhost", "[::1]"] if _loopback(args.host) else ["*"]
         app = create_app(session, allowed_hosts=hosts)
