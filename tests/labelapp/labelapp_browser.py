@@ -34,8 +34,18 @@ class Server:
         toolkit = str(Path(doorbench.__file__).resolve().parents[1])
         env["PYTHONPATH"] = os.pathsep.join([toolkit, env.get("PYTHONPATH", "")])
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "doorbench.cli", "label", str(recording), "--labels",
-             str(labels), "--port", "0", *extra],
+            [
+                sys.executable,
+                "-m",
+                "doorbench.cli",
+                "label",
+                str(recording),
+                "--labels",
+                str(labels),
+                "--port",
+                "0",
+                *extra,
+            ],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -99,8 +109,12 @@ class Labeller:
         page.goto(url)
         self.settle()
         self.scale = page.evaluate("() => S.scale")
-        box = page.locator("#frame").bounding_box()
-        self.left, self.top = box["x"], box["y"]
+
+    @property
+    def origin(self) -> tuple[float, float]:
+        """Where the frame's canvas is on the page now."""
+        box = self.page.locator("#frame").bounding_box()
+        return box["x"], box["y"]
 
     def settle(self) -> None:
         """Wait until no load or save is in flight."""
@@ -117,10 +131,12 @@ class Labeller:
 
     def css(self, u: float, v: float) -> tuple[int, int]:
         """The whole page pixel nearest an image point (a mouse lands on whole pixels)."""
-        return round(self.left + u * self.scale), round(self.top + v * self.scale)
+        left, top = self.origin
+        return round(left + u * self.scale), round(top + v * self.scale)
 
     def image_point(self, x: float, y: float) -> tuple[float, float]:
-        return (x - self.left) / self.scale, (y - self.top) / self.scale
+        left, top = self.origin
+        return (x - left) / self.scale, (y - top) / self.scale
 
     def click(self, u: float, v: float) -> tuple[float, float]:
         """Click near the image point (u, v); returns the image point really clicked."""

@@ -13,7 +13,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 from eval_recording import CAMERA, write_recording
 from labelapp_browser import CHROMIUM, Labeller, Server, browser_page
@@ -32,7 +31,12 @@ def radial(seg, cx=CAMERA.cx, cy=CAMERA.cy):
     a1 = math.atan2(seg[3] - cy, seg[2] - cx)
     a = math.atan2(math.sin(a0) + math.sin(a1), math.cos(a0) + math.cos(a1))
     r0, r1 = math.hypot(seg[0] - cx, seg[1] - cy), math.hypot(seg[2] - cx, seg[3] - cy)
-    return (cx + r0 * math.cos(a), cy + r0 * math.sin(a), cx + r1 * math.cos(a), cy + r1 * math.sin(a))
+    return (
+        cx + r0 * math.cos(a),
+        cy + r0 * math.sin(a),
+        cx + r1 * math.cos(a),
+        cy + r1 * math.sin(a),
+    )
 
 
 def close(actual, expected, where="record"):
@@ -78,8 +82,14 @@ def test_a_labelling_session_in_the_browser(recording: Path, tmp_path: Path) -> 
             lab.key("0")  # its state: unknown
             # frame 2: draw a door by clicks on the other side, try "ajar", undo it
             lab.key("ArrowRight")
-            clicks = [(120.0, 150.0), (60.0, 110.0), (135.0, 230.0), (70.0, 270.0),
-                      (118.0, 160.0), (131.0, 222.0)]
+            clicks = [
+                (120.0, 150.0),
+                (60.0, 110.0),
+                (135.0, 230.0),
+                (70.0, 270.0),
+                (118.0, 160.0),
+                (131.0, 222.0),
+            ]
             lab.key("p")
             img = [lab.click(u, v) for u, v in clicks]
             lab.key("3")
@@ -103,8 +113,15 @@ def test_a_labelling_session_in_the_browser(recording: Path, tmp_path: Path) -> 
             )
             accepted = [detection_door(dets[k][0], "door1") for k in (0, 1)]
             accepted = [
-                HandDoor(d.id, tuple(radial(p) if p else None for p in d.posts), d.lintel,
-                         d.post_double, d.lintel_double, d.double_door, state)
+                HandDoor(
+                    d.id,
+                    tuple(radial(p) if p else None for p in d.posts),
+                    d.lintel,
+                    d.post_double,
+                    d.lintel_double,
+                    d.double_door,
+                    state,
+                )
                 for d, state in zip(accepted, ("closed", None), strict=True)
             ]
             expected = [

@@ -33,10 +33,13 @@ def write(path: Path, records: list[dict]) -> Path:
 
 def test_a_clean_file_has_nothing_to_report(tmp_path: Path) -> None:
     rec = write_recording(tmp_path / "rec.mcap", frames=3, labelled=False)
-    labels = write(tmp_path / "ok.jsonl", [
-        frame_record(HandFrame(stamp(i), (door("door1", 30 + 2 * i, 50 + 2 * i),)), CAMERA)
-        for i in range(3)
-    ])
+    labels = write(
+        tmp_path / "ok.jsonl",
+        [
+            frame_record(HandFrame(stamp(i), (door("door1", 30 + 2 * i, 50 + 2 * i),)), CAMERA)
+            for i in range(3)
+        ],
+    )
     assert check_labels(open_recording(rec), labels) == []
     assert main(["labels", "check", str(rec), str(labels)]) == 0
 
@@ -44,7 +47,9 @@ def test_a_clean_file_has_nothing_to_report(tmp_path: Path) -> None:
 def test_every_planted_inconsistency_is_reported(tmp_path: Path, capsys) -> None:
     rec = write_recording(tmp_path / "rec.mcap", frames=4, labelled=False)
     records = [
-        frame_record(HandFrame(stamp(0), (door("door1", 30, 50), door("door2", -60, -40, 4))), CAMERA),
+        frame_record(
+            HandFrame(stamp(0), (door("door1", 30, 50), door("door2", -60, -40, 4))), CAMERA
+        ),
         frame_record(HandFrame(stamp(1), (door("door1", 120, 140),)), CAMERA),
         frame_record(HandFrame(stamp(1), ()), CAMERA),
         frame_record(HandFrame(stamp(2), (door("d", 0, 10), door("d", 90, 100))), CAMERA),
@@ -53,9 +58,17 @@ def test_every_planted_inconsistency_is_reported(tmp_path: Path, capsys) -> None
     problems = check_labels(open_recording(rec), write(tmp_path / "bad.jsonl", records))
     text = "\n".join(problems)
     assert "bad.jsonl:1: door 'door2' post 1 is not radial" in text
-    lean = float(np.degrees(abs(math.remainder(
-        CAMERA.bearing(np.array(post(-40, 4)[:2])) - CAMERA.bearing(np.array(post(-40, 4)[2:])),
-        2 * math.pi))))
+    lean = float(
+        np.degrees(
+            abs(
+                math.remainder(
+                    CAMERA.bearing(np.array(post(-40, 4)[:2]))
+                    - CAMERA.bearing(np.array(post(-40, 4)[2:])),
+                    2 * math.pi,
+                )
+            )
+        )
+    )
     assert f"differ by {lean:.1f} deg" in text and 3.5 < lean < 4.5
     assert "bad.jsonl:2: door 'door1' jumps 90.0 deg" in text
     assert "bad.jsonl:3: frame stamp_ns 1100000000 labelled twice (first on line 2)" in text

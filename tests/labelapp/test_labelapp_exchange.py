@@ -30,8 +30,9 @@ def frames(with_partless: bool = True) -> list[HandFrame]:
         distance=2.5,
         contrast=0.3,
     )
-    b = HandDoor("porte-é", (None, (120.0, 150.0, 60.0, 110.0)), (118.0, 160.0, 131.0, 222.0),
-                 state=None)
+    b = HandDoor(
+        "porte-é", (None, (120.0, 150.0, 60.0, 110.0)), (118.0, 160.0, 131.0, 222.0), state=None
+    )
     c = HandDoor("door3", ((100.0, 300.0, 80.0, 340.0), None), None, post_double=(None, False))
     out = [
         HandFrame(stamp(0), (a, b), "corridor <a> & b", 1),
@@ -79,8 +80,8 @@ def test_jsonl_to_label_studio_to_jsonl_is_the_identity(tmp_path: Path) -> None:
 def test_a_cvat_polyline_of_more_points_keeps_its_ends() -> None:
     xml = """<annotations><version>1.1</version>
       <image id="0" name="1000000000.png" width="388" height="388">
-        <polyline label="post" points="250,210;270,225;292,243"><attribute name="door_id">d</attribute>
-        </polyline></image>
+        <polyline label="post" points="250,210;270,225;292,243">
+          <attribute name="door_id">d</attribute></polyline></image>
       <image id="1" name="1100000000.png" width="388" height="388"/></annotations>"""
     (only,) = from_cvat(xml)
     assert only.stamp_ns == 10**9 and only.doors[0].posts[0] == (250.0, 210.0, 292.0, 243.0)
@@ -88,7 +89,9 @@ def test_a_cvat_polyline_of_more_points_keeps_its_ends() -> None:
 
 def test_bad_exchange_files_name_the_place() -> None:
     with pytest.raises(DoorbenchError, match="image 'frame7.png'.*stamp_ns"):
-        from_cvat('<annotations><image name="frame7.png"><tag label="frame"/></image></annotations>')
+        from_cvat(
+            '<annotations><image name="frame7.png"><tag label="frame"/></image></annotations>'
+        )
     with pytest.raises(DoorbenchError, match="task 0.*stamp_ns"):
         from_labelstudio('[{"data": {"image": "a.png"}}]')
 
@@ -100,7 +103,9 @@ def test_export_and_import_commands_round_trip(tmp_path: Path) -> None:
         out, back = tmp_path / name, tmp_path / f"back-{fmt}.jsonl"
         args = ["labels", "export", str(rec), str(path), "--format", fmt, "--out", str(out)]
         assert main([*args, "--images", str(tmp_path / "img")]) == 0
-        assert main(["labels", "import", str(rec), str(out), "--format", fmt, "--out", str(back)]) == 0
+        assert (
+            main(["labels", "import", str(rec), str(out), "--format", fmt, "--out", str(back)]) == 0
+        )
         assert parsed(back) == parsed(path)
     assert sorted(p.name for p in (tmp_path / "img").iterdir()) == [
         f"{stamp(i)}.png" for i in range(3)

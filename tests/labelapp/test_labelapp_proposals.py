@@ -52,10 +52,15 @@ def test_a_detection_of_a_carried_door_takes_its_id_and_state() -> None:
     seg = [Segment(*p) for p in door.posts]
     bearings = [float(CAMERA.bearing(np.array(p[:2]))) for p in door.posts]
     same = Detection("d", (True, True), (bearings[0], bearings[1]), (seg[0], seg[1]))
-    far = [Segment(2 * CAMERA.cx - s.u0, 2 * CAMERA.cy - s.v0, 2 * CAMERA.cx - s.u1,
-                   2 * CAMERA.cy - s.v1) for s in seg]  # the same door seen opposite
-    other = Detection("i", (True, True), (bearings[0] - math.pi, bearings[1] - math.pi),
-                      (far[0], far[1]))
+    far = [
+        Segment(
+            2 * CAMERA.cx - s.u0, 2 * CAMERA.cy - s.v0, 2 * CAMERA.cx - s.u1, 2 * CAMERA.cy - s.v1
+        )
+        for s in seg
+    ]  # the same door seen opposite
+    other = Detection(
+        "i", (True, True), (bearings[0] - math.pi, bearings[1] - math.pi), (far[0], far[1])
+    )
     out = propose([same, other], [carried], ["door7", "door8"], CAMERA, ProposalParams())
     assert [(p.door.id, p.source, p.door.state, p.door.double_door) for p in out] == [
         ("door1", "detector+previous", "open", True),

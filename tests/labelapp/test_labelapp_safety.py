@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import http.client
 import json
-from pathlib import Path
 
 import pytest
 from eval_recording import write_recording
@@ -24,8 +23,13 @@ def server(tmp_path_factory):
     s.stop()
 
 
-def request(server: Server, method: str, path: str, body: str | None = None,
-            headers: dict[str, str] | None = None) -> tuple[int, bytes, dict[str, str]]:
+def request(
+    server: Server,
+    method: str,
+    path: str,
+    body: str | None = None,
+    headers: dict[str, str] | None = None,
+) -> tuple[int, bytes, dict[str, str]]:
     conn = http.client.HTTPConnection(server.host, server.port, timeout=30)
     try:
         conn.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
@@ -84,26 +88,38 @@ def test_other_hosts_and_plain_forms_are_refused(server: Server) -> None:
     # DNS rebinding: a page of another site resolving to 127.0.0.1 names its own host
     assert request(server, "GET", "/api/session", headers={"Host": "evil.example"})[0] == 400
     form = "revision=none&labelled=true"
-    status, _, _ = request(server, "PUT", "/api/frames/0/labels", form,
-                           {"Content-Type": "application/x-www-form-urlencoded"})
+    status, _, _ = request(
+        server,
+        "PUT",
+        "/api/frames/0/labels",
+        form,
+        {"Content-Type": "application/x-www-form-urlencoded"},
+    )
     assert status == 415
 
 
 def test_bad_labels_are_refused_with_a_reason(server: Server) -> None:
     bad = json.dumps({"revision": "none", "doors": [{"id": "d", "state": "halfway"}]})
-    status, body, _ = request(server, "PUT", "/api/frames/0/labels", bad,
-                              {"Content-Type": "application/json"})
+    status, body, _ = request(
+        server, "PUT", "/api/frames/0/labels", bad, {"Content-Type": "application/json"}
+    )
     assert status == 400 and "state" in json.loads(body)["error"]
 
 
 @pytest.mark.skipif(not CHROMIUM.exists(), reason=f"no Chromium at {CHROMIUM}")
 def test_script_in_a_label_is_shown_as_text(server: Server) -> None:
     evil = "<script>window.pwned=1</script><img src=x onerror=window.pwned=2>"
-    door = {"id": evil, "post_segment": [[250.0, 210.0, 290.0, 240.0], None],
-            "post_visible": [True, False], "lintel_segment": None, "lintel_visible": False}
+    door = {
+        "id": evil,
+        "post_segment": [[250.0, 210.0, 290.0, 240.0], None],
+        "post_visible": [True, False],
+        "lintel_segment": None,
+        "lintel_visible": False,
+    }
     body = json.dumps({"revision": "none", "labelled": True, "doors": [door]})
-    status, answer, _ = request(server, "PUT", "/api/frames/1/labels", body,
-                                {"Content-Type": "application/json"})
+    status, answer, _ = request(
+        server, "PUT", "/api/frames/1/labels", body, {"Content-Type": "application/json"}
+    )
     assert status == 200, answer
     with browser_page() as page:
         lab = Labeller(page, server.url)

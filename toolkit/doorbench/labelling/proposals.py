@@ -93,10 +93,26 @@ def carry_points(
     return camera.ray_to_pixel(turned)
 
 
+def in_view(pts: Points, camera: OmniCamera) -> Points | None:
+    """The part of a segment's ends inside the usable ring (each end moved radially onto
+    it), or None when the whole segment lies beyond one border."""
+    out = []
+    radii = []
+    for u, v in ((pts[0], pts[1]), (pts[2], pts[3])):
+        r = math.hypot(u - camera.cx, v - camera.cy)
+        k = min(max(r, camera.blind_radius), camera.radius) / r if r > 0 else 1.0
+        out += [camera.cx + (u - camera.cx) * k, camera.cy + (v - camera.cy) * k]
+        radii.append(min(max(r, camera.blind_radius), camera.radius))
+    if radii[0] == radii[1] and radii[0] in (camera.blind_radius, camera.radius):
+        return None
+    return (out[0], out[1], out[2], out[3])
+
+
 def carry(
     door: HandDoor, before: Pose2D | None, after: Pose2D | None, camera: OmniCamera
 ) -> HandDoor:
-    """A labelled door of an earlier frame where it should appear now (module docstring)."""
+    """A labelled door of an earlier frame where it should appear now (module docstring),
+    cut to the usable ring of the image."""
     if before is None or after is None:
         return door
     motion = _motion(before, after)
@@ -109,7 +125,9 @@ def carry(
         ends = np.array([[p[0], p[1]], [p[2], p[3]]], float)
         foot = ends[int(np.argmin(camera.elevation(ends)))]
         q = carry_points(ends, foot, camera, motion)
-        posts.append((float(q[0, 0]), float(q[0, 1]), float(q[1, 0]), float(q[1, 1])))
+        posts.append(
+            in_view((float(q[0, 0]), float(q[0, 1]), float(q[1, 0]), float(q[1, 1])), camera)
+        )
         feet.append(foot)
     lintel = door.lintel
     if lintel is not None:
@@ -123,7 +141,10 @@ def carry(
                 default=None,
             )
             moved.append(carry_points(end[None], near, camera, motion)[0])
-        lintel = (float(moved[0][0]), float(moved[0][1]), float(moved[1][0]), float(moved[1][1]))
+        lintel = in_view(
+            (float(moved[0][0]), float(moved[0][1]), float(moved[1][0]), float(moved[1][1])),
+            camera,
+        )
     return replace(door, posts=(posts[0], posts[1]), lintel=lintel)
 
 

@@ -178,7 +178,9 @@ class Session:
         carried: list[HandDoor] = []
         if prev is not None:
             for door in self.store.frame(prev.stamp_ns).doors:  # type: ignore[union-attr]
-                carried.append(carry(door, prev.odom, f.odom, self.camera))
+                moved = carry(door, prev.odom, f.odom, self.camera)
+                if moved.lintel is not None or moved.posts != (None, None):  # still in view
+                    carried.append(moved)
         proposals = []
         if self.proposals_on:
             dets = self.detections(index)

@@ -173,12 +173,12 @@ def _task(task: Any, where: str) -> HandFrame:
     for r in result:
         if r.get("type") not in ("choices", "textarea"):
             continue
-        door_id = region_door.get(str(r.get("id")))
-        if door_id is None:
+        owner = region_door.get(str(r.get("id")))
+        if owner is None:
             continue
         values = (r.get("value") or {}).get("choices" if r["type"] == "choices" else "text") or []
         if values:
-            said[door_id][r.get("from_name", "")] = str(values[0])
+            said[owner][r.get("from_name", "")] = str(values[0])
     doors = []
     for door_id, ends in points.items():
 
