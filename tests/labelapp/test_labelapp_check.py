@@ -70,7 +70,10 @@ def test_every_planted_inconsistency_is_reported(tmp_path: Path, capsys) -> None
         )
     )
     assert f"differ by {lean:.1f} deg" in text and 3.5 < lean < 4.5
-    assert "bad.jsonl:2: door 'door1' jumps 90.0 deg" in text
+    # 90 deg apart, less what 0.12 m of driving moves a door 1-2 m away (a few degrees)
+    (jump,) = [p for p in problems if "door 'door1' jumps" in p]
+    assert "bad.jsonl:2: door 'door1' jumps" in jump
+    assert 80 < float(jump.split(" jumps ")[1].split(" deg")[0]) < 100
     assert "bad.jsonl:3: frame stamp_ns 1100000000 labelled twice (first on line 2)" in text
     assert "bad.jsonl:4: door id 'd' used twice in the frame" in text
     assert "bad.jsonl:5: stamp_ns 12345 is no image" in text

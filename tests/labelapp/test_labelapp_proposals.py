@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from doorbench.camera import OmniCamera
+from doorbench.data.carry import carry
 from doorbench.data.hand_labels import HandDoor
-from doorbench.labelling.proposals import ProposalParams, carry, propose, unresolved
+from doorbench.labelling.proposals import ProposalParams, propose, unresolved
 from doorbench.records import Detection, Pose2D, Segment
 
 CAMERA = OmniCamera()

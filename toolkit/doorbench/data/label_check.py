@@ -2,11 +2,11 @@
 
 Reported, each with the file's line: a post that is not radial (its two ends' bearings
 differ by more than ``radial_tolerance_deg``: a vertical line images as a radial line through
-the centre, design notes, Camera model); a door id whose bearing (circular mean of its
-posts) moves by more than ``jump_deg`` between consecutive labelled frames after the
-robot's own turn (odometry heading change, when both frames have odometry) is taken off; a
-frame labelled twice; a door id used twice in one frame; a record whose stamp is no image
-of the recording.
+the centre, design notes, Camera model); a door id whose post is more than ``jump_deg`` in
+bearing away from where the labelled frame before puts it, carried by the odometry
+(:func:`doorbench.data.carry.carry`; without odometry, where it was), post by post for the
+posts drawn in both; a frame labelled twice; a door id used twice in one frame; a record
+whose stamp is no image of the recording.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from doorbench.data.carry import carry
 from doorbench.data.hand_labels import HandDoor, HandFrame, iter_hand_labels
 from doorbench.data.reader import Recording
 
@@ -29,13 +30,16 @@ class CheckParams:
     jump_deg: float = 10.0  # a door may move this much in bearing between labelled frames
 
 
-def _bearing(recording: Recording, door: HandDoor) -> float | None:
-    cam = recording.camera
-    pts = [p for p in door.posts if p is not None] or ([door.lintel] if door.lintel else [])
-    if not pts:
-        return None
-    b = cam.bearing(np.array([[[p[0], p[1]], [p[2], p[3]]] for p in pts], float)).ravel()
-    return float(math.atan2(np.sin(b).sum(), np.cos(b).sum()))
+def _post_bearings(recording: Recording, door: HandDoor) -> list[float | None]:
+    """Each post's bearing (circular mean of its two ends), None for a post not drawn."""
+    out: list[float | None] = []
+    for p in door.posts:
+        if p is None:
+            out.append(None)
+            continue
+        b = recording.camera.bearing(np.array([[p[0], p[1]], [p[2], p[3]]], float))
+        out.append(float(math.atan2(np.sin(b).sum(), np.cos(b).sum())))
+    return out
 
 
 def _gap(a: float, b: float) -> float:
@@ -83,17 +87,22 @@ def check_labels(
     labelled.sort(key=lambda item: order.index(item[1].stamp_ns))
     for (_, before), (number, after) in zip(labelled, labelled[1:], strict=False):
         o0, o1 = frames[before.stamp_ns].odom, frames[after.stamp_ns].odom
-        turn = o1.pose.theta - o0.pose.theta if o0 is not None and o1 is not None else 0.0
-        then = {d.id: _bearing(recording, d) for d in before.doors}
+        p0 = o0.pose if o0 is not None else None
+        p1 = o1.pose if o1 is not None else None
+        then = {d.id: _post_bearings(recording, carry(d, p0, p1, cam)) for d in before.doors}
         for d in after.doors:
-            b0, b1 = then.get(d.id), _bearing(recording, d)
-            if b0 is None or b1 is None:
+            gaps = [
+                _gap(b1, b0)
+                for b0, b1 in zip(then.get(d.id, [None, None]), _post_bearings(recording, d))
+                if b0 is not None and b1 is not None
+            ]
+            if not gaps:
                 continue
-            jump = _gap(b1, b0 - turn)
+            jump = max(gaps)
             if jump > params.jump_deg:
                 problems.append(
-                    f"{path}:{number}: door {d.id!r} jumps {jump:.1f} deg in bearing since "
-                    f"the labelled frame before (tolerance {params.jump_deg} deg): the same "
+                    f"{path}:{number}: door {d.id!r} jumps {jump:.1f} deg in bearing from "
+                    f"where the labelled frame before puts it (tolerance {params.jump_deg} deg): the same "
                     "id on two doors?"
                 )
     return problems

@@ -16,12 +16,13 @@ from typing import Any
 
 import cv2
 
+from doorbench.data.carry import carry
 from doorbench.data.hand_labels import HandDoor, HandFrame, door_from_record, door_record
 from doorbench.data.reader import Recording
 from doorbench.detect.pipeline import DetectorParams, detect
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.matching import MatchParams
-from doorbench.labelling.proposals import ProposalParams, carry, propose, unresolved
+from doorbench.labelling.proposals import ProposalParams, propose, unresolved
 from doorbench.labelling.review import frame_errors
 from doorbench.labelling.store import LabelStore
 from doorbench.records import Detection, Pose2D
