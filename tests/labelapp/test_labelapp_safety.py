@@ -6,7 +6,9 @@ real server in a subprocess."""
 from __future__ import annotations
 
 import http.client
+import ipaddress
 import json
+import socket
 
 import pytest
 from eval_recording import write_recording
@@ -147,3 +149,15 @@ def test_a_stale_page_is_refused(server: Server) -> None:
 
 def test_the_server_listens_on_loopback_only(server: Server) -> None:
     assert server.host == "127.0.0.1"
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        probe.connect(("10.255.255.255", 1))  # no packet is sent: this only picks a route
+        address = probe.getsockname()[0]
+    except OSError:
+        address = "127.0.0.1"
+    finally:
+        probe.close()
+    if ipaddress.ip_address(address).is_loopback:
+        pytest.skip("this machine has no address but loopback to try")
+    with pytest.raises(OSError), socket.create_connection((address, server.port), timeout=5):
+        pass

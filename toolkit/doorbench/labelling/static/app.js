@@ -7,7 +7,7 @@ const S = {
   camera: null, frames: [], pos: 0, index: null, labelled: false, labelledSet: new Set(),
   doors: [], proposals: [], carried: [], nextId: "door1", rev: {}, selected: null,
   drawing: null, drag: null, undo: [], redo: [], queue: Promise.resolve(), busy: 0,
-  errorFrames: new Set(), scale: 1, token: 0, proposalsOn: true,
+  errorFrames: new Set(), scale: 1, token: 0, proposalsOn: true, info: null,
 };
 const $ = (id) => document.getElementById(id);
 const img = new Image();
@@ -148,9 +148,7 @@ async function reload(index) {
       img.onload = resolve; img.onerror = resolve; img.src = `/api/frames/${index}/image.png`;
     });
     if (token !== S.token) return;
-    $("frame-title").textContent =
-      `frame ${f.index} (${S.pos + 1}/${S.frames.length}) · ${f.sequence}` +
-      (f.labelled ? " · labelled" : " · not labelled") + (f.odometry ? "" : " · no odometry");
+    S.info = f;
     $("proposal-note").textContent = !S.proposalsOn ? "(off)" :
       f.previous === null ? "(detector)" : `(detector, frame ${f.previous} carried over)`;
     document.body.dataset.frame = String(f.index);
@@ -368,7 +366,15 @@ function drawDoor(ctx, d, style) {
   }
   ctx.restore();
 }
+function renderTitle() {
+  const f = S.info;
+  if (!f) return;
+  $("frame-title").textContent =
+    `frame ${f.index} (${S.pos + 1}/${S.frames.length}) · ${f.sequence}` +
+    (S.labelled ? " · labelled" : " · not labelled") + (f.odometry ? "" : " · no odometry");
+}
 function render() {
+  renderTitle();
   const c = $("frame"), ctx = c.getContext("2d"), s = S.scale;
   ctx.clearRect(0, 0, c.width, c.height);
   if (img.complete && img.naturalWidth) ctx.drawImage(img, 0, 0, c.width, c.height);
@@ -440,7 +446,7 @@ function renderLists() {
       ...row("id", id),
       ...row("state", select([...STATES.map((s) => [s, s]), ["unknown", null]], d.state, (v) => setField(i, (x) => { x.state = v; x.open_angle = null; }))),
       ...row("double door", select(YES_NO, d.double_door, (v) => setField(i, (x) => { x.double_door = v; }))),
-      ...row("post doubles", el("span", {}, select(YES_NO, d.post_double[0], (v) => setField(i, (x) => { x.post_double[0] = v; })),
+      ...row("post 0 / 1 double", el("span", {}, select(YES_NO, d.post_double[0], (v) => setField(i, (x) => { x.post_double[0] = v; })),
         select(YES_NO, d.post_double[1], (v) => setField(i, (x) => { x.post_double[1] = v; })))),
       ...row("lintel double", select(YES_NO, d.lintel_double, (v) => setField(i, (x) => { x.lintel_double = v; }))),
       ...row("", el("button", { text: "delete door", onclick: () => removeDoor(i) })));
