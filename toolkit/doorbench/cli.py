@@ -28,6 +28,9 @@ COMMANDS = {
     "bench": "measure speed: simulator, detector stages, evaluation, tuning",
     "compare": "report folders side by side, with paired bootstrap intervals of differences",
     "camera": "check a recording's camera and rig: draw the rings, bands and horizon on a frame",
+    "label": "label a recording in the browser: accept, adjust or draw doors, saved at once to "
+    "JSONL",
+    "labels": "labels: import/export CVAT XML and Label Studio JSON, check a label file",
 }
 
 
@@ -66,6 +69,18 @@ def command_module(name: str) -> ModuleType:
             from doorbench.commands import compare
 
             return compare
+        case "camera":
+            from doorbench.commands import camera
+
+            return camera
+        case "label":
+            from doorbench.commands import label
+
+            return label
+        case "labels":
+            from doorbench.commands import labels
+
+            return labels
     raise KeyError(name)
 
 

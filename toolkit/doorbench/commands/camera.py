@@ -21,7 +21,6 @@ from doorbench.detect.pipeline import DetectorParams
 from doorbench.errors import DoorbenchError
 from doorbench.report.camera_check import draw_camera_check
 
-HELP = "check a camera rig on a frame; fit Scaramuzza's polynomial model to a camera"
 DESCRIPTION = """\
 check: draw on one frame of the recording what the camera model and rig predict: the usable
 ring, the blind disc, the horizon, where a 2.0 m lintel and the floor fall 1, 2 and 3 m
