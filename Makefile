@@ -19,6 +19,10 @@ $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@# compile the numba kernels now, so that a first run is as fast as a second
+	$(BIN)/doorbench simulate --frames 4 --out $(VENV)/warm-up.mcap --no-progress >/dev/null
+	$(BIN)/doorbench eval $(VENV)/warm-up.mcap --out $(VENV)/warm-up --workers 1 --reduced-sweep --no-progress >/dev/null
+	@rm -rf $(VENV)/warm-up.mcap $(VENV)/warm-up $(VENV)/tune
 	@touch $(STAMP)
 
 install: $(STAMP)

@@ -5,22 +5,21 @@ and refused (exit 2, naming the topics it has) when it is not."""
 from __future__ import annotations
 
 import json
-from dataclasses import fields
 from pathlib import Path
 
 import pytest
 
 from doorbench.cli import main
 from doorbench.data.spec import RecordingSpec
-from doorbench.data.topics import Topics
+from doorbench.data.topics import CORE_NAMES, Topics
 from doorbench.data.writer import RecordingWriter
 from doorbench.sim.simulate import simulate
 
-RENAMED = Topics(**{f.name: f"/robot/{f.name}" for f in fields(Topics)})
+RENAMED = Topics(**{name: f"/robot/{name}" for name in CORE_NAMES})
 OPTIONS = [
     arg
-    for f in fields(Topics)
-    for arg in (f"--{f.name.replace('_', '-')}-topic", getattr(RENAMED, f.name))
+    for name in CORE_NAMES
+    for arg in (f"--{name.replace('_', '-')}-topic", RENAMED.of(name))
 ]
 
 
@@ -44,7 +43,7 @@ def renamed(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_the_renamed_recording_holds_only_renamed_topics(renamed: Path) -> None:
     spec = RecordingSpec(renamed, topics=RENAMED)
     rec = spec.open()
-    assert set(rec.topic_types()) <= {getattr(RENAMED, f.name) for f in fields(Topics)}
+    assert set(rec.topic_types()) <= {RENAMED.of(name) for name in CORE_NAMES}
     frames = list(rec.frames())
     assert len(frames) == 10
     assert all(f.labels is not None and f.odom is not None and f.scan is not None for f in frames)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from types import ModuleType
 
 from doorbench import __version__
@@ -115,9 +116,25 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     return parser
 
 
+COMPILED = ("detect", "eval", "simulate", "bayes", "tune", "bench", "label", "camera")
+
+
+def say_if_compiling(command: str) -> None:
+    """A first run after a plain ``pip install`` compiles the numba kernels (``make install``
+    does it ahead): say so once, rather than sit at 0 % for a minute."""
+    cache = Path(__file__).parent / "detect" / "__pycache__"
+    if command in COMPILED and not any(cache.glob("*.nbi")):
+        print(
+            f"doorbench {command}: compiling the detector's kernels, once (a minute or two); "
+            "later runs reuse them",
+            file=sys.stderr,
+        )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser(argv).parse_args(argv)
+    say_if_compiling(args.command)
     try:
         return int(args._run(args) or 0)
     except DoorbenchError as exc:
