@@ -24,10 +24,13 @@ def test_command_writes_the_report_with_hand_computed_doors(tmp_path: Path) -> N
     with RecordingWriter(rec, OmniCamera(), {"scenario": "two-pass"}, image_format="png") as w:
         for i, f in enumerate(frames):
             stamp = (i + 1) * 100_000_000  # 0.1 s apart
-            assert f.scan is not None
+            assert f.scan is not None and f.odom is not None
             w.write_frame(
                 dataclasses.replace(
-                    f, stamp_ns=stamp, scan=dataclasses.replace(f.scan, stamp_ns=stamp)
+                    f,
+                    stamp_ns=stamp,
+                    scan=dataclasses.replace(f.scan, stamp_ns=stamp),
+                    odom=dataclasses.replace(f.odom, stamp_ns=stamp),
                 )
             )
         for t in (_truth(0, set()), _truth(1, {"A"})):

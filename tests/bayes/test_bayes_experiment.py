@@ -21,7 +21,15 @@ from doorbench.bayes.experiment import (
 )
 from doorbench.bayes.params import BayesParams
 from doorbench.camera import OmniCamera
-from doorbench.records import DoorLabel, Frame, FrameLabels, Pose2D, WallArea, WallAreas
+from doorbench.records import (
+    DoorLabel,
+    Frame,
+    FrameLabels,
+    Odometry,
+    Pose2D,
+    WallArea,
+    WallAreas,
+)
 from doorbench.report.section import Section
 
 
@@ -65,6 +73,7 @@ def _frames(pass_index: int, open_doors: set[str], start: int) -> list[Frame]:
             start + i,
             image,
             _labels(p, pass_index, open_doors),
+            odom=Odometry(start + i, p),  # perfect odometry: the map is the truth's
             scan=scan_from(p, segs),
             ground_truth=p,
         )

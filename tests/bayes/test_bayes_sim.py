@@ -12,7 +12,7 @@ import pytest
 from doorbench.bayes.experiment import detector_bearings, run_experiment
 from doorbench.bayes.params import BayesParams
 from doorbench.camera import OmniCamera
-from doorbench.records import Frame, FrameLabels, Pose2D
+from doorbench.records import Frame, FrameLabels, Odometry, Pose2D
 
 sim_world = pytest.importorskip("doorbench.sim.world")
 sim_render = pytest.importorskip("doorbench.sim.render")
@@ -39,6 +39,7 @@ def _door_area(knob: str):  # type: ignore[no-untyped-def]
                 i,
                 cv2.imdecode(buf, cv2.IMREAD_COLOR),
                 FrameLabels(sequence="s", pass_index=0),
+                odom=Odometry(i, pose),  # perfect odometry
                 scan=scan,
                 ground_truth=pose,
             )

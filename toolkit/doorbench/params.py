@@ -104,17 +104,30 @@ def to_mapping(obj: Any) -> Any:
     return obj
 
 
-def load_yaml(cls: type[T], path: str | Path) -> T:
-    """Load parameters from a YAML file; errors name the file and the key."""
+def parse_mapping(text: str, where: str) -> dict[str, Any]:
+    """The top-level mapping of a YAML parameter text; errors name ``where`` it came from."""
+    try:
+        data = yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        raise DoorbenchError(f"{where}: not valid YAML ({exc})") from exc
+    if not isinstance(data, Mapping):
+        raise DoorbenchError(f"{where}: expected a mapping of parameters at the top level")
+    return dict(data)
+
+
+def read_mapping(path: str | Path) -> dict[str, Any]:
+    """:func:`parse_mapping` of a file; errors name the file."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text()) or {}
+        text = path.read_text()
     except OSError as exc:
         raise DoorbenchError(f"{path}: cannot read parameters ({exc.strerror})") from exc
-    except yaml.YAMLError as exc:
-        raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
-    if not isinstance(data, Mapping):
-        raise DoorbenchError(f"{path}: expected a mapping of parameters at the top level")
+    return parse_mapping(text, str(path))
+
+
+def load_yaml(cls: type[T], path: str | Path) -> T:
+    """Load parameters from a YAML file; errors name the file and the key."""
+    data = read_mapping(path)
     try:
         return from_mapping(cls, data)
     except DoorbenchError as exc:

@@ -278,8 +278,9 @@ def observe(
     key = _key(frame)
     if (truth or bearings is None) and key not in truth:
         return "no wall-area truth for its pass"  # scored passes only (Lee §4.3)
-    if bearings is None:
-        lines = truth_bearings(truth[key], pose, frame, params)
+    if bearings is None:  # the truth's lines are where the robot truly is, whatever the map
+        seen_from = frame.ground_truth or pose
+        lines = truth_bearings(truth[key], seen_from, frame, params)
     else:
         lines = bearings(frame, camera)
     obs = segment_areas(lines, frame.scan, pose, params)

@@ -85,11 +85,15 @@ class BayesParams:
     entropy_base: float = 2.0  # eq. (2) gives no base; 2 puts H in [0, 1] bits
     entropy_threshold: float = 0.5  # §3 "if the entropy is small": no value given; bits
     # --- features (§2) -----------------------------------------------------------------
-    frame_width_m: float = 0.05  # §2 "the doorframe is less than about 50mm"
-    frame_width_margin_m: float = 0.04  # "about": with the detector a 50 mm case measures 45-90
+    # DF: an area is a door frame when narrower than frame_width_m + frame_width_margin_m.
+    frame_width_m: float = 0.05  # Lee §2 "the doorframe is less than about 50mm": the paper's
+    # "about" (not in the paper; ours, measured: the detector measures a 50 mm frame at
+    # 45-90 mm, README "Paper readings chosen"); 0 reads "less than 50 mm" literally
+    frame_width_margin_m: float = 0.04
     depth_tolerance_m: float = 0.03  # D: |depth| within this is "0"; not in the paper
-    oc_depth_change_m: float = 0.15  # OC "abruptly changed"; not in the paper (an opened
-    # narrow leaf swung into the doorway still hides most of the room: 0.18 m measured)
+    # OC "abruptly changed": no value in the paper; ours, measured (an opened narrow leaf
+    # swung into the doorway still hides most of the room: 0.18 m measured)
+    oc_depth_change_m: float = 0.15
     knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
     knob_diameter_m: float = 0.06  # expected knob/rosette size; not in the paper
     knob_min_z: float = 7.0  # knob response over the region's MAD; set on the simulator
@@ -101,7 +105,10 @@ class BayesParams:
     # narrow door-frame area; "one": one bearing per double (the detector's vertical_bearings)
     double_lines: Literal["both", "one"] = "both"
     min_line_span_deg: float = 15.0  # shorter verticals (levers, texture) cut no area; ours
-    pose_source: Literal["ground_truth", "odom"] = "ground_truth"  # stands in for GVG-SLAM
+    # Where the robot is when areas are put on the map. Lee §4 localised with GVG-SLAM, not
+    # perfect poses: "odometry" (the default, the paper's kind: an estimate) or
+    # "ground_truth" (perfect poses, which flatter association across frames and passes).
+    pose_source: Literal["odometry", "ground_truth"] = "odometry"
     sector_half_width_deg: float = 60.0  # side walls: bearings within this of ±90°
     max_range_m: float = 4.0  # scan points used for the wall line and areas
     merge_bearing_deg: float = 0.3  # vertical lines closer than this are one line

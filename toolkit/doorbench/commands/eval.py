@@ -23,6 +23,7 @@ the report says why.
 examples:
   doorbench eval data/default.mcap --out reports/default --workers 2
   doorbench eval my.mcap --labels labels/my.jsonl --params my.yaml --out reports/my
+  doorbench eval data/default.mcap --preset paper-literal --out reports/paper-literal
 """
 
 
@@ -32,6 +33,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--labels", type=Path, help="external labels (JSON Lines); override in-file labels"
     )
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
+    p.add_argument(
+        "--preset",
+        choices=sorted(config.PRESETS),
+        help="start from a packaged parameter set (paper-literal: every reading at the "
+        "papers' words, every non-paper gate off); --params keys override it",
+    )
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -82,7 +89,7 @@ def _rate(j: dict[str, Any]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    params = config.load(args.params) if args.params else config.Params()
+    params = config.load(args.params, args.preset)
     start = time.perf_counter()
     ev = evaluate(args.recording, args.out, params, args.labels, args.workers, not args.no_progress)
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))

@@ -31,7 +31,8 @@ of the tolerance) and accepted greedily; a line used by an accepted door is not 
 and doors do not overlap: a candidate covering more than ``max_overlap`` of an accepted
 door's bearing span (or it of the candidate's) is dropped (two lintel fragments and one post
 each would otherwise report one door twice);
-patterns are tried in table order, skipping those not in ``patterns_enabled``. Post 0 is the
+patterns are tried in ``PatternParams.order`` (:func:`matching_order`), skipping those not in
+``patterns_enabled``. Post 0 is the
 clockwise one: the door spans counter-clockwise from post 0 to post 1 (less than 180 deg).
 """
 
@@ -39,6 +40,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Literal
 
 import numpy as np
 from numba import njit
@@ -86,6 +88,20 @@ PATTERN_TABLE: tuple[PatternSpec, ...] = (
     PatternSpec("j", "S", "S"),
 )
 
+
+def matching_order(
+    table: tuple[PatternSpec, ...], order: Literal["reconstructed", "doubles_first"]
+) -> tuple[PatternSpec, ...]:
+    """The table in the order patterns are matched (Posada §2.3). "reconstructed": table
+    order (a before j; d, three single lines, before e-h). "doubles_first": every pattern
+    with a double line first, the rest after, each group in table order, as §2.3 words it:
+    "the patterns containing double lines are more meaningful and are therefore matched
+    first"."""
+    if order == "reconstructed":
+        return table
+    return tuple(sorted(table, key=lambda s: "D" not in s.posts + s.lintel))  # stable
+
+
 # Slot kinds as the kernel reads them: 1 a double line, 0 a single one, -1 no slot.
 _KIND = {"D": 1, "S": 0, "": -1}
 
@@ -96,6 +112,10 @@ class PatternParams:
 
     patterns_enabled: str = "abcdefgh"  # Posada §2.3: i and j are ambiguous
     table: tuple[PatternSpec, ...] = PATTERN_TABLE  # Posada Fig. 3 (design notes)
+    # Matching order (matching_order). Posada §2.3 says both "double lines ... matched first"
+    # ("doubles_first", the paper's words) and "from a) to j)" (the table order, which in the
+    # reconstruction puts d before e-h). Default: the paper's words.
+    order: Literal["reconstructed", "doubles_first"] = "doubles_first"
     corner_distance: float = 0.05  # lintel end off the post's line, fraction of the radius
     corner_gap: float = 0.05  # post top short of the lintel end, fraction of the radius
     min_post_length: float = 0.08  # fraction of the image radius
@@ -119,11 +139,12 @@ class PatternParams:
 
     @cached_property
     def _for_kernel(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, int]:
-        """The enabled patterns in table order as the kernel reads them: their names; a row
+        """The enabled patterns in matching order as the kernel reads them: their names; a row
         each (number of posts, kinds of post slots 0 and 1, kind of the lintel slot); the
         tolerances (corner distance and gap, door widths, max overlap, door height); and
         which posts may stand without a lintel: -1 none, 1 double ones only, 0 any."""
-        specs = [s for s in self.table if s.name in self.patterns_enabled]
+        ordered = matching_order(self.table, self.order)
+        specs = [s for s in ordered if s.name in self.patterns_enabled]
         code = [
             [len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]] for s in specs
         ]

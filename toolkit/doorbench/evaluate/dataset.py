@@ -10,10 +10,13 @@ leaving out i and j does not change what a–h find). The frame is made grey onc
 it. When the recording has wall-area truth, the workers also observe the frame's wall areas
 for Lee's classifier (:func:`doorbench.bayes.experiment.observe`) from the vertical lines the
 configured extractor has just found, so the report's Bayes section only folds them in
-order instead of reading and detecting every frame again. Results are put back in frame order, so
-every number is the same whatever the number of workers. Workers are forked (so scripts
-and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so each worker
-runs it single-threaded: the parallelism is the processes, not oversubscribed threads.
+order instead of reading and detecting every frame again. The workers also recognise the
+split lines again under the papers' other readings and observe the areas under the other
+pose source (:func:`doorbench.evaluate.readings.frame_readings`). Results are put back in
+frame order, so every number is the same whatever the number of workers. Workers are forked
+(so scripts and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so
+each worker runs it single-threaded: the parallelism is the processes, not oversubscribed
+threads.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from doorbench.data.reader import Recording, open_recording
 from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
+from doorbench.evaluate.readings import frame_readings
 from doorbench.evaluate.tables import (
     EXTRACTORS,
     FrameResult,
@@ -109,7 +113,8 @@ def detect_frame(
         else ""
         for d in found["split"]
     )
-    areas = None
+    areas, bearings = None, None
+    seen = dataclasses.replace(frame, image=grey)
     if wall_areas:
         stage = lines[params.detector.extractor]
         bearings = (
@@ -117,9 +122,9 @@ def detect_frame(
             if params.bayes.vertical_lines == "detector"
             else None
         )
-        seen = dataclasses.replace(frame, image=grey)
         areas = observe(seen, camera, wall_areas, params.bayes, bearings)
-    return FrameResult.of(frame, found, states, areas)
+    other = frame_readings(seen, camera, lines["split"], params, wall_areas, bearings)
+    return FrameResult.of(frame, found, states, areas, other)
 
 
 _worker: dict[str, Any] = {}

@@ -59,6 +59,7 @@ class PaperChoice:
     scale: float = 1.0
     unit: str = ""
     element: int | None = None  # sweep one element of a (low, high) parameter
+    fixed: tuple[tuple[str, Any], ...] = ()  # (path, value) set with every swept value
 
     def value_of(self, params: Any) -> Any:
         value = get_path(params, self.path)
@@ -69,6 +70,8 @@ class PaperChoice:
             whole = list(get_path(params, self.path))
             whole[self.element] = value
             value = tuple(whole)
+        for path, v in self.fixed:
+            params = replace_path(params, path, v)
         return replace_path(params, self.path, value)
 
     @property
@@ -140,9 +143,11 @@ PAPERS_CHOICES: tuple[PaperChoice, ...] = (
     PaperChoice("bayes.tables.width_sd_mm", "door-width deviation", "Lee Table 2",
                 (60.0, 90.0, 127.4, 160.0, 200.0), level="bayes", criterion="bayes_accuracy",
                 curves=BAYES, unit=" mm"),
-    PaperChoice("bayes.frame_width_m", "door-frame width", "Lee §2",
-                (0.03, 0.04, 0.05, 0.07, 0.1), level="bayes", criterion="bayes_accuracy",
-                curves=BAYES, scale=1000, unit=" mm"),
+    # the frame width with no margin, so that each swept value is the width counted as a frame
+    PaperChoice("bayes.frame_width_m", "door-frame width (no margin)", "Lee §2",
+                (0.03, 0.04, 0.05, 0.07, 0.09, 0.1), level="bayes", criterion="bayes_accuracy",
+                curves=BAYES, scale=1000, unit=" mm",
+                fixed=(("bayes.frame_width_margin_m", 0.0),)),
     PaperChoice("bayes.depth_tolerance_m", "depth tolerance", "Lee §2 (value ours)",
                 (0.01, 0.02, 0.03, 0.05, 0.08), level="bayes", criterion="bayes_accuracy",
                 curves=BAYES, scale=1000, unit=" mm"),

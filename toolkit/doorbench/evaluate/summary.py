@@ -27,6 +27,8 @@ from doorbench.evaluate.multiframe import (
     state_metrics,
     track_metrics,
 )
+from doorbench.evaluate.readings import ReadingsResult
+from doorbench.evaluate.readings import measure as measure_readings
 from doorbench.evaluate.tables import EXTRACTORS, MATCH_COLUMNS, frame_match_rows
 from doorbench.params import to_mapping
 
@@ -40,6 +42,7 @@ class Evaluation:
     matches: pd.DataFrame
     multiframe: MultiframeResult | None
     skipped: dict[str, str]  # part -> reason it could not be evaluated
+    readings: ReadingsResult | None = None  # the papers' readings measured both ways
     metrics: dict[str, Any] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)  # wall time per part (not in metrics)
 
@@ -84,6 +87,7 @@ def summarise(result: DatasetResult) -> Evaluation:
         matches=matches,
         multiframe=multiframe,
         skipped=skipped,
+        readings=measure_readings(result, multiframe),
     )
     ev.metrics = _metrics(ev)
     return ev
@@ -140,4 +144,6 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         out["tolerance_sensitivity"] = tolerance_sensitivity(r)
     if ev.multiframe is not None:
         out["multiframe"] = track_metrics(ev.multiframe, p.match)
+    if ev.readings is not None:
+        out["readings"] = ev.readings.to_json()
     return out

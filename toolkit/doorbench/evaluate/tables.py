@@ -9,7 +9,7 @@ where the matching rules of :mod:`doorbench.evaluate.matching` and the causes of
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 import pandas as pd
@@ -44,6 +44,9 @@ class FrameResult:
     # Lee's wall areas seen in the frame (doorbench.bayes.experiment.observe), or why the
     # frame is not used; None when the recording has no wall-area truth to score them on
     bayes: FrameAreas | str | None = None
+    # the same frame under the papers' other readings (doorbench.evaluate.readings): a
+    # recognition option's detections, or a pose option's wall areas, by option id
+    readings: dict[str, tuple[Detection, ...] | FrameAreas | str] = field(default_factory=dict)
 
     @classmethod
     def of(
@@ -52,6 +55,7 @@ class FrameResult:
         detections: dict[str, tuple[Detection, ...]],
         states: tuple[str, ...] = (),
         bayes: FrameAreas | str | None = None,
+        readings: dict[str, tuple[Detection, ...] | FrameAreas | str] | None = None,
     ) -> FrameResult:
         """The frame's labels, poses and flags with what was detected in it."""
         return cls(
@@ -65,6 +69,7 @@ class FrameResult:
             detections=detections,
             states=states,
             bayes=bayes,
+            readings=readings or {},
         )
 
 

@@ -1,10 +1,10 @@
 """The evaluation report as a list of :class:`Section` s, built by section providers.
 
 A provider is a function ``(ReportInput) -> list[Section]``. :data:`PROVIDERS` lists the
-evaluation's own (overview, frame by frame, baselines, multi-frame, door state) and those of
-the Bayesian classifier (Lee et al.) and the papers' choices; a provider whose module is not
-installed, or whose input the recording lacks, gives a skipped section with the reason, so
-the report always says what it does not show.
+evaluation's own (overview, frame by frame, baselines, multi-frame, door state), those of
+the Bayesian classifier (Lee et al.), the papers' readings and the papers' choices; a
+provider whose module is not installed, or whose input the recording lacks, gives a skipped
+section with the reason, so the report always says what it does not show.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from doorbench.evaluate.summary import Evaluation
 from doorbench.evaluate.tables import EXTRACTORS
 from doorbench.records import PATTERNS
 from doorbench.report import figures
+from doorbench.report.readings import sections as readings_sections
 from doorbench.report.section import Figure, Section, Table
 
 ImageLoader = Callable[[Sequence[int]], dict[int, np.ndarray]]
@@ -626,6 +627,11 @@ def papers_choices(inp: ReportInput) -> list[Section]:
     return found or [Section("papers-choices", CHOICES_TITLE, skipped="no sweep figures")]
 
 
+def readings(inp: ReportInput) -> list[Section]:
+    """The papers' readings measured both ways (``doorbench.evaluate.readings``)."""
+    return readings_sections(inp.evaluation.readings)
+
+
 PROVIDERS: tuple[SectionProvider, ...] = (
     overview,
     frame_by_frame,
@@ -633,6 +639,7 @@ PROVIDERS: tuple[SectionProvider, ...] = (
     multiframe,
     door_state,
     bayes,
+    readings,
     papers_choices,
 )
 

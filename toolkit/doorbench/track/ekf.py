@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -30,18 +31,26 @@ from doorbench.track.triangulation import as_vector
 class EkfParams:
     # sigma_x^2 (m^2), sigma_y^2 (m^2), sigma_theta^2 (rad^2) of z_t  # Posada §3.1
     measurement_noise: tuple[float, float, float] = (1.0, 1.0, 0.5)
-    # Thrun et al. 2005 §5.4 alpha1..alpha4 (rad^2/rad^2, rad^2/m^2, m^2/m^2, m^2/rad^2);
-    # Posada §3.1 uses the model but gives no values: the simulator's Pioneer 3DX odometry
-    # (sim.odometry.OdometryParams), so the filter assumes the noise the default data has.
-    motion_alphas: tuple[float, float, float, float] = (0.01, 0.002, 0.0025, 0.001)
+    # Thrun et al. 2005 §5.4 alpha1..alpha4 (variance form, Table 5.6: rad^2/rad^2, rad^2/m^2,
+    # m^2/m^2, m^2/rad^2). Posada §3.1 uses the model but gives no values. Not the simulator's
+    # own noise (sim.odometry.OdometryParams, which would tell the filter the truth): the
+    # documented estimate ROS amcl and Nav2 AMCL ship for the same "diff" model (alpha1..4 =
+    # 0.2 each, the values Pioneer-class robots run amcl with when not calibrated).
+    motion_alphas: tuple[float, float, float, float] = (0.2, 0.2, 0.2, 0.2)
     # Initial covariance diagonal; None = the measurement noise, since the filter starts from
     # one measurement (Posada §3.1, last sentence).
     initial_covariance: tuple[float, float, float] | None = None
+    # Which earlier view of a post eq. (5) triangulates the current one against. Posada §3.1
+    # (Fig. 4): "two consecutive poses", the filter started from "the first two consecutive
+    # measurements": "consecutive" = the post's previous view. "widest_parallax" (ours): the
+    # earlier view, among the last max_baseline_frames, farthest from parallel; consecutive
+    # frames at 20 Hz (§4) barely move the robot, and the range error grows as
+    # 1/sin(parallax). Default: ours, it measures better (README, "Paper readings chosen").
+    baseline: Literal["consecutive", "widest_parallax"] = "widest_parallax"
     # Triangulation (eq. 5) is refused when the two rays to a post are closer than this to
-    # parallel. Not in the paper: consecutive frames at 20 Hz (§4) barely move, so the tracker
-    # triangulates against an earlier view with at least this parallax. The range error grows
-    # as 1/sin(parallax); with the paper's fixed R, poor early z_t bias the filter for long, so
-    # the default is strict (ours, chosen on a synthetic corridor run; tune it).
+    # parallel (deg; 0: only exactly parallel rays). Not in the paper; with the paper's fixed
+    # R, poor early z_t bias the filter for long, so the default is strict (ours, chosen on a
+    # synthetic corridor run; tune it).
     min_parallax_deg: float = 10.0
     # How many earlier views of a post the tracker keeps to find that baseline (ours; longer
     # windows admit earlier, farther and drift-laden z_t).
@@ -54,8 +63,8 @@ class EkfParams:
             raise ValueError("motion_alphas must be >= 0")
         if self.initial_covariance is not None and min(self.initial_covariance) <= 0.0:
             raise ValueError("initial_covariance must be positive variances")
-        if not 0.0 < self.min_parallax_deg < 90.0:
-            raise ValueError("min_parallax_deg must be in (0, 90)")
+        if not 0.0 <= self.min_parallax_deg < 90.0:
+            raise ValueError("min_parallax_deg must be in [0, 90)")
         if self.max_baseline_frames < 1:
             raise ValueError("max_baseline_frames must be >= 1")
 

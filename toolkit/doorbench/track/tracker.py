@@ -12,10 +12,12 @@ Prediction. Once a post has been triangulated (eq. 5) its position is kept in th
 frame, so its bearing in any later frame with odometry follows from the odometry pose alone;
 before that, the bearing is carried over with the odometry rotation increment (bearing only);
 without odometry the bearing is carried over unchanged. Triangulation (eq. 5) pairs the
-current view of a post with an earlier one, since two consecutive frames at 20 Hz (§4)
-barely move the robot: among the last ``EkfParams.max_baseline_frames`` views of the post,
-the one giving the widest parallax (at least ``EkfParams.min_parallax_deg``). Successive
-z_t share views, so their errors are correlated, which the EKF (like the paper's) ignores.
+current view of a post with an earlier one. ``EkfParams.baseline`` says which: the paper's
+(§3.1, Fig. 4) is the post's previous view ("consecutive"); since two consecutive frames at
+20 Hz (§4) barely move the robot, the default is, among the last
+``EkfParams.max_baseline_frames`` views of the post, the one giving the widest parallax (at
+least ``EkfParams.min_parallax_deg``). Prediction always uses the widest. Successive z_t
+share views, so their errors are correlated, which the EKF (like the paper's) ignores.
 
 EKF. When both posts of a track are triangulated in a frame, z_t (eq. 7) starts the track's
 EKF or corrects it; in every frame with odometry the EKF is predicted with the odometry
@@ -246,11 +248,13 @@ def _predict_bearings(track: _Live, odom: Pose2D | None, prev: Pose2D | None) ->
 def _observe(
     post: _Post, bearing: float, odom: Pose2D | None, params: TrackerParams, ekf: EkfParams
 ) -> np.ndarray | None:
-    """Record a view of a post and triangulate it against the earlier view whose ray is
-    farthest from parallel (largest sine of the parallax, :func:`triangulation.parallax`).
+    """Record a view of a post and triangulate it (eq. 5).
 
-    At ``params.predict_parallax_deg`` the position is kept for prediction; at the EKF's
-    ``min_parallax_deg`` it is also returned (current robot frame) as part of a z_t."""
+    For prediction, against the earlier view whose ray is farthest from parallel (largest
+    sine of the parallax, :func:`triangulation.parallax`), kept at
+    ``params.predict_parallax_deg``. The post returned (current robot frame) as part of a z_t
+    is triangulated against the view ``ekf.baseline`` names, that widest one or the post's
+    previous view (Posada §3.1, Fig. 4), at the EKF's ``min_parallax_deg``."""
     post.bearing = bearing
     if odom is None:
         return None
@@ -259,19 +263,30 @@ def _observe(
         v = np.array(post.views)  # rows (x, y, theta, bearing) of the earlier views
         turn = odom.theta - v[:, 2]
         sin_parallax = np.abs(np.sin(bearing - (v[:, 3] - turn)))
-        best = int(np.argmax(sin_parallax))
+        widest = int(np.argmax(sin_parallax))
         least = min(params.predict_parallax, ekf.min_parallax)
-        if sin_parallax[best] >= math.sin(least):
-            before = Pose2D(*v[best, :3])
-            p = triangulate_post(float(v[best, 3]), bearing, relative_pose(before, odom), least)
+        if sin_parallax[widest] >= math.sin(least):
+            p = _triangulate(v[widest], bearing, odom, least)
             if p is not None:
                 post.world = _to_world(odom, p)
-                if sin_parallax[best] >= math.sin(ekf.min_parallax):
+                if ekf.baseline == "widest_parallax" and sin_parallax[widest] >= math.sin(
+                    ekf.min_parallax
+                ):
                     found = p
+        if ekf.baseline == "consecutive":
+            found = _triangulate(v[-1], bearing, odom, ekf.min_parallax)
     post.views.append((odom.x, odom.y, odom.theta, bearing))
     if len(post.views) > ekf.max_baseline_frames:
         post.views.popleft()
     return found
+
+
+def _triangulate(
+    view: np.ndarray, bearing: float, odom: Pose2D, min_parallax: float
+) -> np.ndarray | None:
+    """Eq. (5) between an earlier view (odom x, y, theta, bearing) and the current one."""
+    before = Pose2D(*(float(x) for x in view[:3]))
+    return triangulate_post(float(view[3]), bearing, relative_pose(before, odom), min_parallax)
 
 
 def track_sequence(

@@ -49,7 +49,8 @@ def triangulate_post(
     directly; rays closer than ``min_parallax`` (rad) to parallel or anti-parallel, or meeting
     behind either viewpoint, give None.
     """
-    if math.sin(parallax(bearing_before, bearing_now, motion)) < math.sin(min_parallax):
+    sin_parallax = math.sin(parallax(bearing_before, bearing_now, motion))
+    if sin_parallax < math.sin(min_parallax) or sin_parallax == 0.0:
         return None
     r_now = unit(bearing_now)
     r_before = unit(bearing_before - motion.theta)
