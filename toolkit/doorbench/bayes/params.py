@@ -86,13 +86,15 @@ class BayesParams:
     entropy_threshold: float = 0.5  # §3 "if the entropy is small": no value given; bits
     # --- features (§2) -----------------------------------------------------------------
     # DF: an area is a door frame when narrower than frame_width_m + frame_width_margin_m.
-    frame_width_m: float = 0.05  # Lee §2 "the doorframe is less than about 50mm": the paper's
-    # "about" (not in the paper; ours, measured: the detector measures a 50 mm frame at
-    # 45-90 mm, README "Paper readings chosen"); 0 reads "less than 50 mm" literally
+    frame_width_m: float = 0.05  # Lee §2 "the doorframe is less than about 50mm"
+    # Lee's "about": not in the paper, ours (the detector measures a 50 mm frame at 45-90
+    # mm); 0 reads "less than 50 mm" literally, which changes no sure decision on the
+    # default dataset (README, "Paper readings chosen")
     frame_width_margin_m: float = 0.04
     depth_tolerance_m: float = 0.03  # D: |depth| within this is "0"; not in the paper
-    # OC "abruptly changed": no value in the paper; ours, measured (an opened narrow leaf
-    # swung into the doorway still hides most of the room: 0.18 m measured)
+    # OC "abruptly changed": no value in the paper; ours (an opened narrow leaf swung into
+    # the doorway still hides most of the room: 0.18 m measured); 0.25 m measures the same
+    # on the default dataset (README, "Paper readings chosen")
     oc_depth_change_m: float = 0.15
     knob_height_m: tuple[float, float] = (0.9, 1.1)  # handle height; not in the paper (~1 m)
     knob_diameter_m: float = 0.06  # expected knob/rosette size; not in the paper

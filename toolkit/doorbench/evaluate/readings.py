@@ -352,24 +352,25 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
     params, c = result.params, result.params.match.confidence
     defaults = type(params)()
     frames = result.frames
-    cache: dict[Stage, dict[str, Measured]] = {}
+    cache: dict[str, dict[str, Measured]] = {}
 
     def base(stage: Stage) -> dict[str, Measured]:
-        if stage not in cache:
+        key = stage if stage in ("recognition", "tracking") else "lee"
+        if key not in cache:
             if stage == "recognition":
-                cache[stage] = detection_figures(
+                cache[key] = detection_figures(
                     frames, [f.detections["split"] for f in frames], params
                 )
             elif stage == "tracking":
                 assert mf is not None
-                cache[stage] = ekf_figures(mf, c)
+                cache[key] = ekf_figures(mf, c)
             else:
-                cache[stage] = lee_figures(_observed(frames, None), result, params)
-        return cache[stage]
+                cache[key] = lee_figures(_observed(frames, None), result, params)
+        return cache[key]
 
     def variant(stage: Stage, vid: str, p: Params) -> dict[str, Measured]:
         if stage == "recognition":
-            return detection_figures(frames, [f.readings[vid] for f in frames], p)  # type: ignore[misc]
+            return detection_figures(frames, [_detections(f, vid) for f in frames], p)
         if stage == "tracking":
             return ekf_figures(evaluate_tracks(frames, p), c)
         return lee_figures(_observed(frames, vid if stage == "observation" else None), result, p)
@@ -393,3 +394,10 @@ def _observed(frames: Sequence[FrameResult], vid: str | None) -> list[FrameAreas
     """The frames' wall-area observations, the evaluation's own or a pose option's."""
     picked = (f.bayes if vid is None else f.readings.get(vid) for f in frames)
     return [o for o in picked if isinstance(o, FrameAreas | str)]
+
+
+def _detections(f: FrameResult, vid: str) -> tuple[Detection, ...]:
+    """A recognition option's detections of a frame (:func:`frame_readings`)."""
+    found = f.readings[vid]
+    assert isinstance(found, tuple)
+    return found

@@ -264,16 +264,17 @@ def _observe(
         turn = odom.theta - v[:, 2]
         sin_parallax = np.abs(np.sin(bearing - (v[:, 3] - turn)))
         widest = int(np.argmax(sin_parallax))
-        least = min(params.predict_parallax, ekf.min_parallax)
+        shared = ekf.baseline == "widest_parallax"  # one triangulation serves both
+        least = (
+            min(params.predict_parallax, ekf.min_parallax) if shared else params.predict_parallax
+        )
         if sin_parallax[widest] >= math.sin(least):
             p = _triangulate(v[widest], bearing, odom, least)
             if p is not None:
                 post.world = _to_world(odom, p)
-                if ekf.baseline == "widest_parallax" and sin_parallax[widest] >= math.sin(
-                    ekf.min_parallax
-                ):
+                if shared and sin_parallax[widest] >= math.sin(ekf.min_parallax):
                     found = p
-        if ekf.baseline == "consecutive":
+        if not shared:
             found = _triangulate(v[-1], bearing, odom, ekf.min_parallax)
     post.views.append((odom.x, odom.y, odom.theta, bearing))
     if len(post.views) > ekf.max_baseline_frames:
