@@ -14,7 +14,9 @@ import yaml
 from eval_recording import write_recording
 
 from doorbench import config
+from doorbench.cli import build_parser
 from doorbench.config import Params
+from doorbench.data.reader import open_recording
 from doorbench.detect.pipeline import detect
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import run_dataset
@@ -92,8 +94,6 @@ def test_every_reading_is_measured_or_says_why(recording: Path) -> None:
     variant = off.apply(params)
     every = dataclasses.replace(variant.detector.patterns, patterns_enabled=PATTERNS)
     with_all = dataclasses.replace(variant.detector, patterns=every)
-    from doorbench.data.reader import open_recording
-
     rec = open_recording(recording)
     for f, frame in zip(result.frames, rec.frames(), strict=True):
         assert f.readings[variant_id(reading, off)] == tuple(
@@ -167,3 +167,12 @@ def test_the_readme_check_fails_when_one_side_changes() -> None:
     other = "consecutive" if Params().ekf.baseline == "widest_parallax" else "widest_parallax"
     code = dataclasses.replace(Params(), ekf=dataclasses.replace(Params().ekf, baseline=other))
     assert [m for m in readme_mismatches(text, code) if m.startswith("ekf.baseline")]
+
+
+def test_eval_takes_the_preset(tmp_path: Path) -> None:
+    args = build_parser().parse_args(
+        ["eval", "rec.mcap", "--out", str(tmp_path), "--preset", "paper-literal"]
+    )
+    assert config.load(args.params, args.preset) == config.load(preset="paper-literal")
+    with pytest.raises(SystemExit):  # argparse names the choices
+        build_parser().parse_args(["eval", "rec.mcap", "--out", "x", "--preset", "literal"])

@@ -118,13 +118,15 @@ class PatternParams:
     order: Literal["reconstructed", "doubles_first"] = "doubles_first"
     corner_distance: float = 0.05  # lintel end off the post's line, fraction of the radius
     corner_gap: float = 0.05  # post top short of the lintel end, fraction of the radius
-    min_post_length: float = 0.08  # fraction of the image radius
+    min_post_length: float = 0.08  # fraction of the image radius; not in the paper, 0: off
     post_top_radius: tuple[float, float] = (0.12, 0.33)  # lintel band (§2.2) +- corner_distance
     door_height_m: float = 2.05  # height of the top corners (design notes' lintel)
     # plausible widths: single doors 0.6-1.0 m, double doors to 1.8 m, with a margin for
-    # the measurement (not in the paper)
+    # the measurement (not in the paper; (0, .inf): off, a top corner must still be above
+    # the camera's horizon)
     door_width_m: tuple[float, float] = (0.5, 2.0)
-    max_overlap: float = 0.5  # a door may cover at most this of an accepted door's bearings
+    # a door may cover at most this of an accepted door's bearings (not in the paper; 1: off)
+    max_overlap: float = 0.5
 
     def __post_init__(self) -> None:
         names = [p.name for p in self.table]
