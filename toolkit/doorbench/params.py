@@ -167,12 +167,28 @@ def read_yaml(path: str | Path, what: str) -> Any:
         raise DoorbenchError(f"{path}: not valid YAML ({exc})") from exc
 
 
+def _top_mapping(data: Any, where: str) -> dict[str, Any]:
+    if not isinstance(data, Mapping):
+        raise DoorbenchError(f"{where}: expected a mapping of parameters at the top level")
+    return dict(data)
+
+
+def parse_mapping(text: str, where: str) -> dict[str, Any]:
+    """The top-level mapping of a YAML parameter text; errors name ``where`` it came from."""
+    try:
+        return _top_mapping(yaml.safe_load(text) or {}, where)
+    except yaml.YAMLError as exc:
+        raise DoorbenchError(f"{where}: not valid YAML ({exc})") from exc
+
+
+def read_mapping(path: str | Path) -> dict[str, Any]:
+    """The top-level mapping of a YAML parameter file; errors name the file."""
+    return _top_mapping(read_yaml(path, "parameters") or {}, str(path))
+
+
 def load_yaml(cls: type[T], path: str | Path) -> T:
     """Load parameters from a YAML file; errors name the file and the key."""
-    path = Path(path)
-    data = read_yaml(path, "parameters") or {}
-    if not isinstance(data, Mapping):
-        raise DoorbenchError(f"{path}: expected a mapping of parameters at the top level")
+    data = read_mapping(path)
     try:
         return from_mapping(cls, data)
     except DoorbenchError as exc:

@@ -31,7 +31,8 @@ of the tolerance) and accepted greedily; a line used by an accepted door is not 
 and doors do not overlap: a candidate covering more than ``max_overlap`` of an accepted
 door's bearing span (or it of the candidate's) is dropped (two lintel fragments and one post
 each would otherwise report one door twice);
-patterns are tried in table order, skipping those not in ``patterns_enabled``. Post 0 is the
+patterns are tried in ``PatternParams.order`` (:func:`matching_order`), skipping those not in
+``patterns_enabled``. Post 0 is the
 clockwise one: the door spans counter-clockwise from post 0 to post 1 (less than 180 deg).
 """
 
@@ -39,6 +40,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Literal
 
 import numpy as np
 from numba import njit
@@ -51,6 +53,20 @@ from doorbench.nanops import maximum
 from doorbench.params import Fraction, NonNegative, Positive
 from doorbench.records import Detection, Segment
 
+
+def matching_order(
+    table: tuple[PatternSpec, ...], order: Literal["reconstructed", "doubles_first"]
+) -> tuple[PatternSpec, ...]:
+    """The table in the order patterns are matched (Posada §2.3). "reconstructed": table
+    order (a before j; d, three single lines, before e-h). "doubles_first": every pattern
+    with a double line first, the rest after, each group in table order, as §2.3 words it:
+    "the patterns containing double lines are more meaningful and are therefore matched
+    first"."""
+    if order == "reconstructed":
+        return table
+    return tuple(sorted(table, key=lambda s: "D" not in s.posts + s.lintel))  # stable
+
+
 # Slot kinds as the kernel reads them: 1 a double line, 0 a single one, -1 no slot.
 _KIND = {"D": 1, "S": 0, "": -1}
 
@@ -61,16 +77,22 @@ class PatternParams:
 
     patterns_enabled: str = "abcdefgh"  # Posada §2.3: i and j are ambiguous
     table: tuple[PatternSpec, ...] = PATTERN_TABLE  # Posada Fig. 3 (design notes)
+    # Matching order (matching_order). Posada §2.3 says both "double lines ... matched first"
+    # ("doubles_first", the paper's words) and "from a) to j)" (the table order, which in the
+    # reconstruction puts d before e-h). Default: the paper's words.
+    order: Literal["reconstructed", "doubles_first"] = "doubles_first"
     corner_distance: NonNegative = 0.05  # lintel end off the post's line, fraction of the radius
     corner_gap: NonNegative = 0.05  # post top short of the lintel end, fraction of the radius
-    min_post_length: Fraction = 0.08  # fraction of the image radius
+    min_post_length: Fraction = 0.08  # fraction of the image radius; not in the paper, 0: off
     # lintel band (§2.2) +- corner_distance
     post_top_radius: tuple[Fraction, Fraction] = (0.12, 0.33)
     door_height_m: Positive = 2.05  # height of the top corners (design notes' lintel)
     # plausible widths: single doors 0.6-1.0 m, double doors to 1.8 m, with a margin for
-    # the measurement (not in the paper)
+    # the measurement (not in the paper; (0, .inf): off, a top corner must still be above
+    # the camera's horizon)
     door_width_m: tuple[NonNegative, Positive] = (0.5, 2.0)
-    max_overlap: Fraction = 0.5  # a door may cover at most this of an accepted door's bearings
+    # a door may cover at most this of an accepted door's bearings (not in the paper; 1: off)
+    max_overlap: Fraction = 0.5
 
     def __post_init__(self) -> None:
         names = [p.name for p in self.table]
@@ -85,11 +107,12 @@ class PatternParams:
 
     @cached_property
     def _for_kernel(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, int]:
-        """The enabled patterns in table order as the kernel reads them: their names; a row
+        """The enabled patterns in matching order as the kernel reads them: their names; a row
         each (number of posts, kinds of post slots 0 and 1, kind of the lintel slot); the
         tolerances (corner distance and gap, door widths, max overlap, door height); and
         which posts may stand without a lintel: -1 none, 1 double ones only, 0 any."""
-        specs = [s for s in self.table if s.name in self.patterns_enabled]
+        ordered = matching_order(self.table, self.order)
+        specs = [s for s in ordered if s.name in self.patterns_enabled]
         code = [
             [len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]] for s in specs
         ]

@@ -11,10 +11,13 @@ leaving out i and j does not change what a–h find). The frame is made grey onc
 it. When the recording has wall-area truth, the workers also observe the frame's wall areas
 for Lee's classifier (:func:`doorbench.bayes.experiment.observe`) from the vertical lines the
 configured extractor has just found, so the report's Bayes section only folds them in
-order instead of reading and detecting every frame again. Results are put back in frame order, so
-every number is the same whatever the number of workers. Workers are forked (so scripts
-and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so each worker
-runs it single-threaded: the parallelism is the processes, not oversubscribed threads.
+order instead of reading and detecting every frame again. The workers also recognise the
+split lines again under the papers' other readings and observe the areas under the other
+pose source (:func:`doorbench.evaluate.readings.frame_readings`). Results are put back in
+frame order, so every number is the same whatever the number of workers. Workers are forked
+(so scripts and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so
+each worker runs it single-threaded: the parallelism is the processes, not oversubscribed
+threads.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
 from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR, load_plugins
+from doorbench.evaluate.readings import frame_readings
 from doorbench.evaluate.tables import (
     FrameResult,
     detections_table,
@@ -118,7 +122,8 @@ def detect_frame(
         else ""
         for d in found[PAPER_DETECTOR]
     )
-    areas = None
+    areas, bearings = None, None
+    seen = dataclasses.replace(frame, image=grey)
     if wall_areas:
         stage = lines[params.detector.extractor]
         bearings = (
@@ -127,7 +132,8 @@ def detect_frame(
             else None
         )
         areas = observe(seen, camera, wall_areas, params.bayes, bearings)
-    return FrameResult.of(frame, found, states, areas)
+    other = frame_readings(seen, camera, lines["split"], params, wall_areas, bearings)
+    return FrameResult.of(frame, found, states, areas, other)
 
 
 _worker: dict[str, Any] = {}

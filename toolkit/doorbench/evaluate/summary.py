@@ -36,6 +36,8 @@ from doorbench.evaluate.multiframe import (
     track_metrics,
 )
 from doorbench.evaluate.precision_recall import PrCurve, curves, scored_matches
+from doorbench.evaluate.readings import ReadingsResult
+from doorbench.evaluate.readings import measure as measure_readings
 from doorbench.evaluate.tables import MATCH_COLUMNS, frame_match_rows
 from doorbench.evaluate.trajectory import error_statistics
 from doorbench.label_rules import UNKNOWABLE, unknown_fields
@@ -62,6 +64,7 @@ class Evaluation:
     skipped: dict[str, str]  # part -> reason it could not be evaluated
     curves: dict[str, dict[str, PrCurve]] = field(default_factory=dict)  # detector -> pattern
     mot: pd.DataFrame | None = None  # CLEAR MOT, IDF1, HOTA per run and combined
+    readings: ReadingsResult | None = None  # the papers' readings measured both ways
     metrics: dict[str, Any] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)  # wall time per part (not in metrics)
 
@@ -115,6 +118,7 @@ def summarise(result: DatasetResult) -> Evaluation:
         matches=matches,
         multiframe=multiframe,
         skipped=skipped,
+        readings=measure_readings(result, multiframe),
     )
     if "frame-by-frame" not in skipped:
         scored = scored_matches(matches, ev.detections)
@@ -196,6 +200,8 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
         }
         if ev.mot is not None:
             out["multiframe"]["mot"] = ev.mot.round(6).to_dict("records")
+    if ev.readings is not None:
+        out["readings"] = ev.readings.to_json()
     return out
 
 

@@ -1,10 +1,10 @@
 """The evaluation report as a list of :class:`Section` s, built by section providers.
 
 A provider is a function ``(ReportInput) -> list[Section]``. :data:`PROVIDERS` lists the
-evaluation's own (overview, frame by frame, baselines, multi-frame, door state) and those of
-the Bayesian classifier (Lee et al.) and the papers' choices; a provider whose module is not
-installed, or whose input the recording lacks, gives a skipped section with the reason, so
-the report always says what it does not show.
+evaluation's own (overview, frame by frame, baselines, multi-frame, door state), those of
+the Bayesian classifier (Lee et al.), the papers' readings and the papers' choices; a
+provider whose module is not installed, or whose input the recording lacks, gives a skipped
+section with the reason, so the report always says what it does not show.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ from doorbench.report import figures
 from doorbench.report.bayes import sections as bayes_sections
 from doorbench.report.field_metrics import sections as field_sections
 from doorbench.report.papers_choices import sections as choices_sections
+from doorbench.report.readings import sections as readings_sections
 from doorbench.report.section import Figure, Section, Table
 from doorbench.tune.papers_choices import PapersChoicesResult, verdicts
 from doorbench.tune.threshold_study import study
@@ -689,6 +690,9 @@ def field_metrics(inp: ReportInput) -> list[Section]:
 def _choices(inp: ReportInput, result: PapersChoicesResult) -> list[Section]:
     inp.evaluation.metrics["papers_choices"] = verdicts(result)  # as numbers, in metrics.json
     return choices_sections(result)
+def readings(inp: ReportInput) -> list[Section]:
+    """The papers' readings measured both ways (``doorbench.evaluate.readings``)."""
+    return readings_sections(inp.evaluation.readings)
 
 
 PROVIDERS: tuple[SectionProvider, ...] = (
@@ -699,6 +703,7 @@ PROVIDERS: tuple[SectionProvider, ...] = (
     multiframe,
     door_state,
     bayes,
+    readings,
     papers_choices,
 )
 
