@@ -561,6 +561,25 @@ def _merge_sorted(
     return n
 
 
+@njit(cache=True, inline="always")
+def _centre_line(
+    ends: np.ndarray, a: int, b: int, dx: float, dy: float, norm: float
+) -> tuple[float, float, float, float]:
+    """The centre line of the pair of lines a and b, direction (dx, dy) of length ``norm``:
+    half-way between their p0 ends and spanning the projections of all four end points."""
+    x0, y0 = 0.5 * (ends[a, 0] + ends[b, 0]), 0.5 * (ends[a, 1] + ends[b, 1])
+    nq = max(norm, 1e-12)
+    ux, uy = dx / nq, dy / nq
+    lo = hi = (ends[a, 0] - x0) * ux + (ends[a, 1] - y0) * uy
+    for r, c in ((a, 2), (b, 0), (b, 2)):
+        s = (ends[r, c] - x0) * ux + (ends[r, c + 1] - y0) * uy
+        if s < lo:
+            lo = s
+        if s > hi:
+            hi = s
+    return x0 + lo * ux, y0 + lo * uy, x0 + hi * ux, y0 + hi * uy
+
+
 @njit(cache=True)
 def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # type: ignore[no-untyped-def]
     """The lines after pairing: each kind's pairs (as their centre line, in pairing order)
@@ -579,46 +598,40 @@ def _paired(ends, vertical, double, offsets, members, ia, ib, dx, dy, norm):  # 
     out_members = np.empty(members.size, dtype=np.int64)
     t = 0
     for kind in (True, False):
-        entry = np.empty(m, dtype=np.int64)  # pair q as -1 - q, line k as k
+        # this kind's entries: its pairs (is_pair, index q into ia, ib) then its unpaired
+        # lines (index k into the lines), each keyed by its first member
+        is_pair = np.empty(m, dtype=np.bool_)
+        index = np.empty(m, dtype=np.int64)
         key = np.empty(m, dtype=np.int64)
         e = 0
         for q in range(p):
             if vertical[ia[q]] == kind:
                 fa, fb = _first(offsets, members, ia[q]), _first(offsets, members, ib[q])
-                entry[e] = -1 - q
+                is_pair[e], index[e] = True, q
                 key[e] = fb if fa < 0 else (fa if fb < 0 else min(fa, fb))
                 e += 1
         for k in range(n):
             if vertical[k] == kind and not used[k]:
-                entry[e] = k
+                is_pair[e], index[e] = False, k
                 key[e] = _first(offsets, members, k)
                 e += 1
         for x in np.argsort(key[:e], kind="mergesort"):  # stable: ties keep that order
-            k = entry[x]
             o = out_offsets[t]
-            if k >= 0:
+            if is_pair[x]:
+                q = index[x]
+                a, b = ia[q], ib[q]
+                out_ends[t, 0], out_ends[t, 1], out_ends[t, 2], out_ends[t, 3] = _centre_line(
+                    ends, a, b, dx[q], dy[q], norm[q]
+                )
+                out_double[t] = True
+                size = _merge_sorted(members, offsets[a], offsets[a + 1], offsets[b],
+                                     offsets[b + 1], out_members, o)  # fmt: skip
+            else:
+                k = index[x]
                 out_ends[t] = ends[k]
                 out_double[t] = double[k]
                 size = offsets[k + 1] - offsets[k]
                 out_members[o : o + size] = members[offsets[k] : offsets[k + 1]]
-            else:
-                q = -1 - k
-                a, b = ia[q], ib[q]
-                x0, y0 = 0.5 * (ends[a, 0] + ends[b, 0]), 0.5 * (ends[a, 1] + ends[b, 1])
-                nq = max(norm[q], 1e-12)
-                ux, uy = dx[q] / nq, dy[q] / nq
-                lo = hi = (ends[a, 0] - x0) * ux + (ends[a, 1] - y0) * uy
-                for r, c in ((a, 2), (b, 0), (b, 2)):
-                    s = (ends[r, c] - x0) * ux + (ends[r, c + 1] - y0) * uy
-                    if s < lo:
-                        lo = s
-                    if s > hi:
-                        hi = s
-                out_ends[t, 0], out_ends[t, 1] = x0 + lo * ux, y0 + lo * uy
-                out_ends[t, 2], out_ends[t, 3] = x0 + hi * ux, y0 + hi * uy
-                out_double[t] = True
-                size = _merge_sorted(members, offsets[a], offsets[a + 1], offsets[b],
-                                     offsets[b + 1], out_members, o)  # fmt: skip
             out_vertical[t] = kind
             out_offsets[t + 1] = o + size
             t += 1

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -86,8 +87,43 @@ PATTERN_TABLE: tuple[PatternSpec, ...] = (
     PatternSpec("j", "S", "S"),
 )
 
-# Slot kinds as the kernel reads them: 1 a double line, 0 a single one, -1 no slot.
-_KIND = {"D": 1, "S": 0, "": -1}
+# Slot kinds as the kernel reads them.
+NO_SLOT, SINGLE, DOUBLE = -1, 0, 1
+_KIND = {"D": DOUBLE, "S": SINGLE, "": NO_SLOT}
+
+# An enabled pattern as the kernel reads it: its number of posts and the kinds of its post
+# slots 0 and 1 (alike when it has one post) and of its lintel slot.
+PATTERN_ROW = np.dtype(
+    [("posts", np.int64), ("post0", np.int64), ("post1", np.int64), ("lintel", np.int64)]
+)
+# A combination of lines: the lintel's and the posts' indices among the frame's lintels and
+# posts, -1 where a part is absent.
+COMBINATION = np.dtype([("lintel", np.int64), ("post0", np.int64), ("post1", np.int64)])
+# An accepted door: its pattern's row, its lines (indices into the door-frame lines, -1
+# where absent), its residual and the bearings of its posts (a missing post's is the
+# bearing of the lintel's end).
+DOOR = np.dtype(
+    [
+        ("pattern", np.int64),
+        ("post0", np.int64),
+        ("post1", np.int64),
+        ("lintel", np.int64),
+        ("residual", np.float64),
+        ("bearing0", np.float64),
+        ("bearing1", np.float64),
+    ]
+)
+
+
+class Tolerances(NamedTuple):
+    """The tolerances of recognition for one camera, as the kernel reads them."""
+
+    corner_distance: float  # px
+    corner_gap: float  # px
+    width_min: float  # m
+    width_max: float  # m
+    max_overlap: float
+    rise: float  # m, door height above the camera
 
 
 @dataclass(frozen=True)
@@ -118,23 +154,27 @@ class PatternParams:
             )
 
     @cached_property
-    def _for_kernel(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, int]:
-        """The enabled patterns in table order as the kernel reads them: their names; a row
-        each (number of posts, kinds of post slots 0 and 1, kind of the lintel slot); the
-        tolerances (corner distance and gap, door widths, max overlap, door height); and
-        which posts may stand without a lintel: -1 none, 1 double ones only, 0 any."""
+    def _for_kernel(self) -> tuple[tuple[str, ...], np.ndarray, int]:
+        """The enabled patterns in table order as the kernel reads them: their names, their
+        rows (``PATTERN_ROW``), and the slot kind a post standing without a lintel must fit
+        (``NO_SLOT`` when no enabled pattern has posts alone)."""
         specs = [s for s in self.table if s.name in self.patterns_enabled]
-        code = [
-            [len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]] for s in specs
-        ]
-        tol = [self.corner_distance, self.corner_gap, *self.door_width_m, self.max_overlap,
-               self.door_height_m]  # fmt: skip
-        alone = min((_KIND[c] for s in specs if not s.lintel for c in s.posts), default=-1)
-        return (
-            tuple(s.name for s in specs),
-            np.array(code, dtype=np.int64).reshape(-1, 4),
-            np.array(tol),
-            alone,
+        rows = np.array(
+            [(len(s.posts), _KIND[s.posts[0]], _KIND[s.posts[-1]], _KIND[s.lintel]) for s in specs],
+            dtype=PATTERN_ROW,
+        )
+        alone = min((_KIND[c] for s in specs if not s.lintel for c in s.posts), default=NO_SLOT)
+        return tuple(s.name for s in specs), rows, alone
+
+    def tolerances(self, camera: OmniCamera) -> Tolerances:
+        """The tolerances in the camera's pixels and heights."""
+        return Tolerances(
+            self.corner_distance * camera.radius,
+            self.corner_gap * camera.radius,
+            self.door_width_m[0],
+            self.door_width_m[1],
+            self.max_overlap,
+            self.door_height_m - camera.mount_height_m,
         )
 
 
@@ -160,8 +200,9 @@ def recognise_matches(
     compares and sorts then keeps its bits whatever the machine's vector maths. One numba
     kernel enumerates, ranks and accepts the combinations of all enabled patterns; only the
     accepted doors become objects."""
-    names, code, tol, alone = params._for_kernel
+    names, rows, alone = params._for_kernel
     ends = lines.door_lines
+    n = len(ends)
     min_len = params.min_post_length * camera.radius
     lo, hi = params.post_top_radius
     pts, post, lone, n_post = _points(
@@ -176,30 +217,60 @@ def recognise_matches(
     # the posts that may stand without a lintel, and the angular span between every two of
     # them: span[k, i] counter-clockwise from post band[i] to post band[k]
     band = np.flatnonzero(post & lone)
-    b = bearing[2 * len(ends) + band]
+    b = bearing[2 * n + band]
     span = np.angle(np.exp(1j * np.subtract.outer(b, b)))
-    found, found_f = _recognise(
-        code, tol, camera.radius, camera.mount_height_m, ends, post, lines.door_vertical,
-        lines.door_double, bearing, np.cos(bearing), np.sin(bearing), np.sin(elevation),
-        np.tan(elevation), band, span,
-    )  # fmt: skip
+
+    def per_line(x: np.ndarray) -> np.ndarray:
+        """(n, 3) of the values at a line's p0, p1 and midpoint."""
+        return np.concatenate([x[: 2 * n].reshape(n, 2), x[2 * n :, None]], axis=1)
+
+    sight = Sight(*map(per_line, (bearing, np.cos(bearing), np.sin(bearing), np.sin(elevation),
+                                  np.tan(elevation))))  # fmt: skip
+    frame = FrameLines(ends, lines.door_vertical, lines.door_double, post)
+    found = _recognise(rows, params.tolerances(camera), frame, sight, band, span)
+    ends_l, double = ends.tolist(), lines.door_double.tolist()
     out = []
-    for (k, a, b_, h, d0, d1, dh, n, *used), (res, b0, b1, *seg) in zip(
-        found.tolist(), found_f.tolist(), strict=True
-    ):
+    for k, post0, post1, lintel, residual, bearing0, bearing1 in found.tolist():
+        parts = (post0, post1, lintel)
+        seg = [Segment(*ends_l[ln]) if ln >= 0 else Segment() for ln in parts]
+        dbl = [ln >= 0 and double[ln] for ln in parts]
         det = Detection(
             pattern=names[k],
-            post_present=(a >= 0, b_ >= 0),
-            post_bearing=(b0, b1),
-            post_segment=(Segment(*seg[0:4]), Segment(*seg[4:8])),
-            post_double=(d0 == 1, d1 == 1),
-            has_lintel=h >= 0,
-            lintel_segment=Segment(*seg[8:12]),
-            lintel_double=dh == 1,
-            score=1.0 - 0.5 * min(res, 1.0),
+            post_present=(post0 >= 0, post1 >= 0),
+            post_bearing=(bearing0, bearing1),
+            post_segment=(seg[0], seg[1]),
+            post_double=(dbl[0], dbl[1]),
+            has_lintel=lintel >= 0,
+            lintel_segment=seg[2],
+            lintel_double=dbl[2],
+            score=1.0 - 0.5 * min(residual, 1.0),
         )
-        out.append(DoorMatch(det, tuple(used[:n])))
+        out.append(DoorMatch(det, tuple(sorted(ln for ln in parts if ln >= 0))))
     return out
+
+
+class FrameLines(NamedTuple):
+    """The frame's door-frame lines as the kernel reads them: ``ends`` (n, 4) (p0, p1), and
+    which are vertical, double, and posts (vertical and long enough)."""
+
+    ends: np.ndarray
+    vertical: np.ndarray
+    double: np.ndarray
+    post: np.ndarray
+
+
+class Sight(NamedTuple):
+    """How the camera sees each line's p0, p1 and midpoint (columns ``P0``, ``P1``, ``MID``
+    of (n, 3) arrays): bearing, its cosine and sine, the elevation's sine and tangent."""
+
+    bearing: np.ndarray
+    cos_b: np.ndarray
+    sin_b: np.ndarray
+    sin_e: np.ndarray
+    tan_e: np.ndarray
+
+
+P0, P1, MID = 0, 1, 2  # columns of Sight's arrays; a post's top is its p0
 
 
 @njit(cache=True)
@@ -219,8 +290,9 @@ def _points(
     lines are posts (vertical and at least ``min_len`` long); which may stand without a
     lintel if they are posts (their top, p0, at ``top_lo``-``top_hi`` of ``radius`` from
     the centre: in the lintel band widened by the corner distance, for the tops of posts
-    are the ends of a lintel; and double if ``alone`` is 1, none if it is -1); how many
-    posts. A line's length is :attr:`Line.length`'s (the same hypot)."""
+    are the ends of a lintel; and fitting the slot kind ``alone``, none if it is
+    ``NO_SLOT``); how many posts. A line's length is :attr:`Line.length`'s (the same
+    hypot)."""
     n = ends.shape[0]
     pts = np.empty((3 * n, 2))
     post, lone = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
@@ -234,7 +306,8 @@ def _points(
         post[i] = vertical[i] and length >= min_len
         n_post += post[i]
         top_r = np.hypot(ends[i, 0] - cx, ends[i, 1] - cy) / radius
-        lone[i] = top_r >= top_lo and top_r <= top_hi and (alone == 0 or alone == 1 and double[i])
+        in_band = top_r >= top_lo and top_r <= top_hi
+        lone[i] = in_band and alone != NO_SLOT and _fits(alone, double[i])
     return pts, post, lone, n_post
 
 
@@ -319,7 +392,7 @@ def _closed_frames(
             c0 += err[j, 0, i] <= 1.0
             c1 += err[j, 1, i] <= 1.0
         n += c0 * c1
-    res, idx = np.empty(n), np.empty((n, 3), np.int64)
+    res, combos = np.empty(n), np.empty(n, COMBINATION)
     n = 0
     for j in range(nh):
         for a in range(nv):
@@ -331,9 +404,9 @@ def _closed_frames(
                 if _width_ok(corner[j, 0, a, 0], corner[j, 0, a, 1], corner[j, 1, b, 0],
                              corner[j, 1, b, 1], lo, hi):  # fmt: skip
                     res[n] = 0.5 * (err[j, 0, a] + err[j, 1, b])
-                    idx[n, 0], idx[n, 1], idx[n, 2] = j, a, b
+                    combos[n].lintel, combos[n].post0, combos[n].post1 = j, a, b
                     n += 1
-    return res[:n], idx[:n]
+    return res[:n], combos[:n]
 
 
 @njit(cache=True)
@@ -341,12 +414,12 @@ def _closed_corners(
     err: np.ndarray, corner: np.ndarray, h_plane: np.ndarray, lo: float, hi: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every (lintel h, post 0, post 1) of one post whose corner closes at an end of h (the
-    other -1), the door from the post to the lintel's other end (``h_plane``) being
-    plausibly wide, with its residual (the corner error). In that order a post at end 1,
-    (h, -1, a), comes before one at end 0, (h, a, -1)."""
+    other post absent), the door from the post to the lintel's other end (``h_plane``)
+    being plausibly wide, with its residual (the corner error). In that order a post at
+    end 1, (h, -1, a), comes before one at end 0, (h, a, -1)."""
     nh, nv = err.shape[0], err.shape[2]
     n = 2 * nh * nv
-    res, idx = np.empty(n), np.empty((n, 3), np.int64)
+    res, combos = np.empty(n), np.empty(n, COMBINATION)
     n = 0
     for j in range(nh):
         for e in (1, 0):
@@ -355,21 +428,22 @@ def _closed_corners(
                 cx, cy = corner[j, e, a, 0], corner[j, e, a, 1]
                 if err[j, e, a] <= 1.0 and _width_ok(cx, cy, ox, oy, lo, hi):
                     res[n] = err[j, e, a]
-                    idx[n, 0], idx[n, 1 + e], idx[n, 2 - e] = j, a, -1
+                    combos[n].lintel = j
+                    combos[n].post0, combos[n].post1 = (a, -1) if e == 0 else (-1, a)
                     n += 1
-    return res[:n], idx[:n]
+    return res[:n], combos[:n]
 
 
 @njit(cache=True)
 def _post_pairs(
     band: np.ndarray, span: np.ndarray, v_plane: np.ndarray, lo: float, hi: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Every (-1, post a, post b) of posts in ``band`` without a lintel, b counter-clockwise
-    of a (``span[k, i]`` from band[i] to band[k]) and plausibly wide at the posts' tops, in
-    that order, with its residual: the angular span, so that neighbouring posts pair first
-    (in [0, 1))."""
+    """Every (no lintel, post a, post b) of posts in ``band`` without a lintel, b
+    counter-clockwise of a (``span[k, i]`` from band[i] to band[k]) and plausibly wide at
+    the posts' tops, in that order, with its residual: the angular span, so that
+    neighbouring posts pair first (in [0, 1))."""
     nb = band.shape[0]
-    res, idx = np.empty(nb * nb), np.empty((nb * nb, 3), np.int64)
+    res, combos = np.empty(nb * nb), np.empty(nb * nb, COMBINATION)
     n = 0
     for i in range(nb):
         a = band[i]
@@ -379,134 +453,120 @@ def _post_pairs(
                 v_plane[a, 0], v_plane[a, 1], v_plane[b, 0], v_plane[b, 1], lo, hi
             ):
                 res[n] = span[k, i] / np.pi
-                idx[n, 0], idx[n, 1], idx[n, 2] = -1, a, b
+                combos[n].lintel, combos[n].post0, combos[n].post1 = -1, a, b
                 n += 1
-    return res[:n], idx[:n]
+    return res[:n], combos[:n]
+
+
+@njit(cache=True)
+def _fit_and_free(
+    pattern: np.void,
+    c: np.void,
+    used_v: np.ndarray,
+    used_h: np.ndarray,
+    v_double: np.ndarray,
+    h_double: np.ndarray,
+) -> bool:
+    """Are the lines of combination ``c`` unused, and do they fit the pattern's slots (two
+    posts in either order)?"""
+    j, a, b = c.lintel, c.post0, c.post1
+    if j >= 0 and (used_h[j] or not _fits(pattern.lintel, h_double[j])):
+        return False
+    if pattern.posts == 1:
+        one = max(a, b)
+        return not used_v[one] and _fits(pattern.post0, v_double[one])
+    if used_v[a] or used_v[b]:
+        return False
+    in_order = _fits(pattern.post0, v_double[a]) and _fits(pattern.post1, v_double[b])
+    swapped = _fits(pattern.post1, v_double[a]) and _fits(pattern.post0, v_double[b])
+    return in_order or swapped
+
+
+@njit(cache=True)
+def _clashes(doors: np.ndarray, n_doors: int, b0: float, b1: float, max_overlap: float) -> bool:
+    """Does a door spanning bearings b0 to b1 overlap an accepted one by more than allowed?"""
+    for o in range(n_doors):
+        if _overlap(b0, b1, doors[o].bearing0, doors[o].bearing1) > max_overlap:
+            return True
+    return False
 
 
 @njit(cache=True, error_model="numpy")
 def _recognise(
-    code: np.ndarray,
-    tol: np.ndarray,
-    radius: float,
-    mount_height_m: float,
-    ends: np.ndarray,
-    post: np.ndarray,
-    vertical: np.ndarray,
-    double: np.ndarray,
-    bearing: np.ndarray,
-    cos_b: np.ndarray,
-    sin_b: np.ndarray,
-    sin_e: np.ndarray,
-    tan_e: np.ndarray,
+    patterns: np.ndarray,
+    tol: Tolerances,
+    lines: FrameLines,
+    sight: Sight,
     band: np.ndarray,
     span: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The doors of the enabled patterns ``code`` (rows: number of posts, kinds of post
-    slots 0 and 1, kind of the lintel slot; ``tol`` as ``PatternParams._for_kernel``), tried
-    in order. ``bearing`` to ``tan_e`` are of the points of :func:`_points` (their bearing,
-    its cosine and sine, their elevation's sine and tangent); ``band`` the lines of the
-    posts that may stand without a lintel and ``span`` the angular spans between them.
-    Returns a row per accepted door: (pattern row, post 0, post 1, lintel as line indices or
-    -1 when absent, their doubles, the number of lines, the lines sorted) and (residual,
-    bearings of post 0 and post 1, segments of post 0, post 1 and lintel or zeros)."""
-    corner_d, corner_g, lo, hi = tol[0] * radius, tol[1] * radius, tol[2], tol[3]
-    max_overlap, rise = tol[4], tol[5] - mount_height_m
-    n = ends.shape[0]
-    v, h_line = np.flatnonzero(post), np.flatnonzero(~vertical)
+) -> np.ndarray:
+    """The accepted doors (``DOOR`` records) of the enabled ``patterns`` (``PATTERN_ROW``
+    records), tried in order; ``band`` the lines of the posts that may stand without a
+    lintel and ``span`` the angular spans between them."""
+    v, h_line = np.flatnonzero(lines.post), np.flatnonzero(~lines.vertical)
     nv, nh = v.shape[0], h_line.shape[0]
+    lo, hi = tol.width_min, tol.width_max
     # a post's bearing is its midpoint's; a top corner is seen along the post's bearing at
     # the elevation of the lintel's end, else of the post's top; cut at door height
-    v_bearing = bearing[2 * n + v]
+    v_bearing = sight.bearing[v, MID]
     v_plane, corner = np.empty((nv, 2)), np.empty((nh, 2, nv, 2))
     h_plane = np.empty((nh, 2, 2))
     for i in range(nv):
-        d = _door_plane(rise, sin_e[2 * v[i]], tan_e[2 * v[i]])
-        v_plane[i, 0], v_plane[i, 1] = d * cos_b[2 * n + v[i]], d * sin_b[2 * n + v[i]]
+        d = _door_plane(tol.rise, sight.sin_e[v[i], P0], sight.tan_e[v[i], P0])
+        v_plane[i, 0], v_plane[i, 1] = d * sight.cos_b[v[i], MID], d * sight.sin_b[v[i], MID]
     for j in range(nh):
         for e in range(2):
-            q = 2 * h_line[j] + e
-            d = _door_plane(rise, sin_e[q], tan_e[q])
-            h_plane[j, e, 0], h_plane[j, e, 1] = d * cos_b[q], d * sin_b[q]
+            q = h_line[j]
+            d = _door_plane(tol.rise, sight.sin_e[q, e], sight.tan_e[q, e])
+            h_plane[j, e, 0], h_plane[j, e, 1] = d * sight.cos_b[q, e], d * sight.sin_b[q, e]
             for i in range(nv):
-                corner[j, e, i, 0] = d * cos_b[2 * n + v[i]]
-                corner[j, e, i, 1] = d * sin_b[2 * n + v[i]]
-    err = _corner_errors(ends, v, h_line, corner_d, corner_g)
-    local = np.full(n, -1)
+                corner[j, e, i, 0] = d * sight.cos_b[v[i], MID]
+                corner[j, e, i, 1] = d * sight.sin_b[v[i], MID]
+    err = _corner_errors(lines.ends, v, h_line, tol.corner_distance, tol.corner_gap)
+    local = np.full(lines.ends.shape[0], -1)
     local[v] = np.arange(nv)
     # Each pattern's combinations are those of one of these lists whose lines are free and
     # fit its slots. Each list is ranked once as sorted() ranks the tuples (residual,
     # lintel, post 0, post 1): the stable sort keeps ties in (lintel, post 0, post 1)
     # order, and a sub-list keeps that ranking.
-    f_res, f_idx = _closed_frames(err, corner, lo, hi)
-    c_res, c_idx = _closed_corners(err, corner, h_plane, lo, hi)
-    p_res, p_idx = _post_pairs(local[band], span, v_plane, lo, hi)
+    f_res, f_combos = _closed_frames(err, corner, lo, hi)
+    c_res, c_combos = _closed_corners(err, corner, h_plane, lo, hi)
+    p_res, p_combos = _post_pairs(local[band], span, v_plane, lo, hi)
     f_order = np.argsort(f_res, kind="mergesort")
     c_order = np.argsort(c_res, kind="mergesort")
     p_order = np.argsort(p_res, kind="mergesort")
-    v_double, h_double = double[v], double[h_line]
+    v_double, h_double = lines.double[v], lines.double[h_line]
     used_v, used_h = np.zeros(nv, np.bool_), np.zeros(nh, np.bool_)
-    out = np.zeros((nv, 11), np.int64)  # a door has a post
-    out_f = np.zeros((nv, 15))
-    n_out = 0
-    for k in range(code.shape[0]):
-        n_posts, s0, s1, lk = code[k, 0], code[k, 1], code[k, 2], code[k, 3]
-        if lk >= 0 and n_posts == 2:
-            res, idx, order = f_res, f_idx, f_order
-        elif lk >= 0:
-            res, idx, order = c_res, c_idx, c_order
+    doors = np.empty(nv, DOOR)  # a door has a post
+    n_doors = 0
+    for k in range(patterns.shape[0]):
+        pattern = patterns[k]
+        if pattern.lintel != NO_SLOT and pattern.posts == 2:
+            res, combos, order = f_res, f_combos, f_order
+        elif pattern.lintel != NO_SLOT:
+            res, combos, order = c_res, c_combos, c_order
         else:
-            res, idx, order = p_res, p_idx, p_order
-        # greedily by rank
-        for i in order:
-            j, a, b = idx[i, 0], idx[i, 1], idx[i, 2]
-            if j >= 0 and (used_h[j] or not _fits(lk, h_double[j])):
-                continue
-            if n_posts == 1:
-                one = max(a, b)
-                if used_v[one] or not _fits(s0, v_double[one]):
-                    continue
-            elif (
-                used_v[a]
-                or used_v[b]
-                or not (
-                    (_fits(s0, v_double[a]) and _fits(s1, v_double[b]))
-                    or (_fits(s1, v_double[a]) and _fits(s0, v_double[b]))
-                )
-            ):
+            res, combos, order = p_res, p_combos, p_order
+        for i in order:  # greedily by rank
+            c = combos[i]
+            j, a, b = c.lintel, c.post0, c.post1
+            if not _fit_and_free(pattern, c, used_v, used_h, v_double, h_double):
                 continue
             # the missing post stands at the lintel's end
-            b0 = v_bearing[a] if a >= 0 else bearing[2 * h_line[j]]
-            b1 = v_bearing[b] if b >= 0 else bearing[2 * h_line[j] + 1]
-            clash = False
-            for o in range(n_out):
-                if _overlap(b0, b1, out_f[o, 1], out_f[o, 2]) > max_overlap:
-                    clash = True
-                    break
-            if clash:
+            b0 = v_bearing[a] if a >= 0 else sight.bearing[h_line[j], P0]
+            b1 = v_bearing[b] if b >= 0 else sight.bearing[h_line[j], P1]
+            if _clashes(doors, n_doors, b0, b1, tol.max_overlap):
                 continue
-            door = (v[a] if a >= 0 else -1, v[b] if b >= 0 else -1, h_line[j] if j >= 0 else -1)
-            out[n_out, 0] = k
-            out_f[n_out, 0], out_f[n_out, 1], out_f[n_out, 2] = res[i], b0, b1
-            n_used = 0
-            for t in range(3):
-                ln = door[t]
-                out[n_out, 1 + t] = ln
-                if ln >= 0:
-                    out[n_out, 4 + t] = double[ln]
-                    out_f[n_out, 3 + 4 * t : 7 + 4 * t] = ends[ln]
-                    m = n_used  # insertion into the sorted lines
-                    while m > 0 and out[n_out, 7 + m] > ln:
-                        out[n_out, 8 + m] = out[n_out, 7 + m]
-                        m -= 1
-                    out[n_out, 8 + m] = ln
-                    n_used += 1
-            out[n_out, 7] = n_used
-            n_out += 1
+            door = doors[n_doors]
+            door.pattern, door.residual, door.bearing0, door.bearing1 = k, res[i], b0, b1
+            door.post0 = v[a] if a >= 0 else -1
+            door.post1 = v[b] if b >= 0 else -1
+            door.lintel = h_line[j] if j >= 0 else -1
+            n_doors += 1
             if a >= 0:
                 used_v[a] = True
             if b >= 0:
                 used_v[b] = True
             if j >= 0:
                 used_h[j] = True
-    return out[:n_out], out_f[:n_out]
+    return doors[:n_doors]
