@@ -25,6 +25,7 @@ indoor catadioptric camera's (Posada §4: noise, illumination effects).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -191,63 +192,138 @@ def _lamp_light(px, py, pz, nx, ny, nz, lamps, lo, hi, fall):  # type: ignore[no
     return total
 
 
+class Look(NamedTuple):
+    """The world's and the renderer's numbers the shader uses (floats only: numba passes
+    such a record as cheaply as the numbers themselves)."""
+
+    height: float  # corridor (and room) height, m
+    mount: float  # camera height, m
+    half_width: float  # of the corridor
+    length: float  # of the corridor
+    ambient: float  # the corridor's
+    falloff: float  # lamp distance falloff, m
+    gradient: float  # light lost along the corridor
+    gloss: float  # of the corridor floor
+    wall_texture: float
+    floor_tile: float  # m
+    ceiling_tile: float  # m
+    room_light: float  # a room's floor and ceiling light factor
+    ao: float  # ambient occlusion strength
+    ao_range: float  # m
+    exposure: float
+    skirting: float  # m
+
+
+class Pixels(NamedTuple):
+    """The usable pixels: flat index into the image, azimuth column, tan(elevation)."""
+
+    index: np.ndarray
+    column: np.ndarray
+    tan_e: np.ndarray
+
+
+class Eye(NamedTuple):
+    """The camera's floor position and the floor-plan direction of each azimuth column."""
+
+    x: float
+    y: float
+    cos: np.ndarray
+    sin: np.ndarray
+
+
+class Hits(NamedTuple):
+    """Each column's hits (:func:`cast_columns`), nearest first, (columns, max_hits): the
+    distance, the segment, the fraction along it, whether it is seen from behind; and the
+    number of hits of each column."""
+
+    distance: np.ndarray
+    segment: np.ndarray
+    along: np.ndarray
+    back: np.ndarray
+    count: np.ndarray
+
+
+class Faces(NamedTuple):
+    """The scene's segments as the shader reads them (:class:`doorbench.sim.scene.Scene`'s
+    arrays, with each segment's length and unit normal), and the decal images."""
+
+    z0: np.ndarray
+    z1: np.ndarray
+    kind: np.ndarray
+    colour: np.ndarray  # BGR
+    light: np.ndarray
+    tex0: np.ndarray
+    length: np.ndarray
+    nx: np.ndarray
+    ny: np.ndarray
+    solid: np.ndarray
+    decal: np.ndarray
+    knob: np.ndarray  # (n, 3): along the leaf, height, style (0 none)
+    zone: np.ndarray
+    aux: np.ndarray
+    decals: np.ndarray  # (k, rows, cols, 3) BGR
+
+
+class Lighting(NamedTuple):
+    """Lamps (rows x, y, length, width, intensity, z) sorted by zone, zone z's being rows
+    lo[z]:hi[z] (zone 0 the corridor, k + 1 room k); rooms (rows x0, x1, y0, y1 of the
+    floor, ambient, floor BGR); the BGR colours of the corridor's floor and ceiling and of
+    the rooms' floors."""
+
+    lamps: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    rooms: np.ndarray
+    floor: np.ndarray
+    ceiling: np.ndarray
+    room_floor: np.ndarray
+
+
 @njit(cache=True)
-def shade(
-    pix,
-    pcol,
-    ptan,
-    ox,
-    oy,
-    dcos,
-    dsin,
-    hd,
-    hs,
-    hu,
-    hb,
-    hn,
-    z0,
-    z1,
-    kind,
-    colour,  # type: ignore[no-untyped-def]
-    light,
-    tex0,
-    seglen,
-    snx,
-    sny,
-    solid,
-    decal,
-    knob,
-    decals,
-    zone,
-    aux,
-    rooms,
-    noise,
-    lamps,
-    lamp_lo,
-    lamp_hi,
-    prm,
-    floor_c,
-    ceil_c,
-    roomfloor_c,
-    out,
-):
-    """Colour (linear, 0..1+) of every usable pixel, written to ``out[pix]``."""
-    H = prm[0]
-    h = prm[1]
-    half = prm[2]
-    length = prm[3]
-    amb = prm[4]
-    fall = prm[5]
-    grad = prm[6]
-    gloss = prm[7]
-    wtex = prm[8]
-    ftile = prm[9]
-    ctile = prm[10]
-    roomf = prm[11]
-    ao = prm[12]
-    aor = prm[13]
-    expo = prm[14]
-    skirt = prm[15]
+def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-untyped-def]
+    """Colour (linear, 0..1+) of every usable pixel, written to ``out`` (flat BGR) at
+    ``px.index``: the face its ray meets first, else the floor below or the ceiling above.
+
+    The records are unpacked once here, into the names the per-pixel loop reads: a record
+    of arrays read inside the loop would cost reference counting at every pixel."""
+    pix, pcol, ptan = px.index, px.column, px.tan_e
+    ox, oy, dcos, dsin = eye.x, eye.y, eye.cos, eye.sin
+    hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.count
+    z0, z1, kind, colour, light, tex0 = (
+        faces.z0,
+        faces.z1,
+        faces.kind,
+        faces.colour,
+        faces.light,
+        faces.tex0,
+    )
+    seglen, snx, sny, solid, decal, knob = (
+        faces.length,
+        faces.nx,
+        faces.ny,
+        faces.solid,
+        faces.decal,
+        faces.knob,
+    )
+    zone, aux, decals = faces.zone, faces.aux, faces.decals
+    lamps, lamp_lo, lamp_hi, rooms = lighting.lamps, lighting.lo, lighting.hi, lighting.rooms
+    floor_c, ceil_c, roomfloor_c = lighting.floor, lighting.ceiling, lighting.room_floor
+    H = look.height
+    h = look.mount
+    half = look.half_width
+    length = look.length
+    amb = look.ambient
+    fall = look.falloff
+    grad = look.gradient
+    gloss = look.gloss
+    wtex = look.wall_texture
+    ftile = look.floor_tile
+    ctile = look.ceiling_tile
+    roomf = look.room_light
+    ao = look.ao
+    aor = look.ao_range
+    expo = look.exposure
+    skirt = look.skirting
     for i in range(pix.size):
         c = pcol[i]
         te = ptan[i]
@@ -629,28 +705,23 @@ class Renderer:
             in_room[a:b] = True
         self._base = np.flatnonzero(~in_room).astype(np.int64)
         w, li = world.surfaces, world.lighting
-        self._prm = np.array(
-            [
-                world.corridor.height,
-                camera.mount_height_m,
-                world.corridor.width / 2,
-                world.corridor.length,
-                li.ambient,
-                li.falloff,
-                li.gradient,
-                w.floor_gloss,
-                w.wall_texture,
-                w.floor_tile,
-                w.ceiling_tile,
-                li.room,
-                params.ao_strength,
-                params.ao_range,
-                params.exposure,
-                params.skirting_m,
-            ],
-            float,
-        )
-        self._colours = (bgr(w.floor), bgr(w.ceiling), bgr(w.room_floor))
+        self._look = Look(
+            *map(float, (
+                world.corridor.height, camera.mount_height_m, world.corridor.width / 2,
+                world.corridor.length, li.ambient, li.falloff, li.gradient, w.floor_gloss,
+                w.wall_texture, w.floor_tile, w.ceiling_tile, li.room, params.ao_strength,
+                params.ao_range, params.exposure, params.skirting_m,
+            ))
+        )  # fmt: skip
+        self._pixels = Pixels(self._pix, self._pcol, self._ptan)
+        self._faces = Faces(
+            s.z0, s.z1, s.kind, s.colour, s.light, s.tex0, self._len, self._nx, self._ny,
+            s.solid, s.decal, s.knob, s.zone, s.aux, s.decals,
+        )  # fmt: skip
+        self._lighting = Lighting(
+            self._lamps, self._lamp_lo, self._lamp_hi, np.ascontiguousarray(s.rooms),
+            bgr(w.floor), bgr(w.ceiling), bgr(w.room_floor),
+        )  # fmt: skip
 
     def cast(self, pose: Pose2D) -> tuple[np.ndarray, ...]:
         """Column hits for a pose: (distances, segments, fraction along, from behind, counts)."""
@@ -704,48 +775,11 @@ class Renderer:
     def radiance(self, pose: Pose2D) -> np.ndarray:
         """Noise-free linear image (h, w, 3) float32, 0..1+, black outside the annulus."""
         hd, hs, hu, hb, hn, ang = self.cast(pose)
-        cam, s = self.camera, self.scene
+        cam = self.camera
         out = np.zeros(cam.height * cam.width * 3, np.float32)
-        floor_c, ceil_c, room_c = self._colours
-        shade(
-            self._pix,
-            self._pcol,
-            self._ptan,
-            pose.x,
-            pose.y,
-            np.cos(ang),
-            np.sin(ang),
-            hd,
-            hs,
-            hu,
-            hb,
-            hn,
-            s.z0,
-            s.z1,
-            s.kind,
-            s.colour,
-            s.light,
-            s.tex0,
-            self._len,
-            self._nx,
-            self._ny,
-            s.solid,
-            s.decal,
-            s.knob,
-            s.decals,
-            s.zone,
-            s.aux,
-            np.ascontiguousarray(s.rooms),
-            self._noise,
-            self._lamps,
-            self._lamp_lo,
-            self._lamp_hi,
-            self._prm,
-            floor_c,
-            ceil_c,
-            room_c,
-            out,
-        )
+        eye = Eye(pose.x, pose.y, np.cos(ang), np.sin(ang))
+        hits = Hits(hd, hs, hu, hb, hn)
+        shade(self._pixels, eye, hits, self._faces, self._lighting, self._look, self._noise, out)
         return out.reshape(cam.height, cam.width, 3)
 
     def render(self, pose: Pose2D, rng: np.random.Generator) -> np.ndarray:
