@@ -5,7 +5,21 @@ import numpy as np
 import pytest
 
 from doorbench.camera import OmniCamera
-from doorbench.detect.edges import EdgeParams, codes, edge_stage, equalise, morphology, pixels
+from doorbench.detect.edges import (
+    BRIDGE_LUT,
+    CENTRE,
+    END_LUT,
+    JUNCTION_LUT,
+    THIN_LUT_1,
+    THIN_LUT_2,
+    EdgeParams,
+    codes,
+    edge_stage,
+    equalise,
+    morphology,
+    morphology_steps,
+    pixels,
+)
 from doorbench.errors import DoorbenchError
 
 P = EdgeParams()
@@ -154,3 +168,114 @@ def test_neighbourhood_codes_pack_the_3x3_neighbourhood() -> None:
         dy, dx = divmod(k, 3)
         truth += padded[dy : dy + shape[0], dx : dx + shape[1]].astype(np.int32) << k
     assert np.array_equal(codes(*pixels(img), img.shape), truth)
+
+
+# ---- plain-numpy references of the morphology kernels, on the whole image --------------------
+
+
+def _codes_reference(img: np.ndarray) -> np.ndarray:
+    """Each pixel's 3x3 neighbourhood code (bit k: the neighbour at divmod(k, 3) - 1), by
+    shifting the image (unpadded: the image's own size)."""
+    padded = np.pad(img.astype(np.int32) != 0, 1).astype(np.int32)
+    h, w = img.shape
+    out = np.zeros((h, w), np.int32)
+    for k in range(9):
+        dy, dx = divmod(k, 3)
+        out += padded[dy : dy + h, dx : dx + w] << k
+    return out
+
+
+def _until_stable(step, img: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    while True:
+        nxt = step(img)
+        if np.array_equal(nxt, img):
+            return img
+        img = nxt
+
+
+def _thin_reference(img: np.ndarray) -> np.ndarray:
+    """Both parallel sub-iterations over the whole image, until nothing changes."""
+
+    def round_(a: np.ndarray) -> np.ndarray:
+        for lut in (THIN_LUT_1, THIN_LUT_2):
+            a = a & (lut[_codes_reference(a)] == 0)
+        return a
+
+    return _until_stable(round_, img != 0)
+
+
+def _bridge_reference(img: np.ndarray) -> np.ndarray:
+    return _until_stable(lambda a: a | (BRIDGE_LUT[_codes_reference(a)] != 0), img != 0)
+
+
+def _prune_reference(img: np.ndarray, order: list[tuple[int, int]], max_len: int) -> np.ndarray:
+    """From each end point in ``order``: walk to the first neighbour not on the path
+    (4-neighbours first, each group in raster order); a walk that meets a junction within
+    ``max_len`` pixels is a spur and removed."""
+    img = img != 0
+    h, w = img.shape
+    walk = [(-1, 0), (0, -1), (0, 1), (1, 0), (-1, -1), (-1, 1), (1, -1), (1, 1)]
+
+    def code(y: int, x: int) -> int:
+        return int(_codes_reference(img[max(y - 1, 0) : y + 2, max(x - 1, 0) : x + 2])[
+            min(y, 1), min(x, 1)
+        ])  # fmt: skip
+
+    for y, x in order:
+        if not img[y, x] or not END_LUT[code(y, x)]:
+            continue
+        path, spur = [(y, x)], False
+        while len(path) <= max_len:
+            cy, cx = path[-1]
+            ahead = [
+                (cy + dy, cx + dx) for dy, dx in walk
+                if 0 <= cy + dy < h and 0 <= cx + dx < w and img[cy + dy, cx + dx]
+                and (cy + dy, cx + dx) not in path
+            ]  # fmt: skip
+            if not ahead:
+                break
+            if JUNCTION_LUT[code(*ahead[0])]:
+                spur = True
+                break
+            path.append(ahead[0])
+        if spur and len(path) <= max_len:
+            for p in path:
+                img[p] = False
+    return img
+
+
+def _clean_reference(img: np.ndarray) -> np.ndarray:
+    return (img != 0) & (_codes_reference(img) != CENTRE)
+
+
+def _drawn(seed: int) -> np.ndarray:
+    """A small binary image of thick strokes, blobs, spurs, gaps and lone pixels."""
+    rng = np.random.default_rng(seed)
+    img = np.zeros((48, 64), np.uint8)
+    for _ in range(8):
+        p, q = rng.integers(2, 46, 2), rng.integers(2, 46, 2)
+        width = int(rng.integers(1, 4))
+        cv2.line(img, (int(p[0] * 1.3), int(p[1])), (int(q[0] * 1.3), int(q[1])), 1, width)
+    img[rng.random(img.shape) < 0.02] = 1
+    img[rng.random(img.shape) < 0.05] = 0
+    img[:, [0, -1]] = rng.random((48, 2)) < 0.3  # edges touching the border
+    return img
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_morphology_kernels_equal_whole_image_references(seed: int) -> None:
+    """Each step of the morphology (kernels visiting edge pixels only, with codes kept in
+    step) equals its plain-numpy formulation over the whole image."""
+    img = _drawn(seed)
+    ys, xs = pixels(img)
+    assert [ys.tolist(), xs.tolist()] == [a.tolist() for a in np.nonzero(img)]
+    (thin, bridge, prune, clean), _ = morphology_steps(img, P)
+    drawn = [np.zeros(img.shape, bool) for _ in range(4)]
+    for d, (y, x) in zip(drawn, (thin, bridge, prune, clean), strict=True):
+        d[y, x] = True
+    assert np.array_equal(drawn[0], _thin_reference(img))
+    assert np.array_equal(drawn[1], _bridge_reference(drawn[0]))
+    order = list(zip(bridge[0].tolist(), bridge[1].tolist(), strict=True))
+    assert np.array_equal(drawn[2], _prune_reference(drawn[1], order, P.prune_length))
+    assert np.array_equal(drawn[3], _clean_reference(drawn[2]))
+    assert [a.tolist() for a in clean] == [a.tolist() for a in np.nonzero(drawn[3])]

@@ -139,8 +139,8 @@ def test_doors_beyond_the_range_are_neither_hits_nor_misses() -> None:
     assert match_frame([], [far, near], wider).false_negatives == (0, 1)
 
 
-def _old_assign(sub: np.ndarray, tol: float) -> set[tuple[int, int]]:
-    """The assignment as it always was: scipy on every problem, then the feasibility filter."""
+def _assign_reference(sub: np.ndarray, tol: float) -> set[tuple[int, int]]:
+    """Reference assignment: scipy's solver on every problem, then the feasibility filter."""
     if sub.size == 0:
         return set()
     feasible = sub <= tol
@@ -162,7 +162,7 @@ def test_assignment_without_the_solver_is_what_the_solver_keeps() -> None:
         cols = sorted(rng.choice(m, int(rng.integers(0, m + 1)), replace=False).tolist())
         got = _assign(costs, costs.tolist(), rows, cols, tol)
         sub = costs[np.ix_(rows, cols)]
-        want = {(rows[r], cols[c]) for r, c in _old_assign(sub, tol)}
+        want = {(rows[r], cols[c]) for r, c in _assign_reference(sub, tol)}
         assert {(i, j) for i, j, _ in got} == want
         assert all(e == costs[i, j] for i, j, e in got)
         hits = sub <= tol
@@ -170,8 +170,8 @@ def test_assignment_without_the_solver_is_what_the_solver_keeps() -> None:
     assert direct > 1000  # the case without the solver was exercised
 
 
-def _old_costs(d, d_has, lab, lab_has) -> np.ndarray:  # type: ignore[no-untyped-def]
-    """The cost matrix as numpy computed it before (the reference for the compiled choice)."""
+def _costs_reference(d, d_has, lab, lab_has) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Reference cost matrix as array formulas (for the compiled choice in ``_pair_costs``)."""
     lab_has = lab_has.copy()
     lab_has[~lab_has.any(axis=1)] = True
     diff = d[:, None, :, None] - lab[None, :, None, :]
@@ -199,7 +199,7 @@ def test_costs_are_bit_for_bit_the_array_formula() -> None:
             for j, (b, h) in enumerate(zip(lab.tolist(), lab_has.tolist(), strict=True))
         ]
         got = FrameDoors.of(doors, P).costs(dets)
-        want = _old_costs(d, d_has, lab, lab_has)
+        want = _costs_reference(d, d_has, lab, lab_has)
         assert np.array_equal(got.view(np.uint64), want.view(np.uint64)) or np.array_equal(
             got, want, equal_nan=True
         )
