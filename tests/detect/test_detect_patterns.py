@@ -8,11 +8,13 @@ from doorbench.camera import OmniCamera
 from doorbench.detect.lines import Line, LineStage
 from doorbench.detect.patterns import (
     PATTERN_TABLE,
+    DoorMatch,
     PatternParams,
     PatternSpec,
     recognise_matches,
 )
 from doorbench.errors import DoorbenchError
+from doorbench.records import Detection, Segment
 
 CAM = OmniCamera()
 ALL = PatternParams(patterns_enabled="abcdefghij")
@@ -211,3 +213,151 @@ def test_a_post_is_at_least_min_post_length_long(scale: float) -> None:
         assert m.detection.pattern == "d" and m.lines == (0, 1, 2)
     else:  # too short to be a post: one post and the lintel
         assert m.detection.pattern == "j" and m.lines == (1, 2)
+
+
+def _recognise_reference(stage: LineStage, params: PatternParams) -> list[DoorMatch]:
+    """Plain-Python recognition (module docstring): every combination of each enabled
+    pattern, ranked as ``sorted`` ranks (residual, lintel, post 0, post 1) (-1 absent),
+    accepted greedily with free lines and no overlap. The points are lifted as
+    :func:`recognise_matches` lifts them (the camera model's numpy, not the kernel)."""
+    ends, vertical, double = stage.door_lines, stage.door_vertical, stage.door_double
+    n, r = len(ends), CAM.radius
+    cd, cg = params.corner_distance * r, params.corner_gap * r
+    lo, hi = params.door_width_m
+    rise = params.door_height_m - CAM.mount_height_m
+    mid = 0.5 * (ends[:, :2] + ends[:, 2:])
+    ray = CAM.pixel_to_ray(np.concatenate([ends.reshape(-1, 2), mid]))
+    bearing = np.arctan2(ray[:, 1], ray[:, 0])
+    sin_e = np.sin(np.arcsin(np.clip(ray[:, 2], -1.0, 1.0)))
+    tan_e = np.tan(np.arcsin(np.clip(ray[:, 2], -1.0, 1.0)))
+    cos_b, sin_b = np.cos(bearing), np.sin(bearing)
+    length = [float(np.hypot(e[2] - e[0], e[3] - e[1])) for e in ends]
+    posts = [i for i in range(n) if vertical[i] and length[i] >= params.min_post_length * r]
+    lintels = [i for i in range(n) if not vertical[i]]
+    specs = [s for s in params.table if s.name in params.patterns_enabled]
+    if not posts or not specs:
+        return []
+
+    def fits(kind: str, i: int) -> bool:
+        return bool(double[i]) or kind == "S"
+
+    def plane(q: int, at: int) -> tuple[float, float]:
+        """Door-height point seen at point q's elevation along point ``at``'s bearing."""
+        d = rise / tan_e[q] if sin_e[q] * rise > 0 else np.nan
+        return d * cos_b[at], d * sin_b[at]
+
+    def wide(a: tuple[float, float], b: tuple[float, float]) -> bool:
+        return bool(lo <= np.hypot(a[0] - b[0], a[1] - b[1]) <= hi)
+
+    def err(v: int, h: int, e: int) -> float:
+        top = ends[v, :2]
+        d = ends[v, 2:] - top
+        norm = max(np.hypot(d[0], d[1]), 1e-12)
+        ux, uy = d[0] / norm, d[1] / norm
+        rx, ry = ends[h, 2 * e] - top[0], ends[h, 2 * e + 1] - top[1]
+        along, across = rx * ux + ry * uy, abs(rx * uy - ry * ux)
+        return float(np.maximum(np.maximum(across, max(along, 0.0)) / cd, max(-along, 0.0) / cg))
+
+    frames, corners, pairs = [], [], []
+    for h in lintels:
+        for a in posts:
+            for b in posts:
+                closes = a != b and err(a, h, 0) <= 1 and err(b, h, 1) <= 1
+                if closes and wide(plane(2 * h, 2 * n + a), plane(2 * h + 1, 2 * n + b)):
+                    frames.append((0.5 * (err(a, h, 0) + err(b, h, 1)), h, a, b))
+        for e in (1, 0):
+            for a in posts:
+                if err(a, h, e) <= 1 and wide(plane(2 * h + e, 2 * n + a),
+                                              plane(2 * h + 1 - e, 2 * h + 1 - e)):  # fmt: skip
+                    corners.append((err(a, h, e), h, a if e == 0 else -1, a if e == 1 else -1))
+    alone = min(({"D": 1, "S": 0}[c] for s in specs if not s.lintel for c in s.posts), default=-1)
+    top_r = {i: np.hypot(ends[i, 0] - CAM.cx, ends[i, 1] - CAM.cy) / r for i in posts}
+    band = [
+        i for i in posts
+        if params.post_top_radius[0] <= top_r[i] <= params.post_top_radius[1]
+        and (alone == 0 or (alone == 1 and double[i]))
+    ]  # fmt: skip
+    b = bearing[2 * n + np.array(band, dtype=int)]
+    span = np.angle(np.exp(1j * np.subtract.outer(b, b)))
+    for i, a in enumerate(band):
+        for k, c in enumerate(band):
+            if span[k, i] > 0 and wide(plane(2 * a, 2 * n + a), plane(2 * c, 2 * n + c)):
+                pairs.append((span[k, i] / np.pi, -1, a, c))
+
+    def overlap(a0: float, a1: float, b0: float, b1: float) -> float:
+        wa, wb, start = (float(np.mod(x, 2 * np.pi)) for x in (a1 - a0, b1 - b0, b0 - a0))
+        if start > wa and start + wb < 2 * np.pi:
+            return 0.0
+        inter = min(wa - start, wb) if start <= wa else min(start + wb - 2 * np.pi, wa)
+        return inter / max(min(wa, wb), 1e-9)
+
+    used: set[int] = set()
+    out: list[DoorMatch] = []
+    for spec in specs:
+        combos = (
+            frames if spec.lintel and len(spec.posts) == 2 else corners if spec.lintel else pairs
+        )
+        for res, h, a, b in sorted(combos):
+            lines = [x for x in (a, b, h) if x >= 0]
+            if used & set(lines) or (h >= 0 and not fits(spec.lintel, h)):
+                continue
+            if len(spec.posts) == 1 and not fits(spec.posts[0], max(a, b)):
+                continue
+            s0, s1 = spec.posts[0], spec.posts[-1]
+            if len(spec.posts) == 2 and not (
+                (fits(s0, a) and fits(s1, b)) or (fits(s1, a) and fits(s0, b))
+            ):
+                continue
+            b0 = bearing[2 * n + a] if a >= 0 else bearing[2 * h]
+            b1 = bearing[2 * n + b] if b >= 0 else bearing[2 * h + 1]
+            if any(overlap(b0, b1, *m.detection.post_bearing) > params.max_overlap for m in out):
+                continue
+            seg = [Segment(*ends[x].tolist()) if x >= 0 else Segment() for x in (a, b, h)]
+            det = Detection(
+                pattern=spec.name,
+                post_present=(a >= 0, b >= 0),
+                post_bearing=(float(b0), float(b1)),
+                post_segment=(seg[0], seg[1]),
+                post_double=(a >= 0 and bool(double[a]), b >= 0 and bool(double[b])),
+                has_lintel=h >= 0,
+                lintel_segment=seg[2],
+                lintel_double=h >= 0 and bool(double[h]),
+                score=1.0 - 0.5 * min(float(res), 1.0),
+            )
+            out.append(DoorMatch(det, tuple(sorted(lines))))
+            used |= set(lines)
+    return out
+
+
+def _cluttered(seed: int) -> list[Line]:
+    """The lines of a few doors (random parts, single or double, posts shortened or
+    shifted a little) and stray lines, in random order."""
+    rng = np.random.default_rng(seed)
+    lines: list[Line] = []
+    for _ in range(int(rng.integers(2, 5))):
+        door = Door(float(rng.uniform(-180, 180)), float(rng.uniform(1.2, 3.0)),
+                    width_m=float(rng.uniform(0.6, 1.6)))  # fmt: skip
+        parts = [str(rng.choice(["", "S", "D"])) for _ in range(3)]
+        for ln in door_lines(door, *parts):
+            jitter = rng.normal(0.0, 1.5, 4)
+            if ln.kind == "vertical" and rng.random() < 0.3:
+                ln = _shorten(ln, float(rng.uniform(0, 0.08)) * CAM.radius)
+            p = np.array([*ln.p0, *ln.p1]) + jitter
+            lines.append(Line((p[0], p[1]), (p[2], p[3]), ln.kind, ln.double))
+    for _ in range(int(rng.integers(2, 8))):
+        p = rng.uniform(40, 350, 4)
+        lines.append(Line((p[0], p[1]), (p[2], p[3]), str(rng.choice(["vertical", "horizontal"])),
+                          bool(rng.random() < 0.3)))  # type: ignore[arg-type]  # fmt: skip
+    return [lines[i] for i in rng.permutation(len(lines))]
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_recognition_equals_the_plain_python_reference(seed: int) -> None:
+    stage = _stage(_cluttered(seed))
+    for params in (
+        PatternParams(),
+        ALL,
+        PatternParams(patterns_enabled="abcdefghij", corner_gap=0.12, max_overlap=1.0),
+        PatternParams(patterns_enabled="ejid", door_width_m=(0.3, 3.0), corner_distance=0.08),
+    ):
+        assert recognise_matches(stage, CAM, params) == _recognise_reference(stage, params)
