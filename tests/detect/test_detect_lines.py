@@ -1,8 +1,12 @@
 """Line processing (Posada §2.2) on contours drawn from geometry the tests build."""
 
+import math
+
 import cv2
 import numpy as np
 import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from doorbench.camera import OmniCamera
 from doorbench.detect.extractors import split_segments
@@ -11,6 +15,7 @@ from doorbench.detect.lines import (
     LineParams,
     LineSet,
     LineStage,
+    classify,
     line_stage,
     merge_verticals,
     pair_doubles,
@@ -235,3 +240,179 @@ def test_line_sets_give_back_the_lines_they_hold() -> None:
     assert stage.door_lines.tolist() == [[*ln.p0, *ln.p1] for ln in lines]
     assert stage.door_vertical.tolist() == [True, False, True]
     assert stage.door_double.tolist() == [False, True, True]
+
+
+# ---- plain-Python references of the line kernels ---------------------------------------------
+
+
+def _classify_reference(seg: np.ndarray, params: LineParams):  # type: ignore[no-untyped-def]
+    angle, length, vertical, horizontal = [], [], [], []
+    for i, (u0, v0, u1, v1) in enumerate(seg.tolist()):
+        dx, dy = u1 - u0, v1 - v0
+        mx, my = 0.5 * (u0 + u1) - CAM.cx, 0.5 * (v0 + v1) - CAM.cy
+        n = float(np.hypot(dx, dy))
+        norm = n * float(np.hypot(mx, my))
+        a = math.degrees(math.acos(min(abs(dx * mx + dy * my) / norm, 1.0) if norm > 0 else 1.0))
+        angle.append(a)
+        length.append(n)
+        if n >= params.min_length and a <= params.vertical_max_deg:
+            vertical.append(i)
+        if n >= params.min_length and a >= params.horizontal_min_deg:
+            horizontal.append(i)
+    return angle, length, vertical, horizontal
+
+
+def _axis(s: list[float]) -> tuple[float, float, float]:
+    dx, dy = s[2] - s[0], s[3] - s[1]
+    n = float(np.hypot(dx, dy))
+    return (0.0, 0.0, 0.0) if n < 1e-12 else (dx / n, dy / n, n)
+
+
+def _frame(s: list[float], x: float, y: float) -> tuple[float, float]:
+    """(along, across) of point (x, y) in segment s's frame (origin its p0)."""
+    ux, uy, _ = _axis(s)
+    rx, ry = x - s[0], y - s[1]
+    return rx * ux + ry * uy, abs(-rx * uy + ry * ux)
+
+
+def _merge_reference(seg: np.ndarray, vertical: list[int], params: LineParams) -> list[Line]:
+    """Orient each vertical top first; join collinear ones (scipy's connected components);
+    a group spans from its end point nearest the centre to the farthest (centre up)."""
+    r = lambda x, y: float(np.hypot(x - CAM.cx, y - CAM.cy))  # noqa: E731
+    vert = []
+    for i in vertical:
+        u0, v0, u1, v1 = seg[i].tolist()
+        vert.append([u1, v1, u0, v0] if r(u1, v1) < r(u0, v0) else [u0, v0, u1, v1])
+
+    def collinear(a: list[float], b: list[float]) -> bool:
+        (ua, va, la), (ub, vb, lb) = _axis(a), _axis(b)
+        shorter = min((la, a), (lb, b), key=lambda t: t[0])[0]
+        tol = max(
+            math.radians(params.merge_angle_deg),
+            math.atan2(params.merge_offset, max(shorter, 1e-12)),
+        )
+        if abs(ua * ub + va * vb) < math.cos(min(tol, 0.5 * math.pi)):
+            return False
+        offset = min(max(_frame(a, b[0], b[1])[1], _frame(a, b[2], b[3])[1]),
+                     max(_frame(b, a[0], a[1])[1], _frame(b, a[2], a[3])[1]))  # fmt: skip
+
+        def gap(p: list[float], q: list[float], lp: float) -> float:
+            s0, s1 = _frame(p, q[0], q[1])[0], _frame(p, q[2], q[3])[0]
+            return max(min(s0, s1) - lp, -max(s0, s1))
+
+        return offset <= params.merge_offset and max(gap(a, b, la), gap(b, a, lb)) <= (
+            params.merge_gap_ratio * (la + lb)
+        )
+
+    n = len(vert)
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n) if collinear(vert[i], vert[j])]
+    graph = coo_matrix(
+        (np.ones(len(pairs)), ([i for i, _ in pairs], [j for _, j in pairs])), (n, n)
+    )
+    labels = connected_components(graph, directed=False)[1] if n else np.zeros(0, int)
+    groups = sorted(([k for k in range(n) if labels[k] == g] for g in set(labels)), key=min)
+    out = []
+    for g in groups:
+        if len(g) == 1:
+            e = vert[g[0]]
+        else:
+            pts = [(vert[k][c], vert[k][c + 1]) for k in g for c in (0, 2)]
+            near = min(pts, key=lambda p: r(*p))  # the first of equals, as min gives
+            far = max(pts, key=lambda p: r(*p))
+            e = [*near, *far]
+        out.append(
+            Line((e[0], e[1]), (e[2], e[3]), "vertical", False, tuple(vertical[k] for k in g))
+        )
+    return out
+
+
+def _pair_reference(lines: list[Line], params: LineParams) -> list[Line]:
+    """Per kind (verticals first): parallel pairs, nearest first (ties by index), each line
+    in one pair at most, become their centre line; then pairs and unpaired lines are ordered
+    by their first member (stably)."""
+    lo, hi = params.double_distance
+    out: list[Line] = []
+    for kind in ("vertical", "horizontal"):
+        idx = [k for k, ln in enumerate(lines) if ln.kind == kind]
+        seg = [[*lines[k].p0, *lines[k].p1] for k in idx]
+        cands = []
+        for i in range(len(idx)):
+            for j in range(i + 1, len(idx)):
+                a, b = seg[i], seg[j]
+                (ua, va, la), (ub, vb, lb) = _axis(a), _axis(b)
+                if abs(ua * ub + va * vb) < math.cos(math.radians(params.double_angle_deg)):
+                    continue
+                if min(la, lb) < params.double_length_ratio * max(la, lb):
+                    continue
+                mid = lambda s: (0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3]))  # noqa: E731
+                d = (0.0 + 0.5 * _frame(a, *mid(b))[1]) + 0.5 * _frame(b, *mid(a))[1]
+                if not lo <= d <= hi:
+                    continue
+
+                def shared(p: list[float], q: list[float], lp: float) -> float:
+                    s0, s1 = _frame(p, q[0], q[1])[0], _frame(p, q[2], q[3])[0]
+                    return min(max(s0, s1), lp) - max(min(s0, s1), 0.0)
+
+                if min(shared(a, b, la), shared(b, a, lb)) >= params.double_overlap * min(la, lb):
+                    cands.append((d, i, j))
+        used: set[int] = set()
+        entries = []  # (first member, line)
+        for _, i, j in sorted(cands):
+            if used & {i, j}:
+                continue
+            used |= {i, j}
+            a, b = seg[i], seg[j]
+            x0, y0 = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])
+            dx, dy = 0.5 * (a[2] + b[2]) - x0, 0.5 * (a[3] + b[3]) - y0
+            nq = max(math.hypot(dx, dy), 1e-12)
+            ux, uy = dx / nq, dy / nq
+            s = [(p[0] - x0) * ux + (p[1] - y0) * uy for p in (a[:2], a[2:], b[:2], b[2:])]
+            members = tuple(sorted(lines[idx[i]].members + lines[idx[j]].members))
+            ln = Line((x0 + min(s) * ux, y0 + min(s) * uy), (x0 + max(s) * ux, y0 + max(s) * uy),
+                      kind, True, members)  # type: ignore[arg-type]  # fmt: skip
+            entries.append((members[0] if members else -1, ln))
+        for i, k in enumerate(idx):
+            if i not in used:
+                entries.append((lines[k].members[0] if lines[k].members else -1, lines[k]))
+        out += [ln for _, ln in sorted(entries, key=lambda e: e[0])]
+    return out
+
+
+def _segments(seed: int) -> np.ndarray:
+    """Radial and tangential pieces about the centre: broken posts, parallel pairs, lintels."""
+    rng = np.random.default_rng(seed)
+    seg = []
+    for _ in range(25):
+        t, r0 = rng.uniform(0, 2 * np.pi), rng.uniform(30, 120)
+        for piece in range(int(rng.integers(1, 4))):  # a post in pieces, with a twin beside it
+            a, b = r0 + 25 * piece + rng.uniform(0, 6), r0 + 25 * piece + rng.uniform(14, 24)
+            for dt in (0.0, rng.choice([0.0, 0.03, 0.05])):
+                d = np.array([np.cos(t + dt), np.sin(t + dt)])
+                seg.append(
+                    [CAM.cx + a * d[0], CAM.cy + a * d[1], CAM.cx + b * d[0], CAM.cy + b * d[1]]
+                )
+        rr = rng.uniform(0.15, 0.3) * CAM.radius  # a lintel chord, sometimes doubled
+        for dr in (0.0, rng.choice([0.0, 5.0])):
+            u = t + rng.uniform(0.1, 0.5)
+            ends = [CAM.cx + (rr + dr) * np.cos(t), CAM.cy + (rr + dr) * np.sin(t)]
+            seg.append([*ends, CAM.cx + (rr + dr) * np.cos(u), CAM.cy + (rr + dr) * np.sin(u)])
+    return np.array(seg) + rng.normal(0, 0.4, (len(seg), 4))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_line_kernels_equal_plain_python_references(seed: int) -> None:
+    seg = _segments(seed)
+    for params in (P, LineParams(merge_angle_deg=6.0, merge_gap_ratio=1.0, double_angle_deg=4.0)):
+        angle, length, vertical, horizontal = classify(seg, CAM, params)
+        want = _classify_reference(seg, params)
+        assert (angle.tolist(), length.tolist(), vertical.tolist(), horizontal.tolist()) == want
+        merged = merge_verticals(seg, vertical, CAM, params).lines()
+        assert merged == _merge_reference(seg, vertical.tolist(), params)
+        assert any(len(ln.members) > 1 for ln in merged)
+        candidates = merged + [
+            Line(tuple(seg[i, :2]), tuple(seg[i, 2:]), "horizontal", False, (int(i),))  # type: ignore[arg-type]
+            for i in horizontal
+        ]
+        paired = pair_doubles(LineSet.of(candidates), params).lines()
+        assert paired == _pair_reference(candidates, params)
+        assert any(ln.double for ln in paired)
