@@ -11,7 +11,7 @@ from sim_worlds import corridor_world
 from doorbench.camera import OmniCamera
 from doorbench.records import Pose2D
 from doorbench.sim.labels import Labeller
-from doorbench.sim.render import Renderer
+from doorbench.sim.render import Renderer, RenderParams, _lamp_light
 from doorbench.sim.world import Distractor, Door, default_world
 
 CAM = OmniCamera()
@@ -166,3 +166,60 @@ def test_casting_rooms_only_through_their_doorways_changes_no_hit(office, pose: 
     for a, b in zip(culled, full, strict=True):
         assert np.array_equal(a, b)
     assert np.any(renderer._seen(pose, culled[-1]).sum(axis=1) < culled[-1].size)
+
+
+def _cast_reference(renderer: Renderer, pose: Pose2D) -> list[tuple[list[float], ...]]:
+    """Per column, in numpy over all segments (base ones, then the rooms' rows): the nearest
+    floor-to-ceiling face (the first of equals), and the nearer other faces sorted stably
+    by distance, at most ``max_hits - 1`` of them, then that face."""
+    s = renderer.scene
+    order = np.concatenate([renderer._base, *[np.arange(a, b) for a, b in renderer._rows]])
+    p0, e, full = s.p0[order], (s.p1 - s.p0)[order], s.full[order]
+    ang = pose.theta + renderer._col_bearing
+    out = []
+    for dx, dy in zip(np.cos(ang), np.sin(ang), strict=True):
+        denom = dx * e[:, 1] - dy * e[:, 0]
+        qx, qy = p0[:, 0] - pose.x, p0[:, 1] - pose.y
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (qx * e[:, 1] - qy * e[:, 0]) / denom
+            u = (qx * dy - qy * dx) / denom
+        hit = (np.abs(denom) >= 1e-12) & (t > 1e-6) & (t < 1e30) & (u >= 0.0) & (u <= 1.0)
+        walls = np.flatnonzero(hit & full)
+        wall = walls[np.argmin(t[walls])] if walls.size else -1
+        near = np.flatnonzero(hit & ~full & (t < (t[wall] if wall >= 0 else 1e30)))
+        near = near[np.argsort(t[near], kind="stable")][: renderer.params.max_hits - 1]
+        kept = [*near, wall] if wall >= 0 else list(near)
+        out.append(
+            (t[kept].tolist(), order[kept].tolist(), u[kept].tolist(), (denom[kept] < 0).tolist())
+        )
+    return out
+
+
+@pytest.mark.parametrize("max_hits", [24, 3])
+def test_column_hits_equal_the_numpy_reference(max_hits: int) -> None:
+    renderer = Renderer(default_world(), CAM, RenderParams(max_hits=max_hits))
+    for pose in (POSES[0], POSES[3], Pose2D(6.0, 0.4, 1.2)):
+        hd, hs, hu, hb, hn, _ = renderer.cast(pose)
+        got = [
+            (hd[c, :n].tolist(), hs[c, :n].tolist(), hu[c, :n].tolist(), hb[c, :n].tolist())
+            for c, n in enumerate(hn.tolist())
+        ]
+        assert got == _cast_reference(renderer, pose)
+    assert max_hits > 3 or hn.max() == max_hits  # the truncation is exercised
+
+
+def test_lamp_light_equals_the_sum_over_the_lamps() -> None:
+    """``_lamp_light`` against the formula summed in plain Python, lamp by lamp."""
+    rng = np.random.default_rng(4)
+    lamps = np.column_stack([rng.uniform(0, 5, (9, 2)), rng.uniform(0.2, 1, (9, 2)),
+                             rng.uniform(0, 1.5, 9), rng.uniform(2, 3, 9)])  # fmt: skip
+    for _ in range(50):
+        p, n = rng.uniform(0, 3, 3), rng.normal(size=3)
+        lo, hi = sorted(rng.integers(0, 10, 2).tolist())
+        want = 0.0
+        for x, y, _, _, intensity, z in lamps[lo:hi].tolist():
+            d = np.array([x, y, z]) - p
+            r = float(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) + 1e-6
+            cos = max((n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) / r, 0.0)
+            want += intensity * (0.15 + 0.85 * cos) / (1.0 + (r / 3.0) ** 2)
+        assert _lamp_light(*p, *n, lamps, lo, hi, 3.0) == want
