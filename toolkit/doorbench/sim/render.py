@@ -69,6 +69,104 @@ def _noise_texture(seed: int, size: int = 512) -> np.ndarray:
     return (out / (2.2 * np.abs(out).max())).astype(np.float32)
 
 
+class Pixels(NamedTuple):
+    """The usable pixels: flat index into the image, azimuth column, tan(elevation)."""
+
+    index: np.ndarray
+    column: np.ndarray
+    tan_e: np.ndarray
+
+
+class Eye(NamedTuple):
+    """The camera's floor position and the floor-plan direction of each azimuth column."""
+
+    x: float
+    y: float
+    cos: np.ndarray
+    sin: np.ndarray
+
+
+class Plan(NamedTuple):
+    """The scene's segments on the floor plan: from (p0x, p0y) along (ex, ey); whether each
+    is a floor-to-ceiling face."""
+
+    p0x: np.ndarray
+    p0y: np.ndarray
+    ex: np.ndarray
+    ey: np.ndarray
+    full: np.ndarray
+
+
+class Hits(NamedTuple):
+    """Each column's hits (:func:`cast_columns`), nearest first, (columns, max_hits): the
+    distance, the segment, the fraction along it, whether it is seen from behind; and the
+    number of hits of each column."""
+
+    distance: np.ndarray
+    segment: np.ndarray
+    along: np.ndarray
+    back: np.ndarray
+    count: np.ndarray
+
+
+class Faces(NamedTuple):
+    """The scene's segments as the shader reads them (:class:`doorbench.sim.scene.Scene`'s
+    arrays, with each segment's length and unit normal), and the decal images."""
+
+    z0: np.ndarray
+    z1: np.ndarray
+    kind: np.ndarray
+    colour: np.ndarray  # BGR
+    light: np.ndarray
+    tex0: np.ndarray
+    length: np.ndarray
+    nx: np.ndarray
+    ny: np.ndarray
+    solid: np.ndarray
+    decal: np.ndarray
+    knob: np.ndarray  # (n, 3): along the leaf, height, style (0 none)
+    zone: np.ndarray
+    aux: np.ndarray
+    decals: np.ndarray  # (k, rows, cols, 3) BGR
+
+
+class Lighting(NamedTuple):
+    """Lamps (rows x, y, length, width, intensity, z) sorted by zone, zone z's being rows
+    lo[z]:hi[z] (zone 0 the corridor, k + 1 room k); rooms (rows x0, x1, y0, y1 of the
+    floor, ambient, floor BGR); the BGR colours of the corridor's floor and ceiling and of
+    the rooms' floors."""
+
+    lamps: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    rooms: np.ndarray
+    floor: np.ndarray
+    ceiling: np.ndarray
+    room_floor: np.ndarray
+
+
+class Look(NamedTuple):
+    """The world's and the renderer's numbers the shader uses (floats only: numba passes
+    such a record as cheaply as the numbers themselves)."""
+
+    height: float  # corridor (and room) height, m
+    mount: float  # camera height, m
+    half_width: float  # of the corridor
+    length: float  # of the corridor
+    ambient: float  # the corridor's
+    falloff: float  # lamp distance falloff, m
+    gradient: float  # light lost along the corridor
+    gloss: float  # of the corridor floor
+    wall_texture: float
+    floor_tile: float  # m
+    ceiling_tile: float  # m
+    room_light: float  # a room's floor and ceiling light factor
+    ao: float  # ambient occlusion strength
+    ao_range: float  # m
+    exposure: float
+    skirting: float  # m
+
+
 @njit(cache=True, inline="always")
 def _ray_hit(ox, oy, dx, dy, px, py, ex, ey, tmax):  # type: ignore[no-untyped-def]
     """Distance t and fraction u along the segment (px, py) + u (ex, ey) where the ray from
@@ -88,13 +186,16 @@ def _ray_hit(ox, oy, dx, dy, px, py, ex, ey, tmax):  # type: ignore[no-untyped-d
 
 
 @njit(cache=True)
-def cast_columns(  # type: ignore[no-untyped-def]
-    ox, oy, dcos, dsin, p0x, p0y, ex, ey, full, base, rows, seen, max_hits, hd, hs, hu, hb, hn
-):
-    """Per column: nearest hits (distance, segment, fraction along it, from behind), sorted,
-    up to and including the first full-height face. ``base`` segments are always tried, a
-    room's ``rows`` only in the columns that look through its doorway (``seen``)."""
-    ncol = dcos.size
+def cast_columns(eye, plan, base, rows, seen, hits):  # type: ignore[no-untyped-def]
+    """Per column of the ``eye``: its nearest hits of the ``plan``'s segments (distance,
+    segment, fraction along it, from behind), sorted, up to and including the first
+    full-height face, written to ``hits`` (at most its width). ``base`` segments are always
+    tried, a room's ``rows`` only in the columns that look through its doorway (``seen``).
+    The records are unpacked once, before the column loop."""
+    ox, oy, dcos, dsin = eye.x, eye.y, eye.cos, eye.sin
+    p0x, p0y, ex, ey, full = plan.p0x, plan.p0y, plan.ex, plan.ey, plan.full
+    hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.count
+    ncol, max_hits = dcos.size, hd.shape[1]
     cand = np.empty(p0x.size, np.int64)
     for c in range(ncol):
         dx = dcos[c]
@@ -192,91 +293,154 @@ def _lamp_light(px, py, pz, nx, ny, nz, lamps, lo, hi, fall):  # type: ignore[no
     return total
 
 
-class Look(NamedTuple):
-    """The world's and the renderer's numbers the shader uses (floats only: numba passes
-    such a record as cheaply as the numbers themselves)."""
-
-    height: float  # corridor (and room) height, m
-    mount: float  # camera height, m
-    half_width: float  # of the corridor
-    length: float  # of the corridor
-    ambient: float  # the corridor's
-    falloff: float  # lamp distance falloff, m
-    gradient: float  # light lost along the corridor
-    gloss: float  # of the corridor floor
-    wall_texture: float
-    floor_tile: float  # m
-    ceiling_tile: float  # m
-    room_light: float  # a room's floor and ceiling light factor
-    ao: float  # ambient occlusion strength
-    ao_range: float  # m
-    exposure: float
-    skirting: float  # m
+# Surface kinds drawn by their own step (called only for the pixels that show them).
 
 
-class Pixels(NamedTuple):
-    """The usable pixels: flat index into the image, azimuth column, tan(elevation)."""
-
-    index: np.ndarray
-    column: np.ndarray
-    tan_e: np.ndarray
-
-
-class Eye(NamedTuple):
-    """The camera's floor position and the floor-plan direction of each azimuth column."""
-
-    x: float
-    y: float
-    cos: np.ndarray
-    sin: np.ndarray
-
-
-class Hits(NamedTuple):
-    """Each column's hits (:func:`cast_columns`), nearest first, (columns, max_hits): the
-    distance, the segment, the fraction along it, whether it is seen from behind; and the
-    number of hits of each column."""
-
-    distance: np.ndarray
-    segment: np.ndarray
-    along: np.ndarray
-    back: np.ndarray
-    count: np.ndarray
+@njit(cache=True)
+def _knob(along, z, knob_s, knob_z, style, cr, cg, cb, m):  # type: ignore[no-untyped-def]
+    """A door leaf's knob, ``knob_s`` along the leaf and ``knob_z`` high: a lever on a
+    rosette (style 1) or a round knob (2), metallic; (colour, brightness) at (along, z)."""
+    if style > 0:
+        du = along - knob_s
+        dz = z - knob_z
+        hit_knob = False
+        if style == 1:  # lever on a rosette
+            hit_knob = (du > -0.12 and du < 0.015 and abs(dz) < 0.011) or (
+                du * du + dz * dz < 0.028 * 0.028
+            )
+        else:  # round knob
+            hit_knob = du * du + dz * dz < 0.032 * 0.032
+        if hit_knob:
+            shine = 0.55 + 0.45 * (1.0 - abs(dz) / 0.032)
+            cr = 0.78 * shine
+            cg = 0.77 * shine
+            cb = 0.74 * shine
+            m = 1.0
+    return cr, cg, cb, m
 
 
-class Faces(NamedTuple):
-    """The scene's segments as the shader reads them (:class:`doorbench.sim.scene.Scene`'s
-    arrays, with each segment's length and unit normal), and the decal images."""
-
-    z0: np.ndarray
-    z1: np.ndarray
-    kind: np.ndarray
-    colour: np.ndarray  # BGR
-    light: np.ndarray
-    tex0: np.ndarray
-    length: np.ndarray
-    nx: np.ndarray
-    ny: np.ndarray
-    solid: np.ndarray
-    decal: np.ndarray
-    knob: np.ndarray  # (n, 3): along the leaf, height, style (0 none)
-    zone: np.ndarray
-    aux: np.ndarray
-    decals: np.ndarray  # (k, rows, cols, 3) BGR
+@njit(cache=True)
+def _decal(image, u, z, z0, z1, back):  # type: ignore[no-untyped-def]
+    """The decal ``image``'s pixel (red, green, blue) at fraction ``u`` along its face and
+    height z, the face spanning z0..z1 (mirrored when seen from behind)."""
+    rows = image.shape[0]
+    cols = image.shape[1]
+    rr = int((z1 - z) / (z1 - z0 + 1e-9) * rows)
+    cc = int(u * cols)
+    if back:
+        cc = cols - 1 - cc
+    rr = min(max(rr, 0), rows - 1)
+    cc = min(max(cc, 0), cols - 1)
+    return image[rr, cc, 2], image[rr, cc, 1], image[rr, cc, 0]
 
 
-class Lighting(NamedTuple):
-    """Lamps (rows x, y, length, width, intensity, z) sorted by zone, zone z's being rows
-    lo[z]:hi[z] (zone 0 the corridor, k + 1 room k); rooms (rows x0, x1, y0, y1 of the
-    floor, ambient, floor BGR); the BGR colours of the corridor's floor and ceiling and of
-    the rooms' floors."""
+@njit(cache=True)
+def _shelf(length, along, s, z, cr, cg, cb, noise):  # type: ignore[no-untyped-def]
+    """A bookshelf ``length`` m wide: its frame and boards, and rows of books of random
+    heights and greys; (colour, brightness) at ``along`` m and height z."""
+    row = np.floor((z - 0.05) / 0.38)
+    inrow = (z - 0.05) - 0.38 * row
+    if along < 0.035 or along > length - 0.035 or length < 0.5 or inrow < 0.025:
+        m = 1.0 + 0.05 * _tex(noise, s * 100.0, z * 100.0)
+    else:
+        book = int(np.floor(along / 0.032))
+        hb_ = 0.22 + 0.12 * _hash01(book, int(row) + 11)
+        if inrow > hb_:
+            m = 0.35
+        else:
+            grey = 0.2 + 0.45 * _hash01(book * 3, int(row) + 5)
+            cr = grey + 0.25 * (_hash01(book, int(row)) - 0.5)
+            cg = grey + 0.2 * (_hash01(book + 3, int(row) * 7) - 0.5)
+            cb = grey + 0.2 * (_hash01(book * 5, int(row) + 2) - 0.5)
+            m = 0.85
+    return cr, cg, cb, m
 
-    lamps: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    rooms: np.ndarray
-    floor: np.ndarray
-    ceiling: np.ndarray
-    room_floor: np.ndarray
+
+@njit(cache=True)
+def _screen(u, z, z0, z1, tex0, aux, cr, cg, cb):  # type: ignore[no-untyped-def]
+    """A monitor (on when ``aux`` >= 0.5): bezel, then a glowing desktop of windows and text
+    lines; (colour, brightness, glows) at fraction ``u`` along it and height z."""
+    m = 1.0
+    emissive = False
+    v01 = (z1 - z) / (z1 - z0 + 1e-9)
+    if u < 0.04 or u > 0.96 or v01 < 0.05 or v01 > 0.95 or aux < 0.5:
+        m = 1.0 if aux < 0.5 or u < 0.04 or u > 0.96 else 0.6
+    else:
+        emissive = True
+        cell = int(tex0) + int(u * 3.0) * 7 + int(v01 * 2.0) * 13
+        shade_ = 0.35 + 0.55 * _hash01(cell, 3)
+        cr = shade_ * (0.6 + 0.4 * _hash01(cell, 5))
+        cg = shade_ * (0.6 + 0.4 * _hash01(cell, 7))
+        cb = shade_ * (0.7 + 0.3 * _hash01(cell, 9))
+        line = v01 * 24.0
+        if line - np.floor(line) < 0.45 and _hash01(int(line), cell) > 0.3:
+            cr *= 0.35
+            cg *= 0.35
+            cb *= 0.35
+    return cr, cg, cb, m, emissive
+
+
+@njit(cache=True)
+def _outside(u, s, z, z0, z1, length, tex0, aux, noise):  # type: ignore[no-untyped-def]
+    """A room's window: its frame, venetian blinds above ``aux`` lit from behind, and the
+    daylight view of buildings across the street (with their windows) and the sky;
+    (colour, glows) at fraction ``u`` along it and height z."""
+    emissive = False
+    v01 = (z - z0) / (z1 - z0 + 1e-9)
+    fu = 0.05 / (length + 1e-9)
+    fv = 0.05 / (z1 - z0 + 1e-9)
+    if u < fu or u > 1.0 - fu or v01 < fv or v01 > 1.0 - fv:
+        cr = 0.85
+        cg = 0.85
+        cb = 0.85
+    elif z > aux:  # venetian blinds, lit from behind
+        slat = (z1 - z) / 0.05
+        cr = 0.8
+        cg = 0.78
+        cb = 0.72
+        if slat - np.floor(slat) < 0.18:
+            emissive = True
+            cr = 1.1
+            cg = 1.1
+            cb = 1.15
+    else:
+        emissive = True
+        col = int(np.floor((s + tex0) / 0.22))
+        roof = 0.25 + 0.5 * _hash01(col, 17)
+        if v01 < roof:  # a building across the street, with its windows
+            gx = (s + tex0) / 0.07
+            gz = z / 0.09
+            lit = gx - np.floor(gx) < 0.5 and gz - np.floor(gz) < 0.5
+            base_ = 0.35 + 0.25 * _hash01(col, 19)
+            cr = base_ * (1.3 if lit else 1.0)
+            cg = base_ * (1.3 if lit else 1.0)
+            cb = base_ * (1.45 if lit else 1.1)
+        else:
+            gl = 1.05 + 0.25 * v01 + 0.05 * _tex(noise, s * 40.0, z * 40.0)
+            cr = 0.9 * gl
+            cg = 0.95 * gl
+            cb = 1.05 * gl
+    return cr, cg, cb, emissive
+
+
+@njit(cache=True)
+def _window(u, s, z, z0, z1, length, cr, cg, cb, noise):  # type: ignore[no-untyped-def]
+    """A corridor window: its frame and mullion, and glowing glass; (colour, brightness,
+    glows) at fraction ``u`` along it and height z."""
+    m = 1.0
+    emissive = False
+    v01 = (z - z0) / (z1 - z0 + 1e-9)
+    fu = 0.05 / (length + 1e-9)
+    fv = 0.05 / (z1 - z0 + 1e-9)
+    if u < fu or u > 1.0 - fu or v01 < fv or v01 > 1.0 - fv or abs(u - 0.5) < fu * 0.5:
+        m = 1.0
+    else:
+        emissive = True
+        gl = 0.82 + 0.16 * v01 + 0.05 * _tex(noise, s * 40.0, z * 40.0)
+        cr = 0.93 * gl
+        cg = 0.95 * gl
+        cb = 1.0 * gl
+    return cr, cg, cb, m, emissive
 
 
 @njit(cache=True)
@@ -391,23 +555,7 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                     + 0.22 * _tex(noise, s * 260.0, z * 9.0)
                     + 0.05 * _tex(noise, s * 90.0, z * 90.0)
                 )
-                style = knob[j, 2]
-                if style > 0:
-                    du = along - knob[j, 0]
-                    dz = z - knob[j, 1]
-                    hit_knob = False
-                    if style == 1:  # lever on a rosette
-                        hit_knob = (du > -0.12 and du < 0.015 and abs(dz) < 0.011) or (
-                            du * du + dz * dz < 0.028 * 0.028
-                        )
-                    else:  # round knob
-                        hit_knob = du * du + dz * dz < 0.032 * 0.032
-                    if hit_knob:
-                        shine = 0.55 + 0.45 * (1.0 - abs(dz) / 0.032)
-                        cr = 0.78 * shine
-                        cg = 0.77 * shine
-                        cb = 0.74 * shine
-                        m = 1.0
+                cr, cg, cb, m = _knob(along, z, knob[j, 0], knob[j, 1], knob[j, 2], cr, cg, cb, m)
             elif kd == sc.CASE:
                 m = 1.0 + 0.03 * _tex(noise, s * 200.0, z * 200.0)
             elif kd == sc.CONCRETE:
@@ -415,39 +563,14 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
             elif kd == sc.PERSON:
                 m = 0.9 + 0.2 * _tex(noise, s * 60.0 + tex0[j] * 50.0, z * 60.0)
             elif kd == sc.DECAL:
-                q = decal[j]
-                rows = decals.shape[1]
-                cols = decals.shape[2]
-                rr = int((z1[j] - z) / (z1[j] - z0[j] + 1e-9) * rows)
-                cc = int(hu[c, k] * cols)
-                if back:
-                    cc = cols - 1 - cc
-                rr = min(max(rr, 0), rows - 1)
-                cc = min(max(cc, 0), cols - 1)
-                cb = decals[q, rr, cc, 0]
-                cg = decals[q, rr, cc, 1]
-                cr = decals[q, rr, cc, 2]
+                cr, cg, cb = _decal(decals[decal[j]], hu[c, k], z, z0[j], z1[j], back)
             elif kd == sc.METAL:
                 seam = along - 0.45 * np.floor(along / 0.45)
                 m = 1.0 + 0.02 * _tex(noise, s * 200.0, z * 200.0)
                 if seam < 0.008 or (seam > 0.39 and seam < 0.41 and z > 0.95 and z < 1.12):
                     m = 0.55
             elif kd == sc.SHELF:
-                row = np.floor((z - 0.05) / 0.38)
-                inrow = (z - 0.05) - 0.38 * row
-                if along < 0.035 or along > seglen[j] - 0.035 or seglen[j] < 0.5 or inrow < 0.025:
-                    m = 1.0 + 0.05 * _tex(noise, s * 100.0, z * 100.0)
-                else:
-                    book = int(np.floor(along / 0.032))
-                    hb_ = 0.22 + 0.12 * _hash01(book, int(row) + 11)
-                    if inrow > hb_:
-                        m = 0.35
-                    else:
-                        grey = 0.2 + 0.45 * _hash01(book * 3, int(row) + 5)
-                        cr = grey + 0.25 * (_hash01(book, int(row)) - 0.5)
-                        cg = grey + 0.2 * (_hash01(book + 3, int(row) * 7) - 0.5)
-                        cb = grey + 0.2 * (_hash01(book * 5, int(row) + 2) - 0.5)
-                        m = 0.85
+                cr, cg, cb, m = _shelf(seglen[j], along, s, z, cr, cg, cb, noise)
             elif kd == sc.FABRIC:
                 m = 0.92 + 0.16 * _tex(noise, s * 300.0, z * 300.0)
             elif kd == sc.FOLIAGE:  # leaves: light and dark blotches a few cm across
@@ -456,78 +579,18 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                 )
                 m = 0.35 + 2.2 * max(v + 0.1, 0.0)
                 cg = colour[j, 1] * (0.8 + 0.6 * _tex(noise, s * 20.0 + 5.0, z * 20.0))
-            elif kd == sc.SCREEN:  # bezel, then a desktop of windows and text lines
-                u01 = hu[c, k]
-                v01 = (z1[j] - z) / (z1[j] - z0[j] + 1e-9)
-                if u01 < 0.04 or u01 > 0.96 or v01 < 0.05 or v01 > 0.95 or aux[j] < 0.5:
-                    m = 1.0 if aux[j] < 0.5 or u01 < 0.04 or u01 > 0.96 else 0.6
-                else:
-                    emissive = True
-                    cell = int(tex0[j]) + int(u01 * 3.0) * 7 + int(v01 * 2.0) * 13
-                    shade_ = 0.35 + 0.55 * _hash01(cell, 3)
-                    cr = shade_ * (0.6 + 0.4 * _hash01(cell, 5))
-                    cg = shade_ * (0.6 + 0.4 * _hash01(cell, 7))
-                    cb = shade_ * (0.7 + 0.3 * _hash01(cell, 9))
-                    line = v01 * 24.0
-                    if line - np.floor(line) < 0.45 and _hash01(int(line), cell) > 0.3:
-                        cr *= 0.35
-                        cg *= 0.35
-                        cb *= 0.35
-            elif kd == sc.OUTSIDE:  # a room's window: frame, daylight, buildings, blinds
-                u01 = hu[c, k]
-                v01 = (z - z0[j]) / (z1[j] - z0[j] + 1e-9)
-                fu = 0.05 / (seglen[j] + 1e-9)
-                fv = 0.05 / (z1[j] - z0[j] + 1e-9)
-                if u01 < fu or u01 > 1.0 - fu or v01 < fv or v01 > 1.0 - fv:
-                    cr = 0.85
-                    cg = 0.85
-                    cb = 0.85
-                elif z > aux[j]:  # venetian blinds, lit from behind
-                    slat = (z1[j] - z) / 0.05
-                    cr = 0.8
-                    cg = 0.78
-                    cb = 0.72
-                    if slat - np.floor(slat) < 0.18:
-                        emissive = True
-                        cr = 1.1
-                        cg = 1.1
-                        cb = 1.15
-                else:
-                    emissive = True
-                    col = int(np.floor((s + tex0[j]) / 0.22))
-                    roof = 0.25 + 0.5 * _hash01(col, 17)
-                    if v01 < roof:  # a building across the street, with its windows
-                        gx = (s + tex0[j]) / 0.07
-                        gz = z / 0.09
-                        lit = gx - np.floor(gx) < 0.5 and gz - np.floor(gz) < 0.5
-                        base_ = 0.35 + 0.25 * _hash01(col, 19)
-                        cr = base_ * (1.3 if lit else 1.0)
-                        cg = base_ * (1.3 if lit else 1.0)
-                        cb = base_ * (1.45 if lit else 1.1)
-                    else:
-                        gl = 1.05 + 0.25 * v01 + 0.05 * _tex(noise, s * 40.0, z * 40.0)
-                        cr = 0.9 * gl
-                        cg = 0.95 * gl
-                        cb = 1.05 * gl
+            elif kd == sc.SCREEN:
+                cr, cg, cb, m, emissive = _screen(
+                    hu[c, k], z, z0[j], z1[j], tex0[j], aux[j], cr, cg, cb
+                )
+            elif kd == sc.OUTSIDE:
+                cr, cg, cb, emissive = _outside(
+                    hu[c, k], s, z, z0[j], z1[j], seglen[j], tex0[j], aux[j], noise
+                )
             elif kd == sc.WINDOW:
-                u01 = hu[c, k]
-                v01 = (z - z0[j]) / (z1[j] - z0[j] + 1e-9)
-                fu = 0.05 / (seglen[j] + 1e-9)
-                fv = 0.05 / (z1[j] - z0[j] + 1e-9)
-                if (
-                    u01 < fu
-                    or u01 > 1.0 - fu
-                    or v01 < fv
-                    or v01 > 1.0 - fv
-                    or abs(u01 - 0.5) < fu * 0.5
-                ):
-                    m = 1.0
-                else:
-                    emissive = True
-                    gl = 0.82 + 0.16 * v01 + 0.05 * _tex(noise, s * 40.0, z * 40.0)
-                    cr = 0.93 * gl
-                    cg = 0.95 * gl
-                    cb = 1.0 * gl
+                cr, cg, cb, m, emissive = _window(
+                    hu[c, k], s, z, z0[j], z1[j], seglen[j], cr, cg, cb, noise
+                )
             if emissive:
                 lt = 1.0
             else:
@@ -661,12 +724,12 @@ class Renderer:
         self.scene = sc.compile_scene(world)
         s = self.scene
         e = s.p1 - s.p0
-        self._seg = dict(
-            p0x=np.ascontiguousarray(s.p0[:, 0]),
-            p0y=np.ascontiguousarray(s.p0[:, 1]),
-            ex=np.ascontiguousarray(e[:, 0]),
-            ey=np.ascontiguousarray(e[:, 1]),
-            full=s.full,
+        self._plan = Plan(
+            np.ascontiguousarray(s.p0[:, 0]),
+            np.ascontiguousarray(s.p0[:, 1]),
+            np.ascontiguousarray(e[:, 0]),
+            np.ascontiguousarray(e[:, 1]),
+            s.full,
         )
         self._len = np.hypot(e[:, 0], e[:, 1])
         self._nx = -e[:, 1] / np.maximum(self._len, 1e-12)
@@ -727,32 +790,16 @@ class Renderer:
         """Column hits for a pose: (distances, segments, fraction along, from behind, counts)."""
         ncol, k = self.params.columns, self.params.max_hits
         ang = pose.theta + self._col_bearing
-        hd = np.zeros((ncol, k))
-        hs = np.zeros((ncol, k), np.int64)
-        hu = np.zeros((ncol, k))
-        hb = np.zeros((ncol, k), np.bool_)
-        hn = np.zeros(ncol, np.int64)
-        q = self._seg
-        cast_columns(
-            pose.x,
-            pose.y,
-            np.cos(ang),
-            np.sin(ang),
-            q["p0x"],
-            q["p0y"],
-            q["ex"],
-            q["ey"],
-            q["full"],
-            self._base,
-            self._rows,
-            self._seen(pose, ang),
-            k,
-            hd,
-            hs,
-            hu,
-            hb,
-            hn,
+        hits = Hits(
+            np.zeros((ncol, k)),
+            np.zeros((ncol, k), np.int64),
+            np.zeros((ncol, k)),
+            np.zeros((ncol, k), np.bool_),
+            np.zeros(ncol, np.int64),
         )
+        eye = Eye(pose.x, pose.y, np.cos(ang), np.sin(ang))
+        cast_columns(eye, self._plan, self._base, self._rows, self._seen(pose, ang), hits)
+        hd, hs, hu, hb, hn = hits
         return hd, hs, hu, hb, hn, ang
 
     def _seen(self, pose: Pose2D, ang: np.ndarray) -> np.ndarray:
