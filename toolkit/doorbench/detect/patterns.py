@@ -217,17 +217,15 @@ def recognise_matches(
     # the posts that may stand without a lintel, and the angular span between every two of
     # them: span[k, i] counter-clockwise from post band[i] to post band[k]
     band = np.flatnonzero(post & lone)
-    b = bearing[2 * n + band]
+    b = bearing[3 * band + MID]
     span = np.angle(np.exp(1j * np.subtract.outer(b, b)))
-
-    def per_line(x: np.ndarray) -> np.ndarray:
-        """(n, 3) of the values at a line's p0, p1 and midpoint."""
-        return np.concatenate([x[: 2 * n].reshape(n, 2), x[2 * n :, None]], axis=1)
-
-    sight = Sight(*map(per_line, (bearing, np.cos(bearing), np.sin(bearing), np.sin(elevation),
-                                  np.tan(elevation))))  # fmt: skip
-    frame = FrameLines(ends, lines.door_vertical, lines.door_double, post)
-    found = _recognise(rows, params.tolerances(camera), frame, sight, band, span)
+    # the values at each line's p0, p1 and midpoint: (n, 3) arrays, columns P0, P1, MID
+    sight = [x.reshape(n, 3) for x in (bearing, np.cos(bearing), np.sin(bearing),
+                                       np.sin(elevation), np.tan(elevation))]  # fmt: skip
+    found = _recognise(
+        rows, params.tolerances(camera), ends, lines.door_vertical, lines.door_double, post,
+        sight[0], sight[1], sight[2], sight[3], sight[4], band, span,
+    )  # fmt: skip
     ends_l, double = ends.tolist(), lines.door_double.tolist()
     out = []
     for k, post0, post1, lintel, residual, bearing0, bearing1 in found.tolist():
@@ -249,28 +247,8 @@ def recognise_matches(
     return out
 
 
-class FrameLines(NamedTuple):
-    """The frame's door-frame lines as the kernel reads them: ``ends`` (n, 4) (p0, p1), and
-    which are vertical, double, and posts (vertical and long enough)."""
-
-    ends: np.ndarray
-    vertical: np.ndarray
-    double: np.ndarray
-    post: np.ndarray
-
-
-class Sight(NamedTuple):
-    """How the camera sees each line's p0, p1 and midpoint (columns ``P0``, ``P1``, ``MID``
-    of (n, 3) arrays): bearing, its cosine and sine, the elevation's sine and tangent."""
-
-    bearing: np.ndarray
-    cos_b: np.ndarray
-    sin_b: np.ndarray
-    sin_e: np.ndarray
-    tan_e: np.ndarray
-
-
-P0, P1, MID = 0, 1, 2  # columns of Sight's arrays; a post's top is its p0
+# A line's points, as the columns of the kernel's (n, 3) arrays; a post's top is its p0.
+P0, P1, MID = 0, 1, 2
 
 
 @njit(cache=True)
@@ -286,7 +264,7 @@ def _points(
     top_hi: float,
     alone: int,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """The points to lift, (2n + n, 2): every line's ends p0, p1, then its midpoint; which
+    """The points to lift, (3n, 2): every line's ends p0, p1 and its midpoint; which
     lines are posts (vertical and at least ``min_len`` long); which may stand without a
     lintel if they are posts (their top, p0, at ``top_lo``-``top_hi`` of ``radius`` from
     the centre: in the lintel band widened by the corner distance, for the tops of posts
@@ -298,10 +276,10 @@ def _points(
     post, lone = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
     n_post = 0
     for i in range(n):
-        pts[2 * i, 0], pts[2 * i, 1] = ends[i, 0], ends[i, 1]
-        pts[2 * i + 1, 0], pts[2 * i + 1, 1] = ends[i, 2], ends[i, 3]
-        pts[2 * n + i, 0] = 0.5 * (ends[i, 0] + ends[i, 2])
-        pts[2 * n + i, 1] = 0.5 * (ends[i, 1] + ends[i, 3])
+        pts[3 * i + P0, 0], pts[3 * i + P0, 1] = ends[i, 0], ends[i, 1]
+        pts[3 * i + P1, 0], pts[3 * i + P1, 1] = ends[i, 2], ends[i, 3]
+        pts[3 * i + MID, 0] = 0.5 * (ends[i, 0] + ends[i, 2])
+        pts[3 * i + MID, 1] = 0.5 * (ends[i, 1] + ends[i, 3])
         length = np.hypot(ends[i, 2] - ends[i, 0], ends[i, 3] - ends[i, 1])
         post[i] = vertical[i] and length >= min_len
         n_post += post[i]
@@ -459,16 +437,9 @@ def _post_pairs(
 
 
 @njit(cache=True)
-def _fit_and_free(
-    pattern: np.void,
-    c: np.void,
-    used_v: np.ndarray,
-    used_h: np.ndarray,
-    v_double: np.ndarray,
-    h_double: np.ndarray,
-) -> bool:
-    """Are the lines of combination ``c`` unused, and do they fit the pattern's slots (two
-    posts in either order)?"""
+def _fit_and_free(pattern, c, used_v, used_h, v_double, h_double):  # type: ignore[no-untyped-def]
+    """Are the lines of combination ``c`` (a ``COMBINATION`` record) unused, and do they fit
+    the slots of ``pattern`` (a ``PATTERN_ROW`` record; two posts in either order)?"""
     j, a, b = c.lintel, c.post0, c.post1
     if j >= 0 and (used_h[j] or not _fits(pattern.lintel, h_double[j])):
         return False
@@ -495,35 +466,45 @@ def _clashes(doors: np.ndarray, n_doors: int, b0: float, b1: float, max_overlap:
 def _recognise(
     patterns: np.ndarray,
     tol: Tolerances,
-    lines: FrameLines,
-    sight: Sight,
+    ends: np.ndarray,
+    vertical: np.ndarray,
+    double: np.ndarray,
+    post: np.ndarray,
+    bearing: np.ndarray,
+    cos_b: np.ndarray,
+    sin_b: np.ndarray,
+    sin_e: np.ndarray,
+    tan_e: np.ndarray,
     band: np.ndarray,
     span: np.ndarray,
 ) -> np.ndarray:
     """The accepted doors (``DOOR`` records) of the enabled ``patterns`` (``PATTERN_ROW``
-    records), tried in order; ``band`` the lines of the posts that may stand without a
-    lintel and ``span`` the angular spans between them."""
-    v, h_line = np.flatnonzero(lines.post), np.flatnonzero(~lines.vertical)
+    records), tried in order, among the door-frame lines ``ends`` (n, 4) (p0, p1), which are
+    vertical, double, posts (vertical and long enough). ``bearing`` to ``tan_e`` are how the
+    camera sees each line's p0, p1 and midpoint (columns ``P0``, ``P1``, ``MID``): bearing,
+    its cosine and sine, the elevation's sine and tangent. ``band`` are the lines of the
+    posts that may stand without a lintel and ``span`` the angular spans between them."""
+    v, h_line = np.flatnonzero(post), np.flatnonzero(~vertical)
     nv, nh = v.shape[0], h_line.shape[0]
     lo, hi = tol.width_min, tol.width_max
     # a post's bearing is its midpoint's; a top corner is seen along the post's bearing at
     # the elevation of the lintel's end, else of the post's top; cut at door height
-    v_bearing = sight.bearing[v, MID]
+    v_bearing = bearing[v, MID]
     v_plane, corner = np.empty((nv, 2)), np.empty((nh, 2, nv, 2))
     h_plane = np.empty((nh, 2, 2))
     for i in range(nv):
-        d = _door_plane(tol.rise, sight.sin_e[v[i], P0], sight.tan_e[v[i], P0])
-        v_plane[i, 0], v_plane[i, 1] = d * sight.cos_b[v[i], MID], d * sight.sin_b[v[i], MID]
+        d = _door_plane(tol.rise, sin_e[v[i], P0], tan_e[v[i], P0])
+        v_plane[i, 0], v_plane[i, 1] = d * cos_b[v[i], MID], d * sin_b[v[i], MID]
     for j in range(nh):
         for e in range(2):
             q = h_line[j]
-            d = _door_plane(tol.rise, sight.sin_e[q, e], sight.tan_e[q, e])
-            h_plane[j, e, 0], h_plane[j, e, 1] = d * sight.cos_b[q, e], d * sight.sin_b[q, e]
+            d = _door_plane(tol.rise, sin_e[q, e], tan_e[q, e])
+            h_plane[j, e, 0], h_plane[j, e, 1] = d * cos_b[q, e], d * sin_b[q, e]
             for i in range(nv):
-                corner[j, e, i, 0] = d * sight.cos_b[v[i], MID]
-                corner[j, e, i, 1] = d * sight.sin_b[v[i], MID]
-    err = _corner_errors(lines.ends, v, h_line, tol.corner_distance, tol.corner_gap)
-    local = np.full(lines.ends.shape[0], -1)
+                corner[j, e, i, 0] = d * cos_b[v[i], MID]
+                corner[j, e, i, 1] = d * sin_b[v[i], MID]
+    err = _corner_errors(ends, v, h_line, tol.corner_distance, tol.corner_gap)
+    local = np.full(ends.shape[0], -1)
     local[v] = np.arange(nv)
     # Each pattern's combinations are those of one of these lists whose lines are free and
     # fit its slots. Each list is ranked once as sorted() ranks the tuples (residual,
@@ -535,7 +516,7 @@ def _recognise(
     f_order = np.argsort(f_res, kind="mergesort")
     c_order = np.argsort(c_res, kind="mergesort")
     p_order = np.argsort(p_res, kind="mergesort")
-    v_double, h_double = lines.double[v], lines.double[h_line]
+    v_double, h_double = double[v], double[h_line]
     used_v, used_h = np.zeros(nv, np.bool_), np.zeros(nh, np.bool_)
     doors = np.empty(nv, DOOR)  # a door has a post
     n_doors = 0
@@ -553,8 +534,8 @@ def _recognise(
             if not _fit_and_free(pattern, c, used_v, used_h, v_double, h_double):
                 continue
             # the missing post stands at the lintel's end
-            b0 = v_bearing[a] if a >= 0 else sight.bearing[h_line[j], P0]
-            b1 = v_bearing[b] if b >= 0 else sight.bearing[h_line[j], P1]
+            b0 = v_bearing[a] if a >= 0 else bearing[h_line[j], P0]
+            b1 = v_bearing[b] if b >= 0 else bearing[h_line[j], P1]
             if _clashes(doors, n_doors, b0, b1, tol.max_overlap):
                 continue
             door = doors[n_doors]

@@ -72,7 +72,7 @@ def _noise_texture(seed: int, size: int = 512) -> np.ndarray:
 class Pixels(NamedTuple):
     """The usable pixels: flat index into the image, azimuth column, tan(elevation)."""
 
-    index: np.ndarray
+    flat: np.ndarray
     column: np.ndarray
     tan_e: np.ndarray
 
@@ -106,7 +106,7 @@ class Hits(NamedTuple):
     segment: np.ndarray
     along: np.ndarray
     back: np.ndarray
-    count: np.ndarray
+    n_hits: np.ndarray
 
 
 class Faces(NamedTuple):
@@ -194,7 +194,7 @@ def cast_columns(eye, plan, base, rows, seen, hits):  # type: ignore[no-untyped-
     The records are unpacked once, before the column loop."""
     ox, oy, dcos, dsin = eye.x, eye.y, eye.cos, eye.sin
     p0x, p0y, ex, ey, full = plan.p0x, plan.p0y, plan.ex, plan.ey, plan.full
-    hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.count
+    hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.n_hits
     ncol, max_hits = dcos.size, hd.shape[1]
     cand = np.empty(p0x.size, np.int64)
     for c in range(ncol):
@@ -446,13 +446,13 @@ def _window(u, s, z, z0, z1, length, cr, cg, cb, noise):  # type: ignore[no-unty
 @njit(cache=True)
 def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-untyped-def]
     """Colour (linear, 0..1+) of every usable pixel, written to ``out`` (flat BGR) at
-    ``px.index``: the face its ray meets first, else the floor below or the ceiling above.
+    ``px.flat``: the face its ray meets first, else the floor below or the ceiling above.
 
     The records are unpacked once here, into the names the per-pixel loop reads: a record
     of arrays read inside the loop would cost reference counting at every pixel."""
-    pix, pcol, ptan = px.index, px.column, px.tan_e
+    pix, pcol, ptan = px.flat, px.column, px.tan_e
     ox, oy, dcos, dsin = eye.x, eye.y, eye.cos, eye.sin
-    hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.count
+    hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.n_hits
     z0, z1, kind, colour, light, tex0 = (
         faces.z0,
         faces.z1,
