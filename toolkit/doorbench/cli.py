@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from doorbench import __version__
 from doorbench.errors import DoorbenchError
 
-COMMANDS = ("inspect", "simulate", "detect", "eval", "bayes", "tune", "bench")
+COMMANDS = ("inspect", "simulate", "detect", "eval", "bayes", "tune", "bench", "traverse")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -14,10 +14,11 @@ import pandas as pd
 
 @dataclass(frozen=True)
 class Figure:
-    """A rendered figure: PNG bytes and a caption."""
+    """A rendered figure: image bytes (PNG, or an animated GIF) and a caption."""
 
     png: bytes
     caption: str
+    mime: str = "image/png"  # "image/gif" for animations (the PDF shows their first frame)
 
 
 @dataclass(frozen=True)

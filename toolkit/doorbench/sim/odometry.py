@@ -24,6 +24,19 @@ class OdometryParams:
     alphas: tuple[float, float, float, float] = (0.01, 0.002, 0.0025, 0.001)
 
 
+def drift_step(
+    odom: Pose2D, before: Pose2D, after: Pose2D, params: OdometryParams, rng: np.random.Generator
+) -> Pose2D:
+    """The odometry pose after the true motion ``before`` -> ``after``, from ``odom``: one
+    noisy increment (a closed loop draws them as it moves)."""
+    u = odometry_increment(before, after)
+    sd = np.sqrt(np.diag(motion_noise(u, params.alphas)))
+    n = rng.standard_normal(3) * sd
+    state = np.array([odom.x, odom.y, odom.theta])
+    state = predict(state, OdometryIncrement(u.rot1 + n[0], u.trans + n[1], u.rot2 + n[2]))
+    return Pose2D(float(state[0]), float(state[1]), float(state[2]))
+
+
 def drift(
     true_poses: Sequence[Pose2D], params: OdometryParams, rng: np.random.Generator
 ) -> list[Pose2D]:
@@ -31,11 +44,6 @@ def drift(
     if not true_poses:
         return []
     odom = [true_poses[0]]
-    state = np.array([true_poses[0].x, true_poses[0].y, true_poses[0].theta])
     for before, after in zip(true_poses[:-1], true_poses[1:], strict=True):
-        u = odometry_increment(before, after)
-        sd = np.sqrt(np.diag(motion_noise(u, params.alphas)))
-        n = rng.standard_normal(3) * sd
-        state = predict(state, OdometryIncrement(u.rot1 + n[0], u.trans + n[1], u.rot2 + n[2]))
-        odom.append(Pose2D(float(state[0]), float(state[1]), float(state[2])))
+        odom.append(drift_step(odom[-1], before, after, params, rng))
     return odom

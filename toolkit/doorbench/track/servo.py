@@ -12,8 +12,11 @@ when the robot is on the door's centreline heading through the door:
   tops; ``OmniCamera.elevation`` of the post end pixels), i.e. of their image radii, wanted
   at 0 (equal sides: the robot is equidistant from the posts).
 
-The paper gives no gains; the defaults below are ours (tested in closed loop). No EKF and no
-range data are used, as in §3.2.
+The paper gives no gains; the defaults below are ours (tested in closed loop by
+``doorbench traverse``). No EKF and no range data are used, as in §3.2. Once both posts are
+abeam (beyond ``abeam_deg`` either side) the robot is in the doorway: the bisector there
+flips to behind the robot, so the turn rate is held at zero until it is through (ours; the
+paper does not say what happens between the posts).
 """
 
 from __future__ import annotations
@@ -28,12 +31,15 @@ class ServoParams:
     heading_gain: float = 1.0  # turn rate per rad of bisector bearing (1/s; ours)
     symmetry_gain: float = 2.0  # turn rate per rad of elevation difference (1/s; ours)
     max_turn_rate: float = 1.0  # rad/s (ours)
+    abeam_deg: float = 75.0  # both posts beyond this bearing: in the doorway, hold the heading
 
     def __post_init__(self) -> None:
         if self.forward_velocity <= 0 or self.max_turn_rate <= 0:
             raise ValueError("forward_velocity and max_turn_rate must be positive")
         if self.heading_gain < 0 or self.symmetry_gain < 0:
             raise ValueError("gains must be >= 0")
+        if not 0.0 < self.abeam_deg < 180.0:
+            raise ValueError("abeam_deg must be in (0, 180)")
 
 
 def servo_errors(
@@ -57,6 +63,8 @@ def servo_command(
     the left) nearer means the robot is left of the centreline, so it turns right.
     """
     params = params or ServoParams()
+    if min(abs(b) for b in post_bearing) >= math.radians(params.abeam_deg):
+        return params.forward_velocity, 0.0
     heading, symmetry = servo_errors(post_bearing, post_elevation)
     rate = params.heading_gain * heading - params.symmetry_gain * symmetry
     rate = max(-params.max_turn_rate, min(params.max_turn_rate, rate))

@@ -274,23 +274,39 @@ def _observe(
     return found
 
 
-def track_sequence(
-    frames: Iterable[FrameInput],
-    params: TrackerParams | None = None,
-    ekf: EkfParams | None = None,
-) -> TrackResult:
-    """Track door hypotheses over ``frames`` (in time order) and run each track's EKF."""
-    params = params or TrackerParams()
-    ekf = ekf or EkfParams()
-    gate = math.radians(params.gate_deg)
-    live: list[_Live] = []
-    done: list[Track] = []
-    out: list[FrameTracks] = []
-    prev_odom: Pose2D | None = None
-    next_id = 0
-    for index, stamp_ns, odom, detections in frames:
+@dataclass(frozen=True)
+class LiveTrack:
+    """A live track as it stands after a frame (what a closed loop steers by)."""
+
+    id: int
+    confirmed: bool
+    post_bearing: tuple[float | None, float | None]  # robot frame, labels' order
+    detection: int | None  # index of its detection in this frame, None if undetected
+    estimate: Pose2D | None  # EKF: robot pose in the door frame
+
+
+class Tracker:
+    """The tracker one frame at a time (:func:`track_sequence` is its loop): a closed loop
+    needs each frame's tracks before the next frame exists."""
+
+    def __init__(self, params: TrackerParams | None = None, ekf: EkfParams | None = None):
+        self.params = params or TrackerParams()
+        self.ekf = ekf or EkfParams()
+        self._gate = math.radians(self.params.gate_deg)
+        self._live: list[_Live] = []
+        self._done: list[Track] = []
+        self._out: list[FrameTracks] = []
+        self._prev_odom: Pose2D | None = None
+        self._next_id = 0
+        self._index: int | None = None
+
+    def update(
+        self, index: int, stamp_ns: int, odom: Pose2D | None, detections: Sequence[Detection]
+    ) -> FrameTracks:
+        """Predict, associate, confirm or reject, and run the EKFs for one frame."""
+        params, ekf, gate, live = self.params, self.ekf, self._gate, self._live
         for t in live:
-            _predict_bearings(t, odom, prev_odom)
+            _predict_bearings(t, odom, self._prev_odom)
         cost = np.full((len(live), len(detections)), _INFEASIBLE)
         pairs: dict[tuple[int, int], Pairing] = {}
         for i, t in enumerate(live):
@@ -314,8 +330,8 @@ def track_sequence(
                 track_of.append(live[min(gated, key=lambda i: cost[i, j])].id)
                 continue
             else:
-                t, chosen = _Live(next_id, (_Post(), _Post())), _ordered(det)
-                next_id += 1
+                t, chosen = _Live(self._next_id, (_Post(), _Post())), _ordered(det)
+                self._next_id += 1
                 live.append(t)
             seen: list[np.ndarray | None] = [None, None]
             for slot, b in chosen:
@@ -332,22 +348,54 @@ def track_sequence(
             if t.id not in fresh:
                 t.missed += 1
                 if t.missed > params.max_missed:
-                    done.append(t.frozen(rejected=t.confirmed_frame is None))
+                    self._done.append(t.frozen(rejected=t.confirmed_frame is None))
                     continue
             survivors.append(t)
-        live = survivors
+        self._live = survivors
         estimates = []
         if odom is not None:
-            for t in live:
+            for t in survivors:
                 est = _update_ekf(t, odom, fresh.get(t.id), ekf)
                 if est is not None:
                     estimates.append(est)
-        out.append(
-            FrameTracks(index, stamp_ns, tuple(track_of), tuple(estimates), odom is not None)
-        )
-        prev_odom = odom
-    done.extend(t.frozen(rejected=False) for t in live)
-    return TrackResult(tuple(sorted(done, key=lambda t: t.id)), tuple(out))
+        frame = FrameTracks(index, stamp_ns, tuple(track_of), tuple(estimates), odom is not None)
+        self._out.append(frame)
+        self._prev_odom = odom
+        self._index = index
+        return frame
+
+    def live_tracks(self) -> tuple[LiveTrack, ...]:
+        """The live tracks after the last :meth:`update`."""
+        out = []
+        for t in self._live:
+            now = bool(t.frames) and t.frames[-1] == self._index
+            out.append(
+                LiveTrack(
+                    t.id,
+                    t.confirmed_frame is not None,
+                    (t.posts[0].bearing, t.posts[1].bearing),
+                    t.detections[-1] if now else None,
+                    t.ekf.pose if t.ekf is not None and t.ekf_odom is not None else None,
+                )
+            )
+        return tuple(out)
+
+    def result(self) -> TrackResult:
+        """Every track so far (live ones as not rejected) and every frame's tracks."""
+        tracks = self._done + [t.frozen(rejected=False) for t in self._live]
+        return TrackResult(tuple(sorted(tracks, key=lambda t: t.id)), tuple(self._out))
+
+
+def track_sequence(
+    frames: Iterable[FrameInput],
+    params: TrackerParams | None = None,
+    ekf: EkfParams | None = None,
+) -> TrackResult:
+    """Track door hypotheses over ``frames`` (in time order) and run each track's EKF."""
+    tracker = Tracker(params, ekf)
+    for index, stamp_ns, odom, detections in frames:
+        tracker.update(index, stamp_ns, odom, detections)
+    return tracker.result()
 
 
 def _update_ekf(

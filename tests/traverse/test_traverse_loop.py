@@ -1,0 +1,75 @@
+"""Closed-loop episodes against geometry the tests build: a corridor with one door."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import pytest
+
+from doorbench.records import Pose2D
+from doorbench.sim.world import Corridor, Door, World
+from doorbench.track.servo import ServoParams
+from doorbench.traverse.episodes import EpisodeSpec
+from doorbench.traverse.loop import EpisodeResult, run_episode, unicycle
+from doorbench.traverse.params import TraverseParams
+
+DOOR_X, WIDTH = 2.6, 0.9
+PARAMS = TraverseParams()
+
+
+def spec(
+    state: str = "open", start: Pose2D = Pose2D(1.6, 0.0, 0.0), phase: str = "approach"
+) -> EpisodeSpec:
+    door = Door(id="T", side="left", x=DOOR_X, width=WIDTH, recess=0.12, state=state)
+    world = World(name="test", corridor=Corridor(length=6.0, width=2.0), doors=(door,))
+    return EpisodeSpec(0, 0, world, "T", start, None, phase)
+
+
+@pytest.fixture(scope="module")
+def closed(tmp_path_factory: pytest.TempPathFactory) -> tuple[EpisodeResult, Path]:
+    out = tmp_path_factory.mktemp("closed")
+    result = run_episode(spec("closed"), PARAMS, "oracle", out=out, recording="closed.mcap")
+    return result, out / "closed.mcap"
+
+
+def test_unicycle_arc_by_hand() -> None:
+    # a quarter circle of radius 1 m: from the origin heading +x to (1, 1) heading +y
+    end = unicycle(Pose2D(0.0, 0.0, 0.0), math.pi / 2, math.pi / 2, 1.0)
+    assert end.x == pytest.approx(1.0) and end.y == pytest.approx(1.0)
+    assert end.theta == pytest.approx(math.pi / 2)
+
+
+def test_aligned_start_passes_with_the_geometric_margin() -> None:
+    r = run_episode(spec(), PARAMS, "oracle")
+    assert r.outcome == "passed" and r.correct and r.contact == ""
+    margin = (WIDTH - PARAMS.robot.width) / 2
+    assert r.min_clearance == pytest.approx(margin, abs=0.03)
+    assert abs(r.stop_offset) < 0.02  # stopped level with the door centre (§3.2)
+    assert r.phases[-1] == "traverse"
+
+
+def test_start_off_the_centreline_converges() -> None:
+    # facing the door (Fig. 5 C), 0.3 m along the wall off its centre, 1 m from the wall
+    r = run_episode(
+        spec(start=Pose2D(DOOR_X + 0.3, 0.0, math.pi / 2), phase="check"), PARAMS, "oracle"
+    )
+    assert r.outcome == "passed"
+    assert abs(r.threshold_offset) < 0.05
+
+
+def test_closed_door_is_refused(closed: tuple[EpisodeResult, Path]) -> None:
+    r, _ = closed
+    assert r.outcome == "refused" and r.verdict == "closed" and r.correct
+    assert math.isnan(r.min_clearance)  # never traversed
+
+
+def test_no_servo_collides() -> None:
+    still = dataclasses.replace(
+        PARAMS, servo=ServoParams(heading_gain=0.0, symmetry_gain=0.0)
+    )
+    start = Pose2D(DOOR_X + 0.2, 0.0, math.pi / 2 - math.radians(25))  # heading 25° off
+    r = run_episode(spec(start=start, phase="check"), still, "oracle")
+    assert r.outcome == "collision" and r.contact in ("post", "wall")
+    assert not r.correct

@@ -1,0 +1,116 @@
+"""``doorbench traverse``: Posada's whole task in closed loop, N seeded episodes, a report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from doorbench.errors import DoorbenchError
+from doorbench.evaluate.traversal import metrics, summarise
+from doorbench.params import load_yaml, save_yaml
+from doorbench.report.html import write_html
+from doorbench.report.outputs import write_metrics
+from doorbench.report.pdf import write_pdf
+from doorbench.report.traversal import PerceptionRun, traversal_sections
+from doorbench.traverse.episodes import draw_episode
+from doorbench.traverse.params import PERCEPTIONS, TraverseParams
+from doorbench.traverse.run import Execution, run_episodes
+
+HELP = "run Posada's door passing in closed loop in the simulator, N episodes, and report"
+DESCRIPTION = """\
+Posada §3-§4 in closed loop: each frame is rendered at the pose the last command drove to;
+the detector and the tracker with its EKF (§3.1) find the door, the robot drives along the
+corridor until level with the door centre, turns 90°, checks the door is open (texture, range
+scan as failsafe) and passes it by visual servoing on the tracked posts (§3.2). A Pioneer
+3-DX footprint; contact with a post, leaf, wall or person ends the episode as a failure.
+
+Episodes are drawn from --seed: single and double doors 0.7-1.8 m, flush and recessed, case
+contrast, starts 1-3 m before the door with lateral offsets and headings, lighting, a person
+in front of the door for part of the approach (Fig. 5 B), some doors closed or ajar (to be
+refused). --perception oracle puts the true posts and pose in place of detector and
+tracker, to tell perception failures from control ones; give both to compare them.
+--params takes a YAML of TraverseParams (servo gains, approach, detector, ...; only the keys
+that change).
+
+Writes to --out: episodes/<perception>/episode-NNN.mcap (images, labels, odometry, true
+pose, /cmd_vel Twist, /doors/tracks, /doors/detections; `doorbench eval` takes any of them),
+episodes.csv, metrics.json, params.yaml, report.html, report.pdf.
+
+examples:
+  doorbench traverse --runs 100 --out reports/traverse --workers 2
+  doorbench traverse --runs 100 --perception oracle --out reports/traverse-oracle
+  doorbench traverse --runs 20 --params gains.yaml --scheduler tcp://10.0.0.5:8786 --out t
+"""
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--runs", type=int, default=100, help="episodes (default 100)")
+    p.add_argument("--seed", type=int, default=0, help="series of episodes (default 0)")
+    p.add_argument(
+        "--perception", nargs="+", choices=PERCEPTIONS, default=["detector"],
+        help="detector (default), oracle, or both",
+    )  # fmt: skip
+    p.add_argument("--params", type=Path, help="TraverseParams YAML (only the keys that change)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
+    p.add_argument("--no-recordings", action="store_true", help="write no episode MCAPs")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.params is not None and not args.params.exists():
+        raise DoorbenchError(f"{args.params}: no such parameters file")
+    params = load_yaml(TraverseParams, args.params) if args.params else TraverseParams()
+    execution = Execution(args.workers, args.scheduler, not args.no_progress)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    specs = tuple(draw_episode(args.seed, i, params.episodes) for i in range(args.runs))
+    runs, seconds = [], {}
+    for perception in dict.fromkeys(args.perception):
+        t0 = time.perf_counter()
+        results = run_episodes(
+            args.runs, args.seed, params, perception,
+            None if args.no_recordings else out, execution,
+        )  # fmt: skip
+        seconds[perception] = time.perf_counter() - t0
+        summary = summarise(results, params.passing, params.robot.width)
+        summary.episodes.to_csv(out / f"episodes-{perception}.csv", index=False)
+        runs.append(
+            PerceptionRun(summary, tuple(results), specs, None if args.no_recordings else out)
+        )
+    t0 = time.perf_counter()
+    sections = traversal_sections(runs, params)
+    meta = [
+        ("episodes", f"{args.runs}, seed {args.seed}"),
+        ("execution", execution.describe()),
+        ("params", str(args.params) if args.params else "defaults"),
+    ]
+    title = "doorbench closed-loop traversal"
+    write_html(out / "report.html", title, sections, meta)
+    write_pdf(out / "report.pdf", title, sections, meta)
+    save_yaml(params, out / "params.yaml")
+    figures = {run.summary.perception: metrics(run.summary) for run in runs}
+    seconds["report"] = time.perf_counter() - t0
+    write_metrics(
+        out / "metrics.json",
+        {
+            "runs": args.runs,
+            "seed": args.seed,
+            "execution": execution.describe(),
+            "perception": figures,
+            "wall_seconds": {**seconds, "total": time.perf_counter() - start},
+        },
+    )
+    for run in runs:
+        s = run.summary
+        causes = ", ".join(f"{c.cause} {c.episodes}" for c in s.causes.itertuples()) or "none"
+        print(
+            f"{s.perception}: open doors passed {s.success.with_interval()}, closed/ajar "
+            f"refused {s.refused.with_interval()}; failures: {causes}"
+        )
+    print(json.dumps({k: round(v, 1) for k, v in seconds.items()}), f"-> {out}")
+    return 0
