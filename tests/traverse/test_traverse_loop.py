@@ -3,25 +3,28 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
 import pytest
+from rosbags.highlevel import AnyReader
 
+from doorbench.cli import main
 from doorbench.records import Pose2D
 from doorbench.sim.world import Corridor, Door, World
 from doorbench.track.servo import ServoParams
 from doorbench.traverse.episodes import EpisodeSpec
 from doorbench.traverse.loop import EpisodeResult, run_episode, unicycle
 from doorbench.traverse.params import TraverseParams
+from doorbench.traverse.recording import CMD_TOPIC, TRACKS_TOPIC
 
 DOOR_X, WIDTH = 2.6, 0.9
 PARAMS = TraverseParams()
+START = Pose2D(1.6, 0.0, 0.0)  # 1 m before the door centre, on the midline, along the corridor
 
 
-def spec(
-    state: str = "open", start: Pose2D = Pose2D(1.6, 0.0, 0.0), phase: str = "approach"
-) -> EpisodeSpec:
+def spec(state: str = "open", start: Pose2D = START, phase: str = "approach") -> EpisodeSpec:
     door = Door(id="T", side="left", x=DOOR_X, width=WIDTH, recess=0.12, state=state)
     world = World(name="test", corridor=Corridor(length=6.0, width=2.0), doors=(door,))
     return EpisodeSpec(0, 0, world, "T", start, None, phase)
@@ -66,10 +69,41 @@ def test_closed_door_is_refused(closed: tuple[EpisodeResult, Path]) -> None:
 
 
 def test_no_servo_collides() -> None:
-    still = dataclasses.replace(
-        PARAMS, servo=ServoParams(heading_gain=0.0, symmetry_gain=0.0)
-    )
+    still = dataclasses.replace(PARAMS, servo=ServoParams(heading_gain=0.0, symmetry_gain=0.0))
     start = Pose2D(DOOR_X + 0.2, 0.0, math.pi / 2 - math.radians(25))  # heading 25° off
     r = run_episode(spec(start=start, phase="check"), still, "oracle")
     assert r.outcome == "collision" and r.contact in ("post", "wall")
     assert not r.correct
+
+
+def test_episode_recording_opens_in_rosbags(closed: tuple[EpisodeResult, Path]) -> None:
+    r, path = closed
+    with AnyReader([path]) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        assert topics[CMD_TOPIC] == "geometry_msgs/msg/Twist"
+        assert topics[TRACKS_TOPIC] == "doorbench_msgs/msg/DoorTracks"
+        assert topics["/omni/image/compressed"] == "sensor_msgs/msg/CompressedImage"
+        twists = [
+            reader.deserialize(raw, c.msgtype)
+            for c, _, raw in reader.messages(
+                [c for c in reader.connections if c.topic == CMD_TOPIC]
+            )
+        ]
+        phases = [
+            reader.deserialize(raw, c.msgtype).phase
+            for c, _, raw in reader.messages(
+                [c for c in reader.connections if c.topic == TRACKS_TOPIC]
+            )
+        ]
+    # one command a frame, the ones the loop drove with; the phases it went through
+    assert [(t.linear.x, t.angular.z) for t in twists] == list(r.commands)
+    assert tuple(phases) == r.phases
+
+
+def test_doorbench_eval_reads_an_episode(
+    closed: tuple[EpisodeResult, Path], tmp_path: Path
+) -> None:
+    r, path = closed
+    assert main(["eval", str(path), "--out", str(tmp_path), "--workers", "1", "--no-progress"]) == 0
+    figures = json.loads((tmp_path / "metrics.json").read_text())
+    assert figures["frames"] == figures["labelled_frames"] == r.frames

@@ -81,7 +81,7 @@ class EpisodeResult:
     commands: tuple[tuple[float, float], ...]  # (v, turn rate) per frame
     tracked: tuple[tuple[float, float], ...]  # bearings of the followed posts (NaN: none)
     recording: str  # the episode's MCAP, relative to the run's folder ('' none)
-    cpu_seconds: float = field(default=0.0, compare=False)
+    cpu_seconds: float = field(default=0.0, compare=False, repr=False)
 
     @property
     def correct(self) -> bool:
