@@ -7,7 +7,8 @@ simulator's labels), command (:class:`~doorbench.traverse.controller.Controller`
 unicycle for one frame period and draw the wheel odometry's noisy increment
 (:func:`doorbench.sim.odometry.drift_step`), then test the footprint for contact
 (:class:`~doorbench.traverse.footprint.Footprint`). The range scan is taken only for the
-open-state check, as Posada's sonar failsafe.
+open-state check, as Posada's sonar failsafe. Only what is needed is rendered: the oracle
+of an episode not recorded renders just the frames it checks the door state on.
 
 Every random draw comes from ``(seed, index, ...)``, so an episode is the same on any worker
 and its recording is byte-identical.
@@ -119,6 +120,32 @@ def _wall(g: DoorGeometry, pose: Pose2D) -> tuple[float, float]:
     return float(d @ g.frame.t - g.door.x), float(d @ g.frame.out)
 
 
+class _Shot:
+    """A frame's image, rendered when first asked for: the detector needs every frame, the
+    oracle only the one of the open-state check (unless the episode is recorded)."""
+
+    def __init__(self, renderer: Renderer, pose: Pose2D, seed: list[int], quality: int):
+        self._args = renderer, pose, seed, quality
+        self._jpeg: bytes | None = None
+        self._image: np.ndarray | None = None
+
+    @property
+    def jpeg(self) -> bytes:
+        if self._jpeg is None:
+            renderer, pose, seed, quality = self._args
+            raw = renderer.render(pose, np.random.default_rng(seed))
+            self._jpeg = cv2.imencode(".jpg", raw, [cv2.IMWRITE_JPEG_QUALITY, quality])[1].tobytes()
+        return self._jpeg
+
+    @property
+    def image(self) -> np.ndarray:
+        """The frame as the recording has it (JPEG round trip)."""
+        if self._image is None:
+            buf = np.frombuffer(self.jpeg, np.uint8)
+            self._image = np.asarray(cv2.imdecode(buf, cv2.IMREAD_COLOR))
+        return self._image
+
+
 def _elevations(camera: OmniCamera, det: Detection) -> tuple[float, float] | None:
     if not all(det.post_present):
         return None
@@ -215,14 +242,11 @@ def run_episode(
         for k in range(max_frames):
             stamp = START_NS + int(round(k * dt * 1e9))
             v_now = variant(pose.x)
-            rng = np.random.default_rng([spec.seed, spec.index, 2, k])
-            raw = v_now.renderer.render(pose, rng)
-            jpeg = cv2.imencode(".jpg", raw, [cv2.IMWRITE_JPEG_QUALITY, p.jpeg_quality])[1]
-            image = np.asarray(cv2.imdecode(jpeg, cv2.IMREAD_COLOR))  # as the recording has it
+            shot = _Shot(v_now.renderer, pose, [spec.seed, spec.index, 2, k], p.jpeg_quality)
             labels = v_now.labeller.frame_labels(pose, f"traverse-{spec.index}")
             detections: list[Detection] = []
             if perception == "detector":
-                detections = detect(image, camera, p.detector)
+                detections = detect(shot.image, camera, p.detector)
                 tracker.update(k, stamp, odom, detections)
                 views = _detector_views(tracker, detections, camera)
             else:
@@ -232,14 +256,15 @@ def run_episode(
             def check(
                 det: Detection,
                 scene: Scene = v_now.renderer.scene,
-                at: tuple[Pose2D, int, np.ndarray] = (pose, stamp, image),
-                rng: np.random.Generator = rng,
+                at: tuple[Pose2D, int, _Shot] = (pose, stamp, shot),
                 scans: list[Scan] = scans,
+                k: int = k,
             ) -> str:
                 """Posada §3.2: one image and a range scan (the failsafe) at the check."""
+                rng = np.random.default_rng([spec.seed, spec.index, 3, k])
                 scan = rangefinder.scan(scene, at[0], at[1], p.rangefinder, rng)
                 scans.append(scan)
-                return door_state(at[2], camera, det, scan, p.state)[0]
+                return door_state(at[2].image, camera, det, scan, p.state)[0]
 
             phase = ctl.phase
             v, w = ctl.step(views, odom, check)
@@ -255,7 +280,7 @@ def run_episode(
             commands.append((v, w))
             if writer is not None:
                 writer.write(
-                    stamp, jpeg.tobytes(), labels, odom, pose, scans, (v, w), ctl, views,
+                    stamp, shot.jpeg, labels, odom, pose, scans, (v, w), ctl, views,
                     detections if perception == "detector" else None,
                 )  # fmt: skip
             if ctl.phase == "done":
