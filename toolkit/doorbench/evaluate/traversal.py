@@ -136,9 +136,7 @@ def summarise(
         columns=["cause", "episodes", "share of failures"],
     )
     passed = table[table.outcome == "passed"]
-    margin = (
-        passed.min_clearance - (passed.door_gap.clip(upper=passed.door_width) - robot_width) / 2
-    )
+    margin = passed.min_clearance - (passed.door_width - robot_width) / 2
     return TraversalSummary(
         perception=perception,
         episodes=table,
