@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import math
 from pathlib import Path
 
 import pytest
+from PIL import Image
 from rosbags.highlevel import AnyReader
 
 from doorbench.cli import main
+from doorbench.evaluate.traversal import summarise
 from doorbench.records import Pose2D
+from doorbench.report.html import render_html
+from doorbench.report.traversal import ANIMATION_STEP, PerceptionRun, traversal_sections
 from doorbench.sim.world import Corridor, Door, World
 from doorbench.track.servo import ServoParams
 from doorbench.traverse.episodes import EpisodeSpec
@@ -107,3 +112,15 @@ def test_doorbench_eval_reads_an_episode(
     assert main(["eval", str(path), "--out", str(tmp_path), "--workers", "1", "--no-progress"]) == 0
     figures = json.loads((tmp_path / "metrics.json").read_text())
     assert figures["frames"] == figures["labelled_frames"] == r.frames
+
+
+def test_report_animates_a_recorded_episode(closed: tuple[EpisodeResult, Path]) -> None:
+    r, path = closed
+    summary = summarise([r], PARAMS.passing, PARAMS.robot.width)
+    run = PerceptionRun(summary, (r,), (spec("closed"),), path.parent)
+    (section,) = traversal_sections([run], PARAMS)
+    (animation,) = section.subsections[0].figures
+    assert animation.mime == "image/gif" and animation.png.startswith(b"GIF8")
+    with Image.open(io.BytesIO(animation.png)) as gif:  # every third frame of the episode
+        assert gif.n_frames == len(range(0, r.frames, ANIMATION_STEP))
+    assert "data:image/gif;base64," in render_html("t", [section], [])

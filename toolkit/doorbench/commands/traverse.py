@@ -82,7 +82,19 @@ def run(args: argparse.Namespace) -> int:
         runs.append(
             PerceptionRun(summary, tuple(results), specs, None if args.no_recordings else out)
         )
+    save_yaml(params, out / "params.yaml")
+    figures = {run.summary.perception: metrics(run.summary) for run in runs}
     t0 = time.perf_counter()
+    write_metrics(  # before the report, so that no figure waits on a drawing
+        out / "metrics.json",
+        {
+            "runs": args.runs,
+            "seed": args.seed,
+            "execution": execution.describe(),
+            "perception": figures,
+            "wall_seconds": dict(seconds),
+        },
+    )
     sections = traversal_sections(runs, params)
     meta = [
         ("episodes", f"{args.runs}, seed {args.seed}"),
@@ -92,19 +104,8 @@ def run(args: argparse.Namespace) -> int:
     title = "doorbench closed-loop traversal"
     write_html(out / "report.html", title, sections, meta)
     write_pdf(out / "report.pdf", title, sections, meta)
-    save_yaml(params, out / "params.yaml")
-    figures = {run.summary.perception: metrics(run.summary) for run in runs}
     seconds["report"] = time.perf_counter() - t0
-    write_metrics(
-        out / "metrics.json",
-        {
-            "runs": args.runs,
-            "seed": args.seed,
-            "execution": execution.describe(),
-            "perception": figures,
-            "wall_seconds": {**seconds, "total": time.perf_counter() - start},
-        },
-    )
+    seconds["total"] = time.perf_counter() - start
     for run in runs:
         s = run.summary
         causes = ", ".join(f"{c.cause} {c.episodes}" for c in s.causes.itertuples()) or "none"

@@ -128,7 +128,7 @@ def animation_gif(
     left.axis("off")
     for f in faces:
         right.plot(f[:, 0], f[:, 1], color="0.35", lw=0.8)
-    path = right.plot([], [], color=_colour(result), lw=1.2)[0]
+    trail = right.plot([], [], color=_colour(result), lw=1.2)[0]
     body = right.plot([], [], color="k", lw=1.0)[0]
     half = spec.world.corridor.width / 2
     right.set_xlim(spec.door.x - 2.5, spec.door.x + 2.0)
@@ -150,7 +150,7 @@ def animation_gif(
             else:
                 line.set_data([], [])
         left.set_title(f"t = {k * params.frame_period:.1f} s, {result.phases[k]}", fontsize=9)
-        path.set_data(poses[: k + 1, 0], poses[: k + 1, 1])
+        trail.set_data(poses[: k + 1, 0], poses[: k + 1, 1])
         x, y, th = poses[k]
         c, s = math.cos(th), math.sin(th)
         outline = corners @ np.array([[c, s], [-s, c]]) + (x, y)
