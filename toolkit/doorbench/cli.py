@@ -32,6 +32,8 @@ COMMANDS = {
     "label": "label a recording in the browser: accept, adjust or draw doors, saved at once to "
     "JSONL",
     "labels": "labels: import/export CVAT XML and Label Studio JSON, check a label file",
+    "traverse": "Posada's whole task in closed loop in the simulator: detect, localise, "
+    "approach and pass doors",
 }
 
 
@@ -82,6 +84,10 @@ def command_module(name: str) -> ModuleType:
             from doorbench.commands import labels
 
             return labels
+        case "traverse":
+            from doorbench.commands import traverse
+
+            return traverse
     raise KeyError(name)
 
 
