@@ -91,9 +91,9 @@ def command_module(name: str) -> ModuleType:
     raise KeyError(name)
 
 
-def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
-    """The parser; only the command named in ``argv`` (if any) gets its options, so only its
-    module is imported."""
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; given ``argv``, only the command named in it gets its options, so only
+    its module is imported (None: every command's, for a caller that parses later)."""
     parser = argparse.ArgumentParser(
         prog="doorbench",
         description="Evaluate vision-based door detection (Posada et al., Lee et al.) offline "
@@ -101,9 +101,9 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"doorbench {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    chosen = next((a for a in argv if not a.startswith("-")), None)
+    chosen = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     for name, help_text in COMMANDS.items():
-        if name != chosen:
+        if chosen is not None and name != chosen:
             sub.add_parser(name, help=help_text)
             continue
         module = command_module(name)
@@ -114,10 +114,6 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         module.add_arguments(p)
-        p.add_argument(
-            "--no-progress", action="store_true", help="no progress bars (they are off by "
-            "themselves when stderr is not a terminal)"
-        )  # fmt: skip
         p.set_defaults(_run=module.run)
     return parser
 

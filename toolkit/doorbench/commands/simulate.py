@@ -7,7 +7,7 @@ from pathlib import Path
 
 from doorbench.argtypes import non_negative_int, positive_int
 from doorbench.camera import Camera, OmniCamera
-from doorbench.data.arguments import add_camera_arguments, camera_from_args
+from doorbench.data.arguments import add_camera_arguments, add_progress_argument, camera_from_args
 from doorbench.errors import DoorbenchError
 from doorbench.sim.rangefinder import RangeFinderParams
 from doorbench.sim.scenarios import SCENARIOS
@@ -59,6 +59,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--size", type=positive_int, help="image width = height in px, the default rig scaled (388)"
     )
     add_camera_arguments(p)
+    add_progress_argument(p)
     p.add_argument(
         "--range-finder",
         choices=("laser", "sonar"),

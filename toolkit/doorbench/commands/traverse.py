@@ -7,6 +7,7 @@ import json
 import time
 from pathlib import Path
 
+from doorbench.data.arguments import add_progress_argument
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.traversal import metrics, summarise
 from doorbench.params import load_yaml, save_yaml
@@ -56,7 +57,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
     p.add_argument("--no-recordings", action="store_true", help="write no episode MCAPs")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_progress_argument(p)
 
 
 def run(args: argparse.Namespace) -> int:

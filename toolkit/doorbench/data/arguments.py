@@ -18,6 +18,15 @@ from doorbench.data.streams import STREAMS
 from doorbench.data.topics import CORE_NAMES, DEFAULT_TOPICS, Topics
 
 
+def add_progress_argument(parser: argparse.ArgumentParser) -> None:
+    """The one spelling of "no progress bars" (they are off by themselves anyway when
+    stderr is not a terminal)."""
+    parser.add_argument(
+        "--no-progress", action="store_true", help="no progress bars (they are off by "
+        "themselves when stderr is not a terminal)"
+    )  # fmt: skip
+
+
 def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = True) -> None:
     """The recording (positional unless ``positional`` is False) and how to read it."""
     if positional:
