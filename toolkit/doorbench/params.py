@@ -50,6 +50,8 @@ class Range:
         return f"{lo}, {hi}"
 
 
+Unbounded = "may be .inf"  # a marker: this upper bound may be given as .inf (a gate off)
+
 # The ranges parameter fields are declared with (one mechanism for every parameter class).
 Positive = Annotated[float, Range(0.0, None, lo_open=True)]
 NonNegative = Annotated[float, Range(0.0, None)]
@@ -59,6 +61,7 @@ Degrees90 = Annotated[float, Range(0.0, 90.0)]  # an angle between a line and an
 ElevationDeg = Annotated[float, Range(-90.0, 90.0)]
 Margin = Annotated[float, Range(0.0, 0.5, hi_open=True)]  # a share cut off at each side
 LogBase = Annotated[float, Range(1.0, None, lo_open=True)]
+PositiveOrInf = Annotated[float, Range(0.0, None, lo_open=True), Unbounded]
 PositiveInt = Annotated[int, Range(1, None)]
 NonNegativeInt = Annotated[int, Range(0, None)]
 
@@ -67,6 +70,8 @@ def _coerce(tp: Any, value: Any, key: str) -> Any:
     origin = typing.get_origin(tp)
     if origin is Annotated:
         base, *extras = typing.get_args(tp)
+        if Unbounded in extras and value in (math.inf, float("inf")):
+            return math.inf  # an upper bound given as .inf: the gate is off
         out = _coerce(base, value, key)
         for bound in (e for e in extras if isinstance(e, Range)):
             if not bound.contains(out):

@@ -67,6 +67,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
     )  # fmt: skip
     add_camera_arguments(parser)
     add_label_tolerance(parser)
+    add_progress_argument(parser)
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
     for name in STREAMS:
         group.add_argument(

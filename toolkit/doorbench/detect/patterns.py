@@ -50,7 +50,7 @@ from doorbench.detect.lines import LineStage
 from doorbench.errors import DoorbenchError
 from doorbench.frame_patterns import PATTERN_TABLE, PatternSpec
 from doorbench.nanops import maximum
-from doorbench.params import Fraction, NonNegative, Positive
+from doorbench.params import Fraction, NonNegative, Positive, PositiveOrInf
 from doorbench.records import Detection, Segment
 
 
@@ -125,7 +125,7 @@ class PatternParams:
     # plausible widths: single doors 0.6-1.0 m, double doors to 1.8 m, with a margin for
     # the measurement (not in the paper; (0, .inf): off, a top corner must still be above
     # the camera's horizon)
-    door_width_m: tuple[NonNegative, Positive] = (0.5, 2.0)
+    door_width_m: tuple[NonNegative, PositiveOrInf] = (0.5, 2.0)
     # a door may cover at most this of an accepted door's bearings (not in the paper; 1: off)
     max_overlap: Fraction = 0.5
 
