@@ -63,12 +63,28 @@ def test_vertical_world_line_images_as_radial_line(cam: OmniCamera) -> None:
     assert np.allclose(cam.bearing(uv), np.arctan2(-0.7, 2.1))
 
 
+def _project_by_hand(cam: OmniCamera, bearing: np.ndarray, elevation: np.ndarray) -> np.ndarray:
+    """Pixels of robot-frame rays at (bearing, elevation): the rig's yaw and flip undone, then
+    Mei & Rives' projection (unit sphere, then from xi above its centre, then intrinsics)."""
+    x, y, z = np.cos(elevation) * np.cos(bearing), np.cos(elevation) * np.sin(bearing), np.sin(
+        elevation
+    )
+    c, s = np.cos(cam.yaw), np.sin(cam.yaw)
+    x, y = c * x + s * y, -s * x + c * y
+    if not cam.centre_up:
+        y, z = -y, -z
+    return np.stack([cam.fx * x / (z + cam.xi) + cam.cx, cam.fy * y / (z + cam.xi) + cam.cy], -1)
+
+
 @pytest.mark.parametrize("cam", CAMERAS)
-def test_bearing_of_pixel_is_azimuth_of_its_ray(cam: OmniCamera) -> None:
+def test_bearing_of_pixel_is_the_azimuth_it_was_projected_from(cam: OmniCamera) -> None:
     rng = np.random.default_rng(0)
-    uv = rng.uniform(0, cam.width - 1, size=(500, 2))
-    ray = cam.pixel_to_ray(uv)
-    assert np.allclose(cam.bearing(uv), np.arctan2(ray[:, 1], ray[:, 0]))
+    bearing = rng.uniform(-np.pi, np.pi, 500)
+    elevation = rng.uniform(-0.6, 0.6, 500)
+    uv = _project_by_hand(cam, bearing, elevation)
+    err = np.angle(np.exp(1j * (cam.bearing(uv) - bearing)))
+    assert np.abs(err).max() < 1e-9
+    assert np.abs(cam.elevation(uv) - elevation).max() < 1e-9
 
 
 @pytest.mark.parametrize("cam", CAMERAS)

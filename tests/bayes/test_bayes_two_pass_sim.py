@@ -35,6 +35,8 @@ def test_doors_opened_between_passes(tmp_path: Path) -> None:
     assert (doors_opened["p_door_2"] > doors_opened["p_door_1"]).all()
     assert (doors_opened["entropy_2"] < doors_opened["entropy_1"]).all()
     closed = c[c["group"] == "door stayed closed"]
+    assert len(closed) >= 1
     assert (closed["OC_2"] == False).all()  # noqa: E712
     walls = c[c["group"] == "wall"]
+    assert len(walls) >= 1
     assert (walls[["decision_1", "decision_2"]] != "door").all().all()

@@ -56,10 +56,33 @@ def test_stages_are_consistent_and_downstream_is_reusable() -> None:
     q = dataclasses.replace(p, patterns=dataclasses.replace(p.patterns, patterns_enabled="e"))
     _, only_e = downstream(contours, CAM, q)
     assert stages.detections == detect(image, CAM, p)
-    assert all(d.pattern == "e" for d in only_e)
+    assert only_e and all(d.pattern == "e" for d in only_e)  # the framed door's D D posts
+    assert any(_err(d, DOOR) < 2.0 for d in only_e), [_err(d, DOOR) for d in only_e]
     # every line a door used is a frame line of the stage
     for m in stages.matches:
         assert all(0 <= i < len(stages.lines.doubles) for i in m.lines)
+
+
+def _lintel_chord(door: Door) -> float:
+    """Length of the imaged lintel's chord (top corner to top corner), over the radius."""
+    top = CAM.point_to_pixel(door.corners()[[1, 2]])
+    return float(np.hypot(*(top[0] - top[1])) / CAM.radius)
+
+
+def test_lintel_length_minimum_of_5_percent_of_the_radius() -> None:
+    """Posada §2.2: a lintel is 5-20 % of the radius long. Doors 2 m away, narrow ones let
+    through the width check: a 0.3 m door's lintel images at 3.6 % (clearly short: only
+    found when the minimum is lowered to 2 %), a 0.6 m door's at 7.3 % (clearly long)."""
+    p = DetectorParams()
+    p = dataclasses.replace(p, patterns=dataclasses.replace(p.patterns, door_width_m=(0.2, 2.0)))
+    low = dataclasses.replace(p, lines=dataclasses.replace(p.lines, lintel_length=(0.02, 0.2)))
+    narrow, wide = Door(-40.0, 2.0, width_m=0.3), Door(-40.0, 2.0, width_m=0.6)
+    assert _lintel_chord(narrow) < 0.04 and _lintel_chord(wide) > 0.07  # the test's geometry
+    image = render(CAM, [narrow])
+    assert detect(image, CAM, p) == []
+    assert [(d.pattern, _err(d, narrow) < 2.0) for d in detect(image, CAM, low)] == [("d", True)]
+    found = detect(render(CAM, [wide]), CAM, p)
+    assert [(d.pattern, _err(d, wide) < 2.0) for d in found] == [("d", True)]
 
 
 def test_vertical_bearings_include_the_door_posts() -> None:

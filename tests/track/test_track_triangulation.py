@@ -28,9 +28,31 @@ POST1 = CENTRE - 0.45 * np.array([math.cos(PHI), math.sin(PHI)])
 BEFORE, NOW = Pose2D(0.2, -0.1, 0.25), Pose2D(1.1, 0.2, 0.6)
 
 
-def test_labels_convention_holds_in_this_geometry():
-    # post 0 -> post 1 counter-clockwise as seen by the robot
-    assert math.sin(bearing(NOW, POST1) - bearing(NOW, POST0)) > 0
+def test_post_order_decides_the_side_of_the_door_frame():
+    """The module's convention: with post 0 -> post 1 counter-clockwise as seen by the robot
+    (true of this geometry), the robot is on the y_D < 0 side; swapping the posts turns the
+    door frame by pi, which puts the robot on the y_D > 0 side."""
+    assert math.sin(bearing(NOW, POST1) - bearing(NOW, POST0)) > 0  # the geometry's order
+    motion = relative_pose(BEFORE, NOW)
+    ccw = triangulate_door(
+        (bearing(BEFORE, POST0), bearing(BEFORE, POST1)),
+        (bearing(NOW, POST0), bearing(NOW, POST1)),
+        motion,
+        0.01,
+    )
+    cw = triangulate_door(
+        (bearing(BEFORE, POST1), bearing(BEFORE, POST0)),
+        (bearing(NOW, POST1), bearing(NOW, POST0)),
+        motion,
+        0.01,
+    )
+    assert ccw is not None and cw is not None
+    assert ccw.z.y < 0 < cw.z.y
+    assert [cw.z.x, cw.z.y] == pytest.approx([-ccw.z.x, -ccw.z.y])
+    assert math.cos(cw.door.theta - ccw.door.theta) == pytest.approx(-1.0)
+    # the robot's distance to the door centre is the geometry's, whatever the order
+    d = np.hypot(*(np.array([NOW.x, NOW.y]) - CENTRE))
+    assert np.hypot(ccw.z.x, ccw.z.y) == pytest.approx(d) == np.hypot(cw.z.x, cw.z.y)
 
 
 def test_posts_recovered_exactly():

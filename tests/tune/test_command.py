@@ -4,7 +4,6 @@ clear errors for bad input."""
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -13,9 +12,8 @@ import pandas as pd
 import pytest
 
 from doorbench import config
-from doorbench.commands import tune
+from doorbench.cli import main
 from doorbench.data.writer import RecordingWriter
-from doorbench.errors import DoorbenchError
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_tuning import CAMERA, _frames  # noqa: E402
@@ -26,18 +24,6 @@ def _recording(path: Path, seed: int, n: int = 2) -> Path:
         for frame in _frames(seed, n=n).frames:
             w.write_frame(frame)
     return path
-
-
-def main(argv: list[str]) -> int:
-    """``doorbench tune`` as the CLI runs it (its parser, its run; errors exit with 2)."""
-    parser = argparse.ArgumentParser()
-    tune.add_arguments(parser)
-    args = parser.parse_args(argv[1:])
-    try:
-        return tune.run(args)
-    except DoorbenchError as exc:
-        print(f"doorbench tune: error: {exc}", file=sys.stderr)
-        return 2
 
 
 SPACE = """\
@@ -85,11 +71,13 @@ def test_bad_space_and_missing_recording_are_clear_errors(tmp_path: Path, capsys
     space.write_text("detector.lines.vertical_angle: {grid: [10]}\n")
     assert main(["tune", str(rec), "--space", str(space), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
+    assert err.startswith("doorbench tune: error: ") and len(err.splitlines()) == 1
     assert "space.yaml" in err and "detector.lines.vertical_angle" in err
     assert main(["tune", str(tmp_path / "nope.mcap"), "--papers-choices", "--out", "o"]) == 2
     assert "nope.mcap: no such recording" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit) as usage:  # argparse's usage error
         main(["tune", str(rec), "--out", str(tmp_path / "o"), "--method", "annealing"])
+    assert usage.value.code == 2 and "invalid choice: 'annealing'" in capsys.readouterr().err
 
 
 def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Path) -> None:
