@@ -5,11 +5,13 @@ import math
 from pathlib import Path
 
 import pytest
-from eval_recording import label_at, labels, stamp, write_recording
+from eval_recording import CAMERA, label_at, labels, stamp, write_recording
 
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
-from doorbench.evaluate.dataset import run_dataset
+from doorbench.data.reader import open_recording
+from doorbench.detect.pipeline import detect
+from doorbench.evaluate.dataset import CHUNK, run_dataset
 from doorbench.evaluate.summary import summarise
 from doorbench.report.outputs import jsonable
 
@@ -19,14 +21,22 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_recording(tmp_path_factory.mktemp("rec") / "small.mcap", frames=6)
 
 
-def test_metrics_identical_with_one_and_two_workers(recording: Path) -> None:
-    one = summarise(run_dataset(recording, Params(), workers=1, progress=False))
-    two = summarise(run_dataset(recording, Params(), workers=2, progress=False))
+def test_metrics_identical_with_one_and_two_workers(tmp_path: Path) -> None:
+    """Frames go to the workers in blocks of CHUNK: three blocks over two workers, so the
+    results of both are merged back into frame order."""
+    n = 2 * CHUNK + 5
+    rec = write_recording(tmp_path / "blocks.mcap", frames=n)
+    one = summarise(run_dataset(rec, Params(), workers=1, progress=False))
+    two = summarise(run_dataset(rec, Params(), workers=2, progress=False))
     assert json.dumps(jsonable(one.metrics), sort_keys=True) == json.dumps(
         jsonable(two.metrics), sort_keys=True
     )
-    assert one.matches.equals(two.matches)
-    assert list(one.frames.frame) == list(range(6))
+    assert list(two.frames.frame) == list(range(n))
+    for table in ("frames", "labels", "detections", "matches"):
+        assert getattr(one, table).equals(getattr(two, table)), table
+    assert one.multiframe is not None and two.multiframe is not None
+    assert one.multiframe.tracks.equals(two.multiframe.tracks)
+    assert one.metrics["frame_by_frame"]["split"]["recall"]["k"] > 0  # not an empty run
 
 
 def test_tables_carry_the_recorded_truth(recording: Path) -> None:
@@ -46,14 +56,50 @@ def test_tables_carry_the_recorded_truth(recording: Path) -> None:
     assert not math.isnan(fbf["paper_rates"]["images_with_missed_door"]["value"])
 
 
+def _by_hand(rec: Path) -> dict[str, tuple[int, int]]:
+    """(k, n) of the headline rates, counted here: the detector (split extractor, configured
+    patterns) on each image read back; a detection is a hit when the posts it has lie within
+    the 3 degree tolerance of the door's true posts (paired either way round, design notes'
+    Match). Every frame's one door is counted (2.2 m away, pattern a); one hit per door."""
+    p = Params()
+    tol = math.radians(p.match.bearing_tolerance_deg)
+    tp = fp = missed = 0
+    frames = list(open_recording(rec).frames())
+    for f in frames:
+        t0, t1 = label_at(0.2 + 0.12 * f.index).post_bearing
+        dets = detect(f.image, CAMERA, p.detector)
+        hit = False
+        for d in dets:
+            e = [[abs(math.remainder(b - t, math.tau)) for t in (t0, t1)]
+                 for b, has in zip(d.post_bearing, d.post_present, strict=True) if has]  # fmt: skip
+            cost = min(max(e[0][0], e[1][1]), max(e[0][1], e[1][0])) if len(e) == 2 else min(e[0])
+            hit = hit or cost <= tol
+        tp += hit
+        fp += len(dets) - hit
+        missed += not hit
+    return {
+        "precision": (tp, tp + fp),
+        "recall": (tp, len(frames)),
+        "images_with_missed_door": (missed, len(frames)),
+    }
+
+
+def _headline(fbf: dict) -> dict[str, tuple[int, int]]:
+    rates = {"precision": fbf["precision"], "recall": fbf["recall"],
+             "images_with_missed_door": fbf["paper_rates"]["images_with_missed_door"]}  # fmt: skip
+    for r in rates.values():
+        assert r["value"] == pytest.approx(r["k"] / r["n"])
+    return {k: (r["k"], r["n"]) for k, r in rates.items()}
+
+
 def test_recording_without_odometry_still_gets_frame_by_frame(tmp_path: Path) -> None:
     rec = write_recording(tmp_path / "noodom.mcap", frames=3, odometry=False)
     ev = summarise(run_dataset(rec, Params(), workers=1, progress=False))
     assert "odometry" in ev.skipped["ekf"]
-    assert (
-        "frame_by_frame" in ev.metrics and ev.metrics["frame_by_frame"]["split"]["recall"]["n"] == 3
-    )
     assert ev.metrics["skipped"]["ekf"] == ev.skipped["ekf"]
+    fbf = ev.metrics["frame_by_frame"]["split"]
+    assert fbf["recall"]["n"] == 3 and fbf["recall"]["k"] >= 1
+    assert _headline(fbf) == _by_hand(rec)
 
 
 def test_images_only_recording_with_external_labels(tmp_path: Path) -> None:
@@ -65,4 +111,10 @@ def test_images_only_recording_with_external_labels(tmp_path: Path) -> None:
     write_labels(jsonl, [(stamp(i), labels(i)) for i in range(3)])
     ev = summarise(run_dataset(rec, Params(), labels=jsonl, workers=1, progress=False))
     assert "frame-by-frame" not in ev.skipped and "ekf" in ev.skipped
-    assert ev.metrics["frame_by_frame"]["split"]["recall"]["n"] == 3
+    assert _headline(ev.metrics["frame_by_frame"]["split"]) == _by_hand(rec)
+    # the same images with the same labels in the file: the same figures, every one of them
+    inline = write_recording(tmp_path / "inline.mcap", frames=3, odometry=False)
+    same = summarise(run_dataset(inline, Params(), workers=1, progress=False))
+    assert json.dumps(jsonable(ev.metrics["frame_by_frame"]), sort_keys=True) == json.dumps(
+        jsonable(same.metrics["frame_by_frame"]), sort_keys=True
+    )
