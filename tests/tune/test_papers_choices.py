@@ -122,7 +122,25 @@ def test_section_has_a_figure_per_threshold() -> None:
     assert len(section.figures) == 2 and all(f.png.startswith(b"\x89PNG") for f in section.figures)
     table = section.tables[0].frame
     assert list(table.threshold) == ["vertical angle", "patterns enabled"]
-    assert all(v.startswith("paper's") or v.endswith("no verdict") for v in table.verdict)
+    # every value's figures against the counts: 2 labelled doors in each of the 2 frames
+    rows = result.rows
+    assert (rows.tp + rows.fn == 4).all()
+    assert rows.f1.to_numpy() == pytest.approx(2 * rows.tp / (2 * rows.tp + rows.fp + rows.fn))
+    assert rows.precision.to_numpy() == pytest.approx(rows.tp / (rows.tp + rows.fp))
+    # the verdict, worked out here: the best F1, ties to the value nearest the paper's
+    for line in table.itertuples():
+        sub = rows[rows.choice == line.parameter].reset_index(drop=True)
+        paper_i = int(sub.index[sub.paper][0])
+        ties = sub.index[sub.f1 == sub.f1.max()]
+        best_i = int(min(ties, key=lambda i: abs(i - paper_i)))
+        best, paper = sub.f1[best_i], sub.f1[paper_i]
+        assert (line.best, line.paper) == (sub.value[best_i], sub.value[paper_i])
+        at = f"({best:.3g} at {sub.value[best_i]})"
+        if best_i == paper_i:
+            assert line.verdict == f"paper's {line.paper} is the best F1 {at}"
+        else:
+            assert line.verdict.startswith(f"paper's {line.paper} ") and line.verdict.endswith(at)
+            assert paper < best
 
 
 def test_blocks_spread_consecutive_frames() -> None:
