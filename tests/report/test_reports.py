@@ -11,9 +11,9 @@ import cv2
 import numpy as np
 import pandas as pd
 import pytest
-from eval_recording import write_recording
+from eval_recording import label_at, stamp, write_recording
 
-from doorbench.config import Params
+from doorbench.config import Params, load
 from doorbench.report.evaluation import PROVIDERS, papers_choices
 from doorbench.report.html import render_html
 from doorbench.report.outputs import evaluate
@@ -49,12 +49,37 @@ class _Text(HTMLParser):
         self.text.append(data)
 
 
-def test_all_outputs_are_written(report: Path) -> None:
+def test_all_outputs_are_written_with_the_recordings_content(report: Path) -> None:
     for name in ("metrics.json", "report.html", "report.pdf", "frames.csv", "labels.csv",
                  "detections.csv", "matches.csv", "params.yaml"):  # fmt: skip
         assert (report / name).stat().st_size > 0, name
+    assert (report / "report.pdf").read_bytes().startswith(b"%PDF-")
+    assert (report / "report.html").read_text().startswith("<!DOCTYPE html>")
+    assert load(report / "params.yaml") == Params()  # the parameters the run used
+    frames = pd.read_csv(report / "frames.csv")
+    assert list(frames.frame) == list(range(6))
+    assert list(frames.stamp_ns) == [stamp(i) for i in range(6)]
+    assert frames.has_odom.all() and not frames.has_scan.any()
+    labels = pd.read_csv(report / "labels.csv")  # the recorded truth, as the test built it
+    for row in labels.itertuples():
+        truth = label_at(0.2 + 0.12 * row.frame)
+        assert (row.post_bearing_0, row.post_bearing_1) == pytest.approx(truth.post_bearing)
+        assert (row.distance_m, row.robot_x) == pytest.approx((truth.distance,
+                                                               truth.robot_in_door.x))  # fmt: skip
+    # the tables agree with each other and with metrics.json
+    dets = pd.read_csv(report / "detections.csv")
+    for e in ("split", "lsd", "hough"):
+        assert (frames[f"n_{e}"] == [int(((dets.extractor == e) & (dets.frame == i)).sum())
+                                     for i in range(6)]).all(), e  # fmt: skip
     matches = pd.read_csv(report / "matches.csv")
     assert set(matches.outcome) <= {"tp", "fp", "fn", "ignored"}
+    conf = matches[(matches.extractor == "split") & (matches.run == "configured")]
+    tp, fp, fn = ((conf.outcome == o).sum() for o in ("tp", "fp", "fn"))
+    assert tp + fn == 6  # one counted door in every frame
+    assert (conf.error_deg[conf.outcome == "tp"] <= Params().match.bearing_tolerance_deg).all()
+    split = json.loads((report / "metrics.json").read_text())["frame_by_frame"]["split"]
+    assert (split["recall"]["k"], split["recall"]["n"]) == (tp, tp + fn)
+    assert (split["precision"]["k"], split["precision"]["n"]) == (tp, tp + fp)
 
 
 def test_dataset_strings_are_escaped(report: Path) -> None:
