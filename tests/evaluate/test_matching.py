@@ -203,3 +203,57 @@ def test_costs_are_bit_for_bit_the_array_formula() -> None:
         assert np.array_equal(got.view(np.uint64), want.view(np.uint64)) or np.array_equal(
             got, want, equal_nan=True
         )
+
+
+def test_a_pair_exactly_at_the_tolerance_counts_and_one_ulp_beyond_does_not() -> None:
+    tol = math.radians(P.bearing_tolerance_deg)
+    lab = door("A", 0.0, 0.5)
+    at = det(tol, 0.5)
+    assert pair_cost(at, lab) == tol  # the error is exactly the tolerance
+    m = match_frame([at], [lab], P)
+    assert [p.det for p in m.true_positives] == [0] and not m.false_positives
+    beyond = det(math.nextafter(tol, 1.0), 0.5)
+    assert pair_cost(beyond, lab) > tol
+    m = match_frame([beyond], [lab], P)
+    assert m.true_positives == () and m.false_positives == (0,) and m.false_negatives == (0,)
+
+
+def test_a_door_exactly_at_the_range_is_counted_and_one_just_beyond_is_not() -> None:
+    at = DoorLabel("A", (0.0, 0.5), pattern="d", distance=P.max_distance_m)
+    beyond = DoorLabel("B", (0.0, 0.5), pattern="d", distance=math.nextafter(P.max_distance_m, 9))
+    hit = match_frame([det(0.0, 0.5)], [at], P)
+    assert len(hit.true_positives) == 1 and not hit.false_negatives
+    assert match_frame([], [at], P).false_negatives == (0,)  # missed: a miss
+    ignored = match_frame([det(0.0, 0.5)], [beyond], P)
+    assert not ignored.true_positives and not ignored.false_positives
+    assert [p.det for p in ignored.ignored] == [0]
+    unseen = match_frame([], [beyond], P)
+    assert unseen.false_negatives == () and unseen.unseen == (0,)  # not a miss
+
+
+def test_a_nan_bearing_matches_nothing_and_takes_no_door_from_a_good_detection() -> None:
+    lab = door("A", 1.0, 1.5)
+    nan = det(math.nan, 1.5)
+    m = match_frame([nan], [lab], P)
+    assert m.true_positives == () and m.false_positives == (0,) and m.false_negatives == (0,)
+    # with two good detections of the door the solver runs, NaN costs in its matrix
+    good = det(1.0 + DEG, 1.5)
+    m = match_frame([nan, good, det(1.0 - 2 * DEG, 1.5)], [lab], P)
+    assert [(p.det, p.door) for p in m.true_positives] == [(1, 0)]
+    assert m.false_positives == (0, 2) and m.false_negatives == ()
+    one_post = det(math.nan, 1.5 + DEG, present=(False, True))  # the absent post's NaN: unused
+    assert len(match_frame([one_post], [lab], P).true_positives) == 1
+
+
+def test_a_one_post_detection_across_plus_minus_pi() -> None:
+    """Door posts at 170 deg and -179 deg (the doorway spans the rear, through pi); a
+    detection of post 1 only, at 179.5 deg: 1.5 deg from -179 deg across pi, 9.5 deg from
+    170 deg."""
+    lab = door("A", math.radians(170.0), math.radians(-179.0))
+    one = det(0.0, math.radians(179.5), present=(False, True))
+    assert pair_cost(one, lab) == pytest.approx(math.radians(1.5))
+    m = match_frame([one], [lab], P)
+    assert len(m.true_positives) == 1 and m.true_positives[0].error == pytest.approx(1.5 * DEG)
+    other_side = det(math.radians(-174.0), 0.0, present=(True, False))  # 5 deg past -179
+    assert pair_cost(other_side, lab) == pytest.approx(math.radians(5.0))
+    assert match_frame([other_side], [lab], P).false_positives == (0,)

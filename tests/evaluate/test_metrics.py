@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from sklearn.metrics import precision_score, recall_score
+from statsmodels.stats.proportion import proportion_confint
 
 from doorbench.evaluate.matching import MatchParams
 from doorbench.evaluate.metrics import Rate, by_distance, causes, confusion, frame_metrics
@@ -189,3 +190,22 @@ def test_hits_never_decrease_as_the_tolerance_widens() -> None:
     # the assignment maximises the pairs within tolerance: a wider one can only add hits
     hits = [r["recall"]["k"] for r in rows]
     assert hits == sorted(hits) and hits[0] < hits[-1]
+
+
+@pytest.mark.parametrize(
+    ("k", "n", "confidence"),
+    [(0, 20, 0.95), (20, 20, 0.95), (0, 1, 0.95), (1, 1, 0.95), (7, 31, 0.9), (188, 200, 0.99),
+     (0, 5, 0.8)],
+)  # fmt: skip
+def test_wilson_interval_agrees_with_statsmodels(k: int, n: int, confidence: float) -> None:
+    want = proportion_confint(k, n, alpha=1 - confidence, method="wilson")
+    rate = Rate(k, n, confidence)
+    assert rate.interval == pytest.approx(want, abs=1e-12)
+    assert rate.value == k / n
+    lo, hi = rate.interval
+    assert 0.0 <= lo <= k / n <= hi <= 1.0
+    if k == 0:
+        assert lo == pytest.approx(0.0, abs=1e-15)
+    if k == n:
+        assert hi == pytest.approx(1.0, abs=1e-15)
+    assert rate.complement().interval == pytest.approx((1 - hi, 1 - lo), abs=1e-12)
