@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from bayes_scenes import DOOR_HALF, RECESS, WALL_Y, bearings_of, door_wall, scan_from
 
-from doorbench.bayes.areas import AreaMap, end_distances, segment_areas
+from doorbench.bayes.areas import AreaMap, TrackedArea, end_distances, segment_areas
+from doorbench.bayes.features import depth_sign, pass_features
+from doorbench.bayes.network import feature_door_probabilities
 from doorbench.bayes.params import BayesParams
 from doorbench.records import Pose2D
 
@@ -88,3 +90,28 @@ def test_end_distances_by_hand_either_way_round() -> None:
     same = max(math.hypot(4, 4.7), math.hypot(5, 6))
     swapped = max(math.hypot(5, 5), math.hypot(4, 5.7))
     assert d[1, 0] == pytest.approx(min(same, swapped))
+
+
+def test_an_area_nearer_than_the_wall_has_depth_sign_plus() -> None:
+    """Lee's D feature, "+" branch: a 0.84 m box standing 0.1 m proud of the wall (a
+    cabinet, not a door) is measured nearer than the wall line, D = "+", and its depth
+    factor is Lee's p(D=+ | door) = 0.5 (Table 2): evidence neither way."""
+    params = BayesParams()
+    pose = Pose2D(0.0, 0.0, 0.0)
+    corners = [(-1.5, WALL_Y), (-DOOR_HALF, WALL_Y - RECESS), (DOOR_HALF, WALL_Y - RECESS),
+               (1.5, WALL_Y)]  # fmt: skip
+    scan = scan_from(pose, door_wall(recess=-RECESS))
+    areas = left(segment_areas(bearings_of(corners, pose), scan, pose, params))
+    assert [a.depth_m for a in areas] == pytest.approx([0.0, -RECESS, 0.0], abs=DEPTH_TOL)
+    assert params.depth_tolerance_m < RECESS  # clearly beyond the tolerance, either way
+    assert [depth_sign(a.depth_m, params.depth_tolerance_m) for a in areas] == ["0", "+", "0"]
+    tracked = []
+    for k, a in enumerate(areas):
+        t = TrackedArea(k)
+        t.add(a, knob=False)
+        tracked.append(t)
+    features = pass_features(tracked, [None] * len(tracked), params)
+    assert [f.depth for f in features] == ["0", "+", "0"]
+    assert feature_door_probabilities(features[1], params.tables)[2] == pytest.approx(0.5)
+    # a recess the other way round is "-" (deeper than the wall: Lee's door)
+    assert depth_sign(RECESS, params.depth_tolerance_m) == "-"
