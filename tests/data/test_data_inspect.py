@@ -158,11 +158,31 @@ def test_labelled_recording_statistics(tmp_path: Path, capsys: pytest.CaptureFix
 
 
 def test_contact_sheet_grid(tmp_path: Path) -> None:
+    """5 of 10 frames, 2 columns of 100 px tiles: evenly spaced frames, first and last
+    included, in reading order. Frame i's red channel is 7 i everywhere but its square and
+    the drawn labels (synthetic_image), so the median red of a cell names its frame."""
     written = write_recording(tmp_path / "cs.mcap", 10)
     sheet = contact_sheet(open_recording(written.path), count=5, columns=2, tile=100)
     assert sheet.shape == (3 * 100, 2 * 100, 3)
     assert sheet[200:300, 100:200].max() == 0  # the sixth cell of the grid stays empty
-    assert sheet[:100, :100].max() > 0
+    shown = []
+    for k in range(5):
+        r, c = divmod(k, 2)
+        cell = sheet[r * 100 : (r + 1) * 100, c * 100 : (c + 1) * 100]
+        red = int(np.median(cell[..., 2]))
+        assert red % 7 == 0, red
+        shown.append(red // 7)
+    assert shown[0] == 0 and shown[-1] == 9 and shown == sorted(set(shown))
+    assert max(np.diff(shown)) - min(np.diff(shown)) <= 1  # evenly spaced (rounded)
+    # the tile is the frame scaled down: its gradient (blue, 4 u) spans the tile's width
+    first = sheet[:100, :100]
+    assert first[60, 95, 0] > first[60, 5, 0] + 150
+    # labels are drawn in green on every tile whose door has a pattern (all five here)
+    for k in range(5):
+        r, c = divmod(k, 2)
+        cell = sheet[r * 100 : (r + 1) * 100, c * 100 : (c + 1) * 100].astype(int)
+        green = (cell[..., 1] == 220) & (cell[..., 0] == 60) & (cell[..., 2] == 60)
+        assert green.any() == bool(labels_for(shown[k]).doors[0].pattern), k
 
 
 def test_reads_a_rosbag2_mcap_written_by_rosbags(tmp_path: Path) -> None:
