@@ -13,7 +13,7 @@ NAME   ?= $(if $(filter $(DATA),$(REC)),default,$(basename $(notdir $(REC))))
 REPORT ?= reports/$(NAME)
 WORKERS ?= 2
 
-.PHONY: install eval test tune bench lint clean dataset
+.PHONY: install eval test test-nojit tune bench lint clean dataset
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,11 @@ test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
 	$(BIN)/python -m pytest -n $(WORKERS)
+
+# The detector's and the simulator's tests once more with the numba kernels run as plain
+# Python, so the Python reference semantics and the compiled kernels meet the same assertions.
+test-nojit: $(STAMP)
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -n $(WORKERS) tests/detect tests/sim
 
 tune: $(STAMP) $(DATA)
 	$(BIN)/doorbench tune $(DATA) --papers-choices --out reports/tune --workers $(WORKERS)

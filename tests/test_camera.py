@@ -66,8 +66,10 @@ def test_vertical_world_line_images_as_radial_line(cam: OmniCamera) -> None:
 def _project_by_hand(cam: OmniCamera, bearing: np.ndarray, elevation: np.ndarray) -> np.ndarray:
     """Pixels of robot-frame rays at (bearing, elevation): the rig's yaw and flip undone, then
     Mei & Rives' projection (unit sphere, then from xi above its centre, then intrinsics)."""
-    x, y, z = np.cos(elevation) * np.cos(bearing), np.cos(elevation) * np.sin(bearing), np.sin(
-        elevation
+    x, y, z = (
+        np.cos(elevation) * np.cos(bearing),
+        np.cos(elevation) * np.sin(bearing),
+        np.sin(elevation),
     )
     c, s = np.cos(cam.yaw), np.sin(cam.yaw)
     x, y = c * x + s * y, -s * x + c * y
