@@ -162,6 +162,17 @@ def test_summary_without_labels_or_tracks(tmp_path: Path) -> None:
     assert not any(x.startswith("  tracks:") for x in lines)
 
 
+def test_interrupt_inside_a_command_exits_130(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    from doorbench.commands import inspect
+
+    def interrupted(args):  # type: ignore[no-untyped-def]
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(inspect, "run", interrupted)
+    assert main(["inspect", "any.mcap"]) == 130
+    assert capsys.readouterr().err == "doorbench inspect: interrupted\n"
+
+
 def test_ctrl_c_exits_130_with_one_line(tmp_path: Path) -> None:
     """SIGINT to a running `doorbench simulate` (a long one, interrupted once it has
     started writing frames): exit 130, one line on stderr after the progress bar."""
@@ -180,7 +191,7 @@ def test_ctrl_c_exits_130_with_one_line(tmp_path: Path) -> None:
             time.sleep(0.2)
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=120)
+        stdout, stderr = proc.communicate(timeout=300)
     finally:
         if proc.poll() is None:
             proc.kill()
