@@ -17,6 +17,7 @@ from doorbench import config
 from doorbench.cli import build_parser
 from doorbench.config import Params
 from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.detect.pipeline import detect
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import run_dataset
@@ -74,7 +75,7 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_every_reading_is_measured_or_says_why(recording: Path) -> None:
     params = Params()
-    result = run_dataset(recording, params, workers=1, progress=False)
+    result = run_dataset(RecordingSpec(recording), params, workers=1, progress=False)
     ev = summarise(result)
     assert ev.readings is not None
     got = ev.metrics["readings"]

@@ -15,6 +15,7 @@ from doorbench.argtypes import non_negative_float, positive_int
 from doorbench.commands.eval import summary_lines
 from doorbench.config import Params
 from doorbench.data.jsonl import write_labels
+from doorbench.data.spec import RecordingSpec
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.matching import MatchParams, counted
 from doorbench.evaluate.metrics import distance_bins, fn_cause
@@ -70,7 +71,8 @@ def unlabelled(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_unknown_fields_are_counted_in_the_metrics(unlabelled: Path, tmp_path: Path) -> None:
     jsonl = tmp_path / "l.jsonl"
     write_labels(jsonl, [(stamp(i) + 20_000_000, _unknowing(i)) for i in range(6)])  # 20 ms late
-    ev = summarise(run_dataset(unlabelled, Params(), labels=jsonl, workers=1, progress=False))
+    spec = RecordingSpec(unlabelled, labels=jsonl)
+    ev = summarise(run_dataset(spec, Params(), workers=1, progress=False))
     m = ev.metrics
     assert m["labelled_frames"] == 6
     assert m["unknown"] == {"door_views": 6, "state": 3, "open_angle": 0, "contrast": 0,
@@ -90,7 +92,7 @@ def test_unknown_fields_are_counted_in_the_metrics(unlabelled: Path, tmp_path: P
 
 
 def test_no_labels_gives_a_detections_only_report(unlabelled: Path) -> None:
-    ev = summarise(run_dataset(unlabelled, Params(), workers=1, progress=False))
+    ev = summarise(run_dataset(RecordingSpec(unlabelled), Params(), workers=1, progress=False))
     assert ev.skipped["frame-by-frame"].startswith("no labels")
     assert "frame_by_frame" not in ev.metrics and "verdicts" not in ev.metrics
     only = ev.metrics["detections_only"]
@@ -111,7 +113,7 @@ def test_no_labels_gives_a_detections_only_report(unlabelled: Path) -> None:
 
 def test_no_odometry_no_tracking_and_verdicts_marked(tmp_path: Path) -> None:
     rec = write_recording(tmp_path / "n.mcap", frames=4, odometry=False)
-    ev = summarise(run_dataset(rec, Params(), workers=1, progress=False))
+    ev = summarise(run_dataset(RecordingSpec(rec), Params(), workers=1, progress=False))
     assert "odometry" in ev.skipped["multiframe"] and ev.multiframe is None
     assert "multiframe" not in ev.metrics
     (section,) = baselines(ReportInput(ev, rec))
