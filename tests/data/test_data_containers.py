@@ -15,6 +15,7 @@ from doorbench import config
 from doorbench.camera import OmniCamera
 from doorbench.data.inspect import format_inspection, inspect
 from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.summary import summarise
@@ -71,8 +72,8 @@ def test_each_container_gives_the_source_frames(original: Path, containers: dict
 
 
 def _counts(path: Path, labels: Path | None) -> dict:
-    result = run_dataset(path, config.Params(), labels=labels, workers=1, progress=False,
-                         camera=CAMERA)  # fmt: skip
+    spec = RecordingSpec(path, labels=labels, camera=CAMERA)
+    result = run_dataset(spec, config.Params(), workers=1, progress=False)
     ev = summarise(result)
     split = ev.metrics["frame_by_frame"]["split"]
     return {

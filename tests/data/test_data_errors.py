@@ -59,7 +59,7 @@ def test_image_topic_of_wrong_type(tmp_path: Path) -> None:
 
 def test_missing_camera_is_clear_and_can_be_supplied(tmp_path: Path) -> None:
     path = tmp_path / "nocam.mcap"
-    with RecordingWriter(path, OmniCamera(), {}) as w:
+    with RecordingWriter(path, OmniCamera.fitted(64), {}) as w:
         w.write_image(5, make_frame(0).image)
     rec = open_recording(path)
     rec.container.metadata.pop("camera")

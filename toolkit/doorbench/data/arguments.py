@@ -12,6 +12,7 @@ from pathlib import Path
 from doorbench.argtypes import non_negative_float, positive_float
 from doorbench.camera import Camera, Rig
 from doorbench.camera.files import assumed_warning, load_camera, load_rig
+from doorbench.data.assembly import STAMP_POLICIES
 from doorbench.data.reader import Recording
 from doorbench.data.spec import RecordingSpec
 from doorbench.data.streams import STREAMS
@@ -56,6 +57,15 @@ def add_recording_arguments(parser: argparse.ArgumentParser, positional: bool = 
         "--strict", action="store_true", help="exit with status 1 when the recording is "
         "damaged or frames were skipped (for CI); the results are written all the same"
     )  # fmt: skip
+    parser.add_argument(
+        "--on-stamp-conflict",
+        choices=sorted(STAMP_POLICIES),
+        default="skip",
+        help="images whose stamps cannot all be right (two images with one stamp, a stamp "
+        "going back in time): "
+        + "; ".join(f"{k}: {v}" for k, v in STAMP_POLICIES.items())
+        + " (default skip). An exact duplicate message is always counted once.",
+    )
     add_camera_arguments(parser)
     add_label_tolerance(parser)
     group = parser.add_argument_group("topic names (defaults: the simulator's)")
@@ -130,6 +140,7 @@ def spec_from_args(args: argparse.Namespace) -> RecordingSpec:
         rig=rig,
         rate_hz=args.rate,
         label_tolerance_s=args.label_tolerance,
+        on_stamp_conflict=args.on_stamp_conflict,
     )
 
 

@@ -7,7 +7,16 @@ evaluating less.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+
+
+# the start of every stamp-conflict skip reason (doorbench.data.assembly), by cause
+STAMP_CAUSES = {
+    "exact_duplicate_messages": "exact duplicate of frame",
+    "duplicate_stamps": "duplicate stamp",
+    "non_monotonic_stamps": "stamp goes back",
+}
 
 
 @dataclass(frozen=True)
@@ -44,6 +53,7 @@ class Damage:
     counts_exact: bool = True  # False when some lost chunk's message counts are unknown
     notes: list[str] = field(default_factory=list)
     skipped: dict[int, SkippedFrame] = field(default_factory=dict)
+    metadata_doubt: str = ""  # why the metadata records cannot be trusted (also in notes)
 
     @property
     def damaged(self) -> bool:
@@ -98,3 +108,14 @@ class Damage:
         for s in self.skipped.values():
             out.append(f"skipped frame {s.index} (stamp {s.stamp_ns} ns, {s.topic}): {s.reason}")
         return out
+
+
+def stamp_counts(lines: Iterable[str]) -> dict[str, int]:
+    """Frames skipped for each kind of stamp conflict, from :meth:`Damage.lines` (the lines
+    travel between processes; each conflict's reason starts with its cause)."""
+    counts = dict.fromkeys(STAMP_CAUSES, 0)
+    for line in lines:
+        if line.startswith("skipped frame"):
+            for cause, start in STAMP_CAUSES.items():
+                counts[cause] += f": {start}" in line
+    return counts

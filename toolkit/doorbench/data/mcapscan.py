@@ -74,6 +74,7 @@ class _Scanner:
         self.data_end = size
         self.last_chunk: int | None = None
         self.plain: Block | None = None
+        self.data_crc: tuple[int, int] | None = None  # DataEnd offset and its data-section CRC
 
     # ---- summary ------------------------------------------------------------------------
     def read_summary(self) -> None:
@@ -181,7 +182,12 @@ class _Scanner:
                 pos = resume
                 self.f.seek(pos)
                 continue
-            if opcode == Opcode.DATA_END or opcode == Opcode.FOOTER:
+            if opcode == Opcode.DATA_END:
+                content = self.f.read(length)
+                if len(content) >= 4:
+                    self.data_crc = (pos, struct.unpack_from("<I", content)[0])
+                break
+            if opcode == Opcode.FOOTER:
                 break
             try:
                 self.record(opcode, pos, length)
@@ -301,8 +307,46 @@ class _Scanner:
         except CHUNK_ERRORS as exc:
             self.layout.damage.lost.append(LostBlock(pos, f"corrupt chunk ({exc})", start, end))
             return
-        block.start_ns, block.end_ns = start, end  # the chunk header's own claim
+        if block.spans:  # the header has no CRC: the messages' own times (under it) win
+            lo = min(a for a, _ in block.spans.values())
+            hi = max(b for _, b in block.spans.values())
+            if (lo, hi) != (start, end):
+                self.layout.damage.notes.append(
+                    f"chunk at byte {pos}: its header says log time {start}..{end} ns but its "
+                    f"messages span {lo}..{hi} ns (damaged header; the messages' times are used)"
+                )
+            block.start_ns, block.end_ns = lo, hi
         self.layout.blocks.append(block)
+
+    # ---- records no CRC of their own covers ---------------------------------------------
+    def check_unprotected(self) -> None:
+        """Metadata, chunk headers and message indexes carry no CRC. Chunk headers are
+        checked against their messages (:meth:`chunk`), message indexes against the chunks
+        here; the data-section CRC (when the writer computed one) then tells whether any
+        other byte changed, and if nothing else explains it the metadata is in doubt."""
+        damage = self.layout.damage
+        for block in self.layout.blocks:
+            index = self.index_counts.get(block.offset)
+            if block.compression is not None and index is not None and index != block.counts:
+                damage.notes.append(
+                    f"chunk at byte {block.offset}: its message index lists {index} messages "
+                    f"per channel, the chunk holds {block.counts} (the chunk's are used)"
+                )
+        if self.data_crc is None or not self.data_crc[1]:
+            return
+        end, expected = self.data_crc
+        self.f.seek(0)
+        crc = 0
+        while self.f.tell() < end:
+            crc = zlib.crc32(self.f.read(min(1 << 20, end - self.f.tell())), crc)
+        if crc == expected or damage.lost or damage.notes:
+            return
+        damage.metadata_doubt = (
+            "the data section fails its CRC (data end record at byte "
+            f"{end}) though every chunk, chunk header and message index checks out, so a "
+            "record no other check covers (metadata, header) is damaged"
+        )
+        damage.notes.append(f"{self.path}: {damage.metadata_doubt}")
 
     # ---- loss accounting ----------------------------------------------------------------
     def account(self) -> None:
@@ -420,5 +464,6 @@ def scan(path: str | Path, verify: bool = True) -> Layout:
         scanner.read_summary()
         if verify or not scanner.from_summary():
             scanner.scan()
+            scanner.check_unprotected()
             scanner.account()
     return scanner.layout

@@ -12,6 +12,8 @@ A :class:`Recording` is cheap to pickle: a worker can be handed it.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import itertools
 import logging
 import struct
 from collections.abc import Iterator, Sequence
@@ -19,9 +21,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from doorbench.camera import Camera, Rig
 from doorbench.data import messages as m
-from doorbench.data.assembly import FrameAssembler, PendingImage
+from doorbench.data.assembly import FrameAssembler, PendingImage, StampConflict
 from doorbench.data.containers import Container, open_container
 from doorbench.data.damage import Damage, SkippedFrame
 from doorbench.data.jsonl import LabelFile, read_label_file
@@ -49,6 +53,7 @@ class Recording:
     rig_override: Rig | None = None
     label_match: LabelMatch | None = None  # how the external labels met the images
     label_notes: tuple[str, ...] = ()  # one line each: what the external labels did
+    on_stamp_conflict: str = "skip"  # see doorbench.data.assembly.STAMP_POLICIES
 
     # ---- what the recording holds ---------------------------------------------------------
     @property
@@ -67,6 +72,12 @@ class Recording:
                     f"{self.path}: no 'camera' metadata record; give the camera with --camera "
                     "FILE (doorbench camera YAML, Kalibr camchain, OCamCalib calib_results.txt "
                     "or OpenCV omnidir YAML; open_recording(..., camera=...) in Python)"
+                )
+            suspect = self.damage.metadata_doubt
+            if suspect:
+                raise DoorbenchError(
+                    f"{self.path}: the 'camera' metadata record cannot be trusted: {suspect}; "
+                    "give the camera with --camera FILE"
                 )
             camera = Camera.from_metadata(meta, f"{self.path}: camera metadata")
         return camera if self.rig_override is None else camera.with_rig(self.rig_override)
@@ -203,7 +214,9 @@ class Recording:
         for window, first in self.container.runs(self.topics.image, wanted, margin):
             yield from self._frames(window, first, wanted)
 
-    def _frames(self, window: Any, first: int, wanted: set[int] | None) -> Iterator[Frame]:
+    def _frames(
+        self, window: Any, first: int, wanted: set[int] | None, sized: bool = True
+    ) -> Iterator[Frame]:
         t = self.topics
         streams = {t.of(s.name): s for s in frame_streams()}
 
@@ -221,6 +234,8 @@ class Recording:
             external=self.external_labels,
             wanted=wanted,
             skip=skip,
+            on_stamp_conflict=self.on_stamp_conflict,
+            size=self._camera_size() if sized else None,
         )
         index = first - 1
 
@@ -230,17 +245,20 @@ class Recording:
 
         for topic, log_time, payload in self.container.read(set(streams), window, lost):
             stream = streams[topic]
-            if stream.role == "image" and wanted is not None and index + 1 not in wanted:
-                index += 1  # a neighbour read only for its side messages: not decoded
-                yield from assembler.ready(log_time)
-                continue
             decoded = self._decode(stream, topic, log_time, payload)
             if stream.role == "image":
                 index += 1
                 if isinstance(decoded, str):
                     skip(PendingImage(index, log_time, log_time, None), "image", decoded)
-                else:
-                    assembler.add_image(PendingImage(index, decoded[0], log_time, decoded[1]))
+                    continue
+                image = PendingImage(index, decoded[0], log_time, decoded[1], _digest(payload))
+                try:  # neighbours read only for their side messages are checked, not decoded
+                    assembler.add_image(image)
+                except StampConflict as exc:
+                    raise DoorbenchError(
+                        f"{self.path}: {topic} record at log time {log_time} ns: {exc} "
+                        "(--on-stamp-conflict error)"
+                    ) from None
             elif stream.role == "labels":
                 stamp, value = (log_time, decoded) if isinstance(decoded, str) else decoded
                 assembler.add_labels(stamp, value)
@@ -250,6 +268,44 @@ class Recording:
                 assembler.add_side(stream.name, *decoded)
             yield from assembler.ready(log_time)
         yield from assembler.finish()
+
+    def _camera_size(self) -> tuple[int, int] | None:
+        """(height, width) of the camera, when there is one to check the images against."""
+        try:
+            camera = self.camera
+        except DoorbenchError:  # no camera: nothing to check; a stage that needs one says so
+            return None
+        return camera.height, camera.width
+
+    def check_camera(self, sample: int = 3) -> None:
+        """Refuse a camera that does not fit the images: a size none of the first ``sample``
+        readable frames has, or a usable ring that reaches no pixel of them. (One frame of
+        another size is only skipped, when it is read.)"""
+        try:
+            camera = self.camera
+        except DoorbenchError:
+            return
+        frames = list(itertools.islice(self._frames(None, 0, None, sized=False), sample))
+        if not frames:
+            return
+        source = "--camera" if self.camera_override is not None else "the 'camera' metadata"
+        sizes = {f.image.shape[1::-1] for f in frames}
+        if (camera.width, camera.height) not in sizes:
+            seen = ", ".join(f"{w}x{h}" for w, h in sorted(sizes))
+            raise DoorbenchError(
+                f"{self.path}: camera ({source}) is {camera.width}x{camera.height} but the "
+                f"images are {seen} (frames {', '.join(str(f.index) for f in frames)})"
+            )
+        cx, cy = camera.centre
+        corners = [(0, 0), (camera.width, 0), (0, camera.height), (camera.width, camera.height)]
+        reach = max(float(np.hypot(u - cx, v - cy)) for u, v in corners)
+        inside = 0 <= cx <= camera.width and 0 <= cy <= camera.height
+        if not inside or camera.radius > reach:
+            raise DoorbenchError(
+                f"{self.path}: camera ({source}): the usable radius {camera.radius:g} px about "
+                f"the centre ({cx:g}, {cy:g}) does not fit the {camera.width}x{camera.height} "
+                f"images (it may reach {reach:.0f} px from the centre at most)"
+            )
 
     def _note(self, text: str) -> None:
         if text not in self.damage.notes:
@@ -264,6 +320,13 @@ class Recording:
             return stamp, stream.decode(msg, stamp)
         except Exception as exc:  # untrusted bytes: any decoder failure is a bad record
             return f"{self.path}: {topic} record at log time {log_time} ns does not parse ({exc})"
+
+
+def _digest(payload: Any) -> bytes:
+    """A short digest of a raw record (empty for containers whose records are not bytes)."""
+    if isinstance(payload, bytes | bytearray | memoryview):
+        return hashlib.blake2b(payload, digest_size=16).digest()
+    return b""
 
 
 def _image_topic(container: Container, topics: Topics) -> Topics:
@@ -309,6 +372,7 @@ def open_recording(
     rig: Rig | None = None,
     rate_hz: float | None = None,
     label_tolerance_s: float | None = None,
+    on_stamp_conflict: str = "skip",
 ) -> Recording:
     """Open ``path`` (any container :func:`~doorbench.data.containers.open_container` reads)
     and return a :class:`Recording`.
@@ -324,6 +388,8 @@ def open_recording(
     verified.
     ``rate_hz``: frame rate of a folder of images or a video, when stamps are to be
     ``index / rate`` rather than the file names' or the container's.
+    ``on_stamp_conflict``: what to do with images whose stamps cannot all be right
+    (:data:`~doorbench.data.assembly.STAMP_POLICIES`).
     """
     path = Path(path)
     container = open_container(path, verify=verify, rate_hz=rate_hz)
@@ -335,7 +401,10 @@ def open_recording(
         max_delay_s=max_delay_s,
         camera_override=camera,
         rig_override=rig,
+        on_stamp_conflict=on_stamp_conflict,
     )
+    if verify:
+        recording.check_camera()
     if labels is not None:
         known = camera
         if known is None and "camera" in container.metadata:

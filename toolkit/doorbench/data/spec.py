@@ -25,6 +25,7 @@ class RecordingSpec:
     rig: Rig | None = None  # rig values over the camera's (--rig FILE)
     rate_hz: float | None = None  # frame rate of a folder of images or a video (stamps i / rate)
     label_tolerance_s: float | None = None  # external labels to images (None: half a period)
+    on_stamp_conflict: str = "skip"  # duplicate or backward image stamps (assembly.STAMP_POLICIES)
 
     def open(self, verify: bool = True) -> Recording:
         return open_recording(
@@ -38,6 +39,7 @@ class RecordingSpec:
             rig=self.rig,
             rate_hz=self.rate_hz,
             label_tolerance_s=self.label_tolerance_s,
+            on_stamp_conflict=self.on_stamp_conflict,
         )
 
     def with_path(self, path: Path, labels: Path | None = None) -> RecordingSpec:

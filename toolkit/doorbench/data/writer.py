@@ -65,7 +65,10 @@ class RecordingWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._writer = Writer(
-            self._file, chunk_size=self._chunk_size, compression=CompressionType.ZSTD
+            self._file,
+            chunk_size=self._chunk_size,
+            compression=CompressionType.ZSTD,
+            enable_data_crcs=True,  # covers the metadata, which has no CRC of its own
         )
         self._writer.start(profile="ros2", library=f"doorbench {__version__}")
         self._writer.add_metadata("camera", self._camera.to_metadata())
