@@ -97,6 +97,10 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
     damage = m.get("damage", {}).get("report", [])
     if damage:
         lines.append(f"  damage: {len(damage)} problem(s) in the recording, e.g. {damage[0]}")
+    stamps = m.get("damage", {}).get("stamps", {})
+    if any(stamps.values()):
+        conflicts = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in stamps.items())
+        lines.append(f"  stamps in conflict (frames skipped): {conflicts}")
     lines += [f"  {note}" for note in ev.dataset.label_notes]
     if "verdicts" in m:
         lines.append(f"  verdicts: {m['verdicts']}")

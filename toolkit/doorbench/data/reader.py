@@ -285,7 +285,10 @@ class Recording:
             camera = self.camera
         except DoorbenchError:
             return
+        skipped = dict(self.damage.skipped)  # a look at the first frames: nothing recorded
         frames = list(itertools.islice(self._frames(None, 0, None, sized=False), sample))
+        self.damage.skipped.clear()
+        self.damage.skipped.update(skipped)
         if not frames:
             return
         source = "--camera" if self.camera_override is not None else "the 'camera' metadata"

@@ -19,6 +19,7 @@ from typing import Any
 
 import pandas as pd
 
+from doorbench.data.damage import stamp_counts
 from doorbench.detect.registry import PAPER_DETECTOR, detector_names
 from doorbench.evaluate.dataset import DatasetResult
 from doorbench.evaluate.metrics import (
@@ -168,6 +169,7 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
             "damaged": bool(r.damage),
             "frames_skipped": sum(line.startswith("skipped frame") for line in r.damage),
             "report": list(r.damage),
+            "stamps": stamp_counts(r.damage),
         },
     }
     if r.external_labels:

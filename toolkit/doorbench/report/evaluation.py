@@ -106,6 +106,12 @@ def overview(inp: ReportInput) -> list[Section]:
     ]
     if r.damage:
         paras.append("Damage found by the reader: " + "; ".join(r.damage))
+    stamps = ev.metrics["damage"]["stamps"]
+    if any(stamps.values()):
+        paras.append(
+            "Image stamps in conflict, frames skipped rather than paired with another image's "
+            "labels: " + ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in stamps.items())
+        )
     for line in r.label_notes:
         paras.append(line)
     unknown = ev.metrics.get("unknown", {})
