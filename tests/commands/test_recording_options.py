@@ -74,8 +74,13 @@ def test_each_command_reads_renamed_topics_when_told(
     if command == "bayes":
         areas = json.loads((tmp_path / "bayes" / "metrics.json").read_text())["bayes"]
         assert areas  # the wall areas came from /robot/areas
-    capsys.readouterr()
-    # without the topic names the same command refuses, naming what the recording has
-    assert main([command, str(renamed), *extra]) == 2
-    err = capsys.readouterr().err
-    assert "/robot/image" in err and "--image-topic" in err
+    if command == "inspect":
+        assert "labels: none" not in capsys.readouterr().out  # /robot/labels was read
+
+
+def test_without_the_names_the_renamed_streams_are_not_read(
+    renamed: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the one image topic is found by itself (with a note), the labels are not
+    assert main(["inspect", str(renamed)]) in (0, 1)
+    assert "labels: none" in capsys.readouterr().out

@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 
 from doorbench.cli import main
+from doorbench.data.spec import RecordingSpec
+from doorbench.data.writer import RecordingWriter
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "evaluate"))
 from eval_recording import write_recording  # noqa: E402
@@ -17,13 +19,28 @@ from eval_recording import write_recording  # noqa: E402
 
 @pytest.fixture(scope="module")
 def cut(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A recording cut short, as a robot's disk filling up leaves it."""
+    """A recording in small chunks cut short, as a robot's disk filling up leaves it."""
     root = tmp_path_factory.mktemp("cut")
-    whole = write_recording(root / "whole.mcap", frames=10)
-    data = whole.read_bytes()
+    rec = RecordingSpec(write_recording(root / "whole.mcap", frames=10)).open()
+    chunked = root / "chunked.mcap"
+    with RecordingWriter(chunked, rec.camera, rec.description, image_format="png",
+                         chunk_size=20_000) as w:  # fmt: skip
+        for frame in rec.frames():
+            w.write_frame(frame)
+    data = chunked.read_bytes()
     cut = root / "cut.mcap"
     cut.write_bytes(data[: int(len(data) * 0.6)])
     return cut
+
+
+def test_a_recording_with_no_readable_frame_is_a_clear_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = write_recording(tmp_path / "whole.mcap", frames=4).read_bytes()
+    (tmp_path / "stub.mcap").write_bytes(data[: len(data) // 10])
+    argv = ["eval", str(tmp_path / "stub.mcap"), "--out", str(tmp_path / "o"), "--workers", "1"]
+    assert main(argv) == 2
+    assert "no frame" in capsys.readouterr().err
 
 
 def test_eval_reports_damage_in_metrics_and_on_the_console(

@@ -15,6 +15,7 @@ from doorbench import config
 from doorbench.camera import OmniCamera
 from doorbench.data.inspect import format_inspection, inspect
 from doorbench.data.reader import open_recording
+from doorbench.data.spec import RecordingSpec
 from doorbench.errors import DoorbenchError
 from doorbench.data.spec import RecordingSpec
 from doorbench.evaluate.dataset import run_dataset

@@ -42,6 +42,7 @@ from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
 from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR, load_plugins
+from doorbench.errors import DoorbenchError
 from doorbench.evaluate.readings import frame_readings
 from doorbench.evaluate.tables import (
     FrameResult,
@@ -197,6 +198,9 @@ def run_dataset(
         finally:
             cv2.setNumThreads(threads)
     bar.close()
+    if not results:
+        why = "; ".join(rec.damage.lines()[:2]) if rec.damage.damaged else "it holds none"
+        raise DoorbenchError(f"{spec.path}: no frame could be read ({why})")
     results.sort(key=lambda r: r.index)
     lost = rec.damage.lines() if rec.damage.damaged else []
     damage = tuple(line for line in lost if not line.startswith("skipped frame")) + tuple(skipped)
