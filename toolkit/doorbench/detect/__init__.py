@@ -1,6 +1,7 @@
 """Posada §2: the single-frame door detector (edges, linking, lines, patterns) and the
 registry of line extractors and detectors the evaluation runs."""
 
+from doorbench.detect import geometry  # registers posada+geometry
 from doorbench.detect.pipeline import DetectorParams, Stages, detect, run_stages
 from doorbench.detect.registry import (
     DETECTORS,
@@ -14,6 +15,7 @@ from doorbench.detect.registry import (
 )
 
 __all__ = [
+    "geometry",
     "DETECTORS",
     "LINE_EXTRACTORS",
     "Detector",

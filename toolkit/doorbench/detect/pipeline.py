@@ -24,6 +24,7 @@ from doorbench.detect.lines import LineParams, LineStage, line_stage
 from doorbench.detect.linking import Contours
 from doorbench.detect.patterns import DoorMatch, PatternParams, recognise_matches
 from doorbench.detect.registry import LINE_EXTRACTORS, line_extractor
+from doorbench.detect.rig import DoorGeometry, for_camera
 from doorbench.errors import DoorbenchError
 from doorbench.params import digest
 from doorbench.records import Detection
@@ -39,6 +40,10 @@ class DetectorParams:
     patterns: PatternParams = field(default_factory=PatternParams)
     extractor: str = "split"  # Posada §2.2: split; any registered line extractor
     baselines: ExtractorParams = field(default_factory=ExtractorParams)
+    # paper: the thresholds as given (Posada's 388 px rig); rig: derived from the camera and
+    # ``rig`` (doorbench.detect.rig), once per recording
+    geometry: Literal["paper", "rig"] = "paper"
+    rig: DoorGeometry = field(default_factory=DoorGeometry)
 
     def __post_init__(self) -> None:
         if self.extractor not in LINE_EXTRACTORS:
@@ -93,6 +98,7 @@ def downstream(
 
 
 def run_stages(image: np.ndarray, camera: Camera, params: DetectorParams) -> Stages:
+    params = for_camera(params, camera)  # a no-op for concrete (geometry: paper) parameters
     edges, contours = upstream(image, camera, params)
     lines, matches = downstream_matches(contours, camera, params)
     return Stages(edges, contours, lines, matches)

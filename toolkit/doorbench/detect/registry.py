@@ -45,10 +45,12 @@ class LineExtractor:
 @dataclass(frozen=True)
 class DetectorOutput:
     """A detector's doors on one frame, and its line stage when it has one (Lee's classifier
-    and the report's stage panels read the vertical lines)."""
+    and the report's stage panels read the vertical lines), and why candidates were rejected
+    (one reason each) when the detector checks them."""
 
     detections: tuple[Detection, ...]
     lines: LineStage | None = None
+    rejected: tuple[str, ...] = ()
 
 
 # detect(frame, camera, params, shared): ``frame`` with its image made grey; ``shared`` holds

@@ -39,6 +39,7 @@ from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
 from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR, load_plugins
+from doorbench.detect.rig import for_camera
 from doorbench.evaluate.tables import (
     FrameResult,
     detections_table,
@@ -173,6 +174,8 @@ def run_dataset(
     wall_areas = tuple(rec.areas()) if rec.has_topic(rec.topics.areas) else ()
     bar = tqdm(total=n, desc="detect", unit="frame", disable=not progress, leave=False)
     chunks = _chunks(n, CHUNK)
+    given = params  # the result keeps them; the workers get this camera's thresholds
+    params = dataclasses.replace(params, detector=for_camera(params.detector, rec.camera))
     if workers <= 1:
         _init_worker(spec, params, wall_areas)
         results, skipped = _collect(map(_run_chunk, chunks), bar)
@@ -197,7 +200,7 @@ def run_dataset(
         recording=str(spec.path),
         camera=rec.camera,
         description=dict(rec.description),
-        params=params,
+        params=given,
         frames=results,
         topics=dict(rec.topic_counts()),
         damage=damage,

@@ -1,0 +1,98 @@
+"""The geometric check of door candidates (posada+geometry) on objects the tests place at
+door-like bearings: what no door can be is rejected for the right reason."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from detect_scenes import Door, render
+
+from doorbench.camera import OmniCamera, Rig
+from doorbench.detect.geometry import REASONS, measure, verdict, verify
+from doorbench.detect.pipeline import DetectorParams
+from doorbench.detect.registry import DETECTORS, detector_names
+from doorbench.detect.rig import DoorGeometry
+from doorbench.records import Detection, Frame, Segment
+
+CAM = OmniCamera()
+GEO = DoorGeometry()
+
+
+def candidate(
+    bearing_deg: float,
+    distance: float,
+    width: float,
+    bottom: float,
+    top: float,
+    camera: OmniCamera = CAM,
+) -> Detection:
+    """A pattern-a candidate: two vertical edges from ``bottom`` to ``top`` metres above the
+    floor and the horizontal edge between their tops, on a wall facing the robot."""
+    c = Door(bearing_deg, distance, width_m=width, height_m=top).corners()
+    c[[0, 3], 2] = bottom
+    px = camera.point_to_pixel(c)
+    bearings = tuple(float(np.arctan2(c[k, 1], c[k, 0])) for k in (1, 2))
+    posts = (Segment(*px[1], *px[0]), Segment(*px[2], *px[3]))
+    return Detection("a", (True, True), bearings, posts, has_lintel=True,
+                     lintel_segment=Segment(*px[1], *px[2]))  # fmt: skip
+
+
+def reason(d: Detection, camera: OmniCamera = CAM) -> str | None:
+    return verdict(measure(d, camera, GEO, 2.05), GEO)
+
+
+def test_a_door_passes() -> None:
+    assert reason(candidate(40.0, 2.0, 0.9, 0.0, 2.05)) is None
+    assert reason(candidate(-60.0, 2.5, 1.6, 0.0, 2.1)) is None  # a double door
+
+
+def test_wall_ceiling_edge_is_not_at_door_height() -> None:
+    """Room corners (floor to a 2.7 m ceiling) as posts and the ceiling edge as the lintel."""
+    assert reason(candidate(40.0, 2.0, 1.0, 0.0, 2.7)) == "lintel height"
+
+
+def test_furniture_top_is_not_at_door_height() -> None:
+    assert reason(candidate(40.0, 2.0, 0.9, 0.0, 1.4)) == "lintel height"  # a cupboard
+
+
+@pytest.mark.parametrize(("bottom", "top", "what"), [(0.9, 2.0, "window"), (1.0, 1.6, "shelf"),
+                                                     (1.3, 1.9, "picture")])  # fmt: skip
+def test_posts_that_do_not_reach_the_floor(bottom: float, top: float, what: str) -> None:
+    assert reason(candidate(40.0, 2.0, 0.9, bottom, top)) == "posts off the floor", what
+
+
+def test_too_narrow_or_too_wide() -> None:
+    assert reason(candidate(40.0, 2.0, 0.4, 0.0, 2.05)) == "width"
+    assert reason(candidate(40.0, 2.0, 2.4, 0.0, 2.05)) == "width"
+
+
+def test_on_a_low_rig_too() -> None:
+    cam = CAM.with_rig(Rig(mount_height_m=0.6))
+    assert reason(candidate(40.0, 2.0, 0.9, 0.0, 2.05, cam), cam) is None
+    assert reason(candidate(40.0, 2.0, 1.0, 0.0, 2.7, cam), cam) == "lintel height"
+    assert reason(candidate(40.0, 2.0, 0.9, 0.9, 2.0, cam), cam) == "posts off the floor"
+
+
+def test_verify_counts_every_rejection_by_reason_and_scores_the_rest() -> None:
+    found = (
+        candidate(40.0, 2.0, 0.9, 0.0, 2.05),  # a door
+        candidate(100.0, 2.0, 1.0, 0.0, 2.7),  # a wall-ceiling edge
+        candidate(-40.0, 2.0, 0.9, 0.9, 2.0),  # a window
+        candidate(-140.0, 2.0, 0.9, 0.0, 2.25),  # a tall door
+    )
+    kept, rejected = verify(found, CAM, DetectorParams())
+    assert rejected == ("lintel height", "posts off the floor")
+    assert set(rejected) <= set(REASONS)
+    assert [d.post_bearing for d in kept] == [found[0].post_bearing, found[3].post_bearing]
+    assert kept[0].score == pytest.approx(1.0, abs=0.02)  # at the nominal height
+    assert kept[1].score == pytest.approx(0.6, abs=0.03)  # 0.2 m of 0.25 m towards the end
+
+
+def test_the_registered_variant_keeps_a_drawn_door() -> None:
+    assert "posada+geometry" in detector_names()
+    door = Door(30.0, 1.8)
+    image = render(CAM, [door])
+    frame = Frame(index=0, stamp_ns=0, image=image)
+    out = DETECTORS["posada+geometry"].detect(frame, CAM, DetectorParams(), {})
+    assert len(out.detections) == 1
+    assert np.allclose(out.detections[0].post_bearing, door.post_bearings(), atol=np.radians(2))

@@ -1,0 +1,141 @@
+"""Geometric verification of Posada's door candidates (beyond the paper): the detector
+variant ``posada+geometry``.
+
+With the mount height known, a post whose lower end is its foot on the floor gives its
+distance (the floor point seen at that elevation below the horizon), so a candidate has a
+metric width, a lintel height and post feet. What no door can be is rejected, each for one
+reason (:data:`REASONS`):
+
+* ``posts off the floor``: a post's lower end above the horizon, or, taken as its foot, one
+  that puts the lintel above any room (``max_room_height_m``): windows, pictures, shelves;
+* ``lintel height``: the lintel (or the posts' tops) outside ``lintel_height_m`` above the
+  floor: wall-ceiling edges with room corners as posts, furniture tops;
+* ``width``: post to post outside the single and the double door widths.
+
+A post whose lower end is cut by the image's rim (within ``foot_margin_deg`` of the lowest
+elevation seen) has no foot: its distance is taken from its top at the nominal door height
+(``patterns.door_height_m``) and only the width is checked with it. The rest are scored by
+how near their lintel is to the nominal height. Parameters: :class:`~doorbench.detect.rig.
+DoorGeometry` (``detector.rig``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from doorbench.camera import Camera
+from doorbench.detect.pipeline import DetectorParams, downstream_matches, upstream
+from doorbench.detect.registry import Detector, DetectorOutput, register_detector
+from doorbench.detect.rig import DoorGeometry, for_camera
+from doorbench.records import Detection, Frame
+
+REASONS = ("posts off the floor", "lintel height", "width")
+
+
+@dataclass(frozen=True)
+class DoorMeasure:
+    """A candidate in metres: its width (post to post at the top corners), its lintel height
+    above the floor (NaN when no post foot is seen), and which posts had their foot seen."""
+
+    width_m: float
+    lintel_height_m: float
+    feet: tuple[bool, bool]
+    off_floor: bool  # a post's lower end is above the horizon
+
+
+def _corner_elevations(d: Detection, camera: Camera) -> np.ndarray:
+    """Elevation (rad) of each top corner: the lintel's end on that side (the lintel runs
+    counter-clockwise from post 0's side), else the post's top."""
+    if d.has_lintel:
+        return np.asarray(camera.elevation(d.lintel_segment.as_array()))
+    tops = np.array([d.post_segment[k].as_array()[0] for k in range(2)])
+    return np.asarray(camera.elevation(tops))
+
+
+def measure(d: Detection, camera: Camera, geo: DoorGeometry, door_height_m: float) -> DoorMeasure:
+    """The candidate's metric width and lintel height (see the module docstring)."""
+    m = camera.mount_height_m
+    lowest = camera.elevation_range()[0]
+    corner = _corner_elevations(d, camera)
+    dist = [math.nan, math.nan]
+    feet = [False, False]
+    off_floor = False
+    heights = []
+    for k in range(2):
+        if not d.post_present[k]:
+            continue
+        foot = float(camera.elevation(d.post_segment[k].as_array()[1]))
+        if foot >= 0.0:
+            off_floor = True
+        elif foot - lowest > math.radians(geo.foot_margin_deg):
+            feet[k] = True
+            dist[k] = m / math.tan(-foot)
+            heights.append(m + dist[k] * math.tan(float(corner[k])))
+    height = float(np.mean(heights)) if heights else math.nan
+    at = height if heights else door_height_m  # the corners' height, for posts without a foot
+    for k in range(2):
+        if math.isnan(dist[k]):
+            rise = math.tan(float(corner[k]))
+            dist[k] = (at - m) / rise if rise * (at - m) > 0 else math.nan
+    b = d.post_bearing
+    p = [(dist[k] * math.cos(b[k]), dist[k] * math.sin(b[k])) for k in range(2)]
+    width = math.hypot(p[0][0] - p[1][0], p[0][1] - p[1][1])
+    return DoorMeasure(width, height, (feet[0], feet[1]), off_floor)
+
+
+def verdict(mm: DoorMeasure, geo: DoorGeometry) -> str | None:
+    """Why no door can be this (one of :data:`REASONS`), or None."""
+    h = mm.lintel_height_m
+    if mm.off_floor or (not math.isnan(h) and h > geo.max_room_height_m):
+        return REASONS[0]
+    lo, hi = geo.lintel_height_m
+    if not math.isnan(h) and not lo <= h <= hi:
+        return REASONS[1]
+    w = mm.width_m
+    (s0, s1), (d0, d1) = geo.single_width_m, geo.double_width_m
+    if math.isnan(w) or not (s0 <= w <= s1 or d0 <= w <= d1):
+        return REASONS[2]
+    return None
+
+
+def fit(mm: DoorMeasure, geo: DoorGeometry, door_height_m: float) -> float:
+    """How well an accepted door fits: 1 at the nominal lintel height, 0.5 at the range's
+    end; 0.75 when no foot was seen to measure it."""
+    if math.isnan(mm.lintel_height_m):
+        return 0.75
+    lo, hi = geo.lintel_height_m
+    half = max(hi - door_height_m, door_height_m - lo, 1e-9)
+    return 1.0 - 0.5 * min(1.0, abs(mm.lintel_height_m - door_height_m) / half)
+
+
+def verify(
+    detections: tuple[Detection, ...], camera: Camera, params: DetectorParams
+) -> tuple[tuple[Detection, ...], tuple[str, ...]]:
+    """The candidates a door can be (scored by fit) and the reason for each rejected one."""
+    geo, h0 = params.rig, params.patterns.door_height_m
+    kept, rejected = [], []
+    for d in detections:
+        mm = measure(d, camera, geo, h0)
+        reason = verdict(mm, geo)
+        if reason is None:
+            kept.append(dataclasses.replace(d, score=d.score * fit(mm, geo, h0)))
+        else:
+            rejected.append(reason)
+    return tuple(kept), tuple(rejected)
+
+
+def _detect(frame: Frame, camera: Camera, params: DetectorParams, shared: dict) -> DetectorOutput:
+    p = for_camera(dataclasses.replace(params, extractor="split"), camera)
+    edges, contours = upstream(frame.image, camera, p, shared.get("edges"))
+    lines, matches = downstream_matches(contours, camera, p)
+    kept, rejected = verify(tuple(m.detection for m in matches), camera, p)
+    return DetectorOutput(kept, lines, rejected)
+
+
+register_detector(
+    Detector("posada+geometry", "split + geometric check (metric width, lintel, feet)", _detect)
+)
