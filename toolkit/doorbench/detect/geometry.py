@@ -30,7 +30,7 @@ import numpy as np
 from doorbench.camera import Camera
 from doorbench.detect.pipeline import DetectorParams, downstream_matches, upstream
 from doorbench.detect.registry import Detector, DetectorOutput, register_detector
-from doorbench.detect.rig import DoorGeometry, for_camera
+from doorbench.detect.rig import DoorGeometry, effective_params
 from doorbench.records import Detection, Frame
 
 REASONS = ("posts off the floor", "lintel height", "width")
@@ -129,7 +129,7 @@ def verify(
 
 
 def _detect(frame: Frame, camera: Camera, params: DetectorParams, shared: dict) -> DetectorOutput:
-    p = for_camera(dataclasses.replace(params, extractor="split"), camera)
+    p = effective_params(dataclasses.replace(params, extractor="split"), camera)  # warned once
     edges, contours = upstream(frame.image, camera, p, shared.get("edges"))
     lines, matches = downstream_matches(contours, camera, p)
     kept, rejected = verify(tuple(m.detection for m in matches), camera, p)
