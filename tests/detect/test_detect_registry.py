@@ -43,7 +43,7 @@ def test_a_registered_extractor_is_run_and_scored_by_eval(toy: str, tmp_path: Pa
     out = tmp_path / "out"
     assert main(["eval", str(rec), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
     metrics = json.loads((out / "metrics.json").read_text())
-    assert set(metrics["frame_by_frame"]) == {"split", "lsd", "hough", toy}
+    assert set(metrics["frame_by_frame"]) == {"split", "lsd", "hough", "posada+geometry", toy}
     assert toy in set(pd.read_csv(out / "detections.csv").extractor)
     assert toy in (out / "report.html").read_text()
     # its figures are its own detections, matched like the others'
