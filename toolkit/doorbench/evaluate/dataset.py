@@ -42,6 +42,7 @@ from doorbench.detect.edges import to_grey
 from doorbench.detect.lines import LineStage
 from doorbench.detect.pipeline import downstream_matches, upstream
 from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR, load_plugins
+from doorbench.detect.rig import for_camera
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.readings import frame_readings
 from doorbench.evaluate.tables import (
@@ -181,6 +182,8 @@ def run_dataset(
     off = None if progress else True  # None: off by itself when stderr is no terminal
     bar = tqdm(total=n, desc="detect", unit="frame", disable=off, leave=False)
     chunks = _chunks(n, CHUNK)
+    given = params  # the result keeps them; the workers get this camera's thresholds
+    params = dataclasses.replace(params, detector=for_camera(params.detector, rec.camera))
     if workers <= 1:
         _init_worker(spec, params, wall_areas)
         results, skipped = _collect(map(_run_chunk, chunks), bar)
@@ -208,7 +211,7 @@ def run_dataset(
         recording=str(spec.path),
         camera=rec.camera,
         description=dict(rec.description),
-        params=params,
+        params=given,
         frames=results,
         topics=dict(rec.topic_counts()),
         damage=damage,

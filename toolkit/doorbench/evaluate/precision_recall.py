@@ -69,7 +69,8 @@ def scored_matches(matches: pd.DataFrame, detections: pd.DataFrame) -> pd.DataFr
     keys = pd.MultiIndex.from_frame(m[["extractor", "frame", "det"]])
     found = m.det >= 0
     out = m.assign(score=np.nan)
-    out.loc[found, "score"] = scores.reindex(keys[found.to_numpy()]).to_numpy()
+    if found.any():
+        out.loc[found, "score"] = scores.reindex(keys[found.to_numpy()]).to_numpy(float)
     return out
 
 
