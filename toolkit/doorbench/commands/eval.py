@@ -9,10 +9,13 @@ from typing import Any
 
 from doorbench import config
 from doorbench.argtypes import positive_int
+from doorbench.commands.tune import scheduler_address
 from doorbench.data.arguments import add_recording_arguments, spec_from_args
-from doorbench.detect.registry import PLUGIN_GROUP, detector_names
+from doorbench.data.dataset_file import is_dataset, load_dataset
+from doorbench.detect.registry import PAPER_DETECTOR, PLUGIN_GROUP, detector_names
+from doorbench.errors import DoorbenchError
 from doorbench.evaluate.summary import Evaluation
-from doorbench.evaluation import evaluate
+from doorbench.evaluation import evaluate, evaluate_dataset
 
 DESCRIPTION = """\
 Run the Posada et al. door detector (and the LSD and Hough baselines) over every frame of a
@@ -22,9 +25,17 @@ matches, tracks, ekf), report.html (self-contained) and report.pdf (same section
 Parts the recording cannot support (no odometry, scans or ground truth) are skipped, and
 the report says why.
 
+REC may also be a dataset of many recordings: a YAML file listing them, each with its own
+labels, camera, rig and topic options (see the README, "Datasets of many recordings"), or a
+folder of recordings (one that is not itself a recording: no metadata.yaml, no images). Each
+recording is evaluated on its own, --workers at a time or on the Dask cluster at
+--scheduler, and the report gives one row per recording and the pooled figures; the other
+recording options are every recording's defaults.
+
 examples:
   doorbench eval data/default.mcap --out reports/default --workers 2
   doorbench eval my.mcap --labels labels/my.jsonl --params my.yaml --out reports/my
+  doorbench eval dataset.yaml --out reports/dataset --scheduler tcp://10.0.0.5:8786
 """
 
 
@@ -37,6 +48,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--params", type=Path, help="parameters (YAML; only the keys that change)")
     p.add_argument("--out", type=Path, required=True, help="report folder, e.g. reports/NAME")
     p.add_argument("--workers", type=positive_int, default=2, help="worker processes (default 2)")
+    p.add_argument(
+        "--scheduler", type=scheduler_address, help="a dataset's recordings on the Dask "
+        "scheduler at tcp://HOST:PORT instead of --workers local processes"
+    )  # fmt: skip
     p.add_argument(
         "--detections", type=Path, metavar="D.mcap|D.jsonl", help="another detector's output "
         "to score beside doorbench's (DoorDetections MCAP as `doorbench detect --out` writes, "
@@ -107,12 +122,28 @@ def summary_lines(ev: Evaluation, out: Path, seconds: float) -> list[str]:
             + ", ".join(f"{k} {n}" for k, n in told.items())
             + f" (of {m['unknown']['door_views']} door views; counted only where known)"
         )
+    lines += dataset_lines(m)
     lines += [
         f"  report: {out / 'report.html'}",
         f"  report: {out / 'report.pdf'}",
         f"  metrics: {out / 'metrics.json'}",
     ]
     return lines
+
+
+def dataset_lines(m: dict[str, Any]) -> list[str]:
+    """A dataset's recordings, one line each, and the pooled line."""
+    block = m.get("dataset")
+    if not block:
+        return []
+    out = [f"  {'recording':<24} {'frames':>7} {PAPER_DETECTOR + ' precision':>22} {'recall':>16}"]
+    for row in [*block["recordings"], block["pooled"]]:
+        d = row[PAPER_DETECTOR]
+        out.append(
+            f"  {row['recording'][:24]:<24} {row['frames']:>7} {_rate(d['precision']):>22} "
+            f"{_rate(d['recall']):>16}"
+        )
+    return out
 
 
 def _rate(j: dict[str, Any]) -> str:
@@ -122,6 +153,12 @@ def _rate(j: dict[str, Any]) -> str:
 def run(args: argparse.Namespace) -> int:
     params = config.load(args.params) if args.params else config.Params()
     start = time.perf_counter()
+    if is_dataset(args.recording):
+        ev = _dataset(args, params)
+        print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
+        return 1 if args.strict and ev.metrics["damage"]["damaged"] else 0
+    if args.scheduler:
+        raise DoorbenchError("--scheduler: only a dataset's recordings run on a Dask cluster")
     ev = evaluate(
         spec_from_args(args), args.out, params, args.workers, not args.no_progress,
         sweep_store=args.sweep_store, detections=args.detections,
@@ -129,3 +166,16 @@ def run(args: argparse.Namespace) -> int:
     )  # fmt: skip
     print("\n".join(summary_lines(ev, args.out, time.perf_counter() - start)))
     return 1 if args.strict and ev.metrics["damage"]["damaged"] else 0
+
+
+def _dataset(args: argparse.Namespace, params: config.Params) -> Evaluation:
+    for option in ("detections", "sweep_store"):
+        if getattr(args, option) is not None:
+            raise DoorbenchError(
+                f"--{option.replace('_', '-')}: one recording's; evaluate that recording on its own"
+            )
+    entries = load_dataset(args.recording, spec_from_args(args))
+    return evaluate_dataset(
+        args.recording, entries, args.out, params, args.workers, not args.no_progress,
+        scheduler=args.scheduler,
+    )  # fmt: skip

@@ -108,11 +108,18 @@ def add_camera_arguments(parser: argparse.ArgumentParser) -> None:
 def camera_from_args(args: argparse.Namespace) -> tuple[Camera | None, Rig | None]:
     """The ``--camera`` file's camera on the ``--rig`` file's values (each assumed rig value
     named once on stderr), or no camera and the bare rig."""
-    rig = load_rig(args.rig) if args.rig is not None else None
-    if args.camera is None:
+    return camera_and_rig(args.camera, args.rig)
+
+
+def camera_and_rig(
+    camera_file: str | Path | None, rig_file: Path | None
+) -> tuple[Camera | None, Rig | None]:
+    """What :func:`camera_from_args` gives, from the two file names (a dataset file's too)."""
+    rig = load_rig(rig_file) if rig_file is not None else None
+    if camera_file is None:
         return None, rig
-    camera, assumed = load_camera(args.camera, rig)
-    warning = assumed_warning(args.camera, assumed)
+    camera, assumed = load_camera(camera_file, rig)
+    warning = assumed_warning(camera_file, assumed)
     if warning:
         print(warning, file=sys.stderr)
     return camera, None

@@ -100,13 +100,16 @@ def skip_reasons(frames: pd.DataFrame, labels: pd.DataFrame) -> dict[str, str]:
     return out
 
 
-def summarise(result: DatasetResult) -> Evaluation:
-    """Tables, tracks and metrics of a dataset run."""
+def summarise(result: DatasetResult, tracks: MultiframeResult | None = None) -> Evaluation:
+    """Tables, tracks and metrics of a dataset run; ``tracks``: the tracks when made
+    elsewhere (many recordings pooled, each tracked on its own), else they are made here."""
     frames = result.frames_table()
     labels = result.labels_table()
     matches = result.matches_table()
     skipped = skip_reasons(frames, labels)
-    multiframe = None if "multiframe" in skipped else evaluate_tracks(result.frames, result.params)
+    multiframe = None
+    if "multiframe" not in skipped:
+        multiframe = tracks if tracks is not None else evaluate_tracks(result.frames, result.params)
     ev = Evaluation(
         dataset=result,
         frames=frames,

@@ -38,6 +38,7 @@ from doorbench.rates import Rate
 from doorbench.records import PATTERNS
 from doorbench.report import figures
 from doorbench.report.bayes import sections as bayes_sections
+from doorbench.report.dataset import sections as dataset_sections
 from doorbench.report.field_metrics import sections as field_sections
 from doorbench.report.papers_choices import sections as choices_sections
 from doorbench.report.section import Figure, Section, Table
@@ -686,12 +687,17 @@ def field_metrics(inp: ReportInput) -> list[Section]:
     return field_sections(inp.evaluation)
 
 
+def dataset(inp: ReportInput) -> list[Section]:
+    return dataset_sections(inp.evaluation)  # none for one recording
+
+
 def _choices(inp: ReportInput, result: PapersChoicesResult) -> list[Section]:
     inp.evaluation.metrics["papers_choices"] = verdicts(result)  # as numbers, in metrics.json
     return choices_sections(result)
 
 
 PROVIDERS: tuple[SectionProvider, ...] = (
+    dataset,
     overview,
     frame_by_frame,
     baselines,
@@ -701,6 +707,10 @@ PROVIDERS: tuple[SectionProvider, ...] = (
     bayes,
     papers_choices,
 )
+
+
+# a dataset's report: the threshold study sweeps one recording, so it is run per recording
+DATASET_PROVIDERS = tuple(p for p in PROVIDERS if p is not papers_choices)
 
 
 def build_sections(

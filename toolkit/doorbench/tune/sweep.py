@@ -497,14 +497,24 @@ def _run_local(batches: list[Batch], workers: int) -> Iterator[list[Outcome]]:
 
 
 def _run_dask(batches: list[Batch], execution: Execution) -> Iterator[list[Outcome]]:
-    """Batches on the Dask cluster at ``execution.scheduler``: an address that answers but is
-    no Dask scheduler, a cluster with no workers, or one whose workers are all lost is a
-    clear error within ``execution.worker_timeout_s``, never a silent wait; a lost worker's
-    tasks are retried on the others (Dask's own retry), and what finished stays stored."""
+    yield from run_on_dask(
+        run_batch, batches, execution.scheduler or "", execution.worker_timeout_s,
+        "the configurations that finished are stored: rerun to go on",
+    )  # fmt: skip
+
+
+def run_on_dask(
+    function: Callable[[Any], Any], tasks: Sequence[Any], scheduler: str, patience: float,
+    kept: str,
+) -> Iterator[Any]:
+    """``function`` of each task on the Dask cluster at ``scheduler``, yielded as each
+    finishes: an address that answers but is no Dask scheduler, a cluster with no workers,
+    or one whose workers are all lost is a clear error within ``patience`` seconds, never a
+    silent wait; a lost worker's tasks are retried on the others (Dask's own retry).
+    ``kept`` says what the caller keeps of what finished, in those errors."""
     from distributed import Client, wait
     from distributed.scheduler import KilledWorker
 
-    scheduler, patience = execution.scheduler, execution.worker_timeout_s
     try:
         client = Client(scheduler, timeout=f"{patience}s")
     except (OSError, TimeoutError) as exc:
@@ -520,7 +530,7 @@ def _run_dask(batches: list[Batch], execution: Execution) -> Iterator[list[Outco
                 f"the Dask scheduler at {scheduler} has no workers (none joined within "
                 f"{patience:g} s); start some with `dask worker {scheduler}`"
             ) from exc
-        pending = set(client.map(run_batch, batches, pure=False))
+        pending = set(client.map(function, tasks, pure=False))
         workerless_since: float | None = None
         try:
             while pending:
@@ -533,8 +543,7 @@ def _run_dask(batches: list[Batch], execution: Execution) -> Iterator[list[Outco
                         yield f.result()
                     except KilledWorker as exc:
                         raise DoorbenchError(
-                            f"Dask workers at {scheduler} died running a batch ({exc}); the "
-                            "configurations that finished are stored: rerun to go on"
+                            f"Dask workers at {scheduler} died running a task ({exc}); {kept}"
                         ) from exc
                 if done or client.scheduler_info().get("workers"):
                     workerless_since = None
@@ -543,8 +552,7 @@ def _run_dask(batches: list[Batch], execution: Execution) -> Iterator[list[Outco
                 if time.monotonic() - workerless_since > patience:
                     raise DoorbenchError(
                         f"every worker of the Dask scheduler at {scheduler} is gone, "
-                        f"{len(pending)} batch(es) unfinished; the finished ones are stored: "
-                        "rerun to go on"
+                        f"{len(pending)} task(s) unfinished; {kept}"
                     )
         finally:
             client.cancel(list(pending))
