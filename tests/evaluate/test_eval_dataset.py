@@ -30,7 +30,7 @@ from doorbench.report.evaluation import dataset as dataset_provider
 sys.path.insert(0, str(Path(__file__).parent))
 from eval_recording import write_recording  # noqa: E402
 
-RECORDINGS = (("near <b>", 6, 0), ("mid", 5, 1), ("late", 4, 2))  # name, frames, seed
+RECORDINGS = (("near <b>", 5, 0), ("mid", 4, 1), ("late", 3, 2))  # name, frames, seed
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +108,8 @@ def test_pooled_counts_are_the_sums_whatever_the_workers(dataset: Path, tmp_path
         assert (ap is None and np.isnan(curve.ap)) or ap == pytest.approx(curve.ap, abs=1e-6)
         # the pooled table keeps each recording's rows, with its own frame numbers
         for name, ev in alone.items():
-            mine = pooled_matches[(pooled_matches.recording == name) & (pooled_matches.extractor == e)]
+            pm = pooled_matches
+            mine = pm[(pm.recording == name) & (pm.extractor == e)]
             theirs = ev.matches[ev.matches.extractor == e]
             assert sorted(mine.recording_frame) == sorted(theirs.frame)
     assert one["multiframe"]["tracks"] == sum(len(ev.multiframe.tracks) for ev in alone.values())
@@ -123,7 +124,7 @@ def test_eval_command_on_a_dataset_writes_the_report(dataset: Path, tmp_path: Pa
     metrics = json.loads((out / "metrics.json").read_text())
     validate(metrics)  # the shipped schema, eval-metrics-1, with its dataset block
     assert metrics["sections"][0]["id"] == "dataset"
-    assert "papers-choices" not in {s["id"] for s in metrics["sections"]}
+    assert not {"papers-choices", "bayes"} & {s["id"] for s in metrics["sections"]}
     html = (out / "report.html").read_text()
     assert "near &lt;b&gt;" in html and "near <b>" not in html
     for name in ("recordings.csv", "matches.csv", "report.pdf"):

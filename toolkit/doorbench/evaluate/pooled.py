@@ -21,7 +21,7 @@ import pandas as pd
 
 from doorbench.detect.registry import detector_names
 from doorbench.evaluate.dataset import DatasetResult
-from doorbench.evaluate.multiframe import MultiframeResult
+from doorbench.evaluate.multiframe import MultiframeResult, RunTracks
 from doorbench.evaluate.summary import Evaluation, summarise
 from doorbench.rates import Rate
 
@@ -87,7 +87,9 @@ def _pooled_tracks(tracked: Sequence[tuple[str, MultiframeResult]]) -> Multifram
     """The recordings' tracks side by side: runs numbered on, each run's sequence named
     ``recording/sequence`` (so TrackEval's per-sequence table keeps them apart), identity
     switches summed."""
-    runs, tables, offset = [], {"tracks": [], "doors": [], "estimates": []}, 0
+    runs: list[RunTracks] = []
+    tables: dict[str, list[pd.DataFrame]] = {"tracks": [], "doors": [], "estimates": []}
+    offset = 0
     for rec, mf in tracked:
         runs += [dataclasses.replace(r, sequence=f"{rec}/{r.sequence}") for r in mf.runs]
         for key, parts in tables.items():

@@ -709,8 +709,8 @@ PROVIDERS: tuple[SectionProvider, ...] = (
 )
 
 
-# a dataset's report: the threshold study sweeps one recording, so it is run per recording
-DATASET_PROVIDERS = tuple(p for p in PROVIDERS if p is not papers_choices)
+# a dataset's report: the threshold study and Lee's classifier take one recording each
+DATASET_PROVIDERS = tuple(p for p in PROVIDERS if p not in (bayes, papers_choices))
 
 
 def build_sections(
