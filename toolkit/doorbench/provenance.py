@@ -53,14 +53,23 @@ def tree_digest(root: Path) -> str:
 
 
 def file_digest(path: Path) -> dict[str, Any]:
-    """Path, size and SHA-256 of one input file."""
-    if not path.is_file():
+    """Path, size and SHA-256 of one input: a file's bytes, or a folder's (a rosbag2
+    directory, a folder of images) files with their relative paths, in name order."""
+    if path.is_dir():
+        files = sorted(p for p in path.rglob("*") if p.is_file())
+    elif path.is_file():
+        files = [path]
+    else:
         raise DoorbenchError(f"{path}: no such file")
     h = hashlib.sha256()
-    with path.open("rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return {"path": str(path), "bytes": path.stat().st_size, "sha256": h.hexdigest()}
+    for file in files:
+        if path.is_dir():
+            h.update(file.relative_to(path).as_posix().encode() + b"\0")
+        with file.open("rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    size = sum(f.stat().st_size for f in files)
+    return {"path": str(path), "bytes": size, "sha256": h.hexdigest()}
 
 
 def provenance(kind: str, inputs: dict[str, Path | None], **extra: Any) -> dict[str, Any]:
