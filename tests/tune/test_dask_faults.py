@@ -31,7 +31,7 @@ def _sweep(scheduler: str) -> None:
 
 def test_a_scheduler_without_workers_is_an_error_not_a_wait() -> None:
     with distributed.LocalCluster(
-        n_workers=0, processes=False, host="127.0.0.1", dashboard_address=":0"
+        n_workers=0, processes=False, host="127.0.0.1", protocol="tcp", dashboard_address=":0"
     ) as cluster:
         start = time.monotonic()
         with pytest.raises(DoorbenchError, match="has no workers"):

@@ -503,6 +503,30 @@ def _run_dask(batches: list[Batch], execution: Execution) -> Iterator[list[Outco
     )  # fmt: skip
 
 
+def _client(client_type: Any, scheduler: str, patience: float) -> Any:
+    """A client of the scheduler at ``scheduler``, or a clear error within ``patience``: a
+    listener that accepts but never speaks Dask's protocol would hold the client's handshake
+    for ever, so the connection is made in a thread that is given up on."""
+    made: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            made["client"] = client_type(scheduler, timeout=f"{patience}s")
+        except BaseException as exc:  # handed to the caller below
+            made["error"] = exc
+
+    thread = threading.Thread(target=connect, daemon=True, name="dask-connect")
+    thread.start()
+    thread.join(patience + 2.0)
+    if "client" in made:
+        return made["client"]
+    why = f" ({made['error']})" if "error" in made else ""
+    raise DoorbenchError(
+        f"cannot reach a Dask scheduler at {scheduler} within {patience:g} s{why}; is it a "
+        "Dask scheduler's address (tcp://HOST:PORT)?"
+    )
+
+
 def run_on_dask(
     function: Callable[[Any], Any], tasks: Sequence[Any], scheduler: str, patience: float,
     kept: str,
@@ -515,13 +539,7 @@ def run_on_dask(
     from distributed import Client, wait
     from distributed.scheduler import KilledWorker
 
-    try:
-        client = Client(scheduler, timeout=f"{patience}s")
-    except (OSError, TimeoutError) as exc:
-        raise DoorbenchError(
-            f"cannot reach a Dask scheduler at {scheduler} within {patience:g} s ({exc}); "
-            "is it a Dask scheduler's address (tcp://HOST:PORT)?"
-        ) from exc
+    client = _client(Client, scheduler, patience)
     with client:
         try:
             client.wait_for_workers(1, timeout=patience)
