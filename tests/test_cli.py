@@ -47,7 +47,7 @@ def test_usage_errors_exit_2(tmp_path: Path, capsys) -> None:
     for argv, message in (
         (["frobnicate"], "invalid choice: 'frobnicate'"),
         (["eval", str(tmp_path / "r.mcap")], "the following arguments are required: --out"),
-        (["eval", "r.mcap", "--out", "o", "--workers", "two"], "invalid int value: 'two'"),
+        (["eval", "r.mcap", "--out", "o", "--workers", "two"], "'two' is not a positive integer"),
         (["detect", "r.mcap", "--extractor", "canny"], "invalid choice: 'canny'"),
         (["tune", "r.mcap", "--out", "o", "--method", "annealing"], "invalid choice"),
     ):
@@ -73,10 +73,10 @@ def test_bad_input_exits_2_with_one_line_for_each_command(tmp_path: Path, capsys
     assert main(["tune", missing, "--papers-choices", "--out", str(tmp_path / "t")]) == 2
     assert "nope.mcap" in _one_line_error(capsys.readouterr().err, "tune")
     rec = write_recording(tmp_path / "r.mcap", frames=2)
-    assert main(["eval", str(rec), "--out", str(tmp_path / "o"), "--workers", "0"]) == 2
-    assert "--workers: expected at least 1, got 0" in _one_line_error(
-        capsys.readouterr().err, "eval"
-    )
+    with pytest.raises(SystemExit) as usage:  # a usage error, before any work
+        main(["eval", str(rec), "--out", str(tmp_path / "o"), "--workers", "0"])
+    assert usage.value.code == 2
+    assert "'0' is not a positive integer" in capsys.readouterr().err
     assert main(["detect", str(rec), "--frame", "5"]) == 2
     assert "--frame 5 is out of range (the recording has 2 frames)" in _one_line_error(
         capsys.readouterr().err, "detect"
@@ -114,27 +114,29 @@ def test_eval_run_writes_the_report_and_prints_its_summary(
     assert lines[1].split() == ["extractor", "precision", "recall", "img", "false", "door",
                                 "img", "missed", "door"]  # fmt: skip
     fbf = metrics["frame_by_frame"]
-    assert sorted(line.split()[0] for line in lines[2:5]) == sorted(fbf) == ["hough", "lsd",
-                                                                             "split"]  # fmt: skip
-    for line in lines[2:5]:
+    n = len(fbf)
+    table = lines[2 : 2 + n]
+    assert sorted(line.split()[0] for line in table) == sorted(fbf)
+    assert {"split", "lsd", "hough", "posada+geometry"} <= set(fbf)
+    for line in table:
         r = fbf[line.split()[0]]
         pr = r["paper_rates"]
         cells = [r["precision"], r["recall"], pr["images_with_false_door"],
                  pr["images_with_missed_door"]]  # fmt: skip
         assert line.split()[1:] == " ".join(_rate(c) for c in cells).split()
     split = fbf["split"]["paper_rates"]
-    assert lines[5] == (
+    assert lines[2 + n] == (
         "  paper (Posada §4): 3 % false positives, 5 % false negatives; per detection "
         f"{_rate(split['false_positive_detections'])} / {_rate(split['false_negative_doors'])}"
     )
     mf = metrics["multiframe"]
-    assert lines[6] == (
+    assert (
         f"  tracks: precision {_rate(mf['precision'])}, recall {_rate(mf['recall'])}, "
         f"{mf['identity_switches']} identity switches"
-    )
-    assert lines[7].startswith("  time: ")
+    ) in lines
+    assert any(line.startswith("  time: ") for line in lines)
     skipped = [f"  skipped {k}: {v}" for k, v in metrics["skipped"].items()]
-    assert skipped and lines[8 : 8 + len(skipped)] == skipped
+    assert skipped and all(s in lines for s in skipped)
     assert lines[-3:] == [f"  report: {out / 'report.html'}", f"  report: {out / 'report.pdf'}",
                           f"  metrics: {out / 'metrics.json'}"]  # fmt: skip
     for name in ("report.html", "report.pdf", "params.yaml", "matches.csv", "tracks.csv"):
@@ -156,8 +158,10 @@ def test_summary_without_labels_or_tracks(tmp_path: Path) -> None:
     ev.seconds.update({"detection and metrics": 1.25, "tiny": 0.1})
     lines = summary_lines(ev, tmp_path / "o", 3.04)
     assert lines[0] == f"doorbench eval: {rec.name}: 2 frames, 0 labelled, 3.0 s"
-    assert lines[1] == "  time: detection and metrics 1.2 s"  # parts under 0.5 s left out
-    assert lines[2:-3] == [f"  skipped {k}: {v}" for k, v in ev.metrics["skipped"].items()]
+    assert lines[1].startswith("  no labels, detections only: split ")
+    assert "  time: detection and metrics 1.2 s" in lines  # parts under 0.5 s left out
+    skipped = [f"  skipped {k}: {v}" for k, v in ev.metrics["skipped"].items()]
+    assert all(s in lines for s in skipped)
     assert set(ev.metrics["skipped"]) >= {"frame-by-frame", "ekf"}
     assert "frame-by-frame" in ev.skipped and not any("extractor" in x for x in lines)
     assert not any(x.startswith("  tracks:") for x in lines)

@@ -121,6 +121,9 @@ def test_a_value_outside_its_range_names_the_key(case, data) -> None:  # type: i
 )
 def test_non_finite_floats_are_refused(case, value) -> None:  # type: ignore[no-untyped-def]
     key, index, _kind, _r = case
+    if (key, index, value) == ("detector.patterns.door_width_m", 1, math.inf):
+        assert _value(key, index, value).detector.patterns.door_width_m[1] == math.inf
+        return  # the one upper bound that .inf switches off (the gate, Posada §2.3 readings)
     with pytest.raises(DoorbenchError, match=rf"parameter {re.escape(key)}.*: expected a finite"):
         _value(key, index, value)
 

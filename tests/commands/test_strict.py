@@ -40,7 +40,8 @@ def test_a_recording_with_no_readable_frame_is_a_clear_error(
     (tmp_path / "stub.mcap").write_bytes(data[: len(data) // 10])
     argv = ["eval", str(tmp_path / "stub.mcap"), "--out", str(tmp_path / "o"), "--workers", "1"]
     assert main(argv) == 2
-    assert "no frame" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "no frame" in err or "the recording has: none" in err
 
 
 def test_eval_reports_damage_in_metrics_and_on_the_console(

@@ -11,6 +11,7 @@ from doorbench.detect.patterns import (
     DoorMatch,
     PatternParams,
     PatternSpec,
+    matching_order,
     recognise_matches,
 )
 from doorbench.errors import DoorbenchError
@@ -234,7 +235,8 @@ def _recognise_reference(stage: LineStage, params: PatternParams) -> list[DoorMa
     length = [float(np.hypot(e[2] - e[0], e[3] - e[1])) for e in ends]
     posts = [i for i in range(n) if vertical[i] and length[i] >= params.min_post_length * r]
     lintels = [i for i in range(n) if not vertical[i]]
-    specs = [s for s in params.table if s.name in params.patterns_enabled]
+    ordered = matching_order(params.table, params.order)
+    specs = [s for s in ordered if s.name in params.patterns_enabled]
     if not posts or not specs:
         return []
 

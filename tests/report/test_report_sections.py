@@ -91,7 +91,7 @@ def test_example_frames_worst_first_with_the_misses_drawn(tmp_path: Path) -> Non
     assert fp == {0: 0, 1: 0, 2: 0}  # the real door is found cleanly in these frames
 
     recording = open_recording(rec, labels=jsonl)
-    inp = ReportInput(ev, rec, jsonl, lambda idx: {f.index: f.image for f in recording.frames(idx)})
+    inp = ReportInput(ev, spec, lambda idx: {f.index: f.image for f in recording.frames(idx)})
     section = example_frames(inp)
     captions = [f.caption for f in section.figures]
     assert [re.match(r"frame (\d+): ", c).group(1) for c in captions] == ["1", "0"]  # type: ignore[union-attr]

@@ -66,9 +66,10 @@ def test_all_outputs_are_written_with_the_recordings_content(report: Path) -> No
     labels = pd.read_csv(report / "labels.csv")  # the recorded truth, as the test built it
     for row in labels.itertuples():
         truth = label_at(0.2 + 0.12 * row.frame)
-        assert (row.post_bearing_0, row.post_bearing_1) == pytest.approx(truth.post_bearing)
-        assert (row.distance_m, row.robot_x) == pytest.approx((truth.distance,
-                                                               truth.robot_in_door.x))  # fmt: skip
+        bearings = np.radians((row.post_bearing_0_deg, row.post_bearing_1_deg))  # in degrees
+        assert tuple(bearings) == pytest.approx(truth.post_bearing)
+        want = (truth.distance, truth.robot_in_door.x)
+        assert (row.distance_m, row.robot_x_m) == pytest.approx(want)
     # the tables agree with each other and with metrics.json
     dets = pd.read_csv(report / "detections.csv")
     for e in ("split", "lsd", "hough"):

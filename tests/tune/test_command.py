@@ -166,7 +166,7 @@ def test_eval_sweeps_every_frame_by_default_and_reads_it_back(tmp_path: Path) ->
     first = study(RecordingSpec(rec), config.Params(), store, workers=1, progress=False,
                   choices=chosen)  # fmt: skip
     assert first.frames == "all 3 frames of r.mcap" and "computed now" in first.note
-    assert {p.choice.level for p in first.plans if not p.skipped} >= {"detector"}
+    assert {p.choice.level for p in first.plans if not p.skipped} >= {"detection"}
     n = len(store.read_text().splitlines())
     second = study(RecordingSpec(rec), config.Params(), store, workers=1, progress=False,
                    choices=chosen)  # fmt: skip

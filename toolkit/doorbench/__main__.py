@@ -1,7 +1,5 @@
 """``python -m doorbench``: the same as the ``doorbench`` command."""
 
-import sys
+from doorbench.cli import entry
 
-from doorbench.cli import main
-
-sys.exit(main())
+entry()

@@ -9,6 +9,7 @@ help text), ``add_arguments(parser)`` and ``run(args) -> int``; its one-line hel
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -152,5 +153,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise
 
 
+def entry() -> None:
+    """The ``doorbench`` command. After Ctrl-C it leaves at once with status 130: the
+    interpreter's own clean-up (joining worker pools) would take a second Ctrl-C as a
+    crash, exit by the signal, and print a traceback."""
+    code = main()
+    if code == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
