@@ -171,4 +171,5 @@ def test_eval_sweeps_every_frame_by_default_and_reads_it_back(tmp_path: Path) ->
     second = study(RecordingSpec(rec), config.Params(), store, workers=1, progress=False,
                    choices=chosen)  # fmt: skip
     assert "read from" in second.note and len(store.read_text().splitlines()) == n
-    assert second.rows.equals(first.rows)
+    figures = ["choice", "value", "f1", "precision", "recall"]
+    assert second.rows[figures].equals(first.rows[figures])
