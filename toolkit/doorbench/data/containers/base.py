@@ -74,3 +74,27 @@ def time_runs(times: list[int], wanted: set[int], margin_ns: int) -> list[tuple[
     lo = times[min(wanted)] - margin_ns
     hi = times[min(max(wanted), len(times) - 1)] + margin_ns + 1
     return [((lo, hi), bisect_left(times, lo))]
+
+
+class OneImageTopic:
+    """What a container of one image stream and nothing else (a folder of images, a video)
+    tells the reader: its one topic, its type and count, no metadata."""
+
+    TOPIC: str
+    TYPE: str
+
+    def images(self) -> int:
+        raise NotImplementedError
+
+    @property
+    def metadata(self) -> dict[str, dict[str, str]]:
+        return {}
+
+    def topic_types(self) -> dict[str, str]:
+        return {self.TOPIC: self.TYPE}
+
+    def topic_counts(self) -> dict[str, int]:
+        return {self.TOPIC: self.images()}
+
+    def image_count(self, topic: str) -> int:
+        return self.images() if topic == self.TOPIC else 0

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from doorbench.data import messages as m
-from doorbench.data.containers.base import Lost, time_runs
+from doorbench.data.containers.base import Lost, time_runs, OneImageTopic
 from doorbench.data.damage import Damage
 from doorbench.errors import DoorbenchError
 
@@ -88,7 +88,10 @@ def stamped_files(folder: Path, rate_hz: float | None) -> list[tuple[int, Path]]
 
 
 @dataclass
-class FolderContainer:
+class FolderContainer(OneImageTopic):
+    TOPIC = TOPIC
+    TYPE = TYPE
+
     path: Path
     files: list[tuple[int, Path]]
     kind: str = field(init=False)
@@ -102,18 +105,8 @@ class FolderContainer:
     def open(cls, path: Path, rate_hz: float | None = None) -> FolderContainer:
         return cls(path, stamped_files(path, rate_hz))
 
-    @property
-    def metadata(self) -> dict[str, dict[str, str]]:
-        return {}
-
-    def topic_types(self) -> dict[str, str]:
-        return {TOPIC: TYPE}
-
-    def topic_counts(self) -> dict[str, int]:
-        return {TOPIC: len(self.files)}
-
-    def image_count(self, topic: str) -> int:
-        return len(self.files) if topic == TOPIC else 0
+    def images(self) -> int:
+        return len(self.files)
 
     def read(
         self, topics: Collection[str], window: Any = None, on_lost: Lost | None = None

@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from doorbench.data import messages as m
-from doorbench.data.containers.base import Lost, time_runs
+from doorbench.data.containers.base import Lost, time_runs, OneImageTopic
 from doorbench.data.damage import Damage, LostBlock
 from doorbench.errors import DoorbenchError
 
@@ -35,7 +35,10 @@ def _capture(path: Path) -> cv2.VideoCapture:
 
 
 @dataclass
-class VideoContainer:
+class VideoContainer(OneImageTopic):
+    TOPIC = TOPIC
+    TYPE = TYPE
+
     path: Path
     stamps: list[int]
     announced: int = 0  # frames the header announces
@@ -83,18 +86,8 @@ class VideoContainer:
             times = [round(i * 1e9 / rate_hz) for i in range(len(times))]
         return cls(path, times, announced=announced)
 
-    @property
-    def metadata(self) -> dict[str, dict[str, str]]:
-        return {}
-
-    def topic_types(self) -> dict[str, str]:
-        return {TOPIC: TYPE}
-
-    def topic_counts(self) -> dict[str, int]:
-        return {TOPIC: len(self.stamps)}
-
-    def image_count(self, topic: str) -> int:
-        return len(self.stamps) if topic == TOPIC else 0
+    def images(self) -> int:
+        return len(self.stamps)
 
     def read(
         self, topics: Collection[str], window: Any = None, on_lost: Lost | None = None
