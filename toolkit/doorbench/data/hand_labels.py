@@ -30,6 +30,7 @@ import numpy as np
 from doorbench.camera import Camera
 from doorbench.errors import DoorbenchError
 from doorbench.records import DOOR_STATES, DoorLabel
+from doorbench.data.jsonl import json_records
 
 Points = tuple[float, float, float, float]  # u0, v0, u1, v1 (px)
 POINT_DECIMALS = 3  # image points are kept to 1/1000 px (a click is not finer)
@@ -264,19 +265,9 @@ def iter_hand_labels(path: str | Path) -> Iterator[tuple[int, HandFrame]]:
     """(line number, frame) of every record of a JSON Lines file, duplicates included (for
     ``labels check``); DoorbenchError names the file, the line and the field."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DoorbenchError(f"{path}: cannot read labels ({exc.strerror})") from exc
-    except UnicodeDecodeError as exc:
-        raise DoorbenchError(f"{path}: labels are not UTF-8 text ({exc})") from exc
-    for number, line in enumerate(text.splitlines(), start=1):
-        if not line.strip():
-            continue
+    for number, record in json_records(path):
         try:
-            yield number, frame_from_record(json.loads(line))
-        except json.JSONDecodeError as exc:
-            raise DoorbenchError(f"{path}:{number}: not valid JSON ({exc.msg})") from exc
+            yield number, frame_from_record(record)
         except ValueError as exc:
             raise DoorbenchError(f"{path}:{number}: {exc}") from exc
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterator, Iterable, Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -246,26 +246,34 @@ class LabelFile:
         return f"{self.path}:{self.lines[stamp_ns]}"
 
 
-def read_label_file(path: str | Path, camera: Camera | None = None) -> LabelFile:
-    """Every record of a JSON Lines file; DoorbenchError names file, line and field.
-    ``camera`` turns image points into bearings and distances where a record leaves them out;
-    a file with no record at all is an error."""
-    path = Path(path)
+def json_records(path: Path) -> Iterator[tuple[int, Any]]:
+    """(line number, parsed JSON) of every non-blank line of a JSON Lines labels file; an
+    unreadable file or a line that is not JSON is one error naming the file and line."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise DoorbenchError(f"{path}: cannot read labels ({exc.strerror})") from exc
     except UnicodeDecodeError as exc:
         raise DoorbenchError(f"{path}: labels are not UTF-8 text ({exc})") from exc
-    out: dict[int, FrameLabels] = {}
-    lines: dict[int, int] = {}
     for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
         try:
-            stamp, labels = labels_from_json(json.loads(line), camera)
+            yield number, json.loads(line)
         except json.JSONDecodeError as exc:
             raise DoorbenchError(f"{path}:{number}: not valid JSON ({exc.msg})") from exc
+
+
+def read_label_file(path: str | Path, camera: Camera | None = None) -> LabelFile:
+    """Every record of a JSON Lines file; DoorbenchError names file, line and field.
+    ``camera`` turns image points into bearings and distances where a record leaves them out;
+    a file with no record at all is an error."""
+    path = Path(path)
+    out: dict[int, FrameLabels] = {}
+    lines: dict[int, int] = {}
+    for number, record in json_records(path):
+        try:
+            stamp, labels = labels_from_json(record, camera)
         except ValueError as exc:
             raise DoorbenchError(f"{path}:{number}: {exc}") from exc
         if stamp in out:
