@@ -13,6 +13,7 @@ from doorbench.detect.edges import (
     THIN_LUT_1,
     THIN_LUT_2,
     EdgeParams,
+    _bridge_ends,
     codes,
     edge_stage,
     equalise,
@@ -279,3 +280,108 @@ def test_morphology_kernels_equal_whole_image_references(seed: int) -> None:
     assert np.array_equal(drawn[2], _prune_reference(drawn[1], order, P.prune_length))
     assert np.array_equal(drawn[3], _clean_reference(drawn[2]))
     assert [a.tolist() for a in clean] == [a.tolist() for a in np.nonzero(drawn[3])]
+
+
+# ---- the end-point bridge (bridge_gap > 1) against a plain-Python reference -----------------
+
+_RING = ((-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1))  # around
+
+
+def _is_end(img: np.ndarray, y: int, x: int) -> bool:
+    """Kovesi's end point: set, with one 0 -> 1 transition going round its 8 neighbours."""
+    h, w = img.shape
+    ring = [bool(0 <= y + dy < h and 0 <= x + dx < w and img[y + dy, x + dx]) for dy, dx in _RING]
+    return (
+        bool(img[y, x])
+        and sum(not a and b for a, b in zip(ring, ring[1:] + ring[:1], strict=True)) == 1
+    )
+
+
+def _bridge_ends_reference(
+    img: np.ndarray, order: list[tuple[int, int]], gap: int
+) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """Each end point in ``order``, as the image stands when it is reached, looks straight
+    ahead (away from the sum of its neighbours' offsets, one step in each axis) up to ``gap``
+    background pixels; if the next pixel after them is set, the gap between is filled."""
+    img = img.astype(bool).copy()
+    out = list(order)
+    h, w = img.shape
+    for y, x in order:
+        if not _is_end(img, y, x):
+            continue
+        sy = -sum(
+            dy for dy, dx in _RING if 0 <= y + dy < h and 0 <= x + dx < w and img[y + dy, x + dx]
+        )
+        sx = -sum(
+            dx for dy, dx in _RING if 0 <= y + dy < h and 0 <= x + dx < w and img[y + dy, x + dx]
+        )
+        ny, nx = (sy > 0) - (sy < 0), (sx > 0) - (sx < 0)
+        if ny == 0 and nx == 0:
+            continue
+        for k in range(2, gap + 2):
+            ty, tx = y + k * ny, x + k * nx
+            if not (0 <= ty < h and 0 <= tx < w):
+                break
+            if img[ty, tx]:
+                for j in range(1, k):
+                    img[y + j * ny, x + j * nx] = True
+                    out.append((y + j * ny, x + j * nx))
+                break
+    return img, out
+
+
+def _bridge_ends_kernel(img: np.ndarray, gap: int) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    ys, xs = pixels(img)
+    code = codes(ys, xs, img.shape)
+    by, bx = _bridge_ends(code, ys, xs, END_LUT, gap)
+    return (code[1:-1, 1:-1] & CENTRE) != 0, list(zip(by.tolist(), bx.tolist(), strict=True))
+
+
+def _segments(*runs: tuple[int, int, int, int, int]) -> np.ndarray:
+    """Thin lines: (y, x, dy, dx, n) is n pixels from (y, x) in steps of (dy, dx)."""
+    img = _img((24, 30))
+    for y, x, dy, dx, n in runs:
+        for k in range(n):
+            img[y + k * dy, x + k * dx] = 1
+    return img
+
+
+GAP = 3
+BRIDGE_CASES = {
+    # name: (image, the pixels the bridge adds)
+    "collinear, gap at the tolerance": (
+        _segments((10, 3, 0, 1, 6), (10, 12, 0, 1, 6)), [(10, 9), (10, 10), (10, 11)],
+    ),
+    "collinear, gap one beyond the tolerance": (_segments((10, 3, 0, 1, 6), (10, 13, 0, 1, 6)), []),
+    "parallel but offset one row": (_segments((10, 3, 0, 1, 6), (11, 11, 0, 1, 6)), []),
+    "diagonal, gap of two": (_segments((2, 2, 1, 1, 5), (9, 9, 1, 1, 5)), [(7, 7), (8, 8)]),
+    "pointing at the side of a line (a T)": (
+        _segments((3, 10, 1, 0, 5), (10, 4, 0, 1, 13)), [(8, 10), (9, 10)],
+    ),
+    "pointing out of the image": (_segments((10, 25, 0, 1, 5)), []),
+    "a lone pixel (no direction)": (_segments((5, 5, 0, 1, 1)), []),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", BRIDGE_CASES)
+def test_end_point_bridge_equals_its_reference(name: str) -> None:
+    img, added = BRIDGE_CASES[name]
+    got_img, got_order = _bridge_ends_kernel(img, GAP)
+    ref_img, ref_order = _bridge_ends_reference(img, list(zip(*np.nonzero(img), strict=True)), GAP)
+    assert np.array_equal(got_img, ref_img)
+    assert got_order == [(int(y), int(x)) for y, x in ref_order]
+    truth = img.astype(bool)
+    truth[tuple(np.array(added, int).reshape(-1, 2).T)] = True
+    assert np.array_equal(got_img, truth)  # the case's own truth: exactly these pixels added
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_end_point_bridge_equals_its_reference_on_thinned_drawings(seed: int) -> None:
+    thin = morphology(_drawn(seed), EdgeParams(prune_length=0))[0]
+    for gap in (2, 4):
+        got_img, got_order = _bridge_ends_kernel(thin, gap)
+        ref_img, ref_order = _bridge_ends_reference(
+            thin, list(zip(*np.nonzero(thin), strict=True)), gap
+        )
+        assert np.array_equal(got_img, ref_img)
+        assert got_order == [(int(y), int(x)) for y, x in ref_order]
