@@ -443,135 +443,99 @@ def _window(u, s, z, z0, z1, length, cr, cg, cb, noise):  # type: ignore[no-unty
     return cr, cg, cb, m, emissive
 
 
-# Steps of :func:`shade` for the floor and the ceiling. They are inlined into the pixel loop
-# at numba's IR level (``inline="always"``) and take the arrays they read one by one: a
-# record of arrays read inside the pixel loop costs reference counting at every pixel
-# (records of floats, such as :class:`Look`, cost nothing). The faces are shaded in the
-# loop itself: as steps of their own they cost a tenth or more of the render time.
-
-
-@njit(cache=True, inline="always")
-def _floor_surface(floor_c, room_floor_c, rooms, look, noise, inside, room, fx, fy, df):  # type: ignore[no-untyped-def]
-    """The floor at (fx, fy), df m away, ``inside`` the corridor or in ``room`` (-1 none):
-    its colour (red, green, blue), brightness factor, ambient and the factor on its light.
-    The corridor has tiles with grout lines, the rooms parquet (planks 0.9 x 0.12 m in
-    staggered rows, each its own shade)."""
-    if inside:
-        ftile = look.floor_tile
-        ti = int(np.floor(fx / ftile))
-        tj = int(np.floor(fy / ftile))
-        m = 0.96 + 0.08 * _hash01(ti, tj) + 0.1 * _tex(noise, fx * 60.0, fy * 60.0)
-        gx = fx / ftile - ti
-        gy = fy / ftile - tj
-        gl = min(min(gx, 1.0 - gx), min(gy, 1.0 - gy)) * ftile
-        foot = 0.0035 * df  # the pixel's footprint on the floor: far grout lines fade
-        if gl < max(0.003, 0.5 * foot):
-            m *= 1.0 - 0.2 * min(1.0, 0.006 / max(foot, 0.006))
-        return floor_c[2], floor_c[1], floor_c[0], m, look.ambient, 1.0
-    m = 0.9 + 0.25 * _tex(noise, fx * 400.0, fy * 8.0)
-    row = np.floor(fy / 0.12)
-    along = fx / 0.9 + 0.37 * row
-    if fy / 0.12 - row < 0.08 or along - np.floor(along) < 0.012:
-        m *= 0.6
-    m *= 0.75 + 0.5 * _hash01(int(np.floor(along)), int(row))
-    if room >= 0:
-        return rooms[room, 7], rooms[room, 6], rooms[room, 5], m, rooms[room, 4], look.room_light
-    return room_floor_c[2], room_floor_c[1], room_floor_c[0], m, look.ambient, look.room_light
-
-
-@njit(cache=True, inline="always")
-def _contact_shadow(hd, hs, n, z0, look, c, df):  # type: ignore[no-untyped-def]
-    """Factor on the light of the floor df m out along column c (n hits): darker near the
-    first face beyond that point which stands on the floor (ambient occlusion)."""
-    for k in range(n):
-        if hd[c, k] > df and z0[hs[c, k]] <= 0.01:
-            return 1.0 - look.ao * np.exp(-(hd[c, k] - df) / look.ao_range)
-    return 1.0
-
-
-@njit(cache=True, inline="always")
-def _floor_reflection(lamps, llo, lhi, look, qx, qy, df, r, g, b):  # type: ignore[no-untyped-def]
-    """(r, g, b) of the glossy corridor floor df m away with the corridor's lamps (rows
-    llo..lhi) mirrored in it, the reflected ray meeting the ceiling at (qx, qy)."""
-    for mm in range(llo, lhi):
-        ax = abs(qx - lamps[mm, 0]) - lamps[mm, 2] / 2
-        ay = abs(qy - lamps[mm, 1]) - lamps[mm, 3] / 2
-        wgt = max(0.0, 1.0 - max(ax, 0.0) / 0.35) * max(0.0, 1.0 - max(ay, 0.0) / 0.2)
-        if wgt > 0.0:
-            add = look.gloss * wgt * lamps[mm, 4] / (1.0 + df * 0.3)
-            r += add
-            g += add
-            b += add
-    return r, g, b
-
-
-@njit(cache=True, inline="always")
-def _ceiling_light(lamps, llo, lhi, look, lt, m, qx, qy):  # type: ignore[no-untyped-def]
-    """Light and brightness factor (from ``lt`` and ``m``) of the ceiling at (qx, qy) under
-    its zone's lamps (rows llo..lhi): a lamp panel (on or off) shows its own brightness."""
-    H, fall = look.height, look.falloff
-    for mm in range(llo, lhi):
-        ax = abs(qx - lamps[mm, 0])
-        ay = abs(qy - lamps[mm, 1])
-        if ax < lamps[mm, 2] / 2 and ay < lamps[mm, 3] / 2:
-            return max(1.6 * lamps[mm, 4] / look.exposure, 0.5), 1.0
-        rr2 = ax * ax + ay * ay + (H - lamps[mm, 5]) ** 2
-        lt += 0.35 * lamps[mm, 4] / (1.0 + rr2 / (fall * fall))
-    return lt, m
-
-
 @njit(cache=True)
 def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-untyped-def]
     """Colour (linear, 0..1+) of every usable pixel, written to ``out`` (flat BGR) at
     ``px.flat``: the face its ray meets first, else the floor below or the ceiling above.
-    The records of arrays are unpacked once here, before the pixel loop."""
+
+    The records are unpacked once here, into the names the per-pixel loop reads: a record
+    of arrays read inside the loop would cost reference counting at every pixel."""
     pix, pcol, ptan = px.flat, px.column, px.tan_e
     ox, oy, dcos, dsin = eye.x, eye.y, eye.cos, eye.sin
     hd, hs, hu, hb, hn = hits.distance, hits.segment, hits.along, hits.back, hits.n_hits
     z0, z1, kind, colour, light, tex0 = (
-        faces.z0, faces.z1, faces.kind, faces.colour, faces.light, faces.tex0
-    )  # fmt: skip
+        faces.z0,
+        faces.z1,
+        faces.kind,
+        faces.colour,
+        faces.light,
+        faces.tex0,
+    )
     seglen, snx, sny, solid, decal, knob = (
-        faces.length, faces.nx, faces.ny, faces.solid, faces.decal, faces.knob
-    )  # fmt: skip
+        faces.length,
+        faces.nx,
+        faces.ny,
+        faces.solid,
+        faces.decal,
+        faces.knob,
+    )
     zone, aux, decals = faces.zone, faces.aux, faces.decals
     lamps, lamp_lo, lamp_hi, rooms = lighting.lamps, lighting.lo, lighting.hi, lighting.rooms
     floor_c, ceil_c, roomfloor_c = lighting.floor, lighting.ceiling, lighting.room_floor
-    H, h, half, length = look.height, look.mount, look.half_width, look.length
+    H = look.height
+    h = look.mount
+    half = look.half_width
+    length = look.length
+    amb = look.ambient
+    fall = look.falloff
+    grad = look.gradient
+    gloss = look.gloss
+    wtex = look.wall_texture
+    ftile = look.floor_tile
+    ctile = look.ceiling_tile
+    roomf = look.room_light
+    ao = look.ao
+    aor = look.ao_range
+    expo = look.exposure
+    skirt = look.skirting
     for i in range(pix.size):
         c = pcol[i]
         te = ptan[i]
         dx = dcos[c]
         dy = dsin[c]
         n = hn[c]
-        k = -1  # the first hit whose face spans the height of the ray there
-        for q in range(n):
-            z = h + hd[c, q] * te
+        found = -1
+        for k in range(n):
+            z = h + hd[c, k] * te
             if z < 0.0 or z > H:
                 break
-            if z >= z0[hs[c, q]] and z <= z1[hs[c, q]]:
-                k = q
+            j = hs[c, k]
+            if z >= z0[j] and z <= z1[j]:
+                found = k
                 break
-        if k >= 0:  # a face
+        r = 0.0
+        g = 0.0
+        b = 0.0
+        if found >= 0:
+            k = found
             j = hs[c, k]
             d = hd[c, k]
-            u = hu[c, k]
-            back = hb[c, k]
             z = h + d * te
-            fx = ox + d * dx
-            fy = oy + d * dy
-            along = u * seglen[j]
+            px = ox + d * dx
+            py = oy + d * dy
+            along = hu[c, k] * seglen[j]
             s = tex0[j] + along
-            top = solid[j] and back  # the top of a box seen from above, lit from above
+            kd = kind[j]
+            zn = zone[j]
+            a0 = amb if zn == 0 else rooms[zn - 1, 4]
+            back = hb[c, k]
+            nx = snx[j]
+            ny = sny[j]
+            if back:
+                nx = -nx
+                ny = -ny
             cr = colour[j, 2]
             cg = colour[j, 1]
             cb = colour[j, 0]
             m = 1.0
             emissive = False
-            if top:
-                m = 1.12 + 0.04 * _tex(noise, fx * 150.0, fy * 150.0)
-            elif kind[j] == sc.PLASTER or kind[j] == sc.ROOM:
-                m = 1.0 + look.wall_texture * 2.0 * (
+            top = solid[j] and back
+            if top:  # the top of a box seen from above
+                m = 1.12 + 0.04 * _tex(noise, px * 150.0, py * 150.0)
+                nx = 0.0
+                ny = 0.0
+            elif kd == sc.PLASTER or kd == sc.ROOM:
+                m = 1.0 + wtex * 2.0 * (
                     _tex(noise, s * 170.0, z * 170.0)
                     + 0.6 * _tex(noise, s * 23.0 + 97.0, z * 23.0)
                     + 0.8 * _tex(noise, s * 2.1 + 31.0, z * 2.1 + 7.0)
@@ -580,104 +544,140 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                     m *= 1.0 - 0.12 * (1.0 - z / 0.5) * max(
                         0.0, _tex(noise, s * 6.0 + 211.0, z * 9.0)
                     )
-                if kind[j] == sc.PLASTER and z < look.skirting and z0[j] <= 0.0 and seglen[j] > 0.3:
+                if kd == sc.PLASTER and z < skirt and z0[j] <= 0.0 and seglen[j] > 0.3:
                     cr = 0.42
                     cg = 0.40
                     cb = 0.38
                     m = 1.0 + 0.03 * _tex(noise, s * 200.0, z * 200.0)
-            elif kind[j] == sc.WOOD:
+            elif kd == sc.WOOD:
                 m = (
                     0.93
                     + 0.22 * _tex(noise, s * 260.0, z * 9.0)
                     + 0.05 * _tex(noise, s * 90.0, z * 90.0)
                 )
                 cr, cg, cb, m = _knob(along, z, knob[j, 0], knob[j, 1], knob[j, 2], cr, cg, cb, m)
-            elif kind[j] == sc.CASE:
+            elif kd == sc.CASE:
                 m = 1.0 + 0.03 * _tex(noise, s * 200.0, z * 200.0)
-            elif kind[j] == sc.CONCRETE:
+            elif kd == sc.CONCRETE:
                 m = 1.0 + 0.12 * _tex(noise, s * 120.0, z * 120.0)
-            elif kind[j] == sc.PERSON:
+            elif kd == sc.PERSON:
                 m = 0.9 + 0.2 * _tex(noise, s * 60.0 + tex0[j] * 50.0, z * 60.0)
-            elif kind[j] == sc.DECAL:
-                cr, cg, cb = _decal(decals[decal[j]], u, z, z0[j], z1[j], back)
-            elif kind[j] == sc.METAL:
+            elif kd == sc.DECAL:
+                cr, cg, cb = _decal(decals[decal[j]], hu[c, k], z, z0[j], z1[j], back)
+            elif kd == sc.METAL:
                 seam = along - 0.45 * np.floor(along / 0.45)
                 m = 1.0 + 0.02 * _tex(noise, s * 200.0, z * 200.0)
                 if seam < 0.008 or (seam > 0.39 and seam < 0.41 and z > 0.95 and z < 1.12):
                     m = 0.55
-            elif kind[j] == sc.SHELF:
+            elif kd == sc.SHELF:
                 cr, cg, cb, m = _shelf(seglen[j], along, s, z, cr, cg, cb, noise)
-            elif kind[j] == sc.FABRIC:
+            elif kd == sc.FABRIC:
                 m = 0.92 + 0.16 * _tex(noise, s * 300.0, z * 300.0)
-            elif kind[j] == sc.FOLIAGE:  # leaves: light and dark blotches a few cm across
+            elif kd == sc.FOLIAGE:  # leaves: light and dark blotches a few cm across
                 v = _tex(noise, s * 45.0 + tex0[j] * 7.0, z * 45.0) + 0.5 * _tex(
                     noise, s * 130.0 + 17.0, z * 130.0
                 )
                 m = 0.35 + 2.2 * max(v + 0.1, 0.0)
                 cg = colour[j, 1] * (0.8 + 0.6 * _tex(noise, s * 20.0 + 5.0, z * 20.0))
-            elif kind[j] == sc.SCREEN:
-                cr, cg, cb, m, emissive = _screen(u, z, z0[j], z1[j], tex0[j], aux[j], cr, cg, cb)
-            elif kind[j] == sc.OUTSIDE:
-                cr, cg, cb, emissive = _outside(
-                    u, s, z, z0[j], z1[j], seglen[j], tex0[j], aux[j], noise
+            elif kd == sc.SCREEN:
+                cr, cg, cb, m, emissive = _screen(
+                    hu[c, k], z, z0[j], z1[j], tex0[j], aux[j], cr, cg, cb
                 )
-            elif kind[j] == sc.WINDOW:
+            elif kd == sc.OUTSIDE:
+                cr, cg, cb, emissive = _outside(
+                    hu[c, k], s, z, z0[j], z1[j], seglen[j], tex0[j], aux[j], noise
+                )
+            elif kd == sc.WINDOW:
                 cr, cg, cb, m, emissive = _window(
-                    u, s, z, z0[j], z1[j], seglen[j], cr, cg, cb, noise
+                    hu[c, k], s, z, z0[j], z1[j], seglen[j], cr, cg, cb, noise
                 )
             if emissive:
                 lt = 1.0
             else:
-                zn = zone[j]
-                a0 = look.ambient if zn == 0 else rooms[zn - 1, 4]
-                nx, ny = (0.0, 0.0) if top else ((-snx[j], -sny[j]) if back else (snx[j], sny[j]))
                 llo = lamp_lo[zn]
                 lhi = lamp_hi[zn]
                 if top:
-                    lt = a0 + _lamp_light(
-                        fx, fy, z1[j], 0.0, 0.0, 1.0, lamps, llo, lhi, look.falloff
-                    )
+                    lt = a0 + _lamp_light(px, py, z1[j], 0.0, 0.0, 1.0, lamps, llo, lhi, fall)
                 else:
-                    lt = a0 + _lamp_light(fx, fy, z, nx, ny, 0.0, lamps, llo, lhi, look.falloff)
-                lt *= 1.0 - look.gradient * fx / length
+                    lt = a0 + _lamp_light(px, py, z, nx, ny, 0.0, lamps, llo, lhi, fall)
+                lt *= 1.0 - grad * px / length
                 lt *= light[j]
                 if z0[j] <= 0.01 and not top:
-                    lt *= 1.0 - look.ao * np.exp(-z / look.ao_range)
+                    lt *= 1.0 - ao * np.exp(-z / aor)
                 if z1[j] >= H - 0.01:
-                    lt *= 1.0 - 0.5 * look.ao * np.exp(-(H - z) / look.ao_range)
+                    lt *= 1.0 - 0.5 * ao * np.exp(-(H - z) / aor)
             r = cr * m * lt
             g = cg * m * lt
             b = cb * m * lt
-        elif te < 0.0:  # the floor
+        elif te < 0.0:  # floor
             df = -h / te
             fx = ox + df * dx
             fy = oy + df * dy
             inside = abs(fy) <= half and fx >= 0.0 and fx <= length
             room = -1 if inside else _room_at(fx, fy, rooms)
             zn = room + 1
-            cr, cg, cb, m, a0, lf = _floor_surface(
-                floor_c, roomfloor_c, rooms, look, noise, inside, room, fx, fy, df
-            )
+            a0 = amb
+            if inside:
+                ti = int(np.floor(fx / ftile))
+                tj = int(np.floor(fy / ftile))
+                m = 0.96 + 0.08 * _hash01(ti, tj) + 0.1 * _tex(noise, fx * 60.0, fy * 60.0)
+                gx = fx / ftile - ti
+                gy = fy / ftile - tj
+                gl = min(min(gx, 1.0 - gx), min(gy, 1.0 - gy)) * ftile
+                foot = 0.0035 * df
+                if gl < max(0.003, 0.5 * foot):
+                    m *= 1.0 - 0.2 * min(1.0, 0.006 / max(foot, 0.006))
+                cr = floor_c[2]
+                cg = floor_c[1]
+                cb = floor_c[0]
+                lf = 1.0
+            else:  # rooms: parquet, planks 0.9 x 0.12 m in staggered rows, each its own shade
+                m = 0.9 + 0.25 * _tex(noise, fx * 400.0, fy * 8.0)
+                row = np.floor(fy / 0.12)
+                along = fx / 0.9 + 0.37 * row
+                if fy / 0.12 - row < 0.08 or along - np.floor(along) < 0.012:
+                    m *= 0.6
+                m *= 0.75 + 0.5 * _hash01(int(np.floor(along)), int(row))
+                cr = roomfloor_c[2]
+                cg = roomfloor_c[1]
+                cb = roomfloor_c[0]
+                if room >= 0:
+                    cb = rooms[room, 5]
+                    cg = rooms[room, 6]
+                    cr = rooms[room, 7]
+                    a0 = rooms[room, 4]
+                lf = roomf
             lt = a0 * lf
             if inside or room >= 0:
                 lt += (
-                    _lamp_light(
-                        fx, fy, 0.0, 0.0, 0.0, 1.0, lamps, lamp_lo[zn], lamp_hi[zn], look.falloff
-                    )
+                    _lamp_light(fx, fy, 0.0, 0.0, 0.0, 1.0, lamps, lamp_lo[zn], lamp_hi[zn], fall)
                     * lf
                 )
-            lt *= 1.0 - look.gradient * fx / length
-            lt *= _contact_shadow(hd, hs, n, z0, look, c, df)
+            lt *= 1.0 - grad * fx / length
+            for k in range(n):  # contact shadows: darker near what stands on the floor
+                if hd[c, k] > df and z0[hs[c, k]] <= 0.01:
+                    lt *= 1.0 - ao * np.exp(-(hd[c, k] - df) / aor)
+                    break
             r = cr * m * lt
             g = cg * m * lt
             b = cb * m * lt
-            if inside and look.gloss > 0.0 and n > 0:  # lamps mirrored in the corridor floor
-                dm = df + H / (-te)  # the reflected ray meets the ceiling dm m out
+            if inside and gloss > 0.0 and n > 0:  # lamps mirrored in the floor
+                dm = df + H / (-te)
                 if dm < hd[c, n - 1]:
-                    r, g, b = _floor_reflection(
-                        lamps, lamp_lo[0], lamp_hi[0], look, ox + dm * dx, oy + dm * dy, df, r, g, b
-                    )
-        else:  # the ceiling
+                    qx = ox + dm * dx
+                    qy = oy + dm * dy
+                    for mm in range(lamp_lo[0], lamp_hi[0]):
+                        ax = abs(qx - lamps[mm, 0]) - lamps[mm, 2] / 2
+                        ay = abs(qy - lamps[mm, 1]) - lamps[mm, 3] / 2
+                        wgt = max(0.0, 1.0 - max(ax, 0.0) / 0.35) * max(
+                            0.0, 1.0 - max(ay, 0.0) / 0.2
+                        )
+                        if wgt > 0.0:
+                            add = gloss * wgt * lamps[mm, 4] / (1.0 + df * 0.3)
+                            r += add
+                            g += add
+                            b += add
+        else:  # ceiling
             dc = (H - h) / max(te, 1e-6)
             qx = ox + dc * dx
             qy = oy + dc * dy
@@ -685,26 +685,33 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
             room = -1 if inside else _room_at(qx, qy, rooms)
             zn = room + 1
             m = 1.0 + 0.05 * _tex(noise, qx * 80.0, qy * 80.0)
-            if inside:  # the corridor's ceiling tiles
-                ctile = look.ceiling_tile
+            if inside:
                 gx = qx / ctile - np.floor(qx / ctile)
                 gy = qy / ctile - np.floor(qy / ctile)
                 gl = min(min(gx, 1.0 - gx), min(gy, 1.0 - gy)) * ctile
                 if gl < 0.012:
                     m *= 0.86
-            lt = 0.9 * (look.ambient if room < 0 else rooms[room, 4])
+            lt = 0.9 * (amb if room < 0 else rooms[room, 4])
             if inside or room >= 0:
-                lt, m = _ceiling_light(lamps, lamp_lo[zn], lamp_hi[zn], look, lt, m, qx, qy)
+                for mm in range(lamp_lo[zn], lamp_hi[zn]):
+                    ax = abs(qx - lamps[mm, 0])
+                    ay = abs(qy - lamps[mm, 1])
+                    if ax < lamps[mm, 2] / 2 and ay < lamps[mm, 3] / 2:  # a panel (on or off)
+                        lt = max(1.6 * lamps[mm, 4] / expo, 0.5)
+                        m = 1.0
+                        break
+                    rr2 = ax * ax + ay * ay + (H - lamps[mm, 5]) ** 2
+                    lt += 0.35 * lamps[mm, 4] / (1.0 + rr2 / (fall * fall))
             if not inside:
-                lt *= look.room_light
-            lt *= 1.0 - look.gradient * qx / length
+                lt *= roomf
+            lt *= 1.0 - grad * qx / length
             r = ceil_c[2] * m * lt
             g = ceil_c[1] * m * lt
             b = ceil_c[0] * m * lt
         o = pix[i] * 3
-        out[o] = b * look.exposure
-        out[o + 1] = g * look.exposure
-        out[o + 2] = r * look.exposure
+        out[o] = b * expo
+        out[o + 1] = g * expo
+        out[o + 2] = r * expo
 
 
 class Renderer:
