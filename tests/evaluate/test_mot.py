@@ -22,13 +22,12 @@ def _run(errors_deg: tuple[float, ...], tracks_of: tuple[int, ...]) -> RunTracks
     """One door 'A' in every frame; one detection per frame, ``errors_deg`` off both posts,
     given to track ``tracks_of[i]`` (each track confirmed at its first frame)."""
     door = DoorLabel("A", POSTS, pattern="d", distance=1.5)
-    frames, dets, per_frame = [], [], []
+    frames, per_frame = [], []
     for i, (err, track) in enumerate(zip(errors_deg, tracks_of, strict=True)):
         e = math.radians(err)
         det = Detection("d", (True, True), (POSTS[0] + e, POSTS[1] + e))
         labels = FrameLabels(doors=(door,), sequence="s")
         frames.append(FrameResult(i, i * 10**8, labels, None, None, False, (), {"split": (det,)}))
-        dets.append((det,))
         per_frame.append(FrameTracks(i, i * 10**8, (track,), (), False))
     ids = sorted(set(tracks_of))
     tracks = tuple(
@@ -36,7 +35,7 @@ def _run(errors_deg: tuple[float, ...], tracks_of: tuple[int, ...]) -> RunTracks
               tuple(0 for k in tracks_of if k == t), tracks_of.index(t), False)
         for t in ids
     )  # fmt: skip
-    return RunTracks("s", 0, tuple(frames), tuple(dets), TrackResult(tracks, tuple(per_frame)))
+    return RunTracks("s", 0, tuple(frames), "d", TrackResult(tracks, tuple(per_frame)))
 
 
 def test_an_identity_switch_by_hand() -> None:

@@ -14,7 +14,9 @@ configured extractor has just found, so the report's Bayes section only folds th
 order instead of reading and detecting every frame again. The workers also recognise the
 split lines again under the papers' other readings and observe the areas under the other
 pose source (:func:`doorbench.evaluate.readings.frame_readings`). Results are put back in
-frame order, so every number is the same whatever the number of workers. Workers are forked
+frame order, so every number is the same whatever the number of workers, and kept on disk as
+they come (:class:`~doorbench.evaluate.spool.FrameSpool`), so memory does not grow with the
+recording's length. Workers are forked
 (so scripts and notebooks need no ``__main__`` guard) while OpenCV is set to one thread, so
 each worker runs it single-threaded: the parallelism is the processes, not oversubscribed
 threads.
@@ -45,6 +47,7 @@ from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR
 from doorbench.detect.rig import for_camera
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.readings import frame_readings
+from doorbench.evaluate.spool import FrameSpool
 from doorbench.evaluate.tables import (
     FrameResult,
     detections_table,
@@ -63,13 +66,14 @@ CHUNK = 16  # frames per task: small enough for a lively progress bar, large eno
 
 @dataclass
 class DatasetResult:
-    """All frame results in frame order, with the tables built from them."""
+    """All frame results in frame order (on disk when run here), with the tables built from
+    them."""
 
     recording: str
     camera: Camera
     description: dict[str, str]
     params: Params
-    frames: list[FrameResult]
+    frames: Sequence[FrameResult]
     topics: dict[str, int] = field(default_factory=dict)  # message count per topic
     damage: tuple[str, ...] = ()  # the reader's account of what was lost or skipped
     wall_areas: tuple[WallAreas, ...] = ()  # the recording's wall-area truth (Lee), per pass
@@ -201,10 +205,9 @@ def run_dataset(
         finally:
             cv2.setNumThreads(threads)
     bar.close()
-    if not results:
+    if not len(results):
         why = "; ".join(rec.damage.lines()[:2]) if rec.damage.damaged else "it holds none"
         raise DoorbenchError(f"{spec.path}: no frame could be read ({why})")
-    results.sort(key=lambda r: r.index)
     lost = rec.damage.lines() if rec.damage.damaged else []
     damage = tuple(line for line in lost if not line.startswith("skipped frame")) + tuple(skipped)
     return DatasetResult(
@@ -239,8 +242,9 @@ def _label_summary(rec: Recording, labels: Path | None) -> dict[str, Any]:
 
 def _collect(
     parts: Iterable[tuple[list[FrameResult], list[str]]], bar: tqdm
-) -> tuple[list[FrameResult], list[str]]:
-    out: list[FrameResult] = []
+) -> tuple[FrameSpool, list[str]]:
+    """The chunks' results, in order, into a spool on disk."""
+    out = FrameSpool()
     skipped: list[str] = []
     for part, lost in parts:
         out.extend(part)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -44,13 +44,19 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class RunTracks:
-    """One tracked run (sequence, pass) with its frames and the tracker's result."""
+    """One tracked run (sequence, pass) with its frames (a view of the evaluation's frames,
+    which may be on disk) and the tracker's result."""
 
     sequence: str
     pass_index: int
-    frames: tuple[FrameResult, ...]
-    detections: tuple[tuple[Detection, ...], ...]  # the tracked detections of each frame
+    frames: Sequence[FrameResult]
+    enabled: str  # the patterns tracked
     result: TrackResult
+
+    @property
+    def detections(self) -> Iterator[tuple[Detection, ...]]:
+        """The tracked detections of each frame, in frame order."""
+        return (tracked_detections(f, self.enabled) for f in self.frames)
 
 
 @dataclass(frozen=True)
@@ -67,18 +73,17 @@ def tracked_detections(f: FrameResult, enabled: str) -> tuple[Detection, ...]:
     return tuple(d for d in f.detections.get(PAPER_DETECTOR, ()) if d.pattern in enabled)
 
 
-def runs(frames: Sequence[FrameResult]) -> list[list[FrameResult]]:
-    """Frames split into consecutive runs of the same (sequence, pass); unlabelled frames
-    continue the run they fall in."""
-    out: list[list[FrameResult]] = []
+def runs(frames: Sequence[FrameResult]) -> list[Sequence[FrameResult]]:
+    """Frames split into consecutive runs of the same (sequence, pass), each a slice of
+    ``frames``; unlabelled frames continue the run they fall in."""
+    starts: list[int] = []
     key: tuple[str, int] | None = None
-    for f in frames:
+    for i, f in enumerate(frames):
         k = (f.labels.sequence, f.labels.pass_index) if f.labels else key
-        if not out or k != key:
-            out.append([])
+        if not starts or k != key:
+            starts.append(i)
             key = k
-        out[-1].append(f)
-    return out
+    return [frames[a:b] for a, b in zip(starts, [*starts[1:], len(frames)], strict=True)]
 
 
 def _majority(names: list[str]) -> str:
@@ -98,16 +103,16 @@ def evaluate_tracks(frames: Sequence[FrameResult], params: Params) -> Multiframe
     estimate_rows: list[dict[str, Any]] = []
     switch_matches: list[tuple[int, str, int]] = []
     for r, group in enumerate(runs(frames)):
-        dets = tuple(tracked_detections(f, enabled) for f in group)
         result = track_sequence(
-            [(f.index, f.stamp_ns, f.odom, d) for f, d in zip(group, dets, strict=True)],
+            ((f.index, f.stamp_ns, f.odom, tracked_detections(f, enabled)) for f in group),
             params.tracker,
             params.ekf,
         )
         seq = group[0].labels.sequence if group[0].labels else ""
         pas = group[0].labels.pass_index if group[0].labels else 0
-        done.append(RunTracks(seq, pas, tuple(group), dets, result))
-        named = _track_doors(group, dets, result, params.match, switch_matches, r)
+        run = RunTracks(seq, pas, group, enabled, result)
+        done.append(run)
+        named = _track_doors(run, params.match, switch_matches, r)
         track_rows += [
             {
                 "run": r,
@@ -149,16 +154,15 @@ ESTIMATE_COLUMNS = [
 
 
 def _track_doors(
-    group: list[FrameResult],
-    dets: tuple[tuple[Detection, ...], ...],
-    result: TrackResult,
+    tracked: RunTracks,
     match: MatchParams,
     switch_matches: list[tuple[int, str, int]],
     run: int,
 ) -> dict[int, str]:
     """Door of each track by majority of its matched detections; collects (frame, door, track)."""
     names: dict[int, list[str]] = {}
-    for f, d, ft in zip(group, dets, result.frames, strict=True):
+    frames = zip(tracked.frames, tracked.detections, tracked.result.frames, strict=True)
+    for f, d, ft in frames:
         if f.labels is None:
             continue
         m = match_frame(d, f.labels.doors, match)
@@ -171,7 +175,11 @@ def _track_doors(
 
 
 def _door_rows(
-    run: int, group: list[FrameResult], result: TrackResult, named: dict[int, str], params: Params
+    run: int,
+    group: Sequence[FrameResult],
+    result: TrackResult,
+    named: dict[int, str],
+    params: Params,
 ) -> list[dict[str, Any]]:
     need = params.tracker.confirm_frames
     first: dict[str, FrameResult] = {}
@@ -210,7 +218,7 @@ def _door_rows(
 
 
 def _estimate_rows(
-    run: int, group: list[FrameResult], result: TrackResult, named: dict[int, str]
+    run: int, group: Sequence[FrameResult], result: TrackResult, named: dict[int, str]
 ) -> list[dict[str, Any]]:
     confirmed = {t.id for t in result.tracks if t.confirmed_frame is not None}
     t0 = group[0].stamp_ns

@@ -26,7 +26,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -225,7 +225,7 @@ def bootstrap_ratio(
 
 
 def detection_figures(
-    frames: Sequence[FrameResult], dets: Sequence[tuple[Detection, ...]], params: Params
+    frames: Sequence[FrameResult], dets: Iterable[tuple[Detection, ...]], params: Params
 ) -> dict[str, Measured]:
     """F1, precision and recall of the split detections ``dets`` (one tuple per frame)."""
     enabled, match = params.detector.patterns.patterns_enabled, params.match
@@ -278,7 +278,7 @@ def ekf_figures(mf: MultiframeResult, confidence: float) -> dict[str, Measured]:
     }
 
 
-def lee_figures(observed: Sequence[FrameAreas | str], result: DatasetResult, params: Params
+def lee_figures(observed: Iterable[FrameAreas | str], result: DatasetResult, params: Params
                 ) -> dict[str, Measured]:  # fmt: skip
     """Accuracy of the sure decisions, and doors that opened whose decision changed (§4.3)."""
     lines = "detector" if params.bayes.vertical_lines == "detector" else "truth"
@@ -359,7 +359,7 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
         if key not in cache:
             if stage == "recognition":
                 cache[key] = detection_figures(
-                    frames, [f.detections["split"] for f in frames], params
+                    frames, (f.detections["split"] for f in frames), params
                 )
             elif stage == "tracking":
                 assert mf is not None
@@ -370,7 +370,7 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
 
     def variant(stage: Stage, vid: str, p: Params) -> dict[str, Measured]:
         if stage == "recognition":
-            return detection_figures(frames, [_detections(f, vid) for f in frames], p)
+            return detection_figures(frames, (_detections(f, vid) for f in frames), p)
         if stage == "tracking":
             return ekf_figures(evaluate_tracks(frames, p), c)
         return lee_figures(_observed(frames, vid if stage == "observation" else None), result, p)
@@ -390,10 +390,11 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
     return ReadingsResult(tuple(out))
 
 
-def _observed(frames: Sequence[FrameResult], vid: str | None) -> list[FrameAreas | str]:
-    """The frames' wall-area observations, the evaluation's own or a pose option's."""
+def _observed(frames: Sequence[FrameResult], vid: str | None) -> Iterator[FrameAreas | str]:
+    """The frames' wall-area observations, the evaluation's own or a pose option's, read
+    as they are folded."""
     picked = (f.bayes if vid is None else f.readings.get(vid) for f in frames)
-    return [o for o in picked if isinstance(o, FrameAreas | str)]
+    return (o for o in picked if isinstance(o, FrameAreas | str))
 
 
 def _detections(f: FrameResult, vid: str) -> tuple[Detection, ...]:

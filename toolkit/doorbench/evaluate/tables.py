@@ -8,7 +8,7 @@ where the matching rules of :mod:`doorbench.evaluate.matching` and the causes of
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +21,7 @@ from doorbench.records import PATTERNS, Detection, DoorLabel, Frame, FrameLabels
 
 if TYPE_CHECKING:
     from doorbench.bayes.experiment import FrameAreas
+
 
 @dataclass(frozen=True)
 class FrameResult:
@@ -77,27 +78,50 @@ MATCH_COLUMNS = [
 ]  # fmt: skip
 
 
+CHUNK = 256  # frames per part of a table as it is built, and per file of the frame spool
+
+
+def parts(frames: Sequence[FrameResult]) -> Iterator[Sequence[FrameResult]]:
+    """``frames`` :data:`CHUNK` at a time (slices: a frame spool reads each from disk)."""
+    for i in range(0, len(frames), CHUNK):
+        yield frames[i : i + CHUNK]
+
+
+def built(parts: Iterable[list[dict[str, Any]]], columns: list[str] | None) -> pd.DataFrame:
+    """One table from its rows given part by part, so that only one part's rows (Python
+    dicts, many times the size of the table they make) are in memory at a time. Each part's
+    column types are inferred alone and then together, as if the rows had come at once."""
+    return joined([pd.DataFrame(rows, columns=columns) for rows in parts if rows], columns)
+
+
+def joined(tables: Sequence[pd.DataFrame], columns: list[str] | None) -> pd.DataFrame:
+    """The tables one after the other, typed as one table of all their rows would be."""
+    tables = [t for t in tables if len(t)]
+    if len(tables) <= 1:
+        return tables[0] if tables else pd.DataFrame([], columns=columns)
+    return pd.concat(tables, ignore_index=True).infer_objects()
+
+
 def frames_table(frames: Sequence[FrameResult]) -> pd.DataFrame:
-    rows = []
-    for f in frames:
-        doors = f.labels.doors if f.labels else ()
-        rows.append(
-            {
-                "frame": f.index,
-                "stamp_ns": f.stamp_ns,
-                "sequence": f.labels.sequence if f.labels else "",
-                "pass_index": f.labels.pass_index if f.labels else 0,
-                "labelled": f.labels is not None,
-                "n_doors": len(doors),
-                "n_detectable": sum(d.detectable for d in doors),
-                "has_odom": f.odom is not None,
-                "has_scan": f.has_scan,
-                "has_ground_truth": f.ground_truth is not None,
-                "flags": ";".join(f.flags),
-                **{f"n_{e}": len(ds) for e, ds in f.detections.items()},
-            }
-        )
-    return pd.DataFrame(rows)
+    return built(([_frame_row(f) for f in part] for part in parts(frames)), None)
+
+
+def _frame_row(f: FrameResult) -> dict[str, Any]:
+    doors = f.labels.doors if f.labels else ()
+    return {
+        "frame": f.index,
+        "stamp_ns": f.stamp_ns,
+        "sequence": f.labels.sequence if f.labels else "",
+        "pass_index": f.labels.pass_index if f.labels else 0,
+        "labelled": f.labels is not None,
+        "n_doors": len(doors),
+        "n_detectable": sum(d.detectable for d in doors),
+        "has_odom": f.odom is not None,
+        "has_scan": f.has_scan,
+        "has_ground_truth": f.ground_truth is not None,
+        "flags": ";".join(f.flags),
+        **{f"n_{e}": len(ds) for e, ds in f.detections.items()},
+    }
 
 
 def _door_row(frame: int, d: DoorLabel) -> dict[str, Any]:
@@ -123,32 +147,33 @@ def _door_row(frame: int, d: DoorLabel) -> dict[str, Any]:
 
 
 def labels_table(frames: Sequence[FrameResult]) -> pd.DataFrame:
-    rows = [_door_row(f.index, d) for f in frames if f.labels for d in f.labels.doors]
-    return pd.DataFrame(rows, columns=list(_door_row(0, DoorLabel("", (0.0, 0.0)))))
+    rows = ([_door_row(f.index, d) for f in part if f.labels for d in f.labels.doors]
+            for part in parts(frames))  # fmt: skip
+    return built(rows, list(_door_row(0, DoorLabel("", (0.0, 0.0)))))
 
 
 def detections_table(frames: Sequence[FrameResult], enabled: str) -> pd.DataFrame:
-    rows = []
-    for f in frames:
-        for extractor, dets in f.detections.items():
-            for i, d in enumerate(dets):
-                rows.append(
-                    {
-                        "extractor": extractor,
-                        "frame": f.index,
-                        "det": i,
-                        "pattern": d.pattern,
-                        "enabled": d.pattern in enabled,
-                        "post_present_0": d.post_present[0],
-                        "post_present_1": d.post_present[1],
-                        "post_bearing_0": d.post_bearing[0],
-                        "post_bearing_1": d.post_bearing[1],
-                        "has_lintel": d.has_lintel,
-                        "score": d.score,
-                        "state": f.states[i] if extractor == PAPER_DETECTOR and f.states else "",
-                    }
-                )
-    return pd.DataFrame(rows, columns=DETECTION_COLUMNS)
+    rows = ([r for f in part for r in _detection_rows(f, enabled)] for part in parts(frames))
+    return built(rows, DETECTION_COLUMNS)
+
+
+def _detection_rows(f: FrameResult, enabled: str) -> Iterator[dict[str, Any]]:
+    for extractor, dets in f.detections.items():
+        for i, d in enumerate(dets):
+            yield {
+                "extractor": extractor,
+                "frame": f.index,
+                "det": i,
+                "pattern": d.pattern,
+                "enabled": d.pattern in enabled,
+                "post_present_0": d.post_present[0],
+                "post_present_1": d.post_present[1],
+                "post_bearing_0": d.post_bearing[0],
+                "post_bearing_1": d.post_bearing[1],
+                "has_lintel": d.has_lintel,
+                "score": d.score,
+                "state": f.states[i] if extractor == PAPER_DETECTOR and f.states else "",
+            }
 
 
 def frame_match_rows(
@@ -199,12 +224,16 @@ def frame_match_rows(
 
 
 def matches_table(frames: Sequence[FrameResult], enabled: str, params: MatchParams) -> pd.DataFrame:
-    rows = [
-        r
-        for extractor in detector_names()
-        for run in ("configured", "all")
-        for f in frames
-        if extractor in f.detections
-        for r in frame_match_rows(f, extractor, run, enabled, params)
-    ]
-    return pd.DataFrame(rows, columns=MATCH_COLUMNS)
+    """Rows by extractor, then run, then frame; the frames are read once for all of them."""
+    keys = [(e, run) for e in detector_names() for run in ("configured", "all")]
+    tables: dict[tuple[str, str], list[pd.DataFrame]] = {k: [] for k in keys}
+    for part in parts(frames):
+        for e, run in keys:
+            rows = [
+                r
+                for f in part
+                if e in f.detections
+                for r in frame_match_rows(f, e, run, enabled, params)
+            ]
+            tables[e, run].append(pd.DataFrame(rows, columns=MATCH_COLUMNS))
+    return joined([t for k in keys for t in tables[k]], MATCH_COLUMNS)

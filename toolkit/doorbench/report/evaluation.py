@@ -654,7 +654,7 @@ def bayes(inp: ReportInput) -> list[Section]:
             )
         ]
     params = ev.dataset.params.bayes
-    observed = [f.bayes for f in ev.dataset.frames if f.bayes is not None]
+    observed = (f.bayes for f in ev.dataset.frames if f.bayes is not None)  # read as folded
     lines = "detector" if params.vertical_lines == "detector" else "truth"
 
     def build() -> list[Section]:
