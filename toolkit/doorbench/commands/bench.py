@@ -18,6 +18,7 @@ The machines are shared and noisy: compare figures of one run, not across runs.
 examples:
   doorbench bench data/default.mcap --only detect
   doorbench bench data/default.mcap --only tune --frames 1000 --sweep-configs 1000
+  doorbench bench data/default.mcap --only memory --frames 1000   # eval on 1k and 10k frames
 """
 
 PARTS: dict[str, Callable[..., list[BenchRow]]] = {
