@@ -78,7 +78,7 @@ MATCH_COLUMNS = [
 ]  # fmt: skip
 
 
-CHUNK = 256  # frames per part of a table as it is built, and per file of the frame spool
+CHUNK = 64  # frames per part of a table as it is built, and per file of the frame spool (~3 MB)
 
 
 def parts(frames: Sequence[FrameResult]) -> Iterator[Sequence[FrameResult]]:

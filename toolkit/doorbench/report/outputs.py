@@ -71,12 +71,10 @@ METRES = ("robot_x", "robot_y", "x", "y", "z_x", "z_y", "true_x", "true_y")
 def with_units(table: pd.DataFrame) -> pd.DataFrame:
     """The table as written: angles in degrees and lengths in metres, each column named with
     its unit (the tables in memory keep radians, as the code computes)."""
-    out = table.copy()
-    for col in RADIANS:
-        if col in out:
-            out[col] = np.degrees(out[col].astype(float))
     names = {c: f"{c}_deg" for c in RADIANS} | {c: f"{c}_m" for c in METRES}
-    return out.rename(columns={c: n for c, n in names.items() if c in out})
+    degrees = {c: np.degrees(table[c].astype(float)) for c in RADIANS if c in table}
+    # assign: only the converted columns are new, the rest are the table's (no copy of it)
+    return table.assign(**degrees).rename(columns={c: n for c, n in names.items() if c in table})
 
 
 def write_tracking_summary(path: Path, mot: pd.DataFrame) -> Path:
