@@ -59,11 +59,13 @@ def test_streamed_figures_equal_one_built_at_once_and_the_recording(
     n = 11
     rec = write_recording(tmp_path / "drive.mcap", frames=n)
     monkeypatch.setattr(tables, "CHUNK", 4)  # frames in three files, tables in three parts
+    monkeypatch.setattr(tables, "ROWS", 5)  # tables of a stream of rows: 5 rows a part
     result = run_dataset(RecordingSpec(rec), Params(), workers=1, progress=False)
     assert isinstance(result.frames, FrameSpool)
     assert len(list(result.frames.folder.iterdir())) == 2  # 4 + 4 on disk, 3 pending
     streamed = summarise(result)
     monkeypatch.setattr(tables, "CHUNK", 10**6)  # as before: every frame in memory, one part
+    monkeypatch.setattr(tables, "ROWS", 10**6)
     whole = summarise(
         type(result)(**{**vars(result), "frames": list(result.frames)})  # a plain list
     )

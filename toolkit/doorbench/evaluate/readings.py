@@ -31,7 +31,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import pandas as pd
 
 from doorbench.bayes.experiment import Bearings, FrameAreas, PassKey, observe, run_observed
 from doorbench.camera import Camera
@@ -39,7 +38,7 @@ from doorbench.detect.lines import LineStage
 from doorbench.detect.patterns import recognise_matches
 from doorbench.evaluate.metrics import Rate, precision, recall
 from doorbench.evaluate.multiframe import evaluate_tracks
-from doorbench.evaluate.tables import MATCH_COLUMNS, FrameResult, frame_match_rows
+from doorbench.evaluate.tables import MATCH_COLUMNS, FrameResult, frame_match_rows, table_of
 from doorbench.params import replace_path
 from doorbench.records import PATTERNS, Detection, Frame, WallAreas
 from doorbench.sim.odometry import OdometryParams
@@ -229,7 +228,7 @@ def detection_figures(
 ) -> dict[str, Measured]:
     """F1, precision and recall of the split detections ``dets`` (one tuple per frame)."""
     enabled, match = params.detector.patterns.patterns_enabled, params.match
-    rows = [
+    rows = (
         row
         for f, d in zip(frames, dets, strict=True)
         for row in frame_match_rows(
@@ -239,8 +238,8 @@ def detection_figures(
             enabled,
             match,
         )
-    ]
-    m = pd.DataFrame(rows, columns=MATCH_COLUMNS)
+    )
+    m = table_of(rows, MATCH_COLUMNS)
     per = m.groupby("frame").outcome.value_counts().unstack(fill_value=0)
     per = per.reindex(columns=["tp", "fp", "fn"], fill_value=0)
     tp, fp, fn = (int(per[c].sum()) for c in ("tp", "fp", "fn"))

@@ -39,7 +39,7 @@ from doorbench.evaluate.multiframe import (
 from doorbench.evaluate.precision_recall import PrCurve, curves, scored_matches
 from doorbench.evaluate.readings import ReadingsResult
 from doorbench.evaluate.readings import measure as measure_readings
-from doorbench.evaluate.tables import MATCH_COLUMNS, frame_match_rows
+from doorbench.evaluate.tables import MATCH_COLUMNS, frame_match_rows, table_of
 from doorbench.evaluate.trajectory import error_statistics
 from doorbench.label_rules import UNKNOWABLE, unknown_fields
 from doorbench.params import to_mapping
@@ -142,12 +142,12 @@ def tolerance_sensitivity(r: DatasetResult) -> list[dict[str, Any]]:
     out = []
     for tol in TOLERANCES_DEG:
         match = dataclasses.replace(r.params.match, bearing_tolerance_deg=tol)
-        rows = [
+        rows = (
             row
             for f in r.frames
             for row in frame_match_rows(f, PAPER_DETECTOR, "configured", r.enabled, match)
-        ]
-        m = pd.DataFrame(rows, columns=MATCH_COLUMNS)
+        )
+        m = table_of(rows, MATCH_COLUMNS)
         c = match.confidence
         out.append(
             {

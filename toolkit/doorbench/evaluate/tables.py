@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from itertools import islice
 from typing import TYPE_CHECKING, Any
 
 import pandas as pd
@@ -92,6 +93,15 @@ def built(parts: Iterable[list[dict[str, Any]]], columns: list[str] | None) -> p
     dicts, many times the size of the table they make) are in memory at a time. Each part's
     column types are inferred alone and then together, as if the rows had come at once."""
     return joined([pd.DataFrame(rows, columns=columns) for rows in parts if rows], columns)
+
+
+ROWS = 4096  # rows per part of a table built from a stream of rows (:func:`table_of`)
+
+
+def table_of(rows: Iterable[dict[str, Any]], columns: list[str]) -> pd.DataFrame:
+    """A table of a stream of rows, built :data:`ROWS` rows at a time (:func:`built`)."""
+    it = iter(rows)
+    return built(iter(lambda: list(islice(it, ROWS)), []), columns)
 
 
 def joined(tables: Sequence[pd.DataFrame], columns: list[str] | None) -> pd.DataFrame:
