@@ -26,12 +26,11 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import pandas as pd
 
 from doorbench.bayes.experiment import Bearings, FrameAreas, PassKey, observe, run_observed
 from doorbench.camera import Camera
@@ -39,7 +38,7 @@ from doorbench.detect.lines import LineStage
 from doorbench.detect.patterns import recognise_matches
 from doorbench.evaluate.metrics import Rate, precision, recall
 from doorbench.evaluate.multiframe import evaluate_tracks
-from doorbench.evaluate.tables import MATCH_COLUMNS, FrameResult, frame_match_rows
+from doorbench.evaluate.tables import MATCH_COLUMNS, FrameResult, frame_match_rows, table_of
 from doorbench.params import replace_path
 from doorbench.records import PATTERNS, Detection, Frame, WallAreas
 from doorbench.sim.odometry import OdometryParams
@@ -225,11 +224,11 @@ def bootstrap_ratio(
 
 
 def detection_figures(
-    frames: Sequence[FrameResult], dets: Sequence[tuple[Detection, ...]], params: Params
+    frames: Sequence[FrameResult], dets: Iterable[tuple[Detection, ...]], params: Params
 ) -> dict[str, Measured]:
     """F1, precision and recall of the split detections ``dets`` (one tuple per frame)."""
     enabled, match = params.detector.patterns.patterns_enabled, params.match
-    rows = [
+    rows = (
         row
         for f, d in zip(frames, dets, strict=True)
         for row in frame_match_rows(
@@ -239,8 +238,8 @@ def detection_figures(
             enabled,
             match,
         )
-    ]
-    m = pd.DataFrame(rows, columns=MATCH_COLUMNS)
+    )
+    m = table_of(rows, MATCH_COLUMNS)
     per = m.groupby("frame").outcome.value_counts().unstack(fill_value=0)
     per = per.reindex(columns=["tp", "fp", "fn"], fill_value=0)
     tp, fp, fn = (int(per[c].sum()) for c in ("tp", "fp", "fn"))
@@ -278,7 +277,7 @@ def ekf_figures(mf: MultiframeResult, confidence: float) -> dict[str, Measured]:
     }
 
 
-def lee_figures(observed: Sequence[FrameAreas | str], result: DatasetResult, params: Params
+def lee_figures(observed: Iterable[FrameAreas | str], result: DatasetResult, params: Params
                 ) -> dict[str, Measured]:  # fmt: skip
     """Accuracy of the sure decisions, and doors that opened whose decision changed (§4.3)."""
     lines = "detector" if params.bayes.vertical_lines == "detector" else "truth"
@@ -359,7 +358,7 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
         if key not in cache:
             if stage == "recognition":
                 cache[key] = detection_figures(
-                    frames, [f.detections["split"] for f in frames], params
+                    frames, (f.detections["split"] for f in frames), params
                 )
             elif stage == "tracking":
                 assert mf is not None
@@ -370,7 +369,7 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
 
     def variant(stage: Stage, vid: str, p: Params) -> dict[str, Measured]:
         if stage == "recognition":
-            return detection_figures(frames, [_detections(f, vid) for f in frames], p)
+            return detection_figures(frames, (_detections(f, vid) for f in frames), p)
         if stage == "tracking":
             return ekf_figures(evaluate_tracks(frames, p), c)
         return lee_figures(_observed(frames, vid if stage == "observation" else None), result, p)
@@ -390,10 +389,11 @@ def measure(result: DatasetResult, mf: MultiframeResult | None) -> ReadingsResul
     return ReadingsResult(tuple(out))
 
 
-def _observed(frames: Sequence[FrameResult], vid: str | None) -> list[FrameAreas | str]:
-    """The frames' wall-area observations, the evaluation's own or a pose option's."""
+def _observed(frames: Sequence[FrameResult], vid: str | None) -> Iterator[FrameAreas | str]:
+    """The frames' wall-area observations, the evaluation's own or a pose option's, read
+    as they are folded."""
     picked = (f.bayes if vid is None else f.readings.get(vid) for f in frames)
-    return [o for o in picked if isinstance(o, FrameAreas | str)]
+    return (o for o in picked if isinstance(o, FrameAreas | str))
 
 
 def _detections(f: FrameResult, vid: str) -> tuple[Detection, ...]:
