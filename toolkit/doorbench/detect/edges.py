@@ -269,7 +269,9 @@ def _thin(
                 y, x = cand_y[i], cand_x[i]
                 dele_y[m_all] = y
                 dele_x[m_all] = x
-                m_all += lut[code[y, x]]  # (the tables are 0 on background pixels)
+                # (the tables are 0 on background pixels; int: a uint8 count would wrap in
+                # plain Python, where numpy keeps the table's type)
+                m_all += int(lut[code[y, x]])
             for j in range(m0, m_all):
                 flip(code, dele_y[j], dele_x[j])
         # next candidates: foreground neighbours of this round's deletions, not listed yet
@@ -283,7 +285,7 @@ def _thin(
                     code[y, x] = c | (new << 9)
                     nxt_y[k] = y
                     nxt_x[k] = x
-                    k += new
+                    k += int(new)  # (an int16 count would wrap in plain Python)
         for i in range(k):
             code[nxt_y[i], nxt_x[i]] ^= _MARK
         cand_y, nxt_y = nxt_y, cand_y
@@ -325,7 +327,7 @@ def _bridge(
                     code[y, x] = c | (new << 9)
                     out_y[m] = y - 1
                     out_x[m] = x - 1
-                    m += new
+                    m += int(new)  # (an int16 count would wrap in plain Python)
         for j in range(stop, m):
             code[out_y[j] + 1, out_x[j] + 1] ^= _MARK
             flip(code, out_y[j] + 1, out_x[j] + 1)

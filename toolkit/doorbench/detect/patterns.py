@@ -71,27 +71,38 @@ def matching_order(
 NO_SLOT, SINGLE, DOUBLE = -1, 0, 1
 _KIND = {"D": DOUBLE, "S": SINGLE, "": NO_SLOT}
 
+# The kernel's records are of numpy's record type, whose items have their fields as
+# attributes both in numba and in plain Python (NUMBA_DISABLE_JIT=1; a plain structured
+# dtype's items, numpy.void, have none).
 # An enabled pattern as the kernel reads it: its number of posts and the kinds of its post
 # slots 0 and 1 (alike when it has one post) and of its lintel slot.
 PATTERN_ROW = np.dtype(
-    [("posts", np.int64), ("post0", np.int64), ("post1", np.int64), ("lintel", np.int64)]
+    (
+        np.record,
+        [("posts", np.int64), ("post0", np.int64), ("post1", np.int64), ("lintel", np.int64)],
+    )
 )
 # A combination of lines: the lintel's and the posts' indices among the frame's lintels and
 # posts, -1 where a part is absent.
-COMBINATION = np.dtype([("lintel", np.int64), ("post0", np.int64), ("post1", np.int64)])
+COMBINATION = np.dtype(
+    (np.record, [("lintel", np.int64), ("post0", np.int64), ("post1", np.int64)])
+)
 # An accepted door: its pattern's row, its lines (indices into the door-frame lines, -1
 # where absent), its residual and the bearings of its posts (a missing post's is the
 # bearing of the lintel's end).
 DOOR = np.dtype(
-    [
-        ("pattern", np.int64),
-        ("post0", np.int64),
-        ("post1", np.int64),
-        ("lintel", np.int64),
-        ("residual", np.float64),
-        ("bearing0", np.float64),
-        ("bearing1", np.float64),
-    ]
+    (
+        np.record,
+        [
+            ("pattern", np.int64),
+            ("post0", np.int64),
+            ("post1", np.int64),
+            ("lintel", np.int64),
+            ("residual", np.float64),
+            ("bearing0", np.float64),
+            ("bearing1", np.float64),
+        ],
+    )
 )
 
 
