@@ -12,7 +12,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined
 from markupsafe import Markup, escape
 
 from doorbench.report.cells import format_cell
-from doorbench.report.section import Section
+from doorbench.report.section import EMPTY_TABLE, Section
 
 
 def _environment() -> Environment:
@@ -26,6 +26,7 @@ def _environment() -> Environment:
     env.filters["b64"] = lambda data: base64.b64encode(data).decode("ascii")
     env.filters["cell"] = format_cell
     env.filters["breakable"] = breakable
+    env.globals["empty_table"] = EMPTY_TABLE
     return env
 
 

@@ -30,7 +30,7 @@ from reportlab.platypus import (
 
 from doorbench.report.cells import format_cell
 from doorbench.report.html import skipped_sections
-from doorbench.report.section import Figure, Section
+from doorbench.report.section import EMPTY_TABLE, Figure, Section
 from doorbench.report.section import Table as ReportTable
 
 rl_config.invariant = 1  # same content -> same bytes (no creation date, fixed ids)
@@ -129,11 +129,14 @@ def _header_cell(text: str, col_width: float, style: ParagraphStyle) -> Paragrap
 
 
 def _table(t: ReportTable, width: float) -> Flowable:
+    caption = Paragraph(f"<b>{escape(t.caption)}</b>", _CAPTION)
+    if t.frame.empty:  # no rows (or no columns, which a grid cannot have): said in a word
+        return KeepTogether([caption, Paragraph(EMPTY_TABLE, _CELL), Spacer(1, 8)])
     names = [str(c) for c in t.frame.columns]
     cells = [[format_cell(v) for v in row] for row in t.frame.itertuples(index=False)]
     size = cell_size(names, cells, width)
     style = ParagraphStyle(f"cell{size}", parent=_CELL, fontSize=size, leading=size * 1.2)
-    widths = column_widths(names, cells, width, size) if names else [width]
+    widths = column_widths(names, cells, width, size)
     header = [_header_cell(c, w, style) for c, w in zip(names, widths, strict=True)]
     body = [[Paragraph(escape(v), style) for v in row] for row in cells]
     table = Table([header, *body], colWidths=widths, repeatRows=1)
@@ -148,7 +151,7 @@ def _table(t: ReportTable, width: float) -> Flowable:
             ]
         )
     )
-    return KeepTogether([Paragraph(f"<b>{escape(t.caption)}</b>", _CAPTION), table, Spacer(1, 8)])
+    return KeepTogether([caption, table, Spacer(1, 8)])
 
 
 def _figure(f: Figure, width: float) -> Flowable:

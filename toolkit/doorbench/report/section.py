@@ -21,6 +21,10 @@ class Figure:
     mime: str = "image/png"  # "image/gif" for animations (the PDF shows their first frame)
 
 
+# What both writers show, under its caption, for a table without rows (or columns)
+EMPTY_TABLE = "none"
+
+
 @dataclass(frozen=True)
 class Table:
     """A table to show, with a caption; cells are already formatted strings or numbers."""
