@@ -13,7 +13,7 @@ NAME   ?= $(if $(filter $(DATA),$(REC)),default,$(basename $(notdir $(REC))))
 REPORT ?= reports/$(NAME)
 WORKERS ?= 2
 
-.PHONY: install eval test test-nojit tune bench lint clean dataset
+.PHONY: install eval test test-nojit coverage tune bench lint clean dataset
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -41,14 +41,37 @@ test: $(STAMP)
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -n $(WORKERS)
 
-# The detector's and the simulator's tests once more with the numba kernels run as plain
-# Python, so the Python reference semantics and the compiled kernels meet the same assertions.
-# the detector's kernels run as plain Python, held to the same assertions (the stage tests
-# and their references; the tests that render whole simulated frames would take hours)
+# The detector's and the simulator's stage tests (and the matcher's) once more with the numba
+# kernels run as plain Python (NUMBA_DISABLE_JIT=1), so the Python reference semantics and the
+# compiled kernels meet the same assertions. Left out: the tests that render or detect on whole
+# simulated frames (hours as Python); every kernel has a small case among those kept.
+NOJIT_TESTS := tests/detect/test_detect_edges.py tests/detect/test_detect_linking.py \
+    tests/detect/test_detect_lines.py tests/detect/test_detect_params.py \
+    tests/detect/test_detect_patterns.py tests/detect/test_detect_pattern_readings.py \
+    tests/detect/test_detect_pipeline.py tests/detect/test_detect_geometry.py \
+    tests/detect/test_detect_rig.py tests/detect/test_detect_registry.py \
+    tests/detect/test_detect_command.py tests/evaluate/test_matching.py \
+    tests/sim/test_sim_cast_columns.py tests/sim/test_sim_world.py tests/sim/test_sim_geometry.py \
+    tests/sim/test_sim_render.py::test_lamp_light_equals_the_sum_over_the_lamps \
+    tests/sim/test_sim_minimal_labels.py::test_unknown_double_ness_gives_the_single_line_pattern \
+    --deselect tests/detect/test_detect_registry.py::test_a_registered_extractor_is_run_and_scored_by_eval \
+    --deselect tests/detect/test_detect_command.py::test_stages_figure_draws_the_door_where_the_geometry_puts_it \
+    --deselect tests/sim/test_sim_geometry.py::test_leaving_room_faces_out_of_the_occlusion_tests_changes_no_label
+
 test-nojit: $(STAMP)
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -n $(WORKERS) tests/detect/test_detect_edges.py \
-	    tests/detect/test_detect_linking.py tests/detect/test_detect_lines.py \
-	    tests/detect/test_detect_params.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -n $(WORKERS) $(NOJIT_TESTS)
+
+# Coverage with the kernels run as Python (the README's table): the whole suite with the
+# kernels compiled (numba's compiled lines are not traced), then the nojit tests appended to
+# the same data (--cov-append), then the table per package. In-process code only: the CLI
+# subprocesses and worker processes some tests start are not measured.
+coverage: $(STAMP)
+	rm -f .coverage .coverage.*
+	$(BIN)/python -m pytest -n $(WORKERS) --cov=doorbench --cov-report=
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -n $(WORKERS) $(NOJIT_TESTS) --cov=doorbench \
+	    --cov-append --cov-report=
+	$(BIN)/coverage json -q -o reports/coverage.json
+	$(BIN)/python .ci/coverage_table.py reports/coverage.json
 
 tune: $(STAMP) $(DATA)
 	$(BIN)/doorbench tune $(DATA) --papers-choices --out reports/tune --workers $(WORKERS)
