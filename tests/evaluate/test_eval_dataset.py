@@ -59,15 +59,13 @@ def _comparable(m: dict) -> dict:
     return {k: m[k] for k in ("dataset", "frame_by_frame", "multiframe", "frames", "unknown")}
 
 
-def test_pooled_counts_are_the_sums_whatever_the_workers(dataset: Path, tmp_path: Path) -> None:
-    distributed = pytest.importorskip("distributed")
+@pytest.mark.xdist_group("dask")
+def test_pooled_counts_are_the_sums_whatever_the_workers(
+    dataset: Path, tmp_path: Path, dask_scheduler: str
+) -> None:
     one = _run(dataset, tmp_path / "one", workers=1)
     two = _run(dataset, tmp_path / "two", workers=2)
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
-        dashboard_address=":0",
-    ) as cluster:  # fmt: skip
-        dask = _run(dataset, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    dask = _run(dataset, tmp_path / "dask", scheduler=dask_scheduler)
     assert _comparable(one) == _comparable(two) == _comparable(dask)
 
     # each recording alone, as `doorbench eval REC` evaluates it: the independent truth

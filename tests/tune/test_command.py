@@ -86,10 +86,12 @@ def test_bad_space_and_missing_recording_are_clear_errors(tmp_path: Path, capsys
     assert usage.value.code == 2 and "invalid choice: 'annealing'" in capsys.readouterr().err
 
 
-def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Path) -> None:
+@pytest.mark.xdist_group("dask")
+def test_dask_cluster_runs_the_real_evaluator_like_local_processes(
+    tmp_path: Path, dask_scheduler: str
+) -> None:
     """Workers of a real LocalCluster (own processes, loopback TCP) open the recording
     themselves and run the detector: the same figures as this process."""
-    distributed = pytest.importorskip("distributed")
     from doorbench.data.spec import RecordingSpec
     from doorbench.tune.store import RecordingFrames
     from doorbench.tune.sweep import Execution, MemoryStore, apply, run_sweep
@@ -106,14 +108,10 @@ def test_dask_cluster_runs_the_real_evaluator_like_local_processes(tmp_path: Pat
     local = run_sweep(
         configs, source, DoorbenchEvaluator(), MemoryStore(), Execution(progress=False)
     )
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
-        dashboard_address=":0",  # any free port: no clash, no warning
-    ) as cluster:  # fmt: skip
-        remote = run_sweep(
-            configs, source, DoorbenchEvaluator(), MemoryStore(),
-            Execution(scheduler=cluster.scheduler_address, progress=False),
-        )  # fmt: skip
+    remote = run_sweep(
+        configs, source, DoorbenchEvaluator(), MemoryStore(),
+        Execution(scheduler=dask_scheduler, progress=False),
+    )  # fmt: skip
     assert remote == local
     assert len({tuple(sorted(f.items())) for f in local}) > 1  # configurations differ
 
