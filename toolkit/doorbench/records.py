@@ -16,7 +16,16 @@ import numpy as np
 
 PATTERNS = "abcdefghij"
 DOOR_STATES = ("closed", "open", "ajar")
-DISTRACTOR_CLASSES = ("pillar", "cabinet", "shelf", "picture", "poster", "window", "person")
+# Posada §4's door-like objects: pillars, cabinets, shelves, frames; people in front of doors
+POSADA_CLASSES = ("pillar", "cabinet", "shelf", "picture", "poster", "window", "person")
+# what misled the detector in real buildings (issue #15): objects a world places ...
+PLACED_CONFUSERS = ("furniture", "rug", "sign", "handrail", "equipment")
+# ... and lines the building itself makes, which the simulator's labeller finds in its geometry
+GEOMETRY_CONFUSERS = ("wall-ceiling", "room-corner", "glass-mullion")
+DISTRACTOR_CLASSES = POSADA_CLASSES + PLACED_CONFUSERS + GEOMETRY_CONFUSERS
+# classes that stretch across much of the view (a false door on them is blamed on them only
+# when nothing narrower, and no door, explains it)
+BROAD_CLASSES = ("wall-ceiling",)
 
 
 @dataclass(frozen=True)

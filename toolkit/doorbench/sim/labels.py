@@ -50,7 +50,7 @@ from doorbench.records import (
 )
 from doorbench.sim.rangefinder import ray_distances
 from doorbench.sim.scene import DoorGeometry, Scene, wall_frame
-from doorbench.sim.world import World, luminance
+from doorbench.sim.world import WALL_MOUNTED, World, luminance
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,11 @@ class LabelParams:
     max_distance: float = 15.0  # doors and distractors farther away are not labelled, m
     samples: int = 16  # points per part for the occlusion tests
     occlusion_height: float = 1.0  # m: height at which a door's bearing span is tested
+    # the lintel band: where lintels of doors this far away (m) fall (design notes, Camera
+    # model: 1-3 m, 17-28 % of the default rig's radius), and their height
+    lintel_distances: tuple[float, float] = (1.0, 3.0)
+    lintel_height: float = 2.05
+    ceiling_step: float = 0.05  # m between samples of a wall-ceiling edge
 
 
 @njit(cache=True)
@@ -122,6 +127,32 @@ class Labeller:
         self._corridor_faces = tuple(np.ascontiguousarray(c[~in_room]) for c in cols)
         self._e_min, self._e_max = camera.elevation_range()
         self._kind = np.array([o.kind for o in scene.owners])
+        # per distractor: its faces' ends, and the points tested for being seen (the centre
+        # first, then the ends; just in front of the wall for a flat one, at mid-height)
+        wall_out = {
+            scene.owner_index("distractor", d.id): wall_frame(world, d.side).out
+            for d in world.distractors
+            if d.cls in WALL_MOUNTED
+        }
+        self._distractor_probes = []
+        for i, o in enumerate(scene.owners):
+            if o.kind != "distractor":
+                continue
+            rows = np.flatnonzero(scene.owner == i)
+            pts = np.concatenate([scene.p0[rows], scene.p1[rows]])
+            probe = np.vstack([pts.mean(axis=0), pts]) - 0.01 * wall_out.get(i, np.zeros(2))
+            zmid = float(np.median((scene.z0[rows] + scene.z1[rows]) / 2))
+            probe = np.ascontiguousarray(np.column_stack([probe, np.full(len(probe), zmid)]))
+            self._distractor_probes.append((i, pts, probe))
+        self._no_skip = np.zeros(len(scene.owners), np.bool_)
+        self._walls = {o.id: i for i, o in enumerate(scene.owners) if o.kind == "wall"}
+        c, step = world.corridor, params.ceiling_step
+        self._ceiling_edges = [
+            (side, wall_frame(world, side).points(np.arange(a, b + 1e-9, step), 0.0))
+            for side, (a, b) in (("left", (0.0, c.length)), ("right", (0.0, c.length)),
+                                 ("start", (-c.width / 2, c.width / 2)),
+                                 ("end", (-c.width / 2, c.width / 2)))
+        ]  # fmt: skip
 
     # ---- geometry helpers ---------------------------------------------------------------
     def _robot(self, pose: Pose2D, p: np.ndarray) -> np.ndarray:
@@ -134,10 +165,15 @@ class Labeller:
         r = self._robot(pose, p)
         return np.arctan2(r[..., 1], r[..., 0])
 
-    def _hidden_by(self, pose: Pose2D, pts: np.ndarray, skip: np.ndarray) -> np.ndarray:
+    def _hidden_by(
+        self, pose: Pose2D, pts: np.ndarray, skip: np.ndarray, every_face: bool = False
+    ) -> np.ndarray:
+        """Owner of the nearest face hiding each point, -1 if none; ``every_face`` for
+        points that may lie in a room (else a robot in the corridor tests the corridor's)."""
         c = self.world.corridor
         in_corridor = 0.0 < pose.x < c.length and abs(pose.y) < c.width / 2
-        p0x, p0y, ex, ey, z0, z1, owner = self._corridor_faces if in_corridor else self._faces
+        corridor_only = in_corridor and not every_face
+        p0x, p0y, ex, ey, z0, z1, owner = self._corridor_faces if corridor_only else self._faces
         return _blockers(
             pose.x,
             pose.y,
@@ -285,38 +321,78 @@ class Labeller:
         main = Counter(by).most_common(1)[0][0]
         return len(by) / len(s), self.scene.owners[main].id
 
-    # ---- distractors --------------------------------------------------------------------------
+    # ---- distractors ----------------------------------------------------------------------
     def distractor_labels(self, pose: Pose2D) -> list[DistractorLabel]:
+        """Every object the scene names a distractor (the world's, and a door's glazing
+        mullions) that is in range and not wholly hidden, with its bearing span."""
         out = []
-        s = self.scene
-        for item in self.world.distractors:
-            own = s.owner_index("distractor", item.id)
-            rows = np.flatnonzero(s.owner == own)
-            pts = np.concatenate([s.p0[rows], s.p1[rows]])
+        owners = self.scene.owners
+        for own, pts, probe in self._distractor_probes:
             centre = pts.mean(axis=0)
             dist = float(np.hypot(centre[0] - pose.x, centre[1] - pose.y))
             if dist > self.params.max_distance:
                 continue
-            zmid = float(np.median((s.z0[rows] + s.z1[rows]) / 2))
-            probe = np.vstack([centre, pts])
-            if item.cls in ("picture", "poster", "window"):
-                probe = probe - 0.01 * wall_frame(self.world, item.side).out
-            hidden = self._hidden_by(
-                pose, np.column_stack([probe, np.full(len(probe), zmid)]), self._skip(own)
-            )
-            if np.all(hidden >= 0):
+            if np.all(self._hidden_by(pose, probe, self._skip(own)) >= 0):
                 continue
-            b = self._bearing(pose, pts)
-            b_c = float(self._bearing(pose, centre))
-            off = wrap(b - b_c)
-            out.append(
-                DistractorLabel(
-                    id=item.id,
-                    cls=item.cls,
-                    bearing=(float(wrap(b_c + off.min())), float(wrap(b_c + off.max()))),
-                    distance=dist,
-                )
-            )
+            out.append(self._span_label(pose, owners[own].id, owners[own].cls, pts, dist))
+        return out + self._corner_labels(pose) + self._ceiling_labels(pose)
+
+    def _span_label(
+        self, pose: Pose2D, ident: str, cls: str, pts: np.ndarray, dist: float
+    ) -> DistractorLabel:
+        b = self._bearing(pose, pts)
+        b_c = float(self._bearing(pose, pts.mean(axis=0)))
+        off = wrap(b - b_c)
+        span = (float(wrap(b_c + off.min())), float(wrap(b_c + off.max())))
+        return DistractorLabel(id=ident, cls=cls, bearing=span, distance=dist)
+
+    def _corner_labels(self, pose: Pose2D) -> list[DistractorLabel]:
+        """The corners (where two walls meet) seen from inside their angle, in range and not
+        hidden at the camera's height: a floor-to-ceiling line like a post."""
+        xy = np.array([pose.x, pose.y])
+        near = [
+            (c, dist)
+            for c in self.scene.corners
+            if (dist := float(np.hypot(*(c.point - xy)))) <= self.params.max_distance
+            and c.seen_from(xy)
+        ]
+        if not near:
+            return []
+        probe = np.array([c.point + 0.02 * (xy - c.point) / max(d, 1e-9) for c, d in near])
+        at = np.column_stack([probe, np.full(len(near), self.camera.mount_height_m)])
+        hidden = self._hidden_by(pose, at, self._no_skip, every_face=True)
+        out = []
+        for (c, dist), h in zip(near, hidden, strict=True):
+            if h < 0:
+                b = float(self._bearing(pose, c.point))
+                out.append(DistractorLabel(c.id, "room-corner", (b, b), dist))
+        return out
+
+    def _ceiling_labels(self, pose: Pose2D) -> list[DistractorLabel]:
+        """The stretches of the corridor's wall-ceiling edges whose image falls where the
+        lintels of doors ``lintel_distances`` away fall (the lintel band, Posada §2.2), seen
+        and in the camera's view: one label per stretch and wall."""
+        p, cam, H = self.params, self.camera, self.world.corridor.height
+        near, far = p.lintel_distances
+        rise = p.lintel_height - cam.mount_height_m
+        e_lo, e_hi = np.arctan2(rise, far), np.arctan2(rise, near)
+        out = []
+        for wall, pts in self._ceiling_edges:
+            d = np.hypot(pts[:, 0] - pose.x, pts[:, 1] - pose.y)
+            e = np.arctan2(H - cam.mount_height_m, d)
+            band = (e >= max(e_lo, self._e_min)) & (e <= min(e_hi, self._e_max))
+            if not band.any():
+                continue
+            idx = np.flatnonzero(band)
+            probe = np.column_stack([pts[idx], np.full(idx.size, H - 0.01)])
+            seen = np.zeros(band.size, bool)
+            seen[idx] = self._hidden_by(pose, probe, self._skip(self._walls[wall])) < 0
+            # contiguous runs of seen samples: ahead and behind are two stretches
+            at = np.flatnonzero(seen)
+            runs = np.split(at, np.flatnonzero(np.diff(at) > 1) + 1)
+            for k, run in enumerate(r for r in runs if r.size >= 2):
+                out.append(self._span_label(pose, f"ceiling-{wall}-{k + 1}", "wall-ceiling",
+                                            pts[run], float(d[run].min())))  # fmt: skip
         return out
 
     def frame_labels(self, pose: Pose2D, sequence: str, pass_index: int = 0) -> FrameLabels:

@@ -17,6 +17,13 @@ Door anatomy (Posada §2.2: the inner and outer edge of the door case give doubl
 Boxes (cabinets, shelves, people) have all four faces; a face hit from behind is the box's top
 seen from above.
 
+Confusers real buildings show (issue #15) are compiled here too, each with an owner the
+labeller names: a door's *glazing* (an office's glass front beside the hinge post: no face
+where the glass is, so the room is seen and scanned through it, metal mullions and a head
+rail at the lintel's height), furniture, rugs, signs, handrails and equipment, and the
+*corners* where two walls meet (the corridor's and each room's), each seen as a corner only
+from inside its angle.
+
 Rooms (seen through open doors) are furnished like offices: a window with daylight (and
 blinds), bookshelves, desks with monitors and papers, chairs, filing cabinets, plants,
 posters and whiteboards, and their own ceiling lamps; the layout is drawn from the world's
@@ -57,6 +64,7 @@ DECAL_SHAPE = (64, 48)  # rows (down the decal), columns
 SKIN = "#c99a7a"
 ARCHITRAVE_OFFSET = 0.008  # m in front of the wall (a proud case)
 ROOM_HALF_WIDTH = 2.2  # m: a room's largest extent either side of its door's centre
+RUG_HEIGHT = 0.012  # m: a rug's pile, a box whose top the camera sees
 
 
 @dataclass(frozen=True)
@@ -117,6 +125,21 @@ class DoorGeometry:
         return self.frame.point((self.lo + self.hi) / 2, 0.0)
 
 
+@dataclass(frozen=True)
+class Corner:
+    """A vertical line where two walls meet, seen as a corner from inside the angle between
+    the walls' directions ``u`` and ``v`` (unit vectors from the corner along each wall)."""
+
+    id: str
+    point: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+
+    def seen_from(self, xy: np.ndarray) -> bool:
+        d = np.asarray(xy) - self.point
+        return bool(d @ self.u > 1e-3 and d @ self.v > 1e-3)
+
+
 @dataclass
 class Scene:
     """Segment arrays (one row per vertical face) and the objects they belong to."""
@@ -142,6 +165,7 @@ class Scene:
     rooms: np.ndarray  # (k, 10): x0 x1 y0 y1 (floor rectangle), ambient, floor BGR, rows
     apertures: np.ndarray  # (k, 6): doorway edges a, b (wall plane) and the wall's out normal
     lamps: np.ndarray  # (m, 8) room lamps: x y length width intensity z zone is_window
+    corners: tuple[Corner, ...] = ()
 
     @property
     def full(self) -> np.ndarray:
@@ -167,6 +191,7 @@ class _Builder:
         self.rooms: list[list[float]] = []
         self.apertures: list[list[float]] = []
         self.lamps: list[list[float]] = []
+        self.corners: list[Corner] = []
 
     def owner(self, kind: str, ident: str, cls: str = "") -> int:
         self.owners.append(Owner(kind, ident, cls))
@@ -254,6 +279,7 @@ class _Builder:
             rooms=np.array(self.rooms, float).reshape(-1, 10),
             apertures=np.array(self.apertures, float).reshape(-1, 6),
             lamps=np.array(self.lamps, float).reshape(-1, 8),
+            corners=tuple(self.corners),
         )
 
 
@@ -299,34 +325,98 @@ def compile_scene(world: World) -> Scene:
         cuts = sorted(
             (d.x - d.width / 2, d.x + d.width / 2, d) for d in world.doors if d.side == side
         )
+        glazing = [g for _, _, d in cuts if (g := _glazed(d))]
         s = 0.0
         for i, (lo, hi, door) in enumerate(cuts):
-            b.wall_piece(f, s, lo, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
+            for a, c, z in _wall_stretches(s, lo, glazing):
+                b.wall_piece(f, a, c, 0.0, z, H, PLASTER, wall_c, walls[side])
             b.wall_piece(f, lo, hi, 0.0, door.height, H, PLASTER, wall_c, walls[side])
             s = hi
+            glass = _glazing(b, f, door)
             doors.append(_door(b, world, f, door, lo, hi, wall_c))
-            # the room spans at most ROOM_HALF_WIDTH either side, up to halfway to its neighbours
+            # the room spans at most ROOM_HALF_WIDTH either side (and its glazing), up to
+            # halfway to its neighbours
+            span, glazed = door.span(), door.glazed()
             half = max(door.width / 2 + 1.3, ROOM_HALF_WIDTH)
-            s0, s1 = door.x - half, door.x + half
+            s0, s1 = min(door.x - half, span[0] - 0.3), max(door.x + half, span[1] + 0.3)
             if i > 0:
-                s0 = max(
-                    s0, (cuts[i - 1][1] + cuts[i - 1][2].case_width + lo - door.case_width) / 2
-                )
+                s0 = max(s0, (cuts[i - 1][2].span()[1] + lo - door.case_width - glazed[0]) / 2)
             if i + 1 < len(cuts):
-                s1 = min(
-                    s1, (hi + door.case_width + cuts[i + 1][0] - cuts[i + 1][2].case_width) / 2
-                )
+                nlo, _, nxt = cuts[i + 1]
+                s1 = min(s1, (hi + door.case_width + glazed[1] + nlo - nxt.case_width
+                              - nxt.glazed()[0]) / 2)  # fmt: skip
+            view = (min(lo, glass[0]), max(hi, glass[1])) if glass else (lo, hi)
             # (1 cm apart, so that neighbouring rooms' side walls are not one plane)
-            _room(b, world, f, door, lo, hi, s0 + 0.005, s1 - 0.005, room_c, room_light)
-        b.wall_piece(f, s, world.corridor.length, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
+            _room(b, world, f, door, lo, hi, s0 + 0.005, s1 - 0.005, room_c, room_light, view)
+        for a, c, z in _wall_stretches(s, world.corridor.length, glazing):
+            b.wall_piece(f, a, c, 0.0, z, H, PLASTER, wall_c, walls[side])
     half = world.corridor.width / 2
     for side in ("start", "end"):
         b.wall_piece(
             wall_frame(world, side), -half, half, 0.0, 0.0, H, PLASTER, wall_c, walls[side]
         )
+    length = world.corridor.length
+    for x, y, ux in ((0.0, half, 1.0), (0.0, -half, 1.0), (length, half, -1.0),
+                     (length, -half, -1.0)):  # fmt: skip
+        b.corners.append(
+            Corner(f"corner-{'start' if x == 0 else 'end'}-{'left' if y > 0 else 'right'}",
+                   np.array([x, y]), np.array([ux, 0.0]), np.array([0.0, -np.sign(y)]))
+        )  # fmt: skip
     for item in world.distractors:
         _distractor(b, world, item)
     return b.scene(doors)
+
+
+def _glazed(door: Door) -> tuple[float, float, float] | None:
+    """The stretch (a, b) of wall a door's glazing takes and the height of its head."""
+    if door.glazing <= 0:
+        return None
+    lo, hi = door.span()
+    a, c = (lo, lo + door.glazing) if door.glazing_side < 0 else (hi - door.glazing, hi)
+    return a, c, door.height + door.case_width
+
+
+def _wall_stretches(
+    s0: float, s1: float, glazed: list[tuple[float, float, float]]
+) -> list[tuple[float, float, float]]:
+    """The wall from s0 to s1 as (from, to, bottom) pieces: floor to ceiling, but from the
+    head up over a glazed stretch."""
+    out, s = [], s0
+    for a, c, head in sorted(g for g in glazed if s0 - 1e-9 <= g[0] and g[1] <= s1 + 1e-9):
+        out += [(s, a, 0.0), (a, c, head)]
+        s = c
+    return [*out, (s, s1, 0.0)]
+
+
+MULLION = (0.05, 0.06)  # m: a mullion's width along the wall and its depth through it
+MULLION_SPACING = 1.0  # m: the widest pane
+
+
+def _glazing(b: _Builder, f: WallFrame, door: Door) -> tuple[float, float] | None:
+    """A door's glazing (an office's glass front): mullions at the far end and between panes,
+    a head rail at the top of the lintel's case and a base rail, no face where the glass is
+    (a camera and a laser see the room through it). Returns its stretch of wall (a, b)."""
+    g = _glazed(door)
+    if g is None:
+        return None
+    a, c, head = g
+    w, d = MULLION
+    metal = bgr(door.case_colour)
+    panes = max(1, int(np.ceil(door.glazing / MULLION_SPACING)))
+    far = a if door.glazing_side < 0 else c - w  # the far mullion, then one between panes
+    starts = [far - door.glazing_side * k * door.glazing / panes for k in range(panes)]
+
+    def bar(s_lo: float, s_hi: float, z0: float, z1: float, own: int) -> None:
+        corners = np.array([f.point(s_lo, -d / 2), f.point(s_hi, -d / 2),
+                            f.point(s_hi, d / 2), f.point(s_lo, d / 2)])  # fmt: skip
+        b.box(corners, z0, z1, METAL, metal, own)
+
+    for k, s in enumerate(sorted(starts)):
+        bar(s, s + w, 0.0, head, b.owner("distractor", f"{door.id}-M{k + 1}", "glass-mullion"))
+    own = b.owner("distractor", f"{door.id}-rails", "glass-mullion")
+    bar(a, c, head - 0.06, head, own)
+    bar(a, c, 0.0, 0.06, own)
+    return a, c
 
 
 def _door(
@@ -748,8 +838,10 @@ def _room(
     s1: float,
     room_c: np.ndarray,
     light: float,
+    view: tuple[float, float],
 ) -> None:
-    """The office behind ``door``: its walls, window, lamps and furniture (one lighting zone)."""
+    """The office behind ``door``: its walls, window, lamps and furniture (one lighting zone),
+    seen from the corridor through ``view`` (its doorway and glazing) and its corners."""
     rng = _rng(f"{world.name}/{door.id}")
     H, r = world.corridor.height, door.recess
     back = r + door.room_depth
@@ -835,8 +927,14 @@ def _room(
             len(b.rows),
         ]
     )
-    pa, pb = f.point(lo, 0.0), f.point(hi, 0.0)
+    pa, pb = f.point(view[0], 0.0), f.point(view[1], 0.0)
     b.apertures.append([pa[0], pa[1], pb[0], pb[1], f.out[0], f.out[1]])
+    for s_c, along in ((s0, f.t), (s1, -f.t)):
+        for w_c, into in ((back, -f.out), (1e-3, f.out)):
+            b.corners.append(
+                Corner(f"corner-{door.id}-{'back' if w_c == back else 'front'}-"
+                       f"{'s0' if s_c == s0 else 's1'}", f.point(s_c, w_c), along, into)
+            )  # fmt: skip
     b.zone = 0
 
 
@@ -846,13 +944,21 @@ def _distractor(b: _Builder, world: World, item: Distractor) -> None:
     if item.cls == "person":
         _person(b, item, colour, own)
         return
+    if item.cls in ("equipment", "rug"):  # a trolley or a machine; a rug (its top is seen)
+        c, yaw = np.array([item.x, item.y]), np.radians(item.facing)
+        t, n = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
+        corners = np.array([c + sa * item.width / 2 * t + sb * item.depth / 2 * n
+                            for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))])  # fmt: skip
+        kind, top = (METAL, item.height) if item.cls == "equipment" else (FABRIC, RUG_HEIGHT)
+        b.box(corners, 0.0, top, kind, colour, own)
+        return
     f = wall_frame(world, item.side)
     s0, s1 = item.x - item.width / 2, item.x + item.width / 2
     if item.cls in WALL_MOUNTED:
         if item.cls == "window":
             b.wall_piece(f, s0, s1, -0.004, item.z0, item.z0 + item.height, WINDOW, colour, own)
             return
-        b.decals.append(_picture(_rng(item.id), colour, item.cls == "poster"))
+        b.decals.append(_picture(_rng(item.id), colour, item.cls != "picture"))
         b.wall_piece(
             f,
             s0,
@@ -866,11 +972,13 @@ def _distractor(b: _Builder, world: World, item: Distractor) -> None:
             decal=len(b.decals) - 1,
         )
         return
-    kind = {"pillar": CONCRETE, "cabinet": METAL, "shelf": SHELF}[item.cls]
+    kind = {"pillar": CONCRETE, "cabinet": METAL, "shelf": SHELF, "furniture": WOOD,
+            "handrail": CASE}[item.cls]  # fmt: skip
+    z0 = item.z0 if item.cls == "handrail" else 0.0
     height = world.corridor.height if item.cls == "pillar" else item.height
     d = item.depth
     corners = np.array([f.point(s0, 0.0), f.point(s0, -d), f.point(s1, -d), f.point(s1, 0.0)])
-    b.box(corners, 0.0, height, kind, colour, own)
+    b.box(corners, z0, z0 + height, kind, colour, own)
 
 
 def _person(b: _Builder, item: Distractor, shirt: np.ndarray, own: int) -> None:

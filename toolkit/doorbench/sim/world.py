@@ -25,14 +25,16 @@ import yaml
 
 from doorbench.errors import DoorbenchError
 from doorbench.params import read_yaml
-from doorbench.records import DISTRACTOR_CLASSES, DOOR_STATES
+from doorbench.records import DOOR_STATES, PLACED_CONFUSERS, POSADA_CLASSES
 
 SIDES = ("left", "right")
 WALL_SIDES = ("left", "right", "start", "end")
 EDGES = ("double", "single")
 KNOBS = ("lever", "round", "none")
 HINGES = ("start", "end")  # the hinge is on the post nearer the corridor's start or end
-WALL_MOUNTED = ("picture", "poster", "window")  # flat on a wall, no depth
+WALL_MOUNTED = ("picture", "poster", "window", "sign")  # flat on a wall, no depth
+FREE_STANDING = ("person", "equipment", "rug")  # at (x, y) in the corridor, not on a wall
+PLACED_CLASSES = POSADA_CLASSES + PLACED_CONFUSERS  # what a world may place
 # Lee §2/§4.3: standard doors 790 and 890 mm; assist doors narrower; double doors ~1.6 m.
 STANDARD_WIDTHS = (0.79, 0.89)
 
@@ -102,6 +104,8 @@ class Door:
     leaf_colour: str = "#a47a52"
     case_colour: str = "#6e6a66"
     room_depth: float = field(default=3.0, metadata=_num(gt=0.5))
+    # m of glass partition beside the hinge post (an office front), mullions every metre or so
+    glazing: float = field(default=0.0, metadata=_num(lo=0.0, hi=3.0))
 
     @property
     def angle(self) -> float:
@@ -113,17 +117,34 @@ class Door:
     def with_state(self, state: str) -> Door:
         return dataclasses.replace(self, state=state, open_angle=None)
 
+    @property
+    def glazing_side(self) -> int:
+        """-1 when the glazing is beside the post nearer the corridor start, +1 the end."""
+        return -1 if self.leaves == 2 or self.hinge == "start" else 1
+
+    def glazed(self) -> tuple[float, float]:
+        """How far the glazing reaches beyond the case at the start end and at the end end."""
+        return (self.glazing, 0.0) if self.glazing_side < 0 else (0.0, self.glazing)
+
+    def span(self) -> tuple[float, float]:
+        """The stretch of wall the door takes: its opening, cases and glazing."""
+        g0, g1 = self.glazed()
+        lo, hi = self.x - self.width / 2, self.x + self.width / 2
+        return lo - self.case_width - g0, hi + self.case_width + g1
+
 
 @dataclass(frozen=True)
 class Distractor:
-    """A door-like object. Wall-mounted ones (picture, poster, window) are flat on ``side``;
-    pillars, cabinets and shelves stand against ``side``; a person stands at (x, y)."""
+    """A door-like object. Wall-mounted ones (picture, poster, window, sign) are flat on
+    ``side``; pillars, cabinets, shelves and furniture stand against ``side``; a handrail runs
+    along ``side`` from height ``z0``; a person, equipment (a trolley, a machine) and a rug
+    stand at (x, y), ``width`` along the corridor and ``depth`` across it."""
 
     id: str
-    cls: str = field(default="pillar", metadata={"choices": DISTRACTOR_CLASSES})
+    cls: str = field(default="pillar", metadata={"choices": PLACED_CLASSES})
     side: str = field(default="left", metadata={"choices": WALL_SIDES})
     x: float = field(default=0.0, metadata=_num())  # along the wall (y for start/end walls)
-    y: float = field(default=0.0, metadata=_num())  # people only
+    y: float = field(default=0.0, metadata=_num())  # free-standing ones only
     width: float = field(default=0.5, metadata=_num(gt=0.02))
     depth: float = field(default=0.3, metadata=_num(lo=0.0))  # how far it stands out
     height: float = field(default=1.8, metadata=_num(gt=0.05))
@@ -284,8 +305,7 @@ def _validate(world: World) -> None:
             seen[item.id] = f"{kind}[{i}]"
     spans: dict[str, list[tuple[float, float, int]]] = {s: [] for s in SIDES}
     for i, d in enumerate(world.doors):
-        half = d.width / 2 + d.case_width
-        lo, hi = d.x - half, d.x + half
+        lo, hi = d.span()
         if lo < 0.05 or hi > length - 0.05:
             raise DoorbenchError(
                 f"doors[{i}].x: door {d.id} spans {lo:.2f}..{hi:.2f} m, outside the corridor "
@@ -307,9 +327,19 @@ def _validate(world: World) -> None:
     for i, s in enumerate(world.distractors):
         if s.cls == "person" and abs(s.y) > world.corridor.width / 2 - 0.15:
             raise DoorbenchError(f"distractors[{i}].y: person {s.id} stands outside the corridor")
-        if s.cls != "person" and s.side in ("start", "end") and s.cls not in WALL_MOUNTED:
+        if s.cls in ("equipment", "rug") and (
+            abs(s.y) + s.depth / 2 > world.corridor.width / 2 - 0.02
+            or s.x - s.width / 2 < 0.02
+            or s.x + s.width / 2 > length - 0.02
+        ):
             raise DoorbenchError(
-                f"distractors[{i}].side: only pictures, posters and windows go on end walls"
+                f"distractors[{i}]: {s.cls} {s.id} ({s.width:g} x {s.depth:g} m at x {s.x:g}, "
+                f"y {s.y:g}) does not fit in the corridor"
+            )
+        if s.cls not in FREE_STANDING and s.side in ("start", "end") and s.cls not in WALL_MOUNTED:
+            raise DoorbenchError(
+                f"distractors[{i}].side: only pictures, posters, windows and signs go on end "
+                "walls"
             )
     ids = {d.id for d in world.doors}
     for i, door_id in enumerate(world.two_pass_open):
@@ -413,7 +443,7 @@ def random_world(seed: int, doors: int | None = None, distractors: bool = True) 
         )
     items = []
     if distractors:
-        for i, cls in enumerate(DISTRACTOR_CLASSES):
+        for i, cls in enumerate(POSADA_CLASSES):
             side = SIDES[int(rng.integers(0, 2))]
             dims = {
                 "pillar": (0.45, 0.3, 2.7),
