@@ -33,6 +33,7 @@ from doorbench.detect.registry import (
 )
 from doorbench.errors import DoorbenchError
 from doorbench.evaluate.dataset import DatasetResult, run_dataset
+from doorbench.evaluate.domains import domains_table
 from doorbench.evaluate.pooled import pool, recordings_table
 from doorbench.evaluate.summary import Evaluation, summarise
 from doorbench.provenance import provenance
@@ -227,7 +228,7 @@ def evaluate_dataset(
             done[i] = ev
             bar.update()
     named = [(e.name, done[i]) for i, e in enumerate(entries)]
-    pooled = pool(source.name, named)
+    pooled = pool(source.name, named, {e.name: e.domain for e in entries})
     pooled.seconds["detection and metrics"] = time.perf_counter() - start
     specs = {e.name: e.spec for e in entries}
     where = pooled.frames.set_index("frame")[["recording", "recording_frame"]]
@@ -255,6 +256,8 @@ def evaluate_dataset(
     report = _Report(out, params, workers, progress, providers or DATASET_PROVIDERS, None, False)
     title = f"doorbench evaluation: {source.name} ({len(entries)} recordings)"
     tables = {"recordings": recordings_table(pooled.metrics)}
+    if "domains" in pooled.metrics["dataset"]:
+        tables["domains"] = domains_table(pooled.metrics["dataset"]["domains"])
     report.write(pooled, entries[0].spec, images, inputs, title, meta, tables)
     return pooled
 

@@ -11,6 +11,7 @@ The file (``doorbench eval DATASET.yaml``)::
         rig: rig.yaml
       - path: lab_bag/        # a rosbag2 directory
         name: lab             # how tables name it (default: the path's name)
+        domain: home          # its group in the per-domain table (the kind of building)
         topics: {image: /cam/image_raw/compressed, odom: /odom}
         rate: 10              # a folder of images or a video: frame i at i/rate s
 
@@ -53,16 +54,18 @@ NUMBERS = {
     "rate": "rate_hz",
     "label_tolerance": "label_tolerance_s",
 }
-ENTRY_KEYS = ("path", "name", "labels", "camera", "rig", "topics", *NUMBERS)
+ENTRY_KEYS = ("path", "name", "domain", "labels", "camera", "rig", "topics", *NUMBERS)
 RECORDING_SUFFIXES = (".mcap", ".bag", *VIDEO_SUFFIXES)
 
 
 @dataclass(frozen=True)
 class DatasetEntry:
-    """One recording of a dataset: the name its tables use and how to read it."""
+    """One recording of a dataset: the name its tables use, how to read it, and its group
+    in the per-domain table ('' when the dataset file gives none)."""
 
     name: str
     spec: RecordingSpec
+    domain: str = ""
 
 
 def is_dataset(path: Path) -> bool:
@@ -93,8 +96,8 @@ def load_dataset(path: Path, base: RecordingSpec) -> tuple[DatasetEntry, ...]:
     defaults = doc.get("defaults") or {}
     if not isinstance(defaults, dict):
         raise DoorbenchError(f"{path}: 'defaults' must be a mapping of recording options")
-    if "path" in defaults or "name" in defaults:
-        raise DoorbenchError(f"{path}: 'defaults' cannot give a path or a name")
+    if {"path", "name", "domain"} & set(defaults):
+        raise DoorbenchError(f"{path}: 'defaults' cannot give a path, a name or a domain")
     folder = path.parent
     base = _apply(base, defaults, folder, f"{path}: defaults")
     entries = []
@@ -109,7 +112,10 @@ def load_dataset(path: Path, base: RecordingSpec) -> tuple[DatasetEntry, ...]:
         if not rec.exists():
             raise DoorbenchError(f"{where}: no such recording {rec}")
         spec = dataclasses.replace(base, path=rec)
-        entries.append(DatasetEntry(name, _apply(spec, item, folder, where)))
+        domain = item.get("domain", "")
+        if not isinstance(domain, str):
+            raise DoorbenchError(f"{where}: domain: expected a name, got {domain!r}")
+        entries.append(DatasetEntry(name, _apply(spec, item, folder, where), domain))
     return _checked(path, entries)
 
 

@@ -21,7 +21,7 @@ import pandas as pd
 
 from doorbench.evaluate.matching import MatchParams, angle_error, detection_bearing, in_span
 from doorbench.rates import Rate
-from doorbench.records import PATTERNS, Detection, DistractorLabel, DoorLabel
+from doorbench.records import BROAD_CLASSES, PATTERNS, Detection, DistractorLabel, DoorLabel
 
 PAPER_FALSE_POSITIVES = 0.03  # Posada §4: "False positives in single images ... 3%"
 PAPER_FALSE_NEGATIVES = 0.05  # Posada §4: "false negatives occur 5% of the time"
@@ -34,18 +34,22 @@ def fp_cause(
     doors: Sequence[DoorLabel],
     params: MatchParams,
 ) -> str:
-    """Why a false door: the class of a distractor whose span it falls on (Posada §4 blames
-    shelves, pillars, cabinets), ``door-offset`` if it lies on a door's span but beyond the
-    tolerance, else ``other`` (noise, illumination: nothing labelled explains it)."""
+    """Why a false door: the class of the nearest distractor whose span it falls on (Posada
+    §4 blames shelves, pillars, cabinets), ``door-offset`` if it lies on a door's span but
+    beyond the tolerance, then a broad one's (:data:`~doorbench.records.BROAD_CLASSES`: a
+    wall-ceiling edge spans much of the view), else ``other`` (noise, illumination: nothing
+    labelled explains it)."""
     bearing = detection_bearing(det)
     margin = math.radians(params.distractor_margin_deg)
-    for d in sorted(distractors, key=lambda d: d.distance):
-        if in_span(bearing, d.bearing, margin):
-            return d.cls
+    on = [d for d in sorted(distractors, key=lambda d: d.distance)
+          if in_span(bearing, d.bearing, margin)]  # fmt: skip
+    narrow = [d for d in on if d.cls not in BROAD_CLASSES]
+    if narrow:
+        return narrow[0].cls
     for door in doors:
         if in_span(bearing, (door.post_bearing[0], door.post_bearing[1]), margin):
             return "door-offset"
-    return "other"
+    return on[0].cls if on else "other"
 
 
 def fn_cause(door: DoorLabel, patterns_enabled: str, params: MatchParams) -> str:

@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import dataclasses
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import pandas as pd
 
 from doorbench.detect.registry import detector_names
 from doorbench.evaluate.dataset import DatasetResult
+from doorbench.evaluate.domains import domain_rows
 from doorbench.evaluate.multiframe import MultiframeResult, RunTracks
 from doorbench.evaluate.summary import Evaluation, summarise
 from doorbench.rates import Rate
@@ -29,10 +30,16 @@ COMBINED = "COMBINED"  # the pooled row of the per-recording table (TrackEval's 
 FRAME_TABLES = ("frames", "labels", "detections", "matches")
 
 
-def pool(name: str, evaluations: Sequence[tuple[str, Evaluation]]) -> Evaluation:
+def pool(
+    name: str,
+    evaluations: Sequence[tuple[str, Evaluation]],
+    domains: Mapping[str, str] | None = None,
+) -> Evaluation:
     """One evaluation of the recordings ``(name, evaluation)`` in the order given (the
     order decides nothing but the tables' row order and score ties); ``name`` names the
-    dataset. ``metrics["dataset"]`` holds the per-recording table and its pooled row."""
+    dataset. ``metrics["dataset"]`` holds the per-recording table and its pooled row, and
+    the per-domain table (:mod:`doorbench.evaluate.domains`) when ``domains`` (recording ->
+    domain) names any."""
     offsets, frames, start = {}, [], 0
     for rec, ev in evaluations:
         offsets[rec] = start
@@ -63,6 +70,9 @@ def pool(name: str, evaluations: Sequence[tuple[str, Evaluation]]) -> Evaluation
         "recordings": rows,
         "pooled": recording_row(COMBINED, pooled),
     }
+    if domains and any(domains.values()) and "frame-by-frame" not in pooled.skipped:
+        named = {rec: domains.get(rec) or "(none)" for rec, _ in evaluations}
+        pooled.metrics["dataset"]["domains"] = domain_rows(pooled, named)
     return pooled
 
 

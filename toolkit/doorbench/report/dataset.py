@@ -8,7 +8,7 @@ from typing import Any
 
 import pandas as pd
 
-from doorbench.detect.registry import PAPER_DETECTOR
+from doorbench.detect.registry import PAPER_DETECTOR, detector_names
 from doorbench.evaluate.summary import Evaluation
 from doorbench.report.section import Section, Table
 
@@ -35,7 +35,78 @@ def sections(ev: Evaluation) -> list[Section]:
         "recording on its own for them.",
     )
     caption = f"Per recording, {PAPER_DETECTOR} detector (configured patterns) and tracks"
-    return [Section("dataset", TITLE, paras, (Table(table, caption),))]
+    out = [Section("dataset", TITLE, paras, (Table(table, caption),))]
+    if block.get("domains"):
+        out.append(_domains(block["domains"]))
+    return out
+
+
+DOMAINS_TITLE = "Per domain: the figures of each kind of building"
+
+
+def _domains(rows: list[dict[str, Any]]) -> Section:
+    """Each domain's figures for every detector, and its false doors by cause."""
+    detectors = detector_names()
+    figures = pd.DataFrame(
+        [
+            {
+                "domain": r["domain"],
+                "detector": e,
+                "labelled frames": r["labelled_frames"],
+                "precision": _with_ci(r[e]["precision"]),
+                "recall": _with_ci(r[e]["recall"]),
+                "F1": _f1(r[e]["f1"]),
+                "images with a false door": _rate(r[e]["images_with_false_door"]),
+                "images with a missed door": _rate(r[e]["images_with_missed_door"]),
+            }
+            for r in rows
+            for e in detectors
+        ]
+    )
+    causes = pd.DataFrame(
+        [
+            {"domain": r["domain"], "cause": cause}
+            | {e: r[e]["fp_causes"].get(cause, 0) for e in detectors}
+            for r in rows
+            for cause in dict.fromkeys(k for e in detectors for k in r[e]["fp_causes"])
+        ],
+        columns=["domain", "cause", *detectors],
+    )
+    paras = (
+        "The recordings grouped by their domain (the dataset file's 'domain' of each "
+        "recording): each domain's counts are those of its recordings' pooled matches "
+        "(configured patterns), so the domains' counts sum to the pooled ones. Intervals are "
+        "Wilson's; F1 = 2TP / (2TP + FP + FN), its interval J's Wilson interval (J = TP / "
+        "(TP + FP + FN)) carried through F1 = 2J / (1 + J). Images with a false door are "
+        "counted among the labelled images, images with a missed door among those with a "
+        "counted door.",
+        "False doors by cause: the class of the labelled object or line whose bearing span "
+        "the false door falls on (the confusers of the simulator's domains: furniture, rugs, "
+        "signs, handrails, equipment, room corners, glass mullions; a wall-ceiling edge in "
+        "the lintel band only when nothing narrower and no door explains it), 'door-offset' "
+        "on a door's span beyond the tolerance, 'other' when nothing labelled is there.",
+    )
+    return Section(
+        "domains",
+        DOMAINS_TITLE,
+        paras,
+        (
+            Table(figures, "Per domain and detector (configured patterns)"),
+            Table(causes, "False doors by cause, per domain (counts per detector)"),
+        ),
+    )
+
+
+def _with_ci(j: dict[str, Any]) -> str:
+    if j["value"] is None:
+        return _rate(j)
+    return f"{_rate(j)} [{j['ci'][0]:.2f}, {j['ci'][1]:.2f}]"
+
+
+def _f1(j: dict[str, Any]) -> str:
+    if j["value"] is None:
+        return "–"
+    return f"{j['value']:.2f} [{j['ci'][0]:.2f}, {j['ci'][1]:.2f}]"
 
 
 def _rate(j: dict[str, Any]) -> str:

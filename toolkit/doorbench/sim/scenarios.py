@@ -105,6 +105,7 @@ def approach_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioPar
     n_turn = max(2, round(per * 0.25))
     n_creep = max(1, round(per * 0.2))
     n_drive = max(2, per - n_turn - n_creep)
+    creep = min(p.creep, world.corridor.width / 2 - 0.3)  # a narrow hallway: short of the wall
     runs = []
     for i, door in enumerate(doors):
         forward = (i % 2 == 0) if door.x > p.first_seen + p.margin else True
@@ -121,7 +122,7 @@ def approach_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioPar
             poses.append(Pose2D(float(door.x), 0.0, heading + turn * k / n_turn))
         sign = 1.0 if door.side == "left" else -1.0
         for k in range(1, n_creep + 1):
-            poses.append(Pose2D(float(door.x), sign * p.creep * k / n_creep, towards))
+            poses.append(Pose2D(float(door.x), sign * creep * k / n_creep, towards))
         runs.append(Run(f"approach-{door.id}", 0, "world", tuple(poses)))
     return runs
 

@@ -64,7 +64,6 @@ DECAL_SHAPE = (64, 48)  # rows (down the decal), columns
 SKIN = "#c99a7a"
 ARCHITRAVE_OFFSET = 0.008  # m in front of the wall (a proud case)
 ROOM_HALF_WIDTH = 2.2  # m: a room's largest extent either side of its door's centre
-RUG_HEIGHT = 0.012  # m: a rug's pile, a box whose top the camera sees
 
 
 @dataclass(frozen=True)
@@ -949,8 +948,7 @@ def _distractor(b: _Builder, world: World, item: Distractor) -> None:
         t, n = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
         corners = np.array([c + sa * item.width / 2 * t + sb * item.depth / 2 * n
                             for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))])  # fmt: skip
-        kind, top = (METAL, item.height) if item.cls == "equipment" else (FABRIC, RUG_HEIGHT)
-        b.box(corners, 0.0, top, kind, colour, own)
+        b.box(corners, 0.0, item.height, METAL if item.cls == "equipment" else FABRIC, colour, own)
         return
     f = wall_frame(world, item.side)
     s0, s1 = item.x - item.width / 2, item.x + item.width / 2

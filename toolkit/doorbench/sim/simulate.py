@@ -40,7 +40,7 @@ from doorbench.sim.scenarios import (
 from doorbench.sim.world import World, default_world, world_to_mapping
 from doorbench.workers import leave_interrupts_to_parent
 
-LABEL_SCHEMA = "1"
+LABEL_SCHEMA = "2"  # 2: the confuser classes of real buildings (issue #15)
 
 
 @dataclass(frozen=True)
@@ -175,9 +175,11 @@ def simulate(
     camera: Camera | None = None,
     params: SimParams = SimParams(),
     default: bool = False,
+    domain: str = "",
 ) -> SimSummary:
     """Write a labelled recording to ``out``. ``default`` writes the embedded default dataset
-    (default world, all three scenarios, ~1100 frames; ``scenarios``/``frames`` ignored)."""
+    (default world, all three scenarios, ~1100 frames; ``scenarios``/``frames`` ignored);
+    ``domain`` names the kind of building the world is (:mod:`doorbench.sim.domains`)."""
     from doorbench.data.writer import RecordingWriter
 
     world = default_world() if world is None else world
@@ -199,6 +201,8 @@ def simulate(
         "params": json.dumps(to_mapping(params), sort_keys=True),
         "default_dataset": "true" if default else "false",
     }
+    if domain:
+        description["domain"] = domain
     stage = _Stage(world, camera, params, seed)
     first_of_pass: dict[int, Shot] = {}
     for s in shots:

@@ -147,7 +147,7 @@ class Distractor:
     y: float = field(default=0.0, metadata=_num())  # free-standing ones only
     width: float = field(default=0.5, metadata=_num(gt=0.02))
     depth: float = field(default=0.3, metadata=_num(lo=0.0))  # how far it stands out
-    height: float = field(default=1.8, metadata=_num(gt=0.05))
+    height: float = field(default=1.8, metadata=_num(gt=0.005))  # a rug's: its pile
     z0: float = field(default=0.0, metadata=_num(lo=0.0))  # bottom edge (wall-mounted)
     colour: str = "#7a7f86"
     facing: float = field(default=0.0, metadata=_num())  # people: heading, deg
@@ -288,7 +288,7 @@ def _parse(cls: Any, data: Any, where: str) -> Any:
     return cls(**kwargs)
 
 
-def _validate(world: World) -> None:
+def validate_world(world: World) -> None:
     """Checks across fields: unique ids, doors inside the corridor and not overlapping."""
     length = world.corridor.length
     seen: dict[str, str] = {}
@@ -336,6 +336,10 @@ def _validate(world: World) -> None:
                 f"distractors[{i}]: {s.cls} {s.id} ({s.width:g} x {s.depth:g} m at x {s.x:g}, "
                 f"y {s.y:g}) does not fit in the corridor"
             )
+        if s.cls == "rug" and s.height > 0.05:
+            raise DoorbenchError(
+                f"distractors[{i}].height: a rug lies flat (<= 0.05 m), {s.id} is {s.height:g} m"
+            )
         if s.cls not in FREE_STANDING and s.side in ("start", "end") and s.cls not in WALL_MOUNTED:
             raise DoorbenchError(
                 f"distractors[{i}].side: only pictures, posters, windows and signs go on end "
@@ -351,7 +355,7 @@ def world_from_mapping(data: Any, where: str = "world") -> World:
     """A validated :class:`World` from a YAML mapping; errors are prefixed with ``where``."""
     try:
         world = _parse(World, data, "")
-        _validate(world)
+        validate_world(world)
     except DoorbenchError as exc:
         raise DoorbenchError(f"{where}: {str(exc).lstrip('.')}") from exc
     return world
@@ -482,5 +486,5 @@ def random_world(seed: int, doors: int | None = None, distractors: bool = True) 
         distractors=tuple(items),
         two_pass_open=opened,
     )
-    _validate(world)
+    validate_world(world)
     return world

@@ -14,10 +14,12 @@
 #             case_width, post_edges [double|single, double|single] (posts ordered by x),
 #             lintel_edges, recess, state (closed|open|ajar), open_angle, hinge (start|end),
 #             leaves (1|2), knob (lever|round|none), knob_height, leaf_colour, case_colour,
-#             room_depth
-#   distractors: id, cls (pillar|cabinet|shelf|picture|poster|window|person), side
-#             (left|right; start|end for pictures/posters/windows), x (along the wall), y
-#             (people), width, depth, height, z0 (bottom of wall-mounted ones), colour, facing
+#             room_depth, glazing (m of glass front beside the hinge post, with mullions)
+#   distractors: id, cls (pillar|cabinet|shelf|picture|poster|window|person, and the
+#             confusers furniture|rug|sign|handrail|equipment), side (left|right;
+#             start|end for pictures/posters/windows/signs), x (along the wall), y (people,
+#             equipment, rugs: these stand at x, y), width, depth, height (a rug's <= 0.05),
+#             z0 (bottom of wall-mounted ones and handrails), colour, facing
 #   two_pass_open: door ids opened for the second pass of the two-pass scenario (Lee §4.3)
 name: office
 corridor: {length: 28.0, width: 2.0, height: 2.7}
