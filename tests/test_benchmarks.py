@@ -17,6 +17,7 @@ from doorbench.benchmarks import data, detect, evaluate, sim
 from doorbench.commands.bench import format_rows
 from doorbench.data.spec import RecordingSpec
 from doorbench.report.evaluation import PROVIDERS, papers_choices
+from doorbench.sim.domains import DOMAINS
 
 sys.path.insert(0, str(Path(__file__).parent / "evaluate"))
 from eval_recording import write_recording  # noqa: E402
@@ -51,9 +52,11 @@ def test_data_bench(recording: RecordingSpec) -> None:
 
 def test_sim_bench() -> None:
     v = _figures(sim.run(None, frames=3))
+    domains = {f"{d}: render + labels + scan, one core" for d in DOMAINS}
     assert set(v) == {"render 388x388, one core", "render + labels + scan, one core",
-                      "labels + scan share of the time"}  # fmt: skip
+                      "labels + scan share of the time"} | domains  # fmt: skip
     assert v["render 388x388, one core"] >= v["render + labels + scan, one core"] > 0
+    assert all(v[d] > 0 for d in domains)
     assert 0.0 < v["labels + scan share of the time"] < 1.0
 
 

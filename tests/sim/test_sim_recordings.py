@@ -9,7 +9,7 @@ from sim_worlds import corridor_world
 
 from doorbench.camera import OmniCamera
 from doorbench.data.reader import open_recording
-from doorbench.records import DISTRACTOR_CLASSES, DOOR_STATES, PATTERNS, Pose2D
+from doorbench.records import DOOR_STATES, PATTERNS, POSADA_CLASSES, Pose2D
 from doorbench.sim.labels import wall_areas
 from doorbench.sim.odometry import OdometryParams, drift
 from doorbench.sim.scenarios import variant_world
@@ -91,7 +91,7 @@ def test_default_dataset_composition_from_its_labels() -> None:
     assert passes == {0, 1}
     assert set(PATTERNS) <= set(patterns), patterns
     assert set(DOOR_STATES) <= set(states)
-    assert set(DISTRACTOR_CLASSES) <= set(classes)
+    assert set(POSADA_CLASSES) <= set(classes)
 
 
 def test_odometry_drift_follows_the_motion_model_noise() -> None:

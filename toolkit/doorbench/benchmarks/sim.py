@@ -1,5 +1,6 @@
 """Simulator speed: frames rendered per second on one core at 388x388 (the paper's size),
-the renderer alone and with labels and the range scan, on the default world's corridor run."""
+the renderer alone and with labels and the range scan, on the default world's corridor run;
+then with labels and scan on each domain's example world (:mod:`doorbench.sim.domains`)."""
 
 from __future__ import annotations
 
@@ -9,16 +10,16 @@ import numpy as np
 
 from doorbench.benchmarks import BenchRow
 from doorbench.camera import OmniCamera
+from doorbench.sim.domains import DOMAINS, example_world
 from doorbench.sim.labels import Labeller
 from doorbench.sim.rangefinder import RangeFinderParams, scan
 from doorbench.sim.render import Renderer
 from doorbench.sim.scenarios import ScenarioParams, corridor_runs
-from doorbench.sim.world import default_world
+from doorbench.sim.world import World, default_world
 
 
-def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
-    """``spec`` (the recording) is not needed (the simulator makes its own frames)."""
-    world = default_world()
+def _times(world: World, frames: int) -> tuple[int, float, float]:
+    """Frames of a corridor run, seconds rendering them, seconds labelling and scanning."""
     camera = OmniCamera()
     renderer = Renderer(world, camera)
     labeller = Labeller(world, renderer.scene, camera)
@@ -34,9 +35,13 @@ def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
     for i, pose in enumerate(poses):
         labeller.frame_labels(pose, "bench")
         scan(renderer.scene, pose, i, RangeFinderParams(), rng)
-    t_rest = time.perf_counter() - t0
-    n = len(poses)
-    return [
+    return len(poses), t_render, time.perf_counter() - t0
+
+
+def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
+    """``spec`` (the recording) is not needed (the simulator makes its own frames)."""
+    n, t_render, t_rest = _times(default_world(), frames)
+    rows = [
         BenchRow("sim", "render 388x388, one core", n / t_render, "frames/s", f"{n} frames"),
         BenchRow(
             "sim",
@@ -47,3 +52,15 @@ def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
         ),
         BenchRow("sim", "labels + scan share of the time", t_rest / (t_render + t_rest), "ratio"),
     ]
+    for domain in DOMAINS:
+        n, t_render, t_rest = _times(example_world(domain), frames)
+        rows.append(
+            BenchRow(
+                "sim",
+                f"{domain}: render + labels + scan, one core",
+                n / (t_render + t_rest),
+                "frames/s",
+                f"{n} frames, {domain}-example.yaml",
+            )
+        )
+    return rows
