@@ -21,11 +21,11 @@ POSADA_CLASSES = ("pillar", "cabinet", "shelf", "picture", "poster", "window", "
 # what misled the detector in real buildings (issue #15): objects a world places ...
 PLACED_CONFUSERS = ("furniture", "rug", "sign", "handrail", "equipment")
 # ... and lines the building itself makes, which the simulator's labeller finds in its geometry
-GEOMETRY_CONFUSERS = ("wall-ceiling", "room-corner", "glass-mullion")
+GEOMETRY_CONFUSERS = ("wall-ceiling", "room-corner", "glass-mullion", "floorboard")
 DISTRACTOR_CLASSES = POSADA_CLASSES + PLACED_CONFUSERS + GEOMETRY_CONFUSERS
 # classes that stretch across much of the view (a false door on them is blamed on them only
 # when nothing narrower, and no door, explains it)
-BROAD_CLASSES = ("wall-ceiling",)
+BROAD_CLASSES = ("wall-ceiling", "floorboard")
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ import numpy as np
 import yaml
 
 from doorbench.errors import DoorbenchError
+from doorbench.sim.textures import PICTURES
 from doorbench.sim.world import (
     EDGES,
     HINGES,
@@ -135,6 +136,19 @@ class _Plan:
         return w
 
 
+def _end_window(plan: _Plan, width: float) -> None:
+    """Most corridors end in a window (the daylight the corridor gets)."""
+    if plan.rng.random() < 0.6:
+        side = str(plan.rng.choice(["start", "end"]))
+        plan.item("window", side=side, x=0.0, width=round(min(1.6, width - 0.4), 2),
+                  height=1.4, z0=0.9, depth=0.0, colour="#e8e8e4")  # fmt: skip
+
+
+def _photo(rng: np.random.Generator) -> str:
+    """A photograph for a picture or a poster (:data:`doorbench.sim.textures.PICTURES`)."""
+    return str(rng.choice(PICTURES[:7]))
+
+
 def _state(rng: np.random.Generator, p_open: float = 0.35) -> dict[str, Any]:
     u = rng.random()
     if u < p_open:
@@ -170,21 +184,26 @@ def office(seed: int) -> World:
     for door in plan.doors:
         if rng.random() < 0.4:
             plan.beside_door(door, "sign", 0.2, 0.15, height=0.2, z0=1.45, depth=0.0,
-                             colour="#e8e8e0")  # fmt: skip
+                             colour="#e8e8e0", photo="text")  # fmt: skip
     for cls, dims in (("pillar", (0.45, 0.3, 2.7)), ("cabinet", (0.9, 0.45, 1.9)),
                       ("poster", (0.6, 0.0, 0.85)), ("picture", (0.6, 0.0, 0.45))):  # fmt: skip
         if rng.random() < 0.75:
+            photo = {"poster": _photo(rng), "picture": _photo(rng)}.get(cls, "")
             plan.on_wall(cls, dims[0], depth=dims[1], height=dims[2],
                          z0={"poster": 0.95, "picture": 1.35}.get(cls, 0.0),
-                         colour=_hex(rng.integers(60, 220, 3)))  # fmt: skip
+                         colour=_hex(rng.integers(60, 220, 3)), photo=photo)  # fmt: skip
+    _end_window(plan, width)
     for _ in range(int(rng.integers(1, 4))):
         plan.person(width)
     grey = int(rng.integers(200, 235))
     return plan.world(
         f"office-{seed}",
         Corridor(round(length, 2), round(width, 2), round(float(rng.uniform(2.6, 3.0)), 2)),
-        Surfaces(wall=_hex(np.array([grey, grey - 4, grey - 12])), floor_gloss=0.3),
-        Lighting(ambient=round(float(rng.uniform(0.36, 0.48)), 3)),
+        Surfaces(wall=_hex(np.array([grey, grey - 4, grey - 12])), floor_gloss=0.3,
+                 floor_pattern=str(rng.choice(["tiles", "terrazzo"])),
+                 wall_pattern="brick" if rng.random() < 0.3 else "plaster", grain=0.6),
+        Lighting(ambient=round(float(rng.uniform(0.36, 0.48)), 3),
+                 daylight=round(float(rng.uniform(0.0, 1.0)), 2)),  # fmt: skip
     )
 
 
@@ -229,7 +248,7 @@ def home(seed: int) -> World:
     for _ in range(int(rng.integers(1, 4))):
         plan.on_wall("picture", round(float(rng.uniform(0.35, 0.8)), 2), height=0.45,
                      z0=round(float(rng.uniform(1.3, 1.5)), 2), depth=0.0,
-                     colour=_hex(rng.integers(30, 200, 3)))  # fmt: skip
+                     colour=_hex(rng.integers(30, 200, 3)), photo=_photo(rng))  # fmt: skip
     rug = float(rng.uniform(2.0, min(4.0, length - 1.5)))
     plan.item("rug", x=round(float(rng.uniform(0.8 + rug / 2, length - 0.8 - rug / 2)), 3),
               y=0.0, width=round(rug, 2), depth=round(min(0.8, width - 0.3), 2), height=0.012,
@@ -240,10 +259,12 @@ def home(seed: int) -> World:
         f"home-{seed}",
         Corridor(round(length, 2), round(width, 2), height),
         Surfaces(wall=_hex(np.array([238, 230, 214]) * rng.uniform(0.9, 1.0)),
-                 floor=_hex(wood[int(rng.integers(0, 4))]), floor_tile=0.9, floor_gloss=0.1,
-                 ceiling="#f0eeea", ceiling_tile=5.0, room_floor="#8a6040"),
+                 floor=_hex(wood[int(rng.integers(0, 4))]), floor_gloss=0.1,
+                 ceiling="#f0eeea", ceiling_tile=5.0, room_floor="#8a6040",
+                 floor_pattern=str(rng.choice(["boards", "boards-across"])),
+                 board_width=round(float(rng.uniform(0.1, 0.2)), 3), grain=1.0),
         Lighting(ambient=round(float(rng.uniform(0.3, 0.42)), 3), lamp_spacing=2.6,
-                 gradient=0.1),
+                 gradient=0.1, daylight=round(float(rng.uniform(0.5, 1.5)), 2)),
     )  # fmt: skip
 
 
@@ -266,7 +287,7 @@ def lab(seed: int) -> World:
         )  # fmt: skip
     for door in plan.doors:
         plan.beside_door(door, "sign", 0.3, 0.12, height=0.2, z0=1.5, depth=0.0,
-                         colour=_hex(rng.integers(30, 230, 3)))  # fmt: skip
+                         colour=_hex(rng.integers(30, 230, 3)), photo="page")  # fmt: skip
     # handrails along each wall between the doors (and what else is on the wall)
     for side in SIDES:
         taken = sorted(plan.taken[side])
@@ -285,14 +306,17 @@ def lab(seed: int) -> World:
                   colour=_hex(rng.integers(120, 230, 3)))  # fmt: skip
     if rng.random() < 0.7:
         plan.on_wall("cabinet", 0.9, depth=0.35, height=1.9, colour="#9aa0a6")
+    _end_window(plan, width)
     for _ in range(int(rng.integers(1, 4))):
         plan.person(width)
     return plan.world(
         f"lab-{seed}",
         Corridor(round(length, 2), round(width, 2), round(float(rng.uniform(2.8, 3.2)), 2)),
         Surfaces(wall=_hex(np.array([236, 238, 236]) * rng.uniform(0.9, 1.0)),
-                 floor="#9fa5a0", floor_gloss=0.45, floor_tile=0.5),
-        Lighting(ambient=round(float(rng.uniform(0.45, 0.55)), 3), lamp_spacing=2.8),
+                 floor="#9fa5a0", floor_gloss=0.45, floor_tile=0.5,
+                 floor_pattern=str(rng.choice(["tiles", "terrazzo"]))),
+        Lighting(ambient=round(float(rng.uniform(0.45, 0.55)), 3), lamp_spacing=2.8,
+                 daylight=round(float(rng.uniform(0.0, 0.8)), 2)),
     )  # fmt: skip
 
 

@@ -67,6 +67,9 @@ class LabelParams:
     lintel_distances: tuple[float, float] = (1.0, 3.0)
     lintel_height: float = 2.05
     ceiling_step: float = 0.05  # m between samples of a wall-ceiling edge
+    # a floor line imaged this close to radial is post-like (Posada §2.2: vertical lines are
+    # within 15 deg of radial, detect.lines.vertical_max_deg)
+    radial_tolerance_deg: float = 15.0
 
 
 @njit(cache=True)
@@ -335,7 +338,9 @@ class Labeller:
             if np.all(self._hidden_by(pose, probe, self._skip(own)) >= 0):
                 continue
             out.append(self._span_label(pose, owners[own].id, owners[own].cls, pts, dist))
-        return out + self._corner_labels(pose) + self._ceiling_labels(pose)
+        return (
+            out + self._corner_labels(pose) + self._ceiling_labels(pose) + self._board_labels(pose)
+        )
 
     def _span_label(
         self, pose: Pose2D, ident: str, cls: str, pts: np.ndarray, dist: float
@@ -366,6 +371,30 @@ class Labeller:
             if h < 0:
                 b = float(self._bearing(pose, c.point))
                 out.append(DistractorLabel(c.id, "room-corner", (b, b), dist))
+        return out
+
+    def _board_labels(self, pose: Pose2D) -> list[DistractorLabel]:
+        """A board floor's seams are straight floor lines along the boards; near the robot
+        they image within ``radial_tolerance_deg`` of radial (post-like) where their direction
+        is within that of the ray's: the bearings along the boards, both ways, each a span
+        reaching the corridor's walls."""
+        pattern, c = self.world.surfaces.floor_pattern, self.world.corridor
+        if pattern not in ("boards", "boards-across"):
+            return []
+        if not (0.0 < pose.x < c.length and abs(pose.y) < c.width / 2):
+            return []
+        tol = np.radians(self.params.radial_tolerance_deg)
+        half = c.width / 2
+        ways = (
+            ((0.0, c.length - pose.x), (np.pi, pose.x))  # along the corridor: ahead, behind
+            if pattern == "boards"
+            else ((np.pi / 2, half - pose.y), (-np.pi / 2, half + pose.y))
+        )
+        out = []
+        for k, (a, reach) in enumerate(ways):
+            b = float(wrap(a - pose.theta))
+            span = (float(wrap(b - tol)), float(wrap(b + tol)))
+            out.append(DistractorLabel(f"floorboards-{k + 1}", "floorboard", span, float(reach)))
         return out
 
     def _ceiling_labels(self, pose: Pose2D) -> list[DistractorLabel]:

@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from doorbench.sim.textures import photograph
 from doorbench.sim.world import WALL_MOUNTED, Distractor, Door, World, bgr
 
 # surface kinds (shading in render.py)
@@ -160,7 +161,8 @@ class Scene:
     decals: np.ndarray  # (k, rows, cols, 3) BGR 0..1
     height: float
     zone: np.ndarray  # int32: 0 the corridor, k + 1 room k (whose lamps light the face)
-    aux: np.ndarray  # a kind's own parameter: blinds' lower edge (OUTSIDE), on (SCREEN)
+    aux: np.ndarray  # a kind's own parameter: blinds' lower edge (OUTSIDE), on (SCREEN),
+    # daylight (WINDOW), carpet on top (FABRIC)
     rooms: np.ndarray  # (k, 10): x0 x1 y0 y1 (floor rectangle), ambient, floor BGR, rows
     apertures: np.ndarray  # (k, 6): doorway edges a, b (wall plane) and the wall's out normal
     lamps: np.ndarray  # (m, 8) room lamps: x y length width intensity z zone is_window
@@ -282,8 +284,30 @@ class _Builder:
         )
 
 
-def _picture(rng: np.random.Generator, frame_colour: np.ndarray, poster: bool) -> np.ndarray:
-    """A small procedural picture (landscape in a frame) or poster (blocks and text lines)."""
+def _photo_decal(name: str, frame_colour: np.ndarray, poster: bool) -> np.ndarray:
+    """A photograph (:mod:`doorbench.sim.textures`) in a frame, or a poster: the photograph
+    above lines of text on the paper."""
+    rows, cols = DECAL_SHAPE
+    b = max(3, rows // 12)
+    img = np.empty((rows, cols, 3))
+    img[:] = frame_colour
+    if not poster:
+        img[b:-b, b:-b] = photograph(name, rows - 2 * b, cols - 2 * b)
+        return img
+    top = int(rows * 0.55)
+    img[b:top, b:-b] = photograph(name, top - b, cols - 2 * b)
+    for r in range(top + 3, rows - 3, 4):
+        img[r : r + 2, b : cols - b - (r * 7) % 12] = 0.25
+    return img
+
+
+def _picture(
+    rng: np.random.Generator, frame_colour: np.ndarray, poster: bool, photo: str = ""
+) -> np.ndarray:
+    """A small picture (landscape in a frame) or poster (blocks and text lines), procedural
+    unless a ``photo`` is named."""
+    if photo:
+        return _photo_decal(photo, frame_colour, poster)
     rows, cols = DECAL_SHAPE
     img = np.empty((rows, cols, 3))
     if poster:
@@ -948,15 +972,21 @@ def _distractor(b: _Builder, world: World, item: Distractor) -> None:
         t, n = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
         corners = np.array([c + sa * item.width / 2 * t + sb * item.depth / 2 * n
                             for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))])  # fmt: skip
-        b.box(corners, 0.0, item.height, METAL if item.cls == "equipment" else FABRIC, colour, own)
+        rug = item.cls == "rug"  # aux: a rug's top is carpet
+        b.box(corners, 0.0, item.height, FABRIC if rug else METAL, colour, own, aux=float(rug))
         return
     f = wall_frame(world, item.side)
     s0, s1 = item.x - item.width / 2, item.x + item.width / 2
     if item.cls in WALL_MOUNTED:
         if item.cls == "window":
-            b.wall_piece(f, s0, s1, -0.004, item.z0, item.z0 + item.height, WINDOW, colour, own)
+            sun = world.lighting.daylight * item.width * item.height
+            b.wall_piece(f, s0, s1, -0.004, item.z0, item.z0 + item.height, WINDOW, colour, own,
+                         aux=sun)  # fmt: skip
+            if sun > 0:  # the daylight it lets in: a lamp of the corridor's zone before it
+                p = f.point(item.x, -0.3)
+                b.lamps.append([p[0], p[1], 0.0, 0.0, sun, item.z0 + item.height / 2, 0, 1.0])
             return
-        b.decals.append(_picture(_rng(item.id), colour, item.cls != "picture"))
+        b.decals.append(_picture(_rng(item.id), colour, item.cls != "picture", item.photo))
         b.wall_piece(
             f,
             s0,

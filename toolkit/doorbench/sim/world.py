@@ -26,6 +26,7 @@ import yaml
 from doorbench.errors import DoorbenchError
 from doorbench.params import read_yaml
 from doorbench.records import DOOR_STATES, PLACED_CONFUSERS, POSADA_CLASSES
+from doorbench.sim.textures import PICTURES
 
 SIDES = ("left", "right")
 WALL_SIDES = ("left", "right", "start", "end")
@@ -37,6 +38,8 @@ FREE_STANDING = ("person", "equipment", "rug")  # at (x, y) in the corridor, not
 PLACED_CLASSES = POSADA_CLASSES + PLACED_CONFUSERS  # what a world may place
 # Lee §2/§4.3: standard doors 790 and 890 mm; assist doors narrower; double doors ~1.6 m.
 STANDARD_WIDTHS = (0.79, 0.89)
+FLOOR_PATTERNS = ("tiles", "boards", "boards-across", "terrazzo")
+WALL_PATTERNS = ("plaster", "brick")
 
 
 def _num(lo: float | None = None, hi: float | None = None, gt: float | None = None) -> Any:
@@ -61,6 +64,14 @@ class Surfaces:
     ceiling_tile: float = field(default=0.6, metadata=_num(gt=0.05))
     wall_texture: float = field(default=0.07, metadata=_num(lo=0.0, hi=0.5))  # noise amplitude
     floor_gloss: float = field(default=0.25, metadata=_num(lo=0.0, hi=1.0))  # lamp reflections
+    # the corridor's surfaces (doorbench.sim.textures): floor tiles, floorboards along or
+    # across the corridor (planks of board_width) or terrazzo (the gravel photograph);
+    # plaster walls or painted brick (the brick photograph); real wood grain on wooden faces
+    # (leaves, furniture) from 0 (the plain streaks) to 1
+    floor_pattern: str = field(default="tiles", metadata={"choices": FLOOR_PATTERNS})
+    board_width: float = field(default=0.14, metadata=_num(gt=0.03))
+    wall_pattern: str = field(default="plaster", metadata={"choices": WALL_PATTERNS})
+    grain: float = field(default=0.0, metadata=_num(lo=0.0, hi=1.0))
 
 
 @dataclass(frozen=True)
@@ -79,6 +90,9 @@ class Lighting:
     falloff: float = field(default=2.2, metadata=_num(gt=0.1))  # m, half-brightness distance
     gradient: float = field(default=0.25, metadata=_num(lo=0.0, hi=1.0))  # dimmer towards end
     room: float = field(default=0.9, metadata=_num(lo=0.0, hi=2.0))  # scale of rooms' own light
+    # sun through the corridor's windows: a bright patch on the floor and walls before each,
+    # over-exposed glass (0: overcast, the windows only glow)
+    daylight: float = field(default=0.0, metadata=_num(lo=0.0, hi=3.0))
     lamps: tuple[Lamp, ...] = ()
 
 
@@ -151,6 +165,8 @@ class Distractor:
     z0: float = field(default=0.0, metadata=_num(lo=0.0))  # bottom edge (wall-mounted)
     colour: str = "#7a7f86"
     facing: float = field(default=0.0, metadata=_num())  # people: heading, deg
+    # pictures, posters, signs: a photograph (doorbench.sim.textures.PICTURES), '' procedural
+    photo: str = field(default="", metadata={"choices": ("", *PICTURES)})
 
 
 @dataclass(frozen=True)
@@ -381,6 +397,11 @@ def world_to_mapping(world: World) -> dict[str, Any]:
     for d in data["doors"]:
         if d["open_angle"] is None:
             del d["open_angle"]
+        if d["glazing"] == 0.0:
+            del d["glazing"]
+    for x in data["distractors"]:
+        if x["photo"] == "":
+            del x["photo"]
     return data  # type: ignore[no-any-return]
 
 

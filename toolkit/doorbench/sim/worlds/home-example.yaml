@@ -3,14 +3,16 @@
 # the schema is the office floor's (office.yaml). Edit freely: it is read like any world file.
 name: home-0
 corridor: {length: 10.58, width: 1.22, height: 2.55}
-surfaces: {wall: '#eae2d2', floor: '#784e2d', ceiling: '#f0eeea', room_wall: '#b5ab98', room_floor: '#8a6040',
-  floor_tile: 0.9, ceiling_tile: 5.0, wall_texture: 0.07, floor_gloss: 0.1}
+surfaces: {wall: '#dad2c4', floor: '#96643c', ceiling: '#f0eeea', room_wall: '#b5ab98', room_floor: '#8a6040',
+  floor_tile: 0.6, ceiling_tile: 5.0, wall_texture: 0.07, floor_gloss: 0.1, floor_pattern: boards, board_width: 0.112,
+  wall_pattern: plaster, grain: 1.0}
 lighting:
-  ambient: 0.377
+  ambient: 0.348
   lamp_spacing: 2.6
   falloff: 2.2
   gradient: 0.1
   room: 0.9
+  daylight: 1.04
   lamps: []
 doors:
 - id: D3
@@ -31,7 +33,6 @@ doors:
   leaf_colour: '#bd8d5c'
   case_colour: '#aa7f53'
   room_depth: 2.767
-  glazing: 0.0
 - id: D2
   side: right
   x: 3.194
@@ -49,7 +50,6 @@ doors:
   leaf_colour: '#7d512f'
   case_colour: '#71492a'
   room_depth: 2.608
-  glazing: 0.0
 - id: D1
   side: right
   x: 8.628
@@ -68,7 +68,6 @@ doors:
   leaf_colour: '#ebebeb'
   case_colour: '#d3d3d3'
   room_depth: 3.082
-  glazing: 0.0
 distractors:
 - {id: X1, cls: window, side: left, x: 8.961, y: 0.0, width: 1.06, depth: 0.0, height: 1.17, z0: 0.9,
   colour: '#f2f2ee', facing: 0.0}
@@ -76,14 +75,14 @@ distractors:
   colour: '#f2f2ee', facing: 0.0}
 - {id: X3, cls: furniture, side: right, x: 6.826, y: 0.0, width: 1.33, depth: 0.48, height: 0.82, z0: 0.0,
   colour: '#ad8054', facing: 0.0}
-- {id: X4, cls: picture, side: right, x: 1.506, y: 0.0, width: 0.57, depth: 0.0, height: 0.45, z0: 1.33,
-  colour: '#7f5253', facing: 0.0}
-- {id: X5, cls: picture, side: left, x: 1.263, y: 0.0, width: 0.37, depth: 0.0, height: 0.45, z0: 1.5,
-  colour: '#6f9d27', facing: 0.0}
-- {id: X6, cls: picture, side: right, x: 4.181, y: 0.0, width: 0.35, depth: 0.0, height: 0.45, z0: 1.4,
-  colour: '#a59686', facing: 0.0}
-- {id: X7, cls: rug, side: left, x: 5.445, y: 0.0, width: 3.93, depth: 0.8, height: 0.012, z0: 0.0, colour: '#476e80',
+- {id: X4, cls: picture, side: left, x: 1.506, y: 0.0, width: 0.57, depth: 0.0, height: 0.45, z0: 1.33,
+  colour: '#7f5253', facing: 0.0, photo: hubble_deep_field}
+- {id: X5, cls: picture, side: right, x: 0.792, y: 0.0, width: 0.37, depth: 0.0, height: 0.45, z0: 1.5,
+  colour: '#9d2764', facing: 0.0, photo: camera}
+- {id: X6, cls: picture, side: left, x: 5.56, y: 0.0, width: 0.58, depth: 0.0, height: 0.45, z0: 1.42,
+  colour: '#279e2f', facing: 0.0, photo: astronaut}
+- {id: X7, cls: rug, side: left, x: 4.822, y: 0.0, width: 3.24, depth: 0.8, height: 0.012, z0: 0.0, colour: '#444040',
   facing: 0.0}
-- {id: X8, cls: person, side: left, x: 9.136, y: 0.229, width: 0.5, depth: 0.3, height: 1.723, z0: 0.0,
-  colour: '#2b4790', facing: 151.8}
-two_pass_open: [D2]
+- {id: X8, cls: person, side: left, x: 8.909, y: 0.186, width: 0.5, depth: 0.3, height: 1.705, z0: 0.0,
+  colour: '#bf708e', facing: 124.3}
+two_pass_open: []

@@ -2,15 +2,17 @@
 # Drawn by doorbench.sim.domains.lab(seed=0) (`doorbench simulate --domain lab --seed 0`);
 # the schema is the office floor's (office.yaml). Edit freely: it is read like any world file.
 name: lab-0
-corridor: {length: 31.67, width: 2.51, height: 3.06}
-surfaces: {wall: '#dcdedc', floor: '#9fa5a0', ceiling: '#e6e6e2', room_wall: '#b5ab98', room_floor: '#6b5d4f',
-  floor_tile: 0.5, ceiling_tile: 0.6, wall_texture: 0.07, floor_gloss: 0.45}
+corridor: {length: 31.67, width: 2.51, height: 2.94}
+surfaces: {wall: '#e5e7e5', floor: '#9fa5a0', ceiling: '#e6e6e2', room_wall: '#b5ab98', room_floor: '#6b5d4f',
+  floor_tile: 0.5, ceiling_tile: 0.6, wall_texture: 0.07, floor_gloss: 0.45, floor_pattern: terrazzo,
+  board_width: 0.14, wall_pattern: plaster, grain: 0.0}
 lighting:
-  ambient: 0.522
+  ambient: 0.509
   lamp_spacing: 2.8
   falloff: 2.2
   gradient: 0.25
   room: 0.9
+  daylight: 0.52
   lamps: []
 doors:
 - id: D6
@@ -31,7 +33,6 @@ doors:
   leaf_colour: '#a99895'
   case_colour: '#707070'
   room_depth: 3.0
-  glazing: 0.0
 - id: D4
   side: left
   x: 12.691
@@ -49,7 +50,6 @@ doors:
   leaf_colour: '#bec498'
   case_colour: '#a9a9a9'
   room_depth: 3.0
-  glazing: 0.0
 - id: D1
   side: right
   x: 8.08
@@ -68,7 +68,6 @@ doors:
   leaf_colour: '#d4a7dc'
   case_colour: '#666666'
   room_depth: 3.0
-  glazing: 0.0
 - id: D5
   side: right
   x: 12.726
@@ -86,7 +85,6 @@ doors:
   leaf_colour: '#96b1ae'
   case_colour: '#818181'
   room_depth: 3.0
-  glazing: 0.0
 - id: D7
   side: right
   x: 16.152
@@ -105,7 +103,6 @@ doors:
   leaf_colour: '#b8cad9'
   case_colour: '#666666'
   room_depth: 3.0
-  glazing: 0.0
 - id: D3
   side: right
   x: 24.337
@@ -123,7 +120,6 @@ doors:
   leaf_colour: '#b6c4ce'
   case_colour: '#a5a5a5'
   room_depth: 3.0
-  glazing: 0.0
 - id: D2
   side: right
   x: 28.21
@@ -142,22 +138,21 @@ doors:
   leaf_colour: '#93a383'
   case_colour: '#5a5a5a'
   room_depth: 3.0
-  glazing: 0.0
 distractors:
 - {id: X1, cls: sign, side: right, x: 9.246, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#d9df26',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X2, cls: sign, side: right, x: 29.604, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#becc64',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X3, cls: sign, side: right, x: 25.562, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#4021a8',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X4, cls: sign, side: left, x: 13.511, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#b83ad2',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X5, cls: sign, side: right, x: 13.584, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#7f3eaa',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X6, cls: sign, side: left, x: 1.536, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#dd967e',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X7, cls: sign, side: right, x: 17.356, y: 0.0, width: 0.3, depth: 0.0, height: 0.2, z0: 1.5, colour: '#9adcaa',
-  facing: 0.0}
+  facing: 0.0, photo: page}
 - {id: X8, cls: handrail, side: left, x: 7.849, y: 0.0, width: 8.284, depth: 0.08, height: 0.05, z0: 0.9,
   colour: '#b8bcc0', facing: 0.0}
 - {id: X9, cls: handrail, side: left, x: 22.465, y: 0.0, width: 17.308, depth: 0.08, height: 0.05, z0: 0.9,
@@ -184,8 +179,10 @@ distractors:
   colour: '#7a8adc', facing: 0.0}
 - {id: X20, cls: cabinet, side: left, x: 6.715, y: 0.0, width: 0.9, depth: 0.35, height: 1.9, z0: 0.0,
   colour: '#9aa0a6', facing: 0.0}
-- {id: X21, cls: person, side: left, x: 15.894, y: -0.888, width: 0.5, depth: 0.3, height: 1.598, z0: 0.0,
-  colour: '#7dbc4a', facing: -82.3}
-- {id: X22, cls: person, side: left, x: 22.353, y: -0.86, width: 0.5, depth: 0.3, height: 1.857, z0: 0.0,
-  colour: '#346756', facing: -120.3}
-two_pass_open: [D4]
+- {id: X21, cls: window, side: end, x: 0.0, y: 0.0, width: 1.6, depth: 0.0, height: 1.4, z0: 0.9, colour: '#e8e8e4',
+  facing: 0.0}
+- {id: X22, cls: person, side: left, x: 26.402, y: -0.544, width: 0.5, depth: 0.3, height: 1.645, z0: 0.0,
+  colour: '#367a40', facing: -102.1}
+- {id: X23, cls: person, side: left, x: 26.998, y: -0.558, width: 0.5, depth: 0.3, height: 1.689, z0: 0.0,
+  colour: '#9b9890', facing: 99.7}
+two_pass_open: [D5, D3]
