@@ -13,7 +13,9 @@ NAME   ?= $(if $(filter $(DATA),$(REC)),default,$(basename $(notdir $(REC))))
 REPORT ?= reports/$(NAME)
 WORKERS ?= 2
 
-.PHONY: install eval test test-nojit tune bench lint clean dataset
+SUITE  := data/suite
+
+.PHONY: install eval test test-nojit tune bench bench-data lint clean dataset
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -55,6 +57,13 @@ tune: $(STAMP) $(DATA)
 
 bench: $(STAMP) $(DATA)
 	$(BIN)/doorbench bench $(DATA)
+
+# the held-out suite: office, home and lab worlds, two seeds each, on two rigs (150 frames
+# each); `doorbench eval data/suite/suite.yaml` gives the per-domain table
+$(SUITE)/suite.yaml: | $(STAMP)
+	$(BIN)/doorbench simulate --suite $(SUITE) --workers $(WORKERS)
+
+bench-data: $(SUITE)/suite.yaml
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
