@@ -4,6 +4,7 @@ depend on the number of workers."""
 
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 from sim_worlds import corridor_world
@@ -13,13 +14,18 @@ from doorbench.errors import DoorbenchError
 from doorbench.records import PLACED_CONFUSERS, Pose2D
 from doorbench.sim.domains import DOMAINS, domain_world, example_world
 from doorbench.sim.labels import Labeller, LabelParams
+from doorbench.sim.render import Renderer
 from doorbench.sim.scene import Corner, compile_scene
 from doorbench.sim.simulate import simulate
+from doorbench.sim.textures import surface
 from doorbench.sim.world import (
     Corridor,
     Distractor,
     Door,
+    Lighting,
+    Surfaces,
     World,
+    bgr,
     world_from_mapping,
     world_to_mapping,
 )
@@ -200,3 +206,65 @@ def test_one_and_two_workers_write_identical_bytes_in_every_domain(
     simulate(a, workers=1, **kw)  # type: ignore[arg-type]
     simulate(b, workers=2, **kw)  # type: ignore[arg-type]
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_floorboard_seams_are_labelled_along_the_boards() -> None:
+    """Seams along the corridor image near radial ahead and behind, within 15 deg (Posada
+    §2.2's vertical tolerance); boards across the corridor, towards the side walls."""
+    pose = Pose2D(4.0, 0.2, 0.3)
+    for pattern, ways in (("boards", (0.0, np.pi)), ("boards-across", (np.pi / 2, -np.pi / 2))):
+        world = World(
+            name="b",
+            corridor=Corridor(length=10.0, width=2.0, height=2.7),
+            surfaces=Surfaces(floor_pattern=pattern),
+        )
+        boards = [d for d in _labels(world, pose).distractors if d.cls == "floorboard"]
+        assert len(boards) == 2
+        tol = np.radians(15.0)
+        for label, a in zip(boards, ways, strict=True):
+            b = (a - pose.theta + np.pi) % (2 * np.pi) - np.pi
+            assert _within(b, label.bearing) and _within(b + tol - 1e-3, label.bearing)
+            assert not _within(b + tol + 0.02, label.bearing)
+    assert not [d for d in _labels(corridor_world(), pose).distractors if d.cls == "floorboard"]
+
+
+def test_daylight_through_a_window_lights_the_floor_before_it() -> None:
+    window = Distractor(id="W", cls="window", side="left", x=5.0, width=1.2, height=1.2, z0=0.9)
+    pose = Pose2D(5.0, -0.9, 0.0)
+    dark = corridor_world(distractors=(window,))
+    sunny = World(name="test", corridor=dark.corridor, distractors=(window,),
+                  lighting=Lighting(daylight=1.5))  # fmt: skip
+    assert len(compile_scene(sunny).lamps) == len(compile_scene(dark).lamps) + 1
+    # the floor just in front of the window (0.3 m from the wall, 1.6 m from the robot)
+    pix = CAM.pixel_of(_bearing(pose, (5.0, 0.7)), float(np.arctan2(-CAM.mount_height_m, 1.6)))
+    u, v = (int(round(c)) for c in pix)
+    lit = [
+        Renderer(w, CAM).radiance(pose)[v - 2 : v + 3, u - 2 : u + 3].mean() for w in (dark, sunny)
+    ]
+    assert lit[1] > 1.2 * lit[0]
+
+
+def test_pictures_show_the_photograph_they_name() -> None:
+    pic = Distractor(id="P", cls="picture", side="left", x=5.0, width=0.6, height=0.45, z0=1.35,
+                     photo="astronaut", colour="#202020")  # fmt: skip
+    scene = compile_scene(corridor_world(distractors=(pic,)))
+    (row,) = np.flatnonzero(scene.owner == scene.owner_index("distractor", "P"))
+    decal = scene.decals[scene.decal[row]]
+    rows, cols = decal.shape[:2]
+    b = max(3, rows // 12)
+    import skimage.data  # the photograph itself, cropped to the picture's aspect by hand
+
+    img = skimage.data.astronaut()[:, :, ::-1].astype(np.float32) / 255
+    h, w = rows - 2 * b, cols - 2 * b
+    keep = int(round(img.shape[0] * w / h))
+    crop = img[:, (img.shape[1] - keep) // 2 : (img.shape[1] - keep) // 2 + keep]
+    want = cv2.resize(crop, (w, h), interpolation=cv2.INTER_AREA)
+    assert np.abs(decal[b:-b, b:-b] - want).max() < 1e-5
+    assert np.allclose(decal[:b], bgr("#202020"))
+
+
+def test_wood_grain_runs_along_the_plank() -> None:
+    wood = surface("wood")
+    along = np.abs(np.diff(wood, axis=1)).mean()
+    across = np.abs(np.diff(wood, axis=0)).mean()
+    assert across > 3 * along and abs(float(wood.mean())) < 1e-3 and np.abs(wood).max() <= 0.5
