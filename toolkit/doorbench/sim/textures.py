@@ -18,6 +18,7 @@ from functools import cache
 
 import cv2
 import numpy as np
+from numba import njit
 
 from doorbench.errors import DoorbenchError
 
@@ -105,3 +106,66 @@ def surface(name: str) -> np.ndarray:
         raise DoorbenchError(f"texture {name!r}: expected one of {', '.join(SURFACES)}")
     img = cv2.resize(_skimage(name).astype(np.float32), (SIZE, SIZE), interpolation=cv2.INTER_AREA)
     return _normalised(img - cv2.GaussianBlur(img, (0, 0), SIZE / 8) * 0.5)
+
+
+# ---- the renderer's steps for these surfaces (numba; ``atlas`` = :func:`atlas`) ---------------
+WOOD, CARPET, BRICK, GRAVEL = range(4)  # layers of the atlas, in SURFACES order
+BOARD_LENGTH = 1.2  # m: a floorboard's length (joints staggered from row to row)
+
+
+def atlas(names: tuple[str, ...]) -> np.ndarray:
+    """(4, SIZE, SIZE) float32: the textures ``names`` (of SURFACES) in their layers, the
+    others zero (a photograph is loaded only when a world uses it)."""
+    out = np.zeros((len(SURFACES), SIZE, SIZE), np.float32)
+    for n in names:
+        out[SURFACES.index(n)] = surface(n)
+    return out
+
+
+@njit(cache=True, inline="always")
+def _at(tex, layer, a, b):  # type: ignore[no-untyped-def]
+    return tex[layer, int(np.floor(a)) & (SIZE - 1), int(np.floor(b)) & (SIZE - 1)]
+
+
+@njit(cache=True)
+def _hash(i, j):  # type: ignore[no-untyped-def]
+    h = (i * 374761393 + j * 668265263) & 0xFFFFFFFF
+    h = ((h ^ (h >> 13)) * 1274126177) & 0xFFFFFFFF
+    return (h & 0xFFFF) / 65535.0
+
+
+@njit(cache=True)
+def board_floor(x, y, across, width, tex):  # type: ignore[no-untyped-def]
+    """Brightness of a board floor at floor point (x, y): planks ``width`` m wide along the
+    corridor (across it if ``across``), each its own shade with its own grain, dark seams
+    between them and staggered joints."""
+    if across:
+        x, y = y, x
+    row = np.floor(y / width)
+    along = x / BOARD_LENGTH + 0.37 * row
+    plank = np.floor(along)
+    m = (0.8 + 0.4 * _hash(int(plank), int(row))) * (
+        1.0 + 0.55 * _at(tex, WOOD, y * 1280.0 + plank * 97.0, x * 256.0)
+    )
+    if y / width - row < 0.04 or along - plank < 0.008:
+        m *= 0.45
+    return m
+
+
+@njit(cache=True)
+def wood_face(s, z, grain, plain, tex):  # type: ignore[no-untyped-def]
+    """Brightness of a wooden face (a leaf, furniture) at (s along it, height z): real grain
+    running up the face mixed in by ``grain`` over the ``plain`` streaks."""
+    return (1.0 - grain) * plain + grain * (0.95 + 0.5 * _at(tex, WOOD, s * 1280.0, z * 256.0))
+
+
+@njit(cache=True)
+def photo_surface(layer, a, b, strength, tex):  # type: ignore[no-untyped-def]
+    """Brightness of a photographed surface (brick, gravel) at (a, b) m: 200 px a metre."""
+    return 1.0 + strength * _at(tex, layer, a * 200.0, b * 200.0)
+
+
+@njit(cache=True)
+def carpet_top(x, y, tex):  # type: ignore[no-untyped-def]
+    """Brightness of a rug's top (cut pile) at floor point (x, y)."""
+    return 1.0 + 0.6 * _at(tex, CARPET, y * 400.0, x * 400.0)
