@@ -34,7 +34,8 @@ from numba import njit
 from doorbench.camera import Camera
 from doorbench.records import Pose2D
 from doorbench.sim import scene as sc
-from doorbench.sim.world import World, bgr
+from doorbench.sim import textures as tx
+from doorbench.sim.world import FLOOR_PATTERNS, World, bgr
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,9 @@ def _noise_texture(seed: int, size: int = 512) -> np.ndarray:
         out += amp * big[size : 2 * size, size : 2 * size]
     out -= out.mean()
     return (out / (2.2 * np.abs(out).max())).astype(np.float32)
+
+
+NO_ATLAS = np.zeros((len(tx.SURFACES), 1, 1), np.float32)  # a world that uses none
 
 
 class Pixels(NamedTuple):
@@ -128,6 +132,7 @@ class Faces(NamedTuple):
     zone: np.ndarray
     aux: np.ndarray
     decals: np.ndarray  # (k, rows, cols, 3) BGR
+    atlas: np.ndarray = NO_ATLAS  # the surface textures (doorbench.sim.textures.atlas)
 
 
 class Lighting(NamedTuple):
@@ -165,6 +170,10 @@ class Look(NamedTuple):
     ao_range: float  # m
     exposure: float
     skirting: float  # m
+    floor_pattern: float = 0.0  # index in world.FLOOR_PATTERNS: tiles, boards, across, terrazzo
+    board_width: float = 0.14  # m
+    brick: float = 0.0  # 1: the corridor's walls are painted brick
+    grain: float = 0.0  # real wood grain on wooden faces, 0..1
 
 
 @njit(cache=True, inline="always")
@@ -469,7 +478,7 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
         faces.decal,
         faces.knob,
     )
-    zone, aux, decals = faces.zone, faces.aux, faces.decals
+    zone, aux, decals, atlas = faces.zone, faces.aux, faces.decals, faces.atlas
     lamps, lamp_lo, lamp_hi, rooms = lighting.lamps, lighting.lo, lighting.hi, lighting.rooms
     floor_c, ceil_c, roomfloor_c = lighting.floor, lighting.ceiling, lighting.room_floor
     H = look.height
@@ -488,6 +497,10 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
     aor = look.ao_range
     expo = look.exposure
     skirt = look.skirting
+    floorp = look.floor_pattern
+    boardw = look.board_width
+    brick = look.brick > 0.5
+    grain = look.grain
     for i in range(pix.size):
         c = pcol[i]
         te = ptan[i]
@@ -530,8 +543,10 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
             m = 1.0
             emissive = False
             top = solid[j] and back
-            if top:  # the top of a box seen from above
+            if top:  # the top of a box seen from above (a rug's: carpet)
                 m = 1.12 + 0.04 * _tex(noise, px * 150.0, py * 150.0)
+                if kd == sc.FABRIC and aux[j] > 0.5:
+                    m = tx.carpet_top(px, py, atlas)
                 nx = 0.0
                 ny = 0.0
             elif kd == sc.PLASTER or kd == sc.ROOM:
@@ -540,6 +555,8 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                     + 0.6 * _tex(noise, s * 23.0 + 97.0, z * 23.0)
                     + 0.8 * _tex(noise, s * 2.1 + 31.0, z * 2.1 + 7.0)
                 )
+                if brick and kd == sc.PLASTER and zn == 0:  # painted brick
+                    m *= tx.photo_surface(tx.BRICK, z, s, 0.45, atlas)
                 if z < 0.5:  # scuffs low on the walls
                     m *= 1.0 - 0.12 * (1.0 - z / 0.5) * max(
                         0.0, _tex(noise, s * 6.0 + 211.0, z * 9.0)
@@ -555,6 +572,8 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                     + 0.22 * _tex(noise, s * 260.0, z * 9.0)
                     + 0.05 * _tex(noise, s * 90.0, z * 90.0)
                 )
+                if grain > 0.0:
+                    m = tx.wood_face(s, z, grain, m, atlas)
                 cr, cg, cb, m = _knob(along, z, knob[j, 0], knob[j, 1], knob[j, 2], cr, cg, cb, m)
             elif kd == sc.CASE:
                 m = 1.0 + 0.03 * _tex(noise, s * 200.0, z * 200.0)
@@ -591,6 +610,8 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                 cr, cg, cb, m, emissive = _window(
                     hu[c, k], s, z, z0[j], z1[j], seglen[j], cr, cg, cb, noise
                 )
+                if emissive and aux[j] > 0.0:  # sunlit: over-exposed glass
+                    m = 1.0 + 1.5 * aux[j]
             if emissive:
                 lt = 1.0
             else:
@@ -627,6 +648,10 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                 foot = 0.0035 * df
                 if gl < max(0.003, 0.5 * foot):
                     m *= 1.0 - 0.2 * min(1.0, 0.006 / max(foot, 0.006))
+                if floorp == 3.0:  # terrazzo: the slabs' aggregate
+                    m *= tx.photo_surface(tx.GRAVEL, fy, fx, 0.5, atlas)
+                elif floorp > 0.0:  # floorboards (along the corridor, or across it)
+                    m = tx.board_floor(fx, fy, floorp == 2.0, boardw, atlas)
                 cr = floor_c[2]
                 cg = floor_c[1]
                 cb = floor_c[0]
@@ -714,6 +739,19 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
         out[o + 2] = r * expo
 
 
+def _atlas(world: World) -> np.ndarray:
+    """The surface textures the world's surfaces use (none: a 1-pixel stand-in)."""
+    w = world.surfaces
+    used = {
+        "wood": w.grain > 0 or w.floor_pattern in ("boards", "boards-across"),
+        "carpet": any(d.cls == "rug" for d in world.distractors),
+        "brick": w.wall_pattern == "brick",
+        "gravel": w.floor_pattern == "terrazzo",
+    }
+    names = tuple(n for n in tx.SURFACES if used[n])
+    return tx.atlas(names) if names else NO_ATLAS
+
+
 class Renderer:
     """Renders omni frames of one world for one camera (tables built once)."""
 
@@ -774,12 +812,14 @@ class Renderer:
                 world.corridor.length, li.ambient, li.falloff, li.gradient, w.floor_gloss,
                 w.wall_texture, w.floor_tile, w.ceiling_tile, li.room, params.ao_strength,
                 params.ao_range, params.exposure, params.skirting_m,
+                FLOOR_PATTERNS.index(w.floor_pattern), w.board_width, w.wall_pattern == "brick",
+                w.grain,
             ))
         )  # fmt: skip
         self._pixels = Pixels(self._pix, self._pcol, self._ptan)
         self._faces = Faces(
             s.z0, s.z1, s.kind, s.colour, s.light, s.tex0, self._len, self._nx, self._ny,
-            s.solid, s.decal, s.knob, s.zone, s.aux, s.decals,
+            s.solid, s.decal, s.knob, s.zone, s.aux, s.decals, _atlas(world),
         )  # fmt: skip
         self._lighting = Lighting(
             self._lamps, self._lamp_lo, self._lamp_hi, np.ascontiguousarray(s.rooms),
