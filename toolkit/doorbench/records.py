@@ -23,9 +23,9 @@ PLACED_CONFUSERS = ("furniture", "rug", "sign", "handrail", "equipment")
 # ... and lines the building itself makes, which the simulator's labeller finds in its geometry
 GEOMETRY_CONFUSERS = ("wall-ceiling", "room-corner", "glass-mullion", "floorboard")
 DISTRACTOR_CLASSES = POSADA_CLASSES + PLACED_CONFUSERS + GEOMETRY_CONFUSERS
-# classes that stretch across much of the view (a false door on them is blamed on them only
-# when nothing narrower, and no door, explains it)
-BROAD_CLASSES = ("wall-ceiling", "floorboard")
+# classes that stretch across much of the view (a rug the robot stands on surrounds it): a
+# false door on them is blamed on them only when nothing narrower, and no door, explains it
+BROAD_CLASSES = ("wall-ceiling", "floorboard", "rug")
 
 
 @dataclass(frozen=True)

@@ -37,8 +37,8 @@ def fp_cause(
     """Why a false door: the class of the nearest distractor whose span it falls on (Posada
     §4 blames shelves, pillars, cabinets), ``door-offset`` if it lies on a door's span but
     beyond the tolerance, then a broad one's (:data:`~doorbench.records.BROAD_CLASSES`: a
-    wall-ceiling edge spans much of the view), else ``other`` (noise, illumination: nothing
-    labelled explains it)."""
+    wall-ceiling edge, floorboards, a rug span much of the view), else ``other`` (noise,
+    illumination: nothing labelled explains it)."""
     bearing = detection_bearing(det)
     margin = math.radians(params.distractor_margin_deg)
     on = [d for d in sorted(distractors, key=lambda d: d.distance)

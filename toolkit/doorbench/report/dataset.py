@@ -83,9 +83,9 @@ def _domains(rows: list[dict[str, Any]]) -> Section:
         "False doors by cause: the class of the labelled object or line whose bearing span "
         "the false door falls on (the confusers of the simulator's domains: furniture, rugs, "
         "signs, handrails, equipment, room corners, glass mullions; a wall-ceiling edge in "
-        "the lintel band or floorboard seams only when nothing narrower and no door explains "
-        "it), 'door-offset' "
-        "on a door's span beyond the tolerance, 'other' when nothing labelled is there.",
+        "the lintel band, floorboard seams or a rug only when nothing narrower and no door "
+        "explains it), 'door-offset' on a door's span beyond the tolerance, 'other' when "
+        "nothing labelled is there.",
     )
     return Section(
         "domains",

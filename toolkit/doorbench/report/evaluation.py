@@ -263,10 +263,10 @@ def frame_by_frame(inp: ReportInput) -> list[Section]:
         "False positives by cause: the class of the distractor whose bearing span the false "
         "door falls on (Posada §4 names shelves, pillars, cabinets); 'door-offset' when it falls "
         "on a door's span beyond the tolerance; a broad line (a wall-ceiling edge in the lintel "
-        "band, floorboard seams) only when nothing narrower and no door is there; 'other' when "
-        "nothing labelled is there (noise, illumination). False negatives by cause, first rule "
-        "that applies: occlusion, distance, "
-        "contrast, pattern not enabled, else 'detector'.",
+        "band, floorboard seams, a rug) only when nothing narrower and no door is there; 'other' "
+        "when nothing labelled is there (noise, illumination). False negatives by cause, first "
+        "rule that applies: occlusion, distance, contrast, pattern not enabled, else "
+        "'detector'.",
     )
     cause_table = pd.DataFrame(
         [{"outcome": "false positive", "cause": k, "count": int(v)} for k, v in fp.items()]
