@@ -25,16 +25,21 @@ import yaml
 
 from doorbench.errors import DoorbenchError
 from doorbench.params import read_yaml
-from doorbench.records import DISTRACTOR_CLASSES, DOOR_STATES
+from doorbench.records import DOOR_STATES, PLACED_CONFUSERS, POSADA_CLASSES
+from doorbench.sim.textures import PICTURES
 
 SIDES = ("left", "right")
 WALL_SIDES = ("left", "right", "start", "end")
 EDGES = ("double", "single")
 KNOBS = ("lever", "round", "none")
 HINGES = ("start", "end")  # the hinge is on the post nearer the corridor's start or end
-WALL_MOUNTED = ("picture", "poster", "window")  # flat on a wall, no depth
+WALL_MOUNTED = ("picture", "poster", "window", "sign")  # flat on a wall, no depth
+FREE_STANDING = ("person", "equipment", "rug")  # at (x, y) in the corridor, not on a wall
+PLACED_CLASSES = POSADA_CLASSES + PLACED_CONFUSERS  # what a world may place
 # Lee §2/§4.3: standard doors 790 and 890 mm; assist doors narrower; double doors ~1.6 m.
 STANDARD_WIDTHS = (0.79, 0.89)
+FLOOR_PATTERNS = ("tiles", "boards", "boards-across", "terrazzo")
+WALL_PATTERNS = ("plaster", "brick")
 
 
 def _num(lo: float | None = None, hi: float | None = None, gt: float | None = None) -> Any:
@@ -59,6 +64,14 @@ class Surfaces:
     ceiling_tile: float = field(default=0.6, metadata=_num(gt=0.05))
     wall_texture: float = field(default=0.07, metadata=_num(lo=0.0, hi=0.5))  # noise amplitude
     floor_gloss: float = field(default=0.25, metadata=_num(lo=0.0, hi=1.0))  # lamp reflections
+    # the corridor's surfaces (doorbench.sim.textures): floor tiles, floorboards along or
+    # across the corridor (planks of board_width) or terrazzo (the gravel photograph);
+    # plaster walls or painted brick (the brick photograph); real wood grain on wooden faces
+    # (leaves, furniture) from 0 (the plain streaks) to 1
+    floor_pattern: str = field(default="tiles", metadata={"choices": FLOOR_PATTERNS})
+    board_width: float = field(default=0.14, metadata=_num(gt=0.03))
+    wall_pattern: str = field(default="plaster", metadata={"choices": WALL_PATTERNS})
+    grain: float = field(default=0.0, metadata=_num(lo=0.0, hi=1.0))
 
 
 @dataclass(frozen=True)
@@ -77,6 +90,9 @@ class Lighting:
     falloff: float = field(default=2.2, metadata=_num(gt=0.1))  # m, half-brightness distance
     gradient: float = field(default=0.25, metadata=_num(lo=0.0, hi=1.0))  # dimmer towards end
     room: float = field(default=0.9, metadata=_num(lo=0.0, hi=2.0))  # scale of rooms' own light
+    # sun through the corridor's windows: a bright patch on the floor and walls before each,
+    # over-exposed glass (0: overcast, the windows only glow)
+    daylight: float = field(default=0.0, metadata=_num(lo=0.0, hi=3.0))
     lamps: tuple[Lamp, ...] = ()
 
 
@@ -102,6 +118,8 @@ class Door:
     leaf_colour: str = "#a47a52"
     case_colour: str = "#6e6a66"
     room_depth: float = field(default=3.0, metadata=_num(gt=0.5))
+    # m of glass partition beside the hinge post (an office front), mullions every metre or so
+    glazing: float = field(default=0.0, metadata=_num(lo=0.0, hi=3.0))
 
     @property
     def angle(self) -> float:
@@ -113,23 +131,42 @@ class Door:
     def with_state(self, state: str) -> Door:
         return dataclasses.replace(self, state=state, open_angle=None)
 
+    @property
+    def glazing_side(self) -> int:
+        """-1 when the glazing is beside the post nearer the corridor start, +1 the end."""
+        return -1 if self.leaves == 2 or self.hinge == "start" else 1
+
+    def glazed(self) -> tuple[float, float]:
+        """How far the glazing reaches beyond the case at the start end and at the end end."""
+        return (self.glazing, 0.0) if self.glazing_side < 0 else (0.0, self.glazing)
+
+    def span(self) -> tuple[float, float]:
+        """The stretch of wall the door takes: its opening, cases and glazing."""
+        g0, g1 = self.glazed()
+        lo, hi = self.x - self.width / 2, self.x + self.width / 2
+        return lo - self.case_width - g0, hi + self.case_width + g1
+
 
 @dataclass(frozen=True)
 class Distractor:
-    """A door-like object. Wall-mounted ones (picture, poster, window) are flat on ``side``;
-    pillars, cabinets and shelves stand against ``side``; a person stands at (x, y)."""
+    """A door-like object. Wall-mounted ones (picture, poster, window, sign) are flat on
+    ``side``; pillars, cabinets, shelves and furniture stand against ``side``; a handrail runs
+    along ``side`` from height ``z0``; a person, equipment (a trolley, a machine) and a rug
+    stand at (x, y), ``width`` along the corridor and ``depth`` across it."""
 
     id: str
-    cls: str = field(default="pillar", metadata={"choices": DISTRACTOR_CLASSES})
+    cls: str = field(default="pillar", metadata={"choices": PLACED_CLASSES})
     side: str = field(default="left", metadata={"choices": WALL_SIDES})
     x: float = field(default=0.0, metadata=_num())  # along the wall (y for start/end walls)
-    y: float = field(default=0.0, metadata=_num())  # people only
+    y: float = field(default=0.0, metadata=_num())  # free-standing ones only
     width: float = field(default=0.5, metadata=_num(gt=0.02))
     depth: float = field(default=0.3, metadata=_num(lo=0.0))  # how far it stands out
-    height: float = field(default=1.8, metadata=_num(gt=0.05))
+    height: float = field(default=1.8, metadata=_num(gt=0.005))  # a rug's: its pile
     z0: float = field(default=0.0, metadata=_num(lo=0.0))  # bottom edge (wall-mounted)
     colour: str = "#7a7f86"
     facing: float = field(default=0.0, metadata=_num())  # people: heading, deg
+    # pictures, posters, signs: a photograph (doorbench.sim.textures.PICTURES), '' procedural
+    photo: str = field(default="", metadata={"choices": ("", *PICTURES)})
 
 
 @dataclass(frozen=True)
@@ -267,7 +304,7 @@ def _parse(cls: Any, data: Any, where: str) -> Any:
     return cls(**kwargs)
 
 
-def _validate(world: World) -> None:
+def validate_world(world: World) -> None:
     """Checks across fields: unique ids, doors inside the corridor and not overlapping."""
     length = world.corridor.length
     seen: dict[str, str] = {}
@@ -284,8 +321,7 @@ def _validate(world: World) -> None:
             seen[item.id] = f"{kind}[{i}]"
     spans: dict[str, list[tuple[float, float, int]]] = {s: [] for s in SIDES}
     for i, d in enumerate(world.doors):
-        half = d.width / 2 + d.case_width
-        lo, hi = d.x - half, d.x + half
+        lo, hi = d.span()
         if lo < 0.05 or hi > length - 0.05:
             raise DoorbenchError(
                 f"doors[{i}].x: door {d.id} spans {lo:.2f}..{hi:.2f} m, outside the corridor "
@@ -307,9 +343,23 @@ def _validate(world: World) -> None:
     for i, s in enumerate(world.distractors):
         if s.cls == "person" and abs(s.y) > world.corridor.width / 2 - 0.15:
             raise DoorbenchError(f"distractors[{i}].y: person {s.id} stands outside the corridor")
-        if s.cls != "person" and s.side in ("start", "end") and s.cls not in WALL_MOUNTED:
+        if s.cls in ("equipment", "rug") and (
+            abs(s.y) + s.depth / 2 > world.corridor.width / 2 - 0.02
+            or s.x - s.width / 2 < 0.02
+            or s.x + s.width / 2 > length - 0.02
+        ):
             raise DoorbenchError(
-                f"distractors[{i}].side: only pictures, posters and windows go on end walls"
+                f"distractors[{i}]: {s.cls} {s.id} ({s.width:g} x {s.depth:g} m at x {s.x:g}, "
+                f"y {s.y:g}) does not fit in the corridor"
+            )
+        if s.cls == "rug" and s.height > 0.05:
+            raise DoorbenchError(
+                f"distractors[{i}].height: a rug lies flat (<= 0.05 m), {s.id} is {s.height:g} m"
+            )
+        if s.cls not in FREE_STANDING and s.side in ("start", "end") and s.cls not in WALL_MOUNTED:
+            raise DoorbenchError(
+                f"distractors[{i}].side: only pictures, posters, windows and signs go on end "
+                "walls"
             )
     ids = {d.id for d in world.doors}
     for i, door_id in enumerate(world.two_pass_open):
@@ -321,7 +371,7 @@ def world_from_mapping(data: Any, where: str = "world") -> World:
     """A validated :class:`World` from a YAML mapping; errors are prefixed with ``where``."""
     try:
         world = _parse(World, data, "")
-        _validate(world)
+        validate_world(world)
     except DoorbenchError as exc:
         raise DoorbenchError(f"{where}: {str(exc).lstrip('.')}") from exc
     return world
@@ -347,6 +397,11 @@ def world_to_mapping(world: World) -> dict[str, Any]:
     for d in data["doors"]:
         if d["open_angle"] is None:
             del d["open_angle"]
+        if d["glazing"] == 0.0:
+            del d["glazing"]
+    for x in data["distractors"]:
+        if x["photo"] == "":
+            del x["photo"]
     return data  # type: ignore[no-any-return]
 
 
@@ -413,7 +468,7 @@ def random_world(seed: int, doors: int | None = None, distractors: bool = True) 
         )
     items = []
     if distractors:
-        for i, cls in enumerate(DISTRACTOR_CLASSES):
+        for i, cls in enumerate(POSADA_CLASSES):
             side = SIDES[int(rng.integers(0, 2))]
             dims = {
                 "pillar": (0.45, 0.3, 2.7),
@@ -452,5 +507,5 @@ def random_world(seed: int, doors: int | None = None, distractors: bool = True) 
         distractors=tuple(items),
         two_pass_open=opened,
     )
-    _validate(world)
+    validate_world(world)
     return world
