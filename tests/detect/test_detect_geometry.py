@@ -8,7 +8,7 @@ import pytest
 from detect_scenes import Door, render
 
 from doorbench.camera import OmniCamera, Rig
-from doorbench.detect.geometry import REASONS, measure, verdict, verify
+from doorbench.detect.geometry import REASONS, measure, ring_elevations, verdict, verify
 from doorbench.detect.pipeline import DetectorParams
 from doorbench.detect.registry import DETECTORS, detector_names
 from doorbench.detect.rig import DoorGeometry
@@ -73,6 +73,37 @@ def test_on_a_low_rig_too() -> None:
     assert reason(candidate(40.0, 2.0, 0.9, 0.9, 2.0, cam), cam) == "posts off the floor"
 
 
+def posts_only(camera: OmniCamera, distance: float, width: float, top: float) -> Detection:
+    """A pattern-e candidate: the two posts of a door facing the robot at bearing 40 deg,
+    from the floor up to ``top`` metres (where their lines end), no lintel."""
+    c = Door(40.0, distance, width_m=width, height_m=top).corners()
+    px = camera.point_to_pixel(c)
+    bearings = tuple(float(np.arctan2(c[k, 1], c[k, 0])) for k in (1, 2))
+    posts = (Segment(*px[1], *px[0]), Segment(*px[2], *px[3]))
+    return Detection("e", (True, True), bearings, posts)
+
+
+def test_post_tops_cut_by_the_blind_disc_bound_the_height_from_below() -> None:
+    """On a 0.6 m mount a door 1 m away has its top (2.05 m, 55 deg up) inside the blind
+    disc: its posts end where the detector's ring ends. Their tops are then a lower bound of
+    the door's height, not a lintel too low; the width is still measured from the feet."""
+    cam = CAM.with_rig(Rig(mount_height_m=0.6))
+    margin = 5.0  # edges.mask_margin
+    top = ring_elevations(cam, margin)[1]
+    assert top < np.arctan2(2.05 - 0.6, 1.0)  # the door's top is beyond the ring
+    seen = 0.6 + 1.0 * np.tan(top - np.radians(0.5))  # where the post lines end, metres
+    d = posts_only(cam, 1.0, 0.8, seen)
+    mm = measure(d, cam, GEO, 2.05, ring_elevations(cam, margin))
+    assert mm.top_cut and mm.feet == (True, True)
+    assert mm.lintel_height_m == pytest.approx(seen, abs=0.05) and mm.lintel_height_m < 1.9
+    assert abs(mm.width_m - 0.8) < 0.02
+    assert verdict(mm, GEO) is None
+    assert verdict(measure(d, cam, GEO, 2.05), GEO) == "lintel height"  # judged on the whole ring
+    shelf = posts_only(cam, 2.5, 0.8, 1.8)  # fully seen, its top well inside the ring
+    mm = measure(shelf, cam, GEO, 2.05, ring_elevations(cam, margin))
+    assert not mm.top_cut and verdict(mm, GEO) == "lintel height"
+
+
 def test_verify_counts_every_rejection_by_reason_and_scores_the_rest() -> None:
     found = (
         candidate(40.0, 2.0, 0.9, 0.0, 2.05),  # a door
@@ -81,8 +112,9 @@ def test_verify_counts_every_rejection_by_reason_and_scores_the_rest() -> None:
         candidate(-140.0, 2.0, 0.9, 0.0, 2.25),  # a tall door
     )
     kept, rejected = verify(found, CAM, DetectorParams())
-    assert rejected == ("lintel height", "posts off the floor")
-    assert set(rejected) <= set(REASONS)
+    assert tuple(r.reason for r in rejected) == ("lintel height", "posts off the floor")
+    assert [r.detection for r in rejected] == [found[1], found[2]]
+    assert set(r.reason for r in rejected) <= set(REASONS)
     assert [d.post_bearing for d in kept] == [found[0].post_bearing, found[3].post_bearing]
     assert kept[0].score == pytest.approx(1.0, abs=0.02)  # at the nominal height
     assert kept[1].score == pytest.approx(0.6, abs=0.03)  # 0.2 m of 0.25 m towards the end

@@ -188,6 +188,30 @@ def test_metrics_validate_against_the_shipped_schema(report: Path) -> None:
     assert "post_bearing_0_deg" in header and "post_bearing_0" not in header
 
 
+def test_rejections_by_reason_in_metrics_and_both_reports(report: Path) -> None:
+    """Every rejection of posada+geometry is counted by reason, the same in metrics.json,
+    the HTML and the PDF (issue #13)."""
+    from pypdf import PdfReader
+
+    from doorbench.detect.geometry import REASONS
+
+    metrics = json.loads((report / "metrics.json").read_text())
+    counts = metrics["rejections"]["posada+geometry"]
+    by = counts["by_reason"]
+    assert set(by) == set(REASONS)
+    assert counts["rejected"] == sum(c["rejected"] for c in by.values())
+    assert counts["at_missed_door"] == sum(c["at_missed_door"] for c in by.values())
+    assert all(c["at_missed_door"] <= c["rejected"] for c in by.values())
+    dets = pd.read_csv(report / "detections.csv")
+    kept = dets[(dets.extractor == "posada+geometry") & dets.enabled]
+    assert counts["candidates"] == len(kept) + counts["rejected"]
+    assert "rejections" in [s["id"] for s in metrics["sections"]]
+    html = (report / "report.html").read_text()
+    pdf = " ".join(page.extract_text() for page in PdfReader(report / "report.pdf").pages)
+    for text in ("Rejected candidates, by reason", *REASONS):
+        assert text in html and text in pdf.replace("\n", " "), text
+
+
 def test_pdf_columns_fit_their_content_and_headers_never_break_inside_a_word() -> None:
     import io
 

@@ -29,7 +29,13 @@ import numpy as np
 
 from doorbench.camera import Camera
 from doorbench.detect.pipeline import DetectorParams, downstream_matches, upstream
-from doorbench.detect.registry import Detector, DetectorOutput, register_detector
+from doorbench.detect.registry import (
+    Detector,
+    DetectorOutput,
+    Rejection,
+    register_detector,
+    scored_patterns,
+)
 from doorbench.detect.rig import DoorGeometry, effective_params
 from doorbench.records import Detection, Frame
 
@@ -38,13 +44,24 @@ REASONS = ("posts off the floor", "lintel height", "width")
 
 @dataclass(frozen=True)
 class DoorMeasure:
-    """A candidate in metres: its width (post to post at the top corners), its lintel height
-    above the floor (NaN when no post foot is seen), and which posts had their foot seen."""
+    """A candidate in metres: its width (post to post at the top corners; NaN when a post's
+    distance cannot be had), its lintel height above the floor (NaN when no post foot is
+    seen; a lower bound when ``top_cut``), and which posts had their foot seen."""
 
     width_m: float
     lintel_height_m: float
     feet: tuple[bool, bool]
     off_floor: bool  # a post's lower end is above the horizon
+    top_cut: bool = False  # a top corner at the edge of the ring the detector sees
+
+
+def ring_elevations(camera: Camera, margin_px: float = 0.0) -> tuple[float, float]:
+    """Lowest and highest elevation (rad) of the ring the edge stage keeps: the usable ring
+    shrunk by ``margin_px`` (``edges.mask_margin``) at the rim and at the blind disc. A line
+    ending there was cut by the ring, not by the object."""
+    r = np.array([camera.blind_radius + margin_px, camera.radius - margin_px])
+    e = camera.elevation_of_radius(np.maximum(r, 0.0))
+    return float(e.min()), float(e.max())
 
 
 def _corner_elevations(d: Detection, camera: Camera) -> np.ndarray:
@@ -56,35 +73,46 @@ def _corner_elevations(d: Detection, camera: Camera) -> np.ndarray:
     return np.asarray(camera.elevation(tops))
 
 
-def measure(d: Detection, camera: Camera, geo: DoorGeometry, door_height_m: float) -> DoorMeasure:
-    """The candidate's metric width and lintel height (see the module docstring)."""
+def measure(
+    d: Detection,
+    camera: Camera,
+    geo: DoorGeometry,
+    door_height_m: float,
+    ring: tuple[float, float] | None = None,
+) -> DoorMeasure:
+    """The candidate's metric width and lintel height (see the module docstring); ``ring``:
+    :func:`ring_elevations` of the detector (default: the whole usable ring)."""
     m = camera.mount_height_m
-    lowest = camera.elevation_range()[0]
+    lowest, highest = ring or camera.elevation_range()
+    margin = math.radians(geo.foot_margin_deg)
     corner = _corner_elevations(d, camera)
     dist = [math.nan, math.nan]
     feet = [False, False]
     off_floor = False
+    cut = [False, False]
     heights = []
     for k in range(2):
         if not d.post_present[k]:
             continue
+        cut[k] = float(corner[k]) > highest - margin
         foot = float(camera.elevation(d.post_segment[k].as_array()[1]))
         if foot >= 0.0:
             off_floor = True
-        elif foot - lowest > math.radians(geo.foot_margin_deg):
+        elif foot - lowest > margin:
             feet[k] = True
             dist[k] = m / math.tan(-foot)
             heights.append(m + dist[k] * math.tan(float(corner[k])))
     height = float(np.mean(heights)) if heights else math.nan
-    at = height if heights else door_height_m  # the corners' height, for posts without a foot
+    # the corners' height, for posts without a foot: the measured one unless cut
+    at = height if heights and not any(cut) else door_height_m
     for k in range(2):
-        if math.isnan(dist[k]):
+        if math.isnan(dist[k]) and not cut[k]:
             rise = math.tan(float(corner[k]))
             dist[k] = (at - m) / rise if rise * (at - m) > 0 else math.nan
     b = d.post_bearing
     p = [(dist[k] * math.cos(b[k]), dist[k] * math.sin(b[k])) for k in range(2)]
     width = math.hypot(p[0][0] - p[1][0], p[0][1] - p[1][1])
-    return DoorMeasure(width, height, (feet[0], feet[1]), off_floor)
+    return DoorMeasure(width, height, (feet[0], feet[1]), off_floor, any(cut))
 
 
 def verdict(mm: DoorMeasure, geo: DoorGeometry) -> str | None:
@@ -93,10 +121,13 @@ def verdict(mm: DoorMeasure, geo: DoorGeometry) -> str | None:
     if mm.off_floor or (not math.isnan(h) and h > geo.max_room_height_m):
         return REASONS[0]
     lo, hi = geo.lintel_height_m
-    if not math.isnan(h) and not lo <= h <= hi:
+    low_ok = mm.top_cut or lo <= h  # a cut top bounds the height from below only
+    if not math.isnan(h) and not (low_ok and h <= hi):
         return REASONS[1]
     w = mm.width_m
     (s0, s1), (d0, d1) = geo.single_width_m, geo.double_width_m
+    if math.isnan(w) and mm.top_cut:
+        return None  # a post with its top cut and no foot: nothing to measure it by
     if math.isnan(w) or not (s0 <= w <= s1 or d0 <= w <= d1):
         return REASONS[2]
     return None
@@ -114,28 +145,42 @@ def fit(mm: DoorMeasure, geo: DoorGeometry, door_height_m: float) -> float:
 
 def verify(
     detections: tuple[Detection, ...], camera: Camera, params: DetectorParams
-) -> tuple[tuple[Detection, ...], tuple[str, ...]]:
-    """The candidates a door can be (scored by fit) and the reason for each rejected one."""
+) -> tuple[tuple[Detection, ...], tuple[Rejection, ...]]:
+    """The candidates a door can be (scored by fit), and the others with their reason."""
     geo, h0 = params.rig, params.patterns.door_height_m
+    ring = ring_elevations(camera, params.edges.mask_margin)
     kept, rejected = [], []
     for d in detections:
-        mm = measure(d, camera, geo, h0)
+        mm = measure(d, camera, geo, h0, ring)
         reason = verdict(mm, geo)
         if reason is None:
             kept.append(dataclasses.replace(d, score=d.score * fit(mm, geo, h0)))
         else:
-            rejected.append(reason)
+            rejected.append(Rejection(d, reason))
     return tuple(kept), tuple(rejected)
+
+
+AMBIGUOUS = "ij"  # Posada §2.3 leaves i and j out as ambiguous; measured in metres they are not
 
 
 def _detect(frame: Frame, camera: Camera, params: DetectorParams, shared: dict) -> DetectorOutput:
     p = effective_params(dataclasses.replace(params, extractor="split"), camera)  # warned once
+    known = {spec.name for spec in p.patterns.table}
+    enabled = "".join(c for c in scored_patterns(NAME, p.patterns.patterns_enabled) if c in known)
+    p = dataclasses.replace(p, patterns=dataclasses.replace(p.patterns, patterns_enabled=enabled))
     edges, contours = upstream(frame.image, camera, p, shared.get("edges"))
     lines, matches = downstream_matches(contours, camera, p)
     kept, rejected = verify(tuple(m.detection for m in matches), camera, p)
     return DetectorOutput(kept, lines, rejected)
 
 
+NAME = "posada+geometry"
 register_detector(
-    Detector("posada+geometry", "split + geometric check (metric width, lintel, feet)", _detect)
+    Detector(
+        NAME,
+        "split + geometric check (metric width, lintel, feet; patterns i, j verified)",
+        _detect,
+        reasons=REASONS,
+        also_scored=AMBIGUOUS,
+    )
 )

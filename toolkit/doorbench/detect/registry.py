@@ -43,14 +43,24 @@ class LineExtractor:
 
 
 @dataclass(frozen=True)
+class Rejection:
+    """A candidate a detector's check turned down, and the one reason why (one of the
+    detector's ``reasons``): the evaluation counts them by reason, and how many stood at a
+    door the detector then missed."""
+
+    detection: Detection
+    reason: str
+
+
+@dataclass(frozen=True)
 class DetectorOutput:
     """A detector's doors on one frame, and its line stage when it has one (Lee's classifier
-    and the report's stage panels read the vertical lines), and why candidates were rejected
-    (one reason each) when the detector checks them."""
+    and the report's stage panels read the vertical lines), and the candidates it rejected
+    when it checks them."""
 
     detections: tuple[Detection, ...]
     lines: LineStage | None = None
-    rejected: tuple[str, ...] = ()
+    rejected: tuple[Rejection, ...] = ()
 
 
 # detect(frame, camera, params, shared): ``frame`` with its image made grey; ``shared`` holds
@@ -64,6 +74,9 @@ class Detector:
     name: str
     title: str
     detect: DetectFn
+    reasons: tuple[str, ...] = ()  # why it may reject a candidate (counted, zeros too)
+    # patterns it is scored on beside the configuration's (patterns.patterns_enabled)
+    also_scored: str = ""
 
 
 LINE_EXTRACTORS: dict[str, LineExtractor] = {}
@@ -89,6 +102,14 @@ def line_extractor(name: str) -> LineExtractor:
         known = ", ".join(LINE_EXTRACTORS)
         raise DoorbenchError(f"unknown line extractor {name!r}; known: {known}")
     return LINE_EXTRACTORS[name]
+
+
+def scored_patterns(name: str, enabled: str) -> str:
+    """The patterns detector ``name``'s detections are scored on: the configuration's
+    ``enabled`` and those it declares (``also_scored``)."""
+    detector = DETECTORS.get(name)
+    extra = detector.also_scored if detector is not None else ""
+    return enabled + "".join(p for p in extra if p not in enabled)
 
 
 def detector_names() -> tuple[str, ...]:

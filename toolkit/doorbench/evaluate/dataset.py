@@ -115,8 +115,12 @@ def detect_frame(
         found[extractor] = tuple(m.detection for m in matches)
     every = dataclasses.replace(params.detector, patterns=everything)
     seen = dataclasses.replace(frame, image=grey)
+    rejected = {}
     for name, detector in DETECTORS.items():
-        found[name] = detector.detect(seen, camera, every, {"edges": edges}).detections
+        out = detector.detect(seen, camera, every, {"edges": edges})
+        found[name] = out.detections
+        if detector.reasons:
+            rejected[name] = out.rejected
     enabled = params.detector.patterns.patterns_enabled
     states = tuple(
         door_state(grey, camera, d, frame.scan, params.state)[0]
@@ -135,7 +139,7 @@ def detect_frame(
         )
         areas = observe(seen, camera, wall_areas, params.bayes, bearings)
     other = frame_readings(seen, camera, lines["split"], params, wall_areas, bearings)
-    return FrameResult.of(frame, found, states, areas, other)
+    return FrameResult.of(frame, found, states, areas, other, rejected)
 
 
 _worker: dict[str, Any] = {}

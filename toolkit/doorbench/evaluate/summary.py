@@ -20,7 +20,7 @@ from typing import Any
 import pandas as pd
 
 from doorbench.data.damage import stamp_counts
-from doorbench.detect.registry import PAPER_DETECTOR, detector_names
+from doorbench.detect.registry import PAPER_DETECTOR, detector_names, scored_patterns
 from doorbench.evaluate.dataset import DatasetResult
 from doorbench.evaluate.metrics import (
     PAPER_FALSE_NEGATIVES,
@@ -39,6 +39,7 @@ from doorbench.evaluate.multiframe import (
 from doorbench.evaluate.precision_recall import PrCurve, curves, scored_matches
 from doorbench.evaluate.readings import ReadingsResult
 from doorbench.evaluate.readings import measure as measure_readings
+from doorbench.evaluate.rejections import rejection_counts
 from doorbench.evaluate.tables import MATCH_COLUMNS, frame_match_rows
 from doorbench.evaluate.trajectory import error_statistics
 from doorbench.label_rules import UNKNOWABLE, unknown_fields
@@ -184,12 +185,16 @@ def _metrics(ev: Evaluation) -> dict[str, Any]:
     if ev.verdict_caveat:
         out["verdicts"] = f"{ev.verdict_caveat}: fewer than {MIN_VERDICT_FRAMES} labelled frames"
     out["unknown"] = unknown_counts(r)
+    out["rejections"] = rejection_counts(r.frames, r.enabled, p.match)
     if "frame-by-frame" in ev.skipped:
         out["detections_only"] = detection_counts(ev.detections, len(ev.frames))
     else:
         labelled = ev.labelled_frames
         out["frame_by_frame"] = {
-            e: frame_metrics(ev.matches[ev.matches.extractor == e], labelled, r.enabled, p.match)
+            e: frame_metrics(
+                ev.matches[ev.matches.extractor == e], labelled, scored_patterns(e, r.enabled),
+                p.match,
+            )
             | {"average_precision": {k: c.to_json() for k, c in ev.curves[e].items()}}
             for e in detector_names()
         }

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
-from doorbench.detect.registry import PAPER_DETECTOR, detector_names
+from doorbench.detect.registry import PAPER_DETECTOR, Rejection, detector_names, scored_patterns
 from doorbench.evaluate.matching import MatchParams, match_frame
 from doorbench.evaluate.metrics import bearing_error_deg, fn_cause, fp_cause
 from doorbench.records import PATTERNS, Detection, DoorLabel, Frame, FrameLabels, Pose2D
@@ -41,6 +41,8 @@ class FrameResult:
     # the same frame under the papers' other readings (doorbench.evaluate.readings): a
     # recognition option's detections, or a pose option's wall areas, by option id
     readings: dict[str, tuple[Detection, ...] | FrameAreas | str] = field(default_factory=dict)
+    # the candidates a checking detector rejected (all patterns), by detector
+    rejected: dict[str, tuple[Rejection, ...]] = field(default_factory=dict)
 
     @classmethod
     def of(
@@ -50,6 +52,7 @@ class FrameResult:
         states: tuple[str, ...] = (),
         bayes: FrameAreas | str | None = None,
         readings: dict[str, tuple[Detection, ...] | FrameAreas | str] | None = None,
+        rejected: dict[str, tuple[Rejection, ...]] | None = None,
     ) -> FrameResult:
         """The frame's labels, poses and flags with what was detected in it."""
         return cls(
@@ -64,6 +67,7 @@ class FrameResult:
             states=states,
             bayes=bayes,
             readings=readings or {},
+            rejected=rejected or {},
         )
 
 
@@ -131,6 +135,7 @@ def detections_table(frames: Sequence[FrameResult], enabled: str) -> pd.DataFram
     rows = []
     for f in frames:
         for extractor, dets in f.detections.items():
+            scored = scored_patterns(extractor, enabled)
             for i, d in enumerate(dets):
                 rows.append(
                     {
@@ -138,7 +143,7 @@ def detections_table(frames: Sequence[FrameResult], enabled: str) -> pd.DataFram
                         "frame": f.index,
                         "det": i,
                         "pattern": d.pattern,
-                        "enabled": d.pattern in enabled,
+                        "enabled": d.pattern in scored,
                         "post_present_0": d.post_present[0],
                         "post_present_1": d.post_present[1],
                         "post_bearing_0": d.post_bearing[0],
@@ -155,10 +160,10 @@ def frame_match_rows(
     f: FrameResult, extractor: str, run: str, enabled: str, params: MatchParams
 ) -> Iterator[dict[str, Any]]:
     """Match rows of one frame for one extractor; ``run`` 'configured' keeps only detections
-    of enabled patterns, 'all' keeps a–j."""
+    of enabled patterns (the detector's own, when it declares them), 'all' keeps a–j."""
     if f.labels is None:
         return
-    allowed = enabled if run == "configured" else PATTERNS
+    allowed = scored_patterns(extractor, enabled) if run == "configured" else PATTERNS
     pick = [i for i, d in enumerate(f.detections[extractor]) if d.pattern in allowed]
     dets = [f.detections[extractor][i] for i in pick]
     doors = f.labels.doors

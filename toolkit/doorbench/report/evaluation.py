@@ -42,6 +42,7 @@ from doorbench.report.dataset import sections as dataset_sections
 from doorbench.report.field_metrics import sections as field_sections
 from doorbench.report.papers_choices import sections as choices_sections
 from doorbench.report.readings import sections as readings_sections
+from doorbench.report.rejections import sections as rejections_sections
 from doorbench.report.section import Figure, Section, Table
 from doorbench.tune.papers_choices import PapersChoicesResult, verdicts
 from doorbench.tune.threshold_study import study
@@ -701,6 +702,11 @@ def dataset(inp: ReportInput) -> list[Section]:
 def _choices(inp: ReportInput, result: PapersChoicesResult) -> list[Section]:
     inp.evaluation.metrics["papers_choices"] = verdicts(result)  # as numbers, in metrics.json
     return choices_sections(result)
+def rejections(inp: ReportInput) -> list[Section]:
+    """What the checking detectors rejected, by reason (``doorbench.report.rejections``)."""
+    return rejections_sections(inp.evaluation.metrics.get("rejections", {}))
+
+
 def readings(inp: ReportInput) -> list[Section]:
     """The papers' readings measured both ways (``doorbench.evaluate.readings``)."""
     return readings_sections(inp.evaluation.readings)
@@ -711,6 +717,7 @@ PROVIDERS: tuple[SectionProvider, ...] = (
     overview,
     frame_by_frame,
     baselines,
+    rejections,
     field_metrics,
     multiframe,
     door_state,
