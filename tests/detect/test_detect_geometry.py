@@ -3,6 +3,8 @@ door-like bearings: what no door can be is rejected for the right reason."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from detect_scenes import Door, render
@@ -102,6 +104,24 @@ def test_post_tops_cut_by_the_blind_disc_bound_the_height_from_below() -> None:
     shelf = posts_only(cam, 2.5, 0.8, 1.8)  # fully seen, its top well inside the ring
     mm = measure(shelf, cam, GEO, 2.05, ring_elevations(cam, margin))
     assert not mm.top_cut and verdict(mm, GEO) == "lintel height"
+
+
+def test_ambiguous_patterns_are_doors_only_when_measured() -> None:
+    """Two single posts (pattern i) with their feet on the floor measure as a door; with
+    their feet beyond the rim nothing says they are one."""
+    door = posts_only(CAM, 2.0, 0.9, 2.05)
+    i = Detection("i", door.post_present, door.post_bearing, door.post_segment)
+    assert reason(i) is None
+    lowest = CAM.elevation_range()[0]
+    cut = [s.as_array().copy() for s in i.post_segment]
+    for s, b in zip(cut, i.post_bearing, strict=True):  # lower ends out to the rim: no foot
+        far = np.array([[np.cos(b) * np.cos(lowest), np.sin(b) * np.cos(lowest), np.sin(lowest)]])
+        s[1] = CAM.point_to_pixel(far)[0]
+    posts = (Segment(*cut[0].ravel()), Segment(*cut[1].ravel()))
+    footless = dataclasses.replace(i, post_segment=posts)
+    assert measure(footless, CAM, GEO, 2.05).feet == (False, False)
+    assert verdict(measure(footless, CAM, GEO, 2.05), GEO, "i") == "ambiguous, unmeasured"
+    assert verdict(measure(footless, CAM, GEO, 2.05), GEO, "d") is None
 
 
 def test_verify_counts_every_rejection_by_reason_and_scores_the_rest() -> None:

@@ -97,6 +97,7 @@ def test_pixel_sizes_follow_the_angular_resolution() -> None:
     assert p.lines.split_tolerance == pytest.approx(2.0 * k, rel=0.02)
     assert p.lines.double_distance[1] == pytest.approx(12.0 * k, rel=0.02)
     assert p.edges.gaussian_size == 2 * round((9 * k - 1) / 2) + 1
+    assert (p.edges.mask_margin, p.edges.prune_length) == (round(5 * k), round(5 * k))
     assert p.lines.lintel_length == pytest.approx((0.05, 0.20), rel=0.02)
 
 

@@ -10,13 +10,18 @@ reason (:data:`REASONS`):
   that puts the lintel above any room (``max_room_height_m``): windows, pictures, shelves;
 * ``lintel height``: the lintel (or the posts' tops) outside ``lintel_height_m`` above the
   floor: wall-ceiling edges with room corners as posts, furniture tops;
-* ``width``: post to post outside the single and the double door widths.
+* ``width``: post to post outside the single and the double door widths;
+* ``ambiguous, unmeasured``: a candidate of the patterns Posada §2.3 leaves out as ambiguous
+  (i: two single posts, j: one post and a single lintel) with no post foot seen. Measured in
+  metres they are not ambiguous, so ``posada+geometry`` finds and is scored on i and j too.
 
-A post whose lower end is cut by the image's rim (within ``foot_margin_deg`` of the lowest
-elevation seen) has no foot: its distance is taken from its top at the nominal door height
-(``patterns.door_height_m``) and only the width is checked with it. The rest are scored by
-how near their lintel is to the nominal height. Parameters: :class:`~doorbench.detect.rig.
-DoorGeometry` (``detector.rig``).
+A post whose lower end is cut by the ring the detector sees (within ``foot_margin_deg`` of
+its lowest elevation: the rim, or the blind disc, less ``edges.mask_margin``) has no foot:
+its distance is taken from its top at the nominal door height (``patterns.door_height_m``)
+and only the width is checked with it. A post whose top is cut by that ring (on a low mount
+a near door's top is inside the blind disc) gives a lower bound of the height only. The rest
+are scored by how near their lintel is to the nominal height. Parameters:
+:class:`~doorbench.detect.rig.DoorGeometry` (``detector.rig``).
 """
 
 from __future__ import annotations
@@ -39,7 +44,8 @@ from doorbench.detect.registry import (
 from doorbench.detect.rig import DoorGeometry, effective_params
 from doorbench.records import Detection, Frame
 
-REASONS = ("posts off the floor", "lintel height", "width")
+REASONS = ("posts off the floor", "lintel height", "width", "ambiguous, unmeasured")
+AMBIGUOUS = "ij"  # Posada §2.3 leaves i and j out as ambiguous; measured in metres they are not
 
 
 @dataclass(frozen=True)
@@ -115,8 +121,9 @@ def measure(
     return DoorMeasure(width, height, (feet[0], feet[1]), off_floor, any(cut))
 
 
-def verdict(mm: DoorMeasure, geo: DoorGeometry) -> str | None:
-    """Why no door can be this (one of :data:`REASONS`), or None."""
+def verdict(mm: DoorMeasure, geo: DoorGeometry, pattern: str = "") -> str | None:
+    """Why no door can be this (one of :data:`REASONS`), or None; a candidate of an
+    ambiguous ``pattern`` (i, j) must have been measured (a post foot seen) to be a door."""
     h = mm.lintel_height_m
     if mm.off_floor or (not math.isnan(h) and h > geo.max_room_height_m):
         return REASONS[0]
@@ -126,10 +133,12 @@ def verdict(mm: DoorMeasure, geo: DoorGeometry) -> str | None:
         return REASONS[1]
     w = mm.width_m
     (s0, s1), (d0, d1) = geo.single_width_m, geo.double_width_m
-    if math.isnan(w) and mm.top_cut:
-        return None  # a post with its top cut and no foot: nothing to measure it by
-    if math.isnan(w) or not (s0 <= w <= s1 or d0 <= w <= d1):
+    if not (math.isnan(w) and mm.top_cut) and (
+        math.isnan(w) or not (s0 <= w <= s1 or d0 <= w <= d1)
+    ):  # a post with its top cut and no foot has nothing to measure the width by
         return REASONS[2]
+    if pattern and pattern in AMBIGUOUS and math.isnan(h):
+        return REASONS[3]
     return None
 
 
@@ -152,15 +161,12 @@ def verify(
     kept, rejected = [], []
     for d in detections:
         mm = measure(d, camera, geo, h0, ring)
-        reason = verdict(mm, geo)
+        reason = verdict(mm, geo, d.pattern)
         if reason is None:
             kept.append(dataclasses.replace(d, score=d.score * fit(mm, geo, h0)))
         else:
             rejected.append(Rejection(d, reason))
     return tuple(kept), tuple(rejected)
-
-
-AMBIGUOUS = "ij"  # Posada §2.3 leaves i and j out as ambiguous; measured in metres they are not
 
 
 def _detect(frame: Frame, camera: Camera, params: DetectorParams, shared: dict) -> DetectorOutput:

@@ -10,9 +10,10 @@ interface only (``radius_of_elevation``, ``elevation_range``):
   the floor lands seen from the "vicinity" of §3.2 (``vicinity_m``, 1-3 m); the post-top band
   (a lone post's top, §2.3) is that band widened by the corner distance, as the paper's is;
 * pixel sizes (split tolerance, minimum length, merge offset, double spacing, Gaussian
-  kernel) scaled by the image's angular resolution at the lintel band against the paper
-  rig's at its band; fractions of the radius (lintel lengths, corner tolerances, post
-  length) likewise, so they keep their angle.
+  kernel, the margin kept clear of the rim and the blind disc, the spur length pruned)
+  scaled by the image's angular resolution at the lintel band against the paper rig's at
+  its band; fractions of the radius (lintel lengths, corner tolerances, post length)
+  likewise, so they keep their angle.
 
 With ``geometry: paper`` the parameters are used as given (today's detector, bit for bit).
 The result is always ``geometry: paper`` (its thresholds are the concrete ones), so applying
@@ -128,7 +129,12 @@ def effective_params(det: DetectorParams, camera: Camera) -> DetectorParams:
         min_post_length=min(1.0, pt.min_post_length * frac),
         post_top_radius=(max(0.0, lo - corner), min(1.0, hi + corner)),
     )
-    edges = dataclasses.replace(ed, gaussian_size=_odd(ed.gaussian_size * s))
+    edges = dataclasses.replace(
+        ed,
+        gaussian_size=_odd(ed.gaussian_size * s),
+        mask_margin=round(ed.mask_margin * s),
+        prune_length=round(ed.prune_length * s),
+    )
     return dataclasses.replace(det, geometry="paper", lines=lines, patterns=patterns, edges=edges)
 
 
