@@ -59,7 +59,7 @@ def test_sim_bench() -> None:
 
 def test_detect_bench(recording: RecordingSpec) -> None:
     v = _figures(detect.run(recording, frames=2, repeats=1))
-    for ex in ("split", "lsd", "hough"):
+    for ex in ("split", "lsd", "hough", "split, geometry: rig", "posada+geometry"):
         t = v[f"detector ({ex}): time"]
         assert t > 0
         assert v[f"detector ({ex}): frames/s, one core"] == pytest.approx(1e3 / t)

@@ -28,7 +28,8 @@ from doorbench.detect.lines import line_stage
 from doorbench.detect.linking import link_stage
 from doorbench.detect.patterns import recognise_matches
 from doorbench.detect.pipeline import DetectorParams, detect, run_stages
-from doorbench.detect.registry import LINE_EXTRACTORS, PAPER_DETECTOR
+from doorbench.detect.registry import DETECTORS, LINE_EXTRACTORS, PAPER_DETECTOR
+from doorbench.records import Frame
 
 GROUP = "detect"
 
@@ -55,6 +56,14 @@ def _interleaved(
 
 def _detect(camera: Camera, extractor: str, grey: np.ndarray) -> object:
     return detect(grey, camera, DetectorParams(extractor=extractor))
+
+
+def _rig(camera: Camera, grey: np.ndarray) -> object:
+    return detect(grey, camera, DetectorParams(geometry="rig"))
+
+
+def _detector(camera: Camera, name: str, grey: np.ndarray) -> object:
+    return DETECTORS[name].detect(Frame(0, 0, grey), camera, DetectorParams(), {})
 
 
 def _floor(camera: Camera, p: E.EdgeParams) -> Callable[[np.ndarray], np.ndarray]:
@@ -137,12 +146,11 @@ def _measure(images: list[np.ndarray], camera: Camera, repeats: int, note: str) 
             _best(lambda s: hough_segments(s.edges.cleaned, p.baselines), stages, repeats),
         ),
     ]
-    timed = _interleaved(
-        {"floor": _floor(camera, ep)}
-        | {ex: partial(_detect, camera, ex) for ex in LINE_EXTRACTORS},
-        images,
-        repeats,
-    )
+    fns: dict[str, Callable[[Any], object]] = {"floor": _floor(camera, ep)}
+    fns |= {ex: partial(_detect, camera, ex) for ex in LINE_EXTRACTORS}
+    fns["split, geometry: rig"] = partial(_rig, camera)
+    fns |= {name: partial(_detector, camera, name) for name in DETECTORS}
+    timed = _interleaved(fns, images, repeats)
     floor = timed.pop("floor")
     whole = timed
     out = [BenchRow(GROUP, f"stage: {name}", t * 1e3, "ms/frame", "") for name, t in rows]

@@ -27,6 +27,7 @@ are scored by how near their lintel is to the nominal height. Parameters:
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -169,11 +170,19 @@ def verify(
     return tuple(kept), tuple(rejected)
 
 
-def _detect(frame: Frame, camera: Camera, params: DetectorParams, shared: dict) -> DetectorOutput:
-    p = effective_params(dataclasses.replace(params, extractor="split"), camera)  # warned once
+@functools.lru_cache(maxsize=16)
+def candidate_params(params: DetectorParams, camera: Camera) -> DetectorParams:
+    """The concrete split parameters of ``posada+geometry`` on ``camera``, the ambiguous
+    patterns enabled beside the configured ones (computed once, not per frame)."""
+    p = effective_params(dataclasses.replace(params, extractor="split"), camera)
     known = {spec.name for spec in p.patterns.table}
     enabled = "".join(c for c in scored_patterns(NAME, p.patterns.patterns_enabled) if c in known)
-    p = dataclasses.replace(p, patterns=dataclasses.replace(p.patterns, patterns_enabled=enabled))
+    patterns = dataclasses.replace(p.patterns, patterns_enabled=enabled)
+    return dataclasses.replace(p, patterns=patterns)
+
+
+def _detect(frame: Frame, camera: Camera, params: DetectorParams, shared: dict) -> DetectorOutput:
+    p = candidate_params(params, camera)
     edges, contours = upstream(frame.image, camera, p, shared.get("edges"))
     lines, matches = downstream_matches(contours, camera, p)
     kept, rejected = verify(tuple(m.detection for m in matches), camera, p)
