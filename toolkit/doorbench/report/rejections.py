@@ -35,16 +35,17 @@ def sections(rejections: dict[str, dict[str, Any]]) -> list[Section]:
         return [Section(ID, TITLE, skipped="no detector of this run checks its candidates")]
     tables = tuple(
         Table(_table(c), f"{DETECTORS[name].title if name in DETECTORS else name}: "
-              f"{c['candidates']} candidates of the enabled patterns")
+              f"{c['candidates']} candidates of the patterns it is scored on")
         for name, c in rejections.items()
     )  # fmt: skip
     text = (
         "A candidate of Posada's detector is measured in metres (its post feet on the floor "
         "give its distance) and rejected when no door can be it: posts off the floor "
         "(windows, pictures, shelves), a lintel off door height (wall-ceiling edges, "
-        "furniture tops), a width no single or double door has. 'At a door then missed': "
-        "the rejected candidate matches a counted door that no kept detection found, so the "
-        "rejection cost a true positive; the other rejections removed a false door or a "
-        "second view of a door found anyway."
+        "furniture tops), a width no single or double door has, or, for the patterns the "
+        "paper leaves out as ambiguous (i, j), no post foot to measure it by. 'At a door "
+        "then missed': the rejected candidate matches a counted door that no kept detection "
+        "found, so the rejection cost a true positive; the other rejections removed a false "
+        "door or a second view of a door found anyway."
     )
     return [Section(ID, TITLE, (text,), tables)]
