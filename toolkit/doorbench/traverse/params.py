@@ -73,6 +73,35 @@ class ApproachParams:
 
 
 @dataclass(frozen=True)
+class FollowParams:
+    """Which door hypothesis the robot follows, and how it keeps the door's posts once the
+    EKF is no longer applied (Posada §3.2: traversal "by centering itself with respect to the
+    continuously tracked door posts"; "The Kalman filter is no longer applied as the depth
+    information becomes unreliable at close range")."""
+
+    # Doors to pass are in the corridor's side walls: a hypothesis whose EKF door line is
+    # more than this off the corridor's direction (e.g. the corridor's end wall, whose two
+    # corners and ceiling edge make a door-like frame) is not followed (deg; ours).
+    wall_parallel_deg: float = 30.0
+    # The posts, once placed on the EKF's door line, are carried by odometry; a detected post
+    # within this of a carried one (deg) is that post (ours: the tracker's gate_deg).
+    post_gate_deg: float = 8.0
+    # A post is placed (bearing ray met with the EKF's door line) only when the ray crosses
+    # the line at least this steeply (deg; ours): a grazing ray places it badly.
+    min_crossing_deg: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.wall_parallel_deg <= 90.0:
+            raise ValueError("wall_parallel_deg must be in (0, 90]")
+        if not 0.0 < self.post_gate_deg < 90.0 or not 0.0 < self.min_crossing_deg < 90.0:
+            raise ValueError("post_gate_deg and min_crossing_deg must be in (0, 90)")
+
+    @property
+    def post_gate(self) -> float:
+        return math.radians(self.post_gate_deg)
+
+
+@dataclass(frozen=True)
 class PassParams:
     """When the traversal is over (judged from the true pose: the evaluator's, not the
     robot's) and when it has failed."""
@@ -129,6 +158,7 @@ class TraverseParams:
     state: DoorStateParams = field(default_factory=DoorStateParams)  # Posada §3.2
     servo: ServoParams = field(default_factory=ServoParams)  # Posada §3.2
     approach: ApproachParams = field(default_factory=ApproachParams)  # Posada §3.2
+    follow: FollowParams = field(default_factory=FollowParams)  # Posada §3.2
     passing: PassParams = field(default_factory=PassParams)
     robot: RobotParams = field(default_factory=RobotParams)  # Posada §4: a Pioneer 3-DX
     episodes: EpisodeParams = field(default_factory=EpisodeParams)  # Posada §4
