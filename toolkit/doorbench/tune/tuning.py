@@ -18,6 +18,9 @@ Objectives (all maximised):
   configuration's precision reaches ``P``.
 - ``f1_confirmed``: F1 of confirmed doors (tracker, Posada §3.1/§4).
 - ``bayes_accuracy``: accuracy of the classifier's door/wall decisions (Lee §3).
+- ``traverse_success`` / ``traverse_correct``: open doors passed / episodes done right (open
+  passed, closed refused) in closed loop (Posada §4; :mod:`doorbench.tune.traversal`, on
+  :class:`~doorbench.tune.traversal.Episodes` with ``TraverseParams``).
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ from doorbench.errors import DoorbenchError
 from doorbench.evaluate.matching import FrameDoors, match_doors
 from doorbench.records import Detection, Frame
 from doorbench.tune.sweep import (
+    Evaluator,
     Execution,
     Figures,
     FrameSource,
@@ -52,9 +56,10 @@ from doorbench.tune.sweep import (
     get_path,
     run_sweep,
 )
+from doorbench.tune.traversal import TraversalEvaluator
 
-Level = Literal["detection", "tracking", "bayes"]
-LEVELS: tuple[Level, ...] = ("detection", "tracking", "bayes")
+Level = Literal["detection", "tracking", "bayes", "traversal"]
+LEVELS: tuple[Level, ...] = ("detection", "tracking", "bayes", "traversal")
 DEFAULT_FLOORS = (0.8, 0.9, 0.95)
 
 
@@ -264,6 +269,8 @@ class Objective:
             return cls(text, "confirmed_f1", "tracking")
         if text == "bayes_accuracy":
             return cls(text, "bayes_accuracy", "bayes")
+        if text in ("traverse_success", "traverse_correct"):
+            return cls(text, text.removeprefix("traverse_"), "traversal")
         if text.startswith("recall@p"):
             try:
                 floor = float(text.removeprefix("recall@p"))
@@ -274,10 +281,12 @@ class Objective:
             return cls(text, f"recall@p{floor:g}", "detection", floor)
         raise DoorbenchError(
             f"unknown objective {text!r} (known: f1, recall@p0.9 (any floor), f1_confirmed, "
-            "bayes_accuracy)"
+            "bayes_accuracy, traverse_success, traverse_correct)"
         )
 
-    def evaluator(self) -> DoorbenchEvaluator:
+    def evaluator(self) -> Evaluator:
+        if self.level == "traversal":
+            return TraversalEvaluator()
         floors: tuple[float, ...] = DEFAULT_FLOORS
         if self.floor is not None and self.floor not in floors:
             floors = tuple(sorted((*floors, self.floor)))
