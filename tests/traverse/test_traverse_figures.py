@@ -33,6 +33,7 @@ def episode(index: int = 0, **kw: object) -> EpisodeResult:
         ({}, ""),
         ({"expected": "refuse", "door_state": "closed", "outcome": "refused"}, ""),
         ({"outcome": "gave-up", "phase": "done", "stop_error": NAN}, "missed door"),
+        ({"outcome": "wrong-opening", "threshold_offset": 1.6}, "false door followed"),
         ({"outcome": "refused", "phase": "done", "stop_error": 1.5}, "false door followed"),
         ({"outcome": "refused", "phase": "done", "verdict": "closed"}, "open door refused"),
         (

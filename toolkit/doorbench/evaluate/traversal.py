@@ -47,6 +47,8 @@ def cause(r: EpisodeResult, passing: PassParams | None = None) -> str:
         return ""
     if r.outcome == "gave-up":
         return "missed door"
+    if r.outcome == "wrong-opening":  # passed through another opening of the door's wall
+        return "false door followed"
     if r.outcome == "collision" and r.phase in ("approach", "turn", "check"):
         return f"collision with {r.contact}"
     if math.isfinite(r.stop_error) and r.stop_error > FALSE_DOOR_M:

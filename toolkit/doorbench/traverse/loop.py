@@ -66,7 +66,7 @@ class EpisodeResult:
     start_offset: float  # m off the midline
     start_heading: float  # rad off the corridor direction
     expected: str  # 'pass' | 'refuse'
-    outcome: str  # 'passed' | 'refused' | 'collision' | 'gave-up' | 'timeout'
+    outcome: str  # 'passed' | 'wrong-opening' | 'refused' | 'collision' | 'gave-up' | 'timeout'
     contact: str  # what the footprint touched ('' none), footprint.CONTACTS
     phase: str  # the controller's phase when the episode ended
     verdict: str  # the open-state check's ('' none)
@@ -309,7 +309,11 @@ def run_episode(
             corners = np.asarray(v_next.footprint.polygon(pose).exterior.coords)[:4]
             depth = min(_wall(g, Pose2D(float(c[0]), float(c[1]), 0.0))[1] for c in corners)
             if ctl.phase == "traverse" and depth >= g.door.recess + p.passing.beyond_m:
-                outcome, passed_at = "passed", (k + 1) * dt
+                # through the door's own opening, not another one in the same wall
+                if abs(thr_offset) <= g.door.width / 2:  # False when it never crossed
+                    outcome, passed_at = "passed", (k + 1) * dt
+                else:
+                    outcome = "wrong-opening"
                 break
             if traverse_frames > timeout:
                 outcome = "timeout"
