@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from data_recordings import Written, write_recording
+from mcap_regions import records
 from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, Message
+from mcap.records import Channel, Chunk, Message, MessageIndex
 from mcap.stream_reader import StreamReader, breakup_chunk
 
 from doorbench.commands import inspect as inspect_command
@@ -254,3 +255,50 @@ def test_corrupt_summary_is_ignored_and_reported(written: Written, tmp_path: Pat
     assert rec.damage.summary == "corrupt" and rec.damage.damaged and rec.damage.lost == []
     assert recovered(bad) == Counter(written.counts)  # every chunk is still read
     assert open_recording(bad, verify=False).damage.summary == "corrupt"  # never trusted
+
+
+def _damaged_index(path: Path, field: str) -> bytes:
+    """``path`` with one message index damaged on purpose: its first entry's offset off the
+    record boundary, its log time one nanosecond later, or its record length running into
+    the next chunk (the record is the last index before that chunk)."""
+    data = bytearray(path.read_bytes())
+    layout = records(path)
+    for (pos, length, record), (after, _, following) in zip(layout, layout[1:], strict=False):
+        if isinstance(record, MessageIndex) and isinstance(following, Chunk) and record.records:
+            break
+    entry = pos + 9 + 2 + 4  # the first (log time, offset) pair
+    if field == "offset":
+        struct.pack_into("<Q", data, entry + 8, record.records[0][1] + 1)
+    elif field == "log_time":
+        struct.pack_into("<Q", data, entry, record.records[0][0] + 1)
+    else:  # the record's length, now ending 20 bytes into the next chunk
+        struct.pack_into("<Q", data, pos + 1, after + 20 - pos - 9)
+    assert bytes(data) != path.read_bytes() and length == after - pos
+    return bytes(data)
+
+
+@pytest.mark.parametrize("field", ["offset", "log_time", "length"])
+@pytest.mark.parametrize("verify", [True, False])
+def test_damaged_message_index_pairs_no_wrong_message(
+    tmp_path: Path, field: str, verify: bool
+) -> None:
+    """Messages come from the chunk's own records (under its CRC), never through the index:
+    an index entry that points off a record, names another log time, or a record length
+    that runs over the next chunk changes no frame, and the full scan says what is wrong."""
+    clean = write_recording(tmp_path / "clean.mcap", 12, chunk_size=4096)
+    bad = tmp_path / f"{field}.mcap"
+    bad.write_bytes(_damaged_index(clean.path, field))
+    rec = open_recording(bad, verify=verify)
+    frames, want = list(rec.frames()), list(open_recording(clean.path).frames())
+    assert [(f.index, f.stamp_ns) for f in frames] == [(f.index, f.stamp_ns) for f in want]
+    assert [f.stamp_ns for f in want] == [f.stamp_ns for f in clean.frames]
+    for got, frame in zip(frames, want, strict=True):
+        assert np.array_equal(got.image, frame.image) and got.labels == frame.labels
+        assert got.odom == frame.odom and got.flags == frame.flags
+    if verify:
+        notes = " ".join(rec.damage.notes)
+        assert not rec.damage.lost and not rec.damage.metadata_doubt
+        if field == "length":
+            assert "message index record at byte" in notes and "damaged length" in notes
+        else:
+            assert "its message index for channel" in notes and "damaged index" in notes

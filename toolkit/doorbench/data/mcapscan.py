@@ -6,6 +6,11 @@ chunk is decompressed and its CRC (``uncompressed_crc``) checked, and what canno
 is recorded as lost — with per-topic counts from the message indexes that follow each
 chunk, or from the summary's statistics, when they survived. The summary is used when its
 own CRC holds; otherwise the scan alone decides.
+
+Messages always come from the chunk's own records (under its CRC), never through a message
+index: an index (no CRC) is only checked against them and its disagreement reported. Record
+lengths have no CRC either, so a length that would jump over a chunk the summary lists is
+taken as damaged and the scan resumes at that chunk.
 """
 
 from __future__ import annotations
@@ -72,7 +77,10 @@ class _Scanner:
         self.index_counts: dict[int, dict[int, int]] = {}  # chunk offset -> channel -> count
         self.seen_counts: dict[int, dict[int, int]] = {}  # cut chunk -> messages seen in it
         self.data_end = size
+        self.resume = 0  # where the scan goes on after a damaged record length
         self.last_chunk: int | None = None
+        # the last chunk read: its offset -> channel -> (log time, offset) of each message
+        self.entries: dict[int, dict[int, list[tuple[int, int]]]] = {}
         self.plain: Block | None = None
         self.data_crc: tuple[int, int] | None = None  # DataEnd offset and its data-section CRC
 
@@ -120,7 +128,9 @@ class _Scanner:
     def from_summary(self) -> bool:
         """Take the layout from a sound summary without decompressing any chunk: chunk
         indexes give offsets and times, the message indexes after each chunk give counts.
-        False (and nothing changed) when the summary lacks what this needs."""
+        False (and nothing changed) when the summary lacks what this needs, or a message
+        index (no CRC) disagrees with it: malformed, a time outside its chunk's, or counts
+        that do not add up to the statistics; the full scan then reports why."""
         if self.layout.damage.summary != "present" or not self.chunk_index:
             return False
         if any(not c.message_index_offsets for c in self.chunk_index):
@@ -140,11 +150,25 @@ class _Scanner:
                 for opcode, content in inner_records(self.f.read(c.message_index_length)):
                     if opcode == Opcode.MESSAGE_INDEX:
                         channel, n = struct.unpack_from("<HI", content)
+                        if len(content) != 6 + n or n % 16 or channel in block.counts:
+                            return False
                         times = struct.unpack_from(f"<{n // 8}Q", content, 6)[::2]
-                        if times:
-                            block.counts[channel] = len(times)
-                            block.spans[channel] = (min(times), max(times))
+                        span = (min(times), max(times)) if times else None
+                        if span is None:
+                            continue
+                        if span[0] < block.start_ns or span[1] > block.end_ns:
+                            return False
+                        block.counts[channel] = len(times)
+                        block.spans[channel] = span
                 blocks.append(block)
+            stats = self.layout.statistics
+            if stats is not None:
+                totals: dict[int, int] = {}
+                for b in blocks:
+                    for ch, n in b.counts.items():
+                        totals[ch] = totals.get(ch, 0) + n
+                if totals != {ch: n for ch, n in stats.channel_message_counts.items() if n}:
+                    return False
             for m in self.metadata_index:
                 self.f.seek(m.offset + 9)
                 record = Metadata.read(ReadDataStream(io.BytesIO(self.f.read(m.length - 9))))
@@ -182,6 +206,11 @@ class _Scanner:
                 pos = resume
                 self.f.seek(pos)
                 continue
+            length = self.checked_length(opcode, pos, length)
+            if length is None:  # a damaged length: resume where the summary says
+                pos = self.resume
+                self.f.seek(pos)
+                continue
             if opcode == Opcode.DATA_END:
                 content = self.f.read(length)
                 if len(content) >= 4:
@@ -197,6 +226,33 @@ class _Scanner:
             pos += 9 + length
             self.f.seek(pos)
         self.close_plain()
+
+    def checked_length(self, opcode: int, pos: int, length: int) -> int | None:
+        """``length`` if the record at ``pos`` ends before the next chunk the summary lists
+        (top-level records never overlap); a chunk's length is the summary's. None (and
+        the damage noted, ``resume`` set) when the length field is damaged."""
+        known = {c.chunk_start_offset: c.chunk_length for c in self.chunk_index}
+        if opcode == Opcode.CHUNK and pos in known and known[pos] != 9 + length:
+            self.layout.damage.notes.append(
+                f"chunk at byte {pos}: its record length says {9 + length} bytes, the summary "
+                f"{known[pos]} (damaged length; the summary's is used)"
+            )
+            return known[pos] - 9
+        end = pos + 9 + length
+        later = [o for o in known if pos < o < end]
+        if self.layout.damage.summary == "present" and pos < self.data_end < end:
+            later.append(self.data_end)
+        if not later:
+            return length
+        self.resume = min(later)
+        name = Opcode(opcode).name.lower().replace("_", " ")
+        what = "the data section ends" if self.resume == self.data_end else "a chunk starts"
+        self.layout.damage.notes.append(
+            f"{name} record at byte {pos}: its length ({length} bytes) runs over byte "
+            f"{self.resume}, where the summary says {what} (damaged length; bytes "
+            f"{pos}-{self.resume} skipped)"
+        )
+        return None
 
     def resync(self, pos: int) -> int | None:
         """Next chunk the summary knows after ``pos`` (none without a summary)."""
@@ -257,13 +313,35 @@ class _Scanner:
         elif opcode == Opcode.CHUNK:
             self.chunk(pos, length)
         elif opcode == Opcode.MESSAGE_INDEX and self.last_chunk is not None:
-            content = self.f.read(length)
-            channel, records_len = struct.unpack_from("<HI", content)
-            counts = self.index_counts.setdefault(self.last_chunk, {})
-            counts[channel] = records_len // 16
+            self.message_index(self.last_chunk, self.f.read(length))
         elif opcode == Opcode.METADATA:
             record = Metadata.read(ReadDataStream(io.BytesIO(self.f.read(length))))
             self.layout.metadata[record.name] = dict(record.metadata)
+
+    def message_index(self, chunk: int, content: bytes) -> None:
+        """Count a chunk's messages per channel from its index (what a lost chunk held), and
+        check the index against the chunk's own records when the chunk was read: each
+        (log time, offset) must be a message of that channel at that log time."""
+        channel, records_len = struct.unpack_from("<HI", content)
+        whole = min(records_len, len(content) - 6) // 16 * 16
+        pairs = sorted(struct.iter_unpack("<QQ", content[6 : 6 + whole]))
+        self.index_counts.setdefault(chunk, {})[channel] = len(pairs)
+        wrong = ""
+        if len(content) != 6 + records_len or records_len % 16:
+            wrong = f"says {records_len} bytes of entries in a record of {len(content)} bytes"
+        elif chunk in self.entries:
+            actual = sorted(self.entries[chunk].get(channel, []))
+            bad = [p for p in pairs if p not in set(actual)]
+            if bad and len(pairs) == len(actual):  # other counts: check_unprotected says
+                wrong = (
+                    f"lists a message at log time {bad[0][0]} ns, offset {bad[0][1]}, that "
+                    "is not among the chunk's records"
+                )
+        if wrong:
+            self.layout.damage.notes.append(
+                f"chunk at byte {chunk}: its message index for channel {channel} {wrong} "
+                "(damaged index; the chunk's own records are used)"
+            )
 
     def plain_record(self, opcode: int, pos: int, length: int) -> None:
         content = memoryview(self.f.read(length))
@@ -297,13 +375,20 @@ class _Scanner:
 
     def chunk(self, pos: int, length: int) -> None:
         self.last_chunk = pos
+        self.entries = {}
         content = self.f.read(length)
         start, end = CHUNK_HEAD.unpack_from(content)[:2]
         try:
             head, data = chunk_records(content)
             block = Block(pos, 9 + length, head.compression, head.crc, start, end)
+            entries: dict[int, list[tuple[int, int]]] = {}
+            at = 0
             for opcode, inner in inner_records(data):
                 self.note(opcode, inner, block)
+                if opcode == Opcode.MESSAGE:
+                    channel_id, _seq, log_time, _pub = MESSAGE_HEAD.unpack_from(inner)
+                    entries.setdefault(channel_id, []).append((log_time, at))
+                at += 9 + len(inner)
         except CHUNK_ERRORS as exc:
             self.layout.damage.lost.append(LostBlock(pos, f"corrupt chunk ({exc})", start, end))
             return
@@ -317,6 +402,7 @@ class _Scanner:
                 )
             block.start_ns, block.end_ns = lo, hi
         self.layout.blocks.append(block)
+        self.entries = {pos: entries}
 
     # ---- records no CRC of their own covers ---------------------------------------------
     def check_unprotected(self) -> None:
