@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from data_recordings import Written, write_recording
-from mcap_regions import records
 from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Message, MessageIndex
 from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap_regions import records
 
 from doorbench.commands import inspect as inspect_command
 from doorbench.data.reader import open_recording
@@ -263,9 +263,11 @@ def _damaged_index(path: Path, field: str) -> bytes:
     the next chunk (the record is the last index before that chunk)."""
     data = bytearray(path.read_bytes())
     layout = records(path)
-    for (pos, length, record), (after, _, following) in zip(layout, layout[1:], strict=False):
-        if isinstance(record, MessageIndex) and isinstance(following, Chunk) and record.records:
-            break
+    (pos, length, record), (after, _, _) = next(
+        (a, b)
+        for a, b in zip(layout, layout[1:], strict=False)
+        if isinstance(a[2], MessageIndex) and isinstance(b[2], Chunk) and a[2].records
+    )
     entry = pos + 9 + 2 + 4  # the first (log time, offset) pair
     if field == "offset":
         struct.pack_into("<Q", data, entry + 8, record.records[0][1] + 1)
@@ -302,3 +304,23 @@ def test_damaged_message_index_pairs_no_wrong_message(
             assert "message index record at byte" in notes and "damaged length" in notes
         else:
             assert "its message index for channel" in notes and "damaged index" in notes
+
+
+@pytest.mark.parametrize("delta", [40, -40])
+def test_damaged_chunk_length_takes_the_summarys(tmp_path: Path, delta: int) -> None:
+    """A chunk's record length (no CRC) off by ``delta``: the summary's length is used, the
+    chunk's CRC then holds, every frame is read and the damaged length is reported."""
+    clean = write_recording(tmp_path / "clean.mcap", 12, chunk_size=4096)
+    pos, length, _ = [r for r in records(clean.path) if isinstance(r[2], Chunk)][2]
+    data = bytearray(clean.path.read_bytes())
+    struct.pack_into("<Q", data, pos + 1, length - 9 + delta)
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    rec = open_recording(bad)
+    want = [(f.index, f.stamp_ns) for f in open_recording(clean.path).frames()]
+    assert [(f.index, f.stamp_ns) for f in rec.frames()] == want and len(want) == 12
+    assert not rec.damage.lost
+    assert rec.damage.notes == [
+        f"chunk at byte {pos}: its record length says {length + delta} bytes, the summary "
+        f"{length} (damaged length; the summary's is used)"
+    ]
