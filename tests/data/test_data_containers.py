@@ -17,7 +17,6 @@ from doorbench.data.inspect import format_inspection, inspect
 from doorbench.data.reader import open_recording
 from doorbench.data.spec import RecordingSpec
 from doorbench.errors import DoorbenchError
-from doorbench.data.spec import RecordingSpec
 from doorbench.evaluate.dataset import run_dataset
 from doorbench.evaluate.summary import summarise
 from doorbench.sim.simulate import simulate

@@ -32,8 +32,12 @@ from doorbench.records import Frame
 FLIPS, CUTS, FRAMES, SEED = 60, 20, 12, 18
 
 
-SIDES = {"labels": "no-labels-for-stamp", "odom": "no-odom-within-tolerance",
-         "scan": "no-scan-within-tolerance", "ground_truth": "no-ground-truth-within-tolerance"}  # fmt: skip
+SIDES = {
+    "labels": "no-labels-for-stamp",
+    "odom": "no-odom-within-tolerance",
+    "scan": "no-scan-within-tolerance",
+    "ground_truth": "no-ground-truth-within-tolerance",
+}
 
 
 def _faithful(f: Frame, clean: Frame, same_index: bool) -> bool:

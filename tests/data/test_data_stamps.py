@@ -78,7 +78,10 @@ def test_an_exact_duplicate_message_is_counted_once(tmp_path: Path) -> None:
     assert [s.index for s in rec.skipped] == [3]
     assert "exact duplicate of frame 2" in rec.skipped[0].reason
     assert stamp_counts(rec.damage.lines()) == {
-        "exact_duplicate_messages": 1, "duplicate_stamps": 0, "non_monotonic_stamps": 0}  # fmt: skip
+        "exact_duplicate_messages": 1,
+        "duplicate_stamps": 0,
+        "non_monotonic_stamps": 0,
+    }
 
 
 def test_swapped_header_stamps_do_not_swap_labels(tmp_path: Path) -> None:

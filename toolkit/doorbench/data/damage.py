@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-
 # the start of every stamp-conflict skip reason (doorbench.data.assembly), by cause
 STAMP_CAUSES = {
     "exact_duplicate_messages": "exact duplicate of frame",

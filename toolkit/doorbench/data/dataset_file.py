@@ -91,7 +91,8 @@ def load_dataset(path: Path, base: RecordingSpec) -> tuple[DatasetEntry, ...]:
     unknown = sorted(set(doc) - set(FILE_KEYS))
     if unknown:
         raise DoorbenchError(
-            f"{path}: unknown key(s) {', '.join(map(str, unknown))}; expected {', '.join(FILE_KEYS)}"
+            f"{path}: unknown key(s) {', '.join(map(str, unknown))}; "
+            f"expected {', '.join(FILE_KEYS)}"
         )
     defaults = doc.get("defaults") or {}
     if not isinstance(defaults, dict):

@@ -19,7 +19,6 @@ import math
 from pathlib import Path
 from typing import Any
 
-from doorbench.data import messages as m
 from doorbench.data.containers import open_container
 from doorbench.data.reader import Recording
 from doorbench.data.topics import DEFAULT_TOPICS, Topics
@@ -51,7 +50,8 @@ def read_detections(path: Path, topics: Topics = DEFAULT_TOPICS) -> tuple[str, D
 
 def _one_name(path: Path, names: set[str]) -> str:
     if len(names) > 1:
-        raise DoorbenchError(f"{path}: detections of several detectors ({', '.join(sorted(names))})")
+        several = ", ".join(sorted(names))
+        raise DoorbenchError(f"{path}: detections of several detectors ({several})")
     return next(iter(names), path.stem)
 
 

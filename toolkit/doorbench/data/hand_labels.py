@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 
 from doorbench.camera import Camera
+from doorbench.data.jsonl import json_records
 from doorbench.errors import DoorbenchError
 from doorbench.records import DOOR_STATES, DoorLabel
-from doorbench.data.jsonl import json_records
 
 Points = tuple[float, float, float, float]  # u0, v0, u1, v1 (px)
 POINT_DECIMALS = 3  # image points are kept to 1/1000 px (a click is not finer)

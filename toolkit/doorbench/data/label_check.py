@@ -93,7 +93,9 @@ def check_labels(
         for d in after.doors:
             gaps = [
                 _gap(b1, b0)
-                for b0, b1 in zip(then.get(d.id, [None, None]), _post_bearings(recording, d))
+                for b0, b1 in zip(
+                    then.get(d.id, [None, None]), _post_bearings(recording, d), strict=True
+                )
                 if b0 is not None and b1 is not None
             ]
             if not gaps:
@@ -102,7 +104,7 @@ def check_labels(
             if jump > params.jump_deg:
                 problems.append(
                     f"{path}:{number}: door {d.id!r} jumps {jump:.1f} deg in bearing from "
-                    f"where the labelled frame before puts it (tolerance {params.jump_deg} deg): the same "
-                    "id on two doors?"
+                    f"where the labelled frame before puts it (tolerance {params.jump_deg} deg): "
+                    "the same id on two doors?"
                 )
     return problems

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from doorbench.data import messages as m
-from doorbench.data.containers.base import Lost, time_runs, OneImageTopic
+from doorbench.data.containers.base import Lost, OneImageTopic, time_runs
 from doorbench.data.damage import Damage
 from doorbench.errors import DoorbenchError
 

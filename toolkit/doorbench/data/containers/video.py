@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from doorbench.data import messages as m
-from doorbench.data.containers.base import Lost, time_runs, OneImageTopic
+from doorbench.data.containers.base import Lost, OneImageTopic, time_runs
 from doorbench.data.damage import Damage, LostBlock
 from doorbench.errors import DoorbenchError
 
