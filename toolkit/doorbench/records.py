@@ -67,6 +67,7 @@ class DoorLabel:
     occlusion: float = 0.0
     occluded_by: str = ""
     robot_in_door: Pose2D = Pose2D()
+    robot_inside: bool | None = None  # robot inside the door's room (seen from the room side)
 
     @property
     def detectable(self) -> bool:

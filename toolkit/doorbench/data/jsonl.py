@@ -54,6 +54,7 @@ def door_to_json(d: DoorLabel) -> dict[str, Any]:
         "occlusion": d.occlusion,
         "occluded_by": d.occluded_by,
         "robot_in_door": [d.robot_in_door.x, d.robot_in_door.y, d.robot_in_door.theta],
+        "robot_inside": d.robot_inside,
     }
 
 
@@ -204,6 +205,7 @@ def door_from_json(data: Any, where: str, camera: Camera | None = None) -> DoorL
         occlusion=f.number("occlusion", 0.0),
         occluded_by=f.string("occluded_by", ""),
         robot_in_door=Pose2D(*f.vector("robot_in_door", 3, "number", [0.0, 0.0, 0.0])),
+        robot_inside=f.maybe_flag("robot_inside"),
     )
     check_door(door, where)  # as written: errors name the fields as the record has them
     return complete_door(door, given, camera, where)  # derived values are valid by the rules

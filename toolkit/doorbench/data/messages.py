@@ -56,6 +56,17 @@ def schema_text(typename: str) -> str:
     return typestore().generate_msgdef(typename, ros_version=2)[0]
 
 
+@cache
+def recorded_typestore(definition: str, typename: str) -> Typestore:
+    """A store that decodes ``typename`` by the ``ros2msg`` definition a recording carries,
+    for recordings written with an older definition of a doorbench type than the package's
+    (e.g. before a field was added): the ROS 2 store plus that definition and its
+    dependencies as the recording gives them."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    store.register(get_types_from_msg(definition, typename))
+    return store
+
+
 def serialize(message: Any, typename: str) -> bytes:
     return bytes(typestore().serialize_cdr(message, typename))
 
@@ -209,7 +220,22 @@ def door_label_msg(d: DoorLabel) -> Any:
         robot_x=d.robot_in_door.x,
         robot_y=d.robot_in_door.y,
         robot_theta=d.robot_in_door.theta,
+        robot_side=ROBOT_SIDES[d.robot_inside],
     )
+
+
+# DoorLabel.msg's robot_side, by the record's robot_inside
+ROBOT_SIDES = {True: "inside", False: "outside", None: ""}
+
+
+def _robot_inside(m: Any, where: str) -> bool | None:
+    """The record's robot_inside from a message's robot_side ('' in recordings written before
+    the field existed, whose definition lacks it)."""
+    side = getattr(m, "robot_side", "")
+    inside = {v: k for k, v in ROBOT_SIDES.items()}
+    if side not in inside:
+        raise ValueError(f"{where}.robot_side: {side!r} is not one of inside, outside or ''")
+    return inside[side]
 
 
 def _nan_unknown(v: float | None) -> float:
@@ -244,6 +270,7 @@ def door_label(m: Any, where: str = "door") -> DoorLabel:
         occlusion=float(m.occlusion),
         occluded_by=m.occluded_by,
         robot_in_door=Pose2D(float(m.robot_x), float(m.robot_y), float(m.robot_theta)),
+        robot_inside=_robot_inside(m, where),
     )
     check_door(door, where)
     return door

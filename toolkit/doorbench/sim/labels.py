@@ -19,6 +19,11 @@ The door frame (Posada Fig. 4, eq. 7): origin at the door centre (midpoint of th
 the wall plane), x_D along the doorway from post 1 to post 0, where post 0 -> post 1 runs
 counter-clockwise as seen by the robot, and y_D = x_D turned 90 deg counter-clockwise, which
 points away from the robot's side: a robot in the corridor has robot_y < 0.
+
+A robot inside the door's room (``robot_inside``) sees the door from the room side: the same
+opening's posts and lintel in the room's face of the wall (the case is on both faces, the
+leaf ``wall - recess`` behind that face, swung away from the robot or towards it), and the
+door's centre, distance and frame are taken in that face, so robot_y < 0 there too.
 """
 
 from __future__ import annotations
@@ -122,6 +127,7 @@ class Labeller:
         self._corridor_faces = tuple(np.ascontiguousarray(c[~in_room]) for c in cols)
         self._e_min, self._e_max = camera.elevation_range()
         self._kind = np.array([o.kind for o in scene.owners])
+        self._room_owner = [i for i, o in enumerate(scene.owners) if o.kind == "room"]
 
     # ---- geometry helpers ---------------------------------------------------------------
     def _robot(self, pose: Pose2D, p: np.ndarray) -> np.ndarray:
@@ -163,6 +169,11 @@ class Labeller:
 
     # ---- one door -------------------------------------------------------------------------
     def door_label(self, pose: Pose2D, g: DoorGeometry) -> DoorLabel | None:
+        """The door's label from ``pose``: seen from the corridor, or from the room side
+        (:meth:`DoorGeometry.from_room`) when the robot is inside the door's room."""
+        inside = self.scene.room_at(pose.x, pose.y) == g.room
+        if inside:
+            g = g.from_room()
         door, p = g.door, self.params
         cam = self.camera
         centre = g.centre
@@ -170,12 +181,14 @@ class Labeller:
         distance = float(np.hypot(*(centre - robot_xy)))
         if distance > p.max_distance:
             return None
-        skip = self._skip(g.owner, self.scene.owner_index("room", door.id))
+        # from the corridor nothing of the door's own room can hide its case; from inside,
+        # the room's furniture can
+        skip = self._skip(g.owner) if inside else self._skip(g.owner, self._room_owner[g.room])
         b_centre = float(self._bearing(pose, centre))
         into_corridor = -0.012 * g.frame.out  # test points just in front of the wall
         posts: list[_Part] = []
         for k in (0, 1):
-            inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, door.recess)]
+            inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, g.recess)]
             inner_b = [float(self._bearing(pose, q)) for q in inner_pts]
             k_in = int(np.argmin([abs(wrap(b - b_centre)) for b in inner_b]))
             inner, b_inner = inner_pts[k_in], inner_b[k_in]
@@ -217,6 +230,8 @@ class Labeller:
         parts = [line_kind(q.double) for q in posts if q.visible]
         pattern = expected_pattern(parts, line_kind(lintel.double) if lintel.visible else None)
         edge_c = door.case_colour if "double" in door.post_edges else door.leaf_colour
+        surfaces = self.world.surfaces
+        wall_c = surfaces.room_wall if inside else surfaces.wall
         return DoorLabel(
             id=door.id,
             post_bearing=(posts[0].bearing, posts[1].bearing),
@@ -233,10 +248,11 @@ class Labeller:
             open_angle=float(np.radians(door.angle)),
             distance=distance,
             width=door.width,
-            contrast=abs(luminance(edge_c) - luminance(self.world.surfaces.wall)),
+            contrast=abs(luminance(edge_c) - luminance(wall_c)),
             occlusion=occlusion,
             occluded_by=occluder,
             robot_in_door=robot_in_door(pose, posts[0].world, posts[1].world),
+            robot_inside=inside,
         )
 
     def _lintel(self, pose: Pose2D, g: DoorGeometry, posts: list[_Part], skip: np.ndarray) -> _Part:
@@ -260,7 +276,7 @@ class Labeller:
         dbl = False
         if door.lintel_edges == "double":
             mid = g.frame.point((g.lo + g.hi) / 2, 0.0)
-            back = g.frame.point((g.lo + g.hi) / 2, door.recess)
+            back = g.frame.point((g.lo + g.hi) / 2, g.recess)
             r_out = cam.radius_of_elevation(
                 self._elev(float(np.hypot(*(mid - [pose.x, pose.y]))), h + door.case_width)
             )

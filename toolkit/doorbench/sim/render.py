@@ -803,20 +803,26 @@ class Renderer:
         return hd, hs, hu, hb, hn, ang
 
     def _seen(self, pose: Pose2D, ang: np.ndarray) -> np.ndarray:
-        """(rooms, columns): does the column look through the room's doorway? A robot not in
-        front of the doorway's wall plane sees the room in every column."""
+        """(rooms, columns): does the column look through one of the room's doorways? A camera
+        inside a room sees all of it and nothing of the rooms behind the same wall (a line
+        crosses that wall's plane once); a camera behind a wall's plane but in no room of it
+        (outside the plan) sees those rooms in every column."""
         ap = self.scene.apertures
-        seen = np.ones((len(ap), ang.size), np.bool_)
+        seen = np.zeros((len(self.scene.rooms), ang.size), np.bool_)
         o = np.array([pose.x, pose.y])
-        for r, (ax, ay, bx, by, nx, ny) in enumerate(ap):
+        here = _room_at(pose.x, pose.y, self.scene.rooms)
+        for ax, ay, bx, by, nx, ny, r in ap:
             if (o - (ax, ay)) @ (nx, ny) > -0.02:
+                seen[int(r)] = here < 0 or here == int(r)
                 continue
             a0 = np.arctan2(ay - o[1], ax - o[0])
             width = np.remainder(np.arctan2(by - o[1], bx - o[0]) - a0, 2 * np.pi)
             if width > np.pi:  # the doorway spans clockwise from a to b
                 a0, width = a0 + width, 2 * np.pi - width
             pad = 4 * np.pi / ang.size  # two columns either side
-            seen[r] = np.remainder(ang - a0 + pad, 2 * np.pi) <= width + 2 * pad
+            seen[int(r)] |= np.remainder(ang - a0 + pad, 2 * np.pi) <= width + 2 * pad
+        if here >= 0:
+            seen[here] = True
         return seen
 
     def radiance(self, pose: Pose2D) -> np.ndarray:

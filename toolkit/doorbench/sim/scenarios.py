@@ -7,6 +7,13 @@
    traversal (a short creep towards the door, Fig. 5 C).
 3. ``two-pass``: Lee §4.3: the same corridor twice in the same world frame, first with every
    door closed, then with the world's ``two_pass_open`` doors opened.
+4. ``inside``: views from inside offices (Posada §4's images "contain views taken from the
+   corridor but also from the inside of offices"): per room, the robot stands in the aisle
+   that runs from the door across the room, turns once on the spot, then drives towards the
+   door, looking out at it.
+5. ``cross``: per open door, from the corridor's midline into the room through the door,
+   across the room along the aisle, a half turn, and back out into the corridor (the paths
+   the closed-loop traversal needs).
 
 Odometry is planned here, sequentially per run, so frames can then be rendered in any order
 by any number of workers.
@@ -20,11 +27,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from doorbench.errors import DoorbenchError
+from doorbench.label_rules import wrap
 from doorbench.records import Pose2D
 from doorbench.sim.odometry import OdometryParams, drift
-from doorbench.sim.world import World
+from doorbench.sim.scene import AISLE, AISLE_END
+from doorbench.sim.world import Door, Room, World
 
-SCENARIOS = ("corridor", "approach", "two-pass")
+SCENARIOS = ("corridor", "approach", "two-pass", "inside", "cross")
 VARIANTS = ("world", "closed", "opened")
 
 
@@ -38,6 +47,9 @@ class ScenarioParams:
     creep: float = 0.55  # m driven towards the door after the turn (start of the traversal)
     wobble: float = 0.03  # m: lateral deviation from the midline (path following error)
     gap: float = 2.0  # s between runs
+    leaf_clear: float = 0.25  # m kept from an open leaf's reach when standing inside a room
+    aisle_offset: float = 0.3  # m: how far off the door's axis the robot stands inside
+    cross_angle: float = 80.0  # deg: doors open at least this wide are crossed
 
 
 @dataclass(frozen=True)
@@ -132,6 +144,101 @@ def two_pass_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioPar
     return [Run("two-pass", 0, "closed", path), Run("two-pass", 1, "opened", path)]
 
 
+def _room_point(world: World, door: Door, s: float, w: float) -> tuple[float, float, float]:
+    """(x, y) at ``s`` along the door's wall and ``w`` behind its plane, and the heading that
+    looks out of the room through the wall."""
+    half = world.corridor.width / 2
+    if door.side == "left":
+        return s, half + w, -np.pi / 2
+    return s, -half - w, np.pi / 2
+
+
+def _aisle(door: Door, room: Room, p: ScenarioParams) -> tuple[float, float]:
+    """Depths (w) from where the robot standing in the door's aisle is clear of the leaves'
+    reach, to where the aisle ends."""
+    leaf = door.width / door.leaves
+    return door.recess + leaf + p.leaf_clear, room.depth - AISLE_END - 0.15
+
+
+def _spread(items: Sequence[Door], used: int) -> list[Door]:
+    """``used`` of the items, evenly spread over the list."""
+    if not items:
+        return []
+    picks = np.unique(np.linspace(0, len(items) - 1, max(1, min(len(items), used))).round())
+    return [items[int(i)] for i in picks]
+
+
+def inside_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
+    """Per room (through one of its doors), ~n frames in all: the robot stands in the aisle,
+    looking out at the door, turns once on the spot, then drives towards the door (still
+    inside), so the door is seen from inside at every bearing and several distances."""
+    rooms = [(room, doors[len(doors) // 2]) for room, doors in world.plan_rooms() if doors]
+    usable = [(r, d) for r, d in rooms if _aisle(d, r, p)[1] > _aisle(d, r, p)[0] + 0.2]
+    chosen = _spread([d for _, d in usable], max(1, n // 30))
+    per = max(8, n // max(1, len(chosen)))
+    runs = []
+    for door in chosen:
+        room = world.room_of(door.id)
+        near, far = _aisle(door, room, p)
+        n_turn = max(4, round(per * 0.55))
+        n_drive = max(2, per - n_turn)
+        off = float(rng.uniform(-1.0, 1.0)) * min(p.aisle_offset, AISLE - 0.25)
+        w0 = float(rng.uniform(near + 0.3 * (far - near), far))
+        x, y, out = _room_point(world, door, door.x + off, w0)
+        spin = 1.0 if rng.random() < 0.5 else -1.0
+        poses = [
+            Pose2D(x, y, wrap_angle(out + spin * 2 * np.pi * k / n_turn)) for k in range(n_turn)
+        ]
+        ws = np.linspace(w0, near, n_drive + 1)[1:]
+        offs = np.linspace(off, 0.0, n_drive + 1)[1:]
+        for w, o in zip(ws, offs, strict=True):
+            x, y, _ = _room_point(world, door, door.x + float(o), float(w))
+            poses.append(Pose2D(x, y, out))
+        runs.append(Run(f"inside-{room.id}", 0, "world", tuple(poses)))
+    return runs
+
+
+def cross_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
+    """Per door open at least ``cross_angle`` (up to ~n frames in all): from the corridor's
+    midline level with the door, a quarter turn towards it, through it along its axis and
+    across the room to the aisle's end, a half turn, and back out to the midline."""
+    open_doors = [d for d in world.doors if d.state != "closed" and d.angle >= p.cross_angle]
+    chosen = _spread(open_doors, max(1, n // 30))
+    per = max(12, n // max(1, len(chosen)))
+    runs = []
+    for door in chosen:
+        room = world.room_of(door.id)
+        half = world.corridor.width / 2
+        _, far = _aisle(door, room, p)
+        _, _, out = _room_point(world, door, door.x, 0.0)
+        into = wrap_angle(out + np.pi)
+        n_turn = max(2, round(per * 0.15))
+        n_leg = max(3, (per - 3 * n_turn) // 2)
+        start = 0.0 if rng.random() < 0.5 else wrap_angle(np.pi)
+        poses = [
+            Pose2D(door.x, 0.0, wrap_angle(start + wrap_angle(into - start) * k / n_turn))
+            for k in range(n_turn + 1)
+        ]
+        depth = np.linspace(-half, far, n_leg + 1)[1:]  # w from the corridor's midline
+        for w in depth:
+            x, y, _ = _room_point(world, door, door.x, float(w))
+            poses.append(Pose2D(x, y, into))
+        for k in range(1, n_turn + 1):
+            poses.append(Pose2D(x, y, float(wrap_angle(into + np.pi * k / n_turn))))
+        for w in depth[::-1][1:]:
+            x, y, _ = _room_point(world, door, door.x, float(w))
+            poses.append(Pose2D(x, y, out))
+        back = wrap_angle(start - out)
+        for k in range(1, n_turn + 1):
+            poses.append(Pose2D(door.x, 0.0, wrap_angle(out + back * k / n_turn)))
+        runs.append(Run(f"cross-{door.id}", 0, "world", tuple(poses)))
+    return runs
+
+
+def wrap_angle(a: float) -> float:
+    return float(wrap(a))
+
+
 def _duration(a: Pose2D, b: Pose2D, p: ScenarioParams) -> float:
     trans = float(np.hypot(b.x - a.x, b.y - a.y))
     rot = abs(float((b.theta - a.theta + np.pi) % (2 * np.pi) - np.pi))
@@ -190,16 +297,24 @@ def scenario_runs(
             runs += corridor_runs(world, n or int(span / 0.1), rng, params)
         elif name == "approach":
             runs += approach_runs(world, n or 40 * len(world.doors), rng, params)
-        else:
+        elif name == "two-pass":
             runs += two_pass_runs(world, n or 2 * int(span / 0.1), rng, params)
+        elif name == "inside":
+            runs += inside_runs(world, n or 40 * len(world.plan_rooms()), rng, params)
+        else:
+            runs += cross_runs(world, n or 40 * len(world.doors), rng, params)
     return runs
 
 
 def default_runs(world: World, seed: int, params: ScenarioParams = ScenarioParams()) -> list[Run]:
-    """The embedded default dataset's runs: ~1100 frames over the three scenarios."""
+    """The embedded default dataset's runs: the paper's office scenario (~1100 frames of the
+    corridor, approach and two-pass scenarios) plus ~400 frames of views from inside offices
+    and of paths across them (more than a fifth of all frames inside rooms)."""
     rng = np.random.default_rng([seed, 0])
     return (
         corridor_runs(world, 440, rng, params, both_ways=True)
         + approach_runs(world, 312, rng, params)
         + two_pass_runs(world, 360, rng, params)
+        + inside_runs(world, 280, rng, params)
+        + cross_runs(world, 120, rng, params)
     )

@@ -17,23 +17,27 @@ Door anatomy (Posada §2.2: the inner and outer edge of the door case give doubl
 Boxes (cabinets, shelves, people) have all four faces; a face hit from behind is the box's top
 seen from above.
 
-Rooms (seen through open doors) are furnished like offices: a window with daylight (and
-blinds), bookshelves, desks with monitors and papers, chairs, filing cabinets, plants,
-posters and whiteboards, and their own ceiling lamps; the layout is drawn from the world's
-name and the door's id, so a world always looks the same. Each room is a lighting *zone*
-(its own lamps and ambient) and its faces are contiguous rows, so the renderer only casts
-them through the room's doorway. The door's swing and the way in are kept clear.
+Rooms (the plan's, :meth:`doorbench.sim.world.World.plan_rooms`) are furnished like offices:
+a window with daylight (and blinds), bookshelves, desks with monitors and papers, chairs,
+filing cabinets, plants, posters and whiteboards, and their own ceiling lamps, under their own
+ceiling; the layout is drawn from the world's name and the room's id, so a world always looks
+the same. The wall to the corridor has two faces, the corridor's (w = 0) and the room's
+(w = the room's ``wall`` thickness); a door's case is on both and its jambs line the opening
+through the wall, so a door seen from inside its room shows the posts and lintel of the same
+opening. Each room is a lighting *zone* (its own lamps and ambient) and its faces are
+contiguous rows, so the renderer casts them only through the room's doorways unless the camera
+is inside it. The doors' swing and an aisle from each door across the room are kept clear.
 """
 
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from doorbench.sim.world import WALL_MOUNTED, Distractor, Door, World, bgr
+from doorbench.sim.world import WALL_MOUNTED, Distractor, Door, Room, World, bgr
 
 # surface kinds (shading in render.py)
 (
@@ -56,7 +60,8 @@ KNOB_STYLE = {"none": 0, "lever": 1, "round": 2}
 DECAL_SHAPE = (64, 48)  # rows (down the decal), columns
 SKIN = "#c99a7a"
 ARCHITRAVE_OFFSET = 0.008  # m in front of the wall (a proud case)
-ROOM_HALF_WIDTH = 2.2  # m: a room's largest extent either side of its door's centre
+AISLE = 0.6  # m: half the width of the aisle kept clear from each door across its room
+AISLE_END = 0.9  # m: the aisle stops this far from the back wall (furniture may stand there)
 
 
 @dataclass(frozen=True)
@@ -97,13 +102,26 @@ def wall_frame(world: World, side: str) -> WallFrame:
 
 @dataclass(frozen=True)
 class DoorGeometry:
-    """World points of one door (posts ordered by x) used by the labels."""
+    """World points of one door (posts ordered by x) used by the labels, as seen from the
+    corridor: ``frame``'s wall plane is the corridor's, the leaf ``recess`` behind it; or as
+    seen from its room (:meth:`from_room`): the same opening in the room's face of the wall,
+    ``wall`` thick, its frame turned to face the room."""
 
     door: Door
     owner: int
     frame: WallFrame
     lo: float  # s of the opening's edges
     hi: float
+    room: int = -1  # index of the door's room in the scene's rooms (the plan's order)
+    wall: float = 0.0  # thickness of the wall the door is in
+    recess: float = 0.0  # leaf plane behind the frame's wall plane
+    inside: bool = False  # seen from the room
+
+    def from_room(self) -> DoorGeometry:
+        """The door as seen from inside its room: the wall plane is the room's face."""
+        f = self.frame
+        turned = WallFrame(f.origin + self.wall * f.out, f.t, -f.out)
+        return replace(self, frame=turned, recess=self.wall - self.recess, inside=True)
 
     def opening_edge(self, k: int, w: float = 0.0) -> np.ndarray:
         return self.frame.point(self.lo if k == 0 else self.hi, w)
@@ -139,14 +157,22 @@ class Scene:
     height: float
     zone: np.ndarray  # int32: 0 the corridor, k + 1 room k (whose lamps light the face)
     aux: np.ndarray  # a kind's own parameter: blinds' lower edge (OUTSIDE), on (SCREEN)
-    rooms: np.ndarray  # (k, 10): x0 x1 y0 y1 (floor rectangle), ambient, floor BGR, rows
-    apertures: np.ndarray  # (k, 6): doorway edges a, b (wall plane) and the wall's out normal
+    rooms: np.ndarray  # (k, 11): x0 x1 y0 y1 (floor rectangle), ambient, floor BGR, rows, ceiling
+    apertures: np.ndarray  # (m, 7): doorway edges a, b (wall plane), the wall's out normal, room
     lamps: np.ndarray  # (m, 8) room lamps: x y length width intensity z zone is_window
 
     @property
     def full(self) -> np.ndarray:
-        """Faces from floor to ceiling: nothing behind them is seen."""
-        return (self.z0 <= 0.0) & (self.z1 >= self.height)
+        """Faces from floor to the ceiling of their zone: nothing behind them is seen."""
+        ceiling = np.append(self.height, self.rooms[:, 10])[self.zone]
+        return (self.z0 <= 0.0) & (self.z1 >= ceiling - 1e-9)
+
+    def room_at(self, x: float, y: float) -> int:
+        """Index of the room whose floor (its wall to the corridor included) holds (x, y), -1
+        for the corridor or outside the plan."""
+        r = self.rooms
+        k = np.flatnonzero((r[:, 0] <= x) & (x <= r[:, 1]) & (r[:, 2] <= y) & (y <= r[:, 3]))
+        return int(k[0]) if k.size else -1
 
     def owner_index(self, kind: str, ident: str) -> int:
         return next(i for i, o in enumerate(self.owners) if o.kind == kind and o.id == ident)
@@ -251,8 +277,8 @@ class _Builder:
             height=self.world.corridor.height,
             zone=np.array(cols[12], np.int32),
             aux=np.array(cols[13], float),
-            rooms=np.array(self.rooms, float).reshape(-1, 10),
-            apertures=np.array(self.apertures, float).reshape(-1, 6),
+            rooms=np.array(self.rooms, float).reshape(-1, 11),
+            apertures=np.array(self.apertures, float).reshape(-1, 7),
             lamps=np.array(self.lamps, float).reshape(-1, 8),
         )
 
@@ -287,37 +313,26 @@ def _picture(rng: np.random.Generator, frame_colour: np.ndarray, poster: bool) -
 
 
 def compile_scene(world: World) -> Scene:
-    """Segments of the corridor walls, doors (with rooms behind) and distractors."""
+    """Segments of the corridor walls, doors, the rooms of the plan and distractors."""
     b = _Builder(world)
     H = world.corridor.height
     wall_c, room_c = bgr(world.surfaces.wall), bgr(world.surfaces.room_wall)
-    room_light = world.lighting.room
     walls = {side: b.owner("wall", side) for side in ("left", "right", "start", "end")}
     doors: list[DoorGeometry] = []
+    plan = world.plan_rooms()
     for side in ("left", "right"):
         f = wall_frame(world, side)
-        cuts = sorted(
-            (d.x - d.width / 2, d.x + d.width / 2, d) for d in world.doors if d.side == side
-        )
         s = 0.0
-        for i, (lo, hi, door) in enumerate(cuts):
-            b.wall_piece(f, s, lo, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
-            b.wall_piece(f, lo, hi, 0.0, door.height, H, PLASTER, wall_c, walls[side])
-            s = hi
-            doors.append(_door(b, world, f, door, lo, hi, wall_c))
-            # the room spans at most ROOM_HALF_WIDTH either side, up to halfway to its neighbours
-            half = max(door.width / 2 + 1.3, ROOM_HALF_WIDTH)
-            s0, s1 = door.x - half, door.x + half
-            if i > 0:
-                s0 = max(
-                    s0, (cuts[i - 1][1] + cuts[i - 1][2].case_width + lo - door.case_width) / 2
-                )
-            if i + 1 < len(cuts):
-                s1 = min(
-                    s1, (hi + door.case_width + cuts[i + 1][0] - cuts[i + 1][2].case_width) / 2
-                )
-            # (1 cm apart, so that neighbouring rooms' side walls are not one plane)
-            _room(b, world, f, door, lo, hi, s0 + 0.005, s1 - 0.005, room_c, room_light)
+        for k, (room, room_doors) in enumerate(plan):
+            if room.side != side:
+                continue
+            for door in room_doors:
+                lo, hi = door.x - door.width / 2, door.x + door.width / 2
+                b.wall_piece(f, s, lo, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
+                b.wall_piece(f, lo, hi, 0.0, door.height, H, PLASTER, wall_c, walls[side])
+                s = hi
+                doors.append(_door(b, world, f, door, lo, hi, wall_c, room.wall, k))
+            _room(b, world, f, room, room_doors, room_c, world.lighting.room)
         b.wall_piece(f, s, world.corridor.length, 0.0, 0.0, H, PLASTER, wall_c, walls[side])
     half = world.corridor.width / 2
     for side in ("start", "end"):
@@ -337,34 +352,39 @@ def _door(
     lo: float,
     hi: float,
     wall_c: np.ndarray,
+    wall: float,
+    room: int,
 ) -> DoorGeometry:
+    """The door's case on both faces of the wall (``wall`` thick), its jambs through the wall,
+    soffit, light switch and leaves."""
     H, cw, r, h = world.corridor.height, door.case_width, door.recess, door.height
     case_c = bgr(door.case_colour)
     own = b.owner("door", door.id)
     lintel_double = door.lintel_edges == "double"
     top = h + (cw if lintel_double else 0.0)
-    front = -ARCHITRAVE_OFFSET
-    for k, (s_edge, outward) in enumerate(((lo, -1.0), (hi, 1.0))):
+    for face, front in ((0.0, -ARCHITRAVE_OFFSET), (wall, wall + ARCHITRAVE_OFFSET)):
+        for k, (s_edge, outward) in enumerate(((lo, -1.0), (hi, 1.0))):
+            if door.post_edges[k] == "double":
+                s_out = s_edge + outward * cw
+                b.wall_piece(
+                    f, min(s_edge, s_out), max(s_edge, s_out), front, 0.0, top, CASE, case_c, own
+                )
+                # the architrave's side face (it stands proud of the wall)
+                side_c = case_c * 0.8
+                b.add(f.point(s_out, front), f.point(s_out, face), 0.0, top, CASE, side_c, own)
+        if lintel_double:
+            b.wall_piece(f, lo - cw, hi + cw, front, h, top, CASE, case_c, own)
+    for k, s_edge in enumerate((lo, hi)):  # the jambs line the opening through the wall
         double = door.post_edges[k] == "double"
-        if double:
-            s_out = s_edge + outward * cw
-            b.wall_piece(
-                f, min(s_edge, s_out), max(s_edge, s_out), front, 0.0, top, CASE, case_c, own
-            )
-            # the architrave's side face (it stands proud of the wall)
-            b.add(f.point(s_out, front), f.point(s_out, 0.0), 0.0, top, CASE, case_c * 0.8, own)
-        if r > 0:
-            b.add(
-                f.point(s_edge, 0.0),
-                f.point(s_edge, r),
-                0.0,
-                h,
-                CASE if double else PLASTER,
-                case_c if double else wall_c * 0.92,
-                own,
-            )
-    if lintel_double:
-        b.wall_piece(f, lo - cw, hi + cw, front, h, top, CASE, case_c, own)
+        b.add(
+            f.point(s_edge, 0.0),
+            f.point(s_edge, wall),
+            0.0,
+            h,
+            CASE if double else PLASTER,
+            case_c if double else wall_c * 0.92,
+            own,
+        )
     if r > 0:
         b.wall_piece(
             f,
@@ -415,7 +435,7 @@ def _door(
             tex0=s_h,
             knob=(leaf_len - 0.07, door.knob_height, style),
         )
-    return DoorGeometry(door, own, f, lo, hi)
+    return DoorGeometry(door, own, f, lo, hi, room, wall, r)
 
 
 Rect = tuple[float, float, float, float]  # s0, s1, w0, w1 in a wall's frame
@@ -741,19 +761,18 @@ def _room(
     b: _Builder,
     world: World,
     f: WallFrame,
-    door: Door,
-    lo: float,
-    hi: float,
-    s0: float,
-    s1: float,
+    plan_room: Room,
+    doors: tuple[Door, ...],
     room_c: np.ndarray,
     light: float,
 ) -> None:
-    """The office behind ``door``: its walls, window, lamps and furniture (one lighting zone)."""
-    rng = _rng(f"{world.name}/{door.id}")
-    H, r = world.corridor.height, door.recess
-    back = r + door.room_depth
-    own = b.owner("room", door.id)
+    """The office ``plan_room``: its walls (the face of the wall to the corridor too, cut by
+    its doors), windows, lamps and furniture, one lighting zone. Furniture keeps out of each
+    door's swing and of an aisle from each door across the room (where the robot walks)."""
+    rng = _rng(f"{world.name}/{plan_room.id}")
+    H = world.ceiling(plan_room)
+    s0, s1, T, back = plan_room.x0, plan_room.x1, plan_room.wall, plan_room.depth
+    own = b.owner("room", plan_room.id)
     b.zone = len(b.rooms) + 1
     first = len(b.rows)
     wall_c = np.clip(room_c * rng.uniform(0.95, 1.2) + rng.uniform(-0.06, 0.06, 3), 0.0, 1.0)
@@ -762,14 +781,26 @@ def _room(
     # which a ray grazing the doorway would otherwise run along to the next door
     b.add(f.point(s0, 1e-3), f.point(s0, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
     b.add(f.point(s1, 1e-3), f.point(s1, back), 0.0, H, ROOM, wall_c * 0.95, own, light=light)
-    room = _Room(b, f, own, s0, s1, r, back, rng, light)
-    leaf = (hi - lo) / door.leaves  # the swing and the way in stay clear
-    room.taken.append(
-        ((lo - 0.6 * leaf - 0.15, hi + 0.6 * leaf + 0.15, r, r + leaf + 0.35), 0.0, H)
-    )
+    s = s0  # the wall to the corridor, seen from the room, cut by the doors
+    for door in doors:
+        lo, hi = door.x - door.width / 2, door.x + door.width / 2
+        b.wall_piece(f, s, lo, T, 0.0, H, ROOM, wall_c, own, light=light)
+        b.wall_piece(f, lo, hi, T, door.height, H, ROOM, wall_c, own, light=light)
+        s = hi
+    b.wall_piece(f, s, s1, T, 0.0, H, ROOM, wall_c, own, light=light)
+    room = _Room(b, f, own, s0, s1, T, back, rng, light)
+    for door in doors:
+        lo, hi = door.x - door.width / 2, door.x + door.width / 2
+        leaf = (hi - lo) / door.leaves  # the swing and the aisle stay clear
+        r = door.recess
+        room.taken.append(
+            ((lo - 0.6 * leaf - 0.15, hi + 0.6 * leaf + 0.15, r, r + leaf + 0.35), 0.0, H)
+        )
+        room.taken.append(((door.x - AISLE, door.x + AISLE, T, back - AISLE_END), 0.0, H))
     # daylight through windows in the back wall (blinds part-lowered or up)
     daylight = 0.0
-    for _ in range(int(rng.choice([0, 1, 1, 1, 2]))):
+    drawn = int(rng.choice([0, 1, 1, 1, 2]))
+    for _ in range(drawn if plan_room.windows is None else plan_room.windows):
         z0, z1 = float(rng.uniform(0.75, 1.0)), min(H - 0.2, float(rng.uniform(2.0, 2.3)))
         spot = room.on_wall("back", float(rng.uniform(0.9, 1.7)), z0, z1)
         if spot is None:
@@ -789,34 +820,14 @@ def _room(
         daylight += sun
         p = f.point((spot[0] + spot[1]) / 2, back - 0.3)
         b.lamps.append([p[0], p[1], 0.0, 0.0, sun, (z0 + z1) / 2, b.zone, 1.0])
-    for _ in range(int(rng.integers(1, 3))):
-        room.desk(str(rng.choice(["back", "s0", "s1"])))
-    for _ in range(int(rng.integers(2, 5))):
-        room.bookshelf(str(rng.choice(["back", "s0", "s1", "s0", "s1"])))
-    for _ in range(int(rng.integers(1, 3))):
-        room.cabinet(str(rng.choice(["back", "s0", "s1"])))
-    if rng.random() < 0.6:
-        room.table()
-    if rng.random() < 0.6:
-        room.plant()
-    room.bin()
-    # posters, pictures and a whiteboard on the walls
-    for _ in range(int(rng.integers(2, 5))):
-        wall = str(rng.choice(["back", "s0", "s1"]))
-        kind = int(rng.integers(0, 3))
-        width, height = [(0.5, 0.7), (0.6, 0.45), (1.2, 0.9)][kind]
-        z0 = float(rng.uniform(1.0, 1.35))
-        spot = room.on_wall(wall, width * float(rng.uniform(0.8, 1.3)), z0, z0 + height)
-        if spot is None:
-            continue
-        paper = np.full(3, 0.95) if kind == 2 else rng.uniform(0.3, 0.95, 3)
-        b.decals.append(_picture(rng, paper, kind != 1))
-        room.wall_face(spot, wall, z0, z0 + height, DECAL, paper, decal=len(b.decals) - 1)
-    # ceiling lamps (sometimes off), the floor and the doorway the room is seen through
-    n_lamps = 1 if door.room_depth < 2.5 else 2
+    if plan_room.furnished:
+        _furnish(room, rng, H)
+    # ceiling lamps (sometimes off) and the floor
+    inner = back - T
+    n_lamps = 1 if inner < 2.5 else 2
     on = rng.random() < 0.85 or daylight == 0.0
     for i in range(n_lamps):
-        p = f.point(door.x, r + door.room_depth * (i + 0.5) / n_lamps)
+        p = f.point((s0 + s1) / 2, T + inner * (i + 0.5) / n_lamps)
         b.lamps.append([p[0], p[1], 1.2, 0.3, float(rng.uniform(0.8, 1.2)) * on, H, b.zone, 0.0])
     a, c = f.point(s0, 0.0), f.point(s1, back)
     floor_c = rng.choice(
@@ -833,11 +844,42 @@ def _room(
             *(floor_c * rng.uniform(0.8, 1.2)),
             first,
             len(b.rows),
+            H,
         ]
     )
-    pa, pb = f.point(lo, 0.0), f.point(hi, 0.0)
-    b.apertures.append([pa[0], pa[1], pb[0], pb[1], f.out[0], f.out[1]])
+    for door in doors:  # the doorways the room is seen through from the corridor
+        pa, pb = f.point(door.x - door.width / 2, 0.0), f.point(door.x + door.width / 2, 0.0)
+        b.apertures.append([pa[0], pa[1], pb[0], pb[1], f.out[0], f.out[1], len(b.rooms) - 1])
     b.zone = 0
+
+
+def _furnish(room: _Room, rng: np.random.Generator, H: float) -> None:
+    """Desks, bookshelves and cabinets against the walls, a table, a plant, a bin, and
+    posters, pictures and a whiteboard on the walls."""
+    b = room.b
+    for _ in range(int(rng.integers(1, 3))):
+        room.desk(str(rng.choice(["back", "s0", "s1"])))
+    for _ in range(int(rng.integers(2, 5))):
+        room.bookshelf(str(rng.choice(["back", "s0", "s1", "s0", "s1"])))
+    for _ in range(int(rng.integers(1, 3))):
+        room.cabinet(str(rng.choice(["back", "s0", "s1"])))
+    if rng.random() < 0.6:
+        room.table()
+    if rng.random() < 0.6:
+        room.plant()
+    room.bin()
+    for _ in range(int(rng.integers(2, 5))):
+        wall = str(rng.choice(["back", "s0", "s1"]))
+        kind = int(rng.integers(0, 3))
+        width, height = [(0.5, 0.7), (0.6, 0.45), (1.2, 0.9)][kind]
+        z0 = float(rng.uniform(1.0, 1.35))
+        z1 = min(z0 + height, H - 0.05)
+        spot = room.on_wall(wall, width * float(rng.uniform(0.8, 1.3)), z0, z1)
+        if spot is None:
+            continue
+        paper = np.full(3, 0.95) if kind == 2 else rng.uniform(0.3, 0.95, 3)
+        b.decals.append(_picture(rng, paper, kind != 1))
+        room.wall_face(spot, wall, z0, z1, DECAL, paper, decal=len(b.decals) - 1)
 
 
 def _distractor(b: _Builder, world: World, item: Distractor) -> None:

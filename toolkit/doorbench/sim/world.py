@@ -1,9 +1,17 @@
-"""The simulated world: an office corridor with doors, rooms behind them, distractors and lamps.
+"""The simulated world: a floor plan of a corridor and the rooms off it, with their doors,
+distractors and lamps.
 
 A world is a straight corridor along +x (from x = 0 to ``length``), ``width`` wide, its left
-wall at y = +width/2 and its right wall at y = -width/2. Doors sit in the side walls, each
-with a room behind it (seen through open doors); distractors are the door-like objects the
-papers name (Posada §4: pillars, cabinets, frames, shelves; people in front of doors).
+wall at y = +width/2 and its right wall at y = -width/2. Doors sit in the side walls; each
+door joins the corridor to a room behind its wall. Rooms are parts of the plan
+(:class:`Room`): a rectangle behind a side wall (``x0..x1`` along it, ``depth`` deep from the
+corridor's wall plane), with its own ceiling height, wall thickness, windows and furniture,
+joined to the corridor by every door in that stretch of wall. A door no listed room holds gets
+a room of its own (:meth:`World.plan_rooms`: up to halfway to its neighbours,
+``room_depth`` behind its leaf), as every door had before rooms were listed. The robot may
+stand in the corridor or in any room (:meth:`World.room_at`). Distractors are the door-like
+objects the papers name (Posada §4: pillars, cabinets, frames, shelves; people in front of
+doors).
 
 Worlds are read from YAML (:func:`load_world`), with one clear error per bad field, e.g.
 ``office.yaml: doors[3].width: expected a number > 0, got -0.8``. :func:`default_world` is the
@@ -35,6 +43,7 @@ HINGES = ("start", "end")  # the hinge is on the post nearer the corridor's star
 WALL_MOUNTED = ("picture", "poster", "window")  # flat on a wall, no depth
 # Lee §2/§4.3: standard doors 790 and 890 mm; assist doors narrower; double doors ~1.6 m.
 STANDARD_WIDTHS = (0.79, 0.89)
+ROOM_HALF_WIDTH = 2.2  # m: a door's own room's largest extent either side of its centre
 
 
 def _num(lo: float | None = None, hi: float | None = None, gt: float | None = None) -> Any:
@@ -115,6 +124,27 @@ class Door:
 
 
 @dataclass(frozen=True)
+class Room:
+    """An office behind the ``side`` wall from ``x0`` to ``x1`` (along the corridor), ``depth``
+    deep from the corridor's wall plane (the wall's thickness included), with its own ceiling
+    ``height`` (None: the corridor's). ``wall`` is the thickness of the wall to the corridor
+    (at least every door's recess). ``windows``: how many daylight windows in the back wall
+    (None: drawn from the room's id); ``furnished``: desks, shelves and cabinets against its
+    walls, a table, a plant (drawn from the room's id, clear of the doors' swing and of an
+    aisle from each door across the room)."""
+
+    id: str
+    side: str = field(default="left", metadata={"choices": SIDES})
+    x0: float = field(default=0.0, metadata=_num())
+    x1: float = field(default=4.0, metadata=_num())
+    depth: float = field(default=3.5, metadata=_num(gt=1.0))
+    height: float | None = field(default=None, metadata=_num(gt=2.1))
+    wall: float = field(default=0.12, metadata=_num(gt=0.0, hi=0.5))
+    windows: int | None = field(default=None, metadata=_num(lo=0, hi=3))
+    furnished: bool = True
+
+
+@dataclass(frozen=True)
 class Distractor:
     """A door-like object. Wall-mounted ones (picture, poster, window) are flat on ``side``;
     pillars, cabinets and shelves stand against ``side``; a person stands at (x, y)."""
@@ -141,9 +171,69 @@ class World:
     doors: tuple[Door, ...] = ()
     distractors: tuple[Distractor, ...] = ()
     two_pass_open: tuple[str, ...] = ()  # doors opened for the second pass (Lee §4.3)
+    rooms: tuple[Room, ...] = ()  # listed rooms; doors outside them get one each (plan_rooms)
 
     def door(self, door_id: str) -> Door:
         return next(d for d in self.doors if d.id == door_id)
+
+    def plan_rooms(self) -> tuple[tuple[Room, tuple[Door, ...]], ...]:
+        """Every room of the plan with the doors joining it to the corridor, by side then x:
+        the listed rooms, and a room for each door none of them holds (it spans at most
+        ``ROOM_HALF_WIDTH`` either side of the door, up to halfway to the neighbouring doors
+        and rooms, 1 cm apart so that neighbouring rooms' side walls are not one plane)."""
+        out: list[tuple[Room, tuple[Door, ...]]] = []
+        for side in SIDES:
+            listed = [r for r in self.rooms if r.side == side]
+            held = {d.id for r in listed for d in self.doors if _holds(r, d)}
+            spans = sorted(
+                [(d.x - d.width / 2 - d.case_width, d.x + d.width / 2 + d.case_width, None, d)
+                 for d in self.doors if d.side == side and d.id not in held]
+                + [(r.x0, r.x1, r, None) for r in listed],
+                key=lambda t: t[0],
+            )  # fmt: skip
+            for i, (lo, hi, room, door) in enumerate(spans):
+                if room is not None:
+                    doors = tuple(
+                        sorted((d for d in self.doors if _holds(room, d)), key=lambda d: d.x)
+                    )
+                    out.append((room, doors))
+                    continue
+                assert door is not None
+                half = max(door.width / 2 + 1.3, ROOM_HALF_WIDTH)
+                s0, s1 = door.x - half, door.x + half
+                if i > 0:
+                    prev = spans[i - 1]
+                    s0 = max(s0, prev[1] if prev[2] is not None else (prev[1] + lo) / 2)
+                if i + 1 < len(spans):
+                    nxt = spans[i + 1]
+                    s1 = min(s1, nxt[0] if nxt[2] is not None else (hi + nxt[0]) / 2)
+                derived = Room(
+                    id=door.id,
+                    side=side,
+                    x0=s0 + 0.005,
+                    x1=s1 - 0.005,
+                    depth=door.recess + door.room_depth,
+                    wall=max(door.recess + 0.04, 0.1),
+                )
+                out.append((derived, (door,)))
+        return tuple(out)
+
+    def room_at(self, x: float, y: float) -> Room | None:
+        """The room whose floor (its wall to the corridor included) holds (x, y), or None (the
+        corridor, or outside the plan)."""
+        half = self.corridor.width / 2
+        for room, _ in self.plan_rooms():
+            w = (y - half) if room.side == "left" else (-half - y)
+            if room.x0 <= x <= room.x1 and 0.0 < w <= room.depth:
+                return room
+        return None
+
+    def room_of(self, door_id: str) -> Room:
+        """The room a door joins to the corridor."""
+        return next(r for r, doors in self.plan_rooms() if any(d.id == door_id for d in doors))
+
+    def ceiling(self, room: Room) -> float:
+        return self.corridor.height if room.height is None else room.height
 
     def lamps(self) -> tuple[Lamp, ...]:
         """The listed lamps, or a row along the midline every ``lamp_spacing`` metres."""
@@ -157,6 +247,12 @@ class World:
         """Copy with some doors put in another state (e.g. all closed for pass 0)."""
         doors = tuple(d.with_state(states[d.id]) if d.id in states else d for d in self.doors)
         return dataclasses.replace(self, doors=doors)
+
+
+def _holds(room: Room, door: Door) -> bool:
+    """Is ``door``'s opening (its case included) in ``room``'s stretch of wall?"""
+    half = door.width / 2 + door.case_width
+    return door.side == room.side and room.x0 <= door.x - half and door.x + half <= room.x1
 
 
 # ---- colours ------------------------------------------------------------------------------
@@ -234,10 +330,12 @@ def _parse(cls: Any, data: Any, where: str) -> Any:
         default = f.default
         if name in ("corridor", "surfaces", "lighting"):
             kwargs[name] = _parse(type(default), value, key)
-        elif name in ("doors", "distractors", "lamps", "two_pass_open", "post_edges"):
+        elif name in ("doors", "distractors", "lamps", "rooms", "two_pass_open", "post_edges"):
             if not isinstance(value, list):
                 raise DoorbenchError(f"{key}: expected a list, got {value!r}")
-            item = {"doors": Door, "distractors": Distractor, "lamps": Lamp}.get(name)
+            item = {"doors": Door, "distractors": Distractor, "lamps": Lamp, "rooms": Room}.get(
+                name
+            )
             if item is not None:
                 kwargs[name] = tuple(_parse(item, v, f"{key}[{i}]") for i, v in enumerate(value))
             elif name == "post_edges":
@@ -248,6 +346,10 @@ def _parse(cls: Any, data: Any, where: str) -> Any:
                 if not all(isinstance(v, str) for v in value):
                     raise DoorbenchError(f"{key}: expected a list of door ids, got {value!r}")
                 kwargs[name] = tuple(value)
+        elif isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise DoorbenchError(f"{key}: expected true or false, got {value!r}")
+            kwargs[name] = value
         elif "choices" in f.metadata:
             if value not in f.metadata["choices"]:
                 allowed = ", ".join(f.metadata["choices"])
@@ -257,7 +359,8 @@ def _parse(cls: Any, data: Any, where: str) -> Any:
             if value is None and default is None:
                 kwargs[name] = None
             else:
-                kwargs[name] = _check_number(value, f.metadata, key, isinstance(default, int))
+                integer = isinstance(default, int) or name == "windows"
+                kwargs[name] = _check_number(value, f.metadata, key, integer)
         elif name.endswith("colour") or name in Surfaces.__dataclass_fields__:
             kwargs[name] = _check_colour(value, key)
         else:  # ids and names
@@ -311,10 +414,56 @@ def _validate(world: World) -> None:
             raise DoorbenchError(
                 f"distractors[{i}].side: only pictures, posters and windows go on end walls"
             )
+    _validate_rooms(world)
     ids = {d.id for d in world.doors}
     for i, door_id in enumerate(world.two_pass_open):
         if door_id not in ids:
             raise DoorbenchError(f"two_pass_open[{i}]: no door {door_id!r}")
+
+
+def _validate_rooms(world: World) -> None:
+    """Listed rooms: unique ids, inside the corridor's length, not overlapping on a wall, each
+    holding at least one door whole (no door half in a room), every held door's leaf within
+    the wall's thickness and its lintel below the room's ceiling."""
+    length = world.corridor.length
+    seen: dict[str, int] = {}
+    for i, r in enumerate(world.rooms):
+        where = f"rooms[{i}]"
+        if r.id in seen:
+            raise DoorbenchError(f"{where}.id: {r.id!r} is already used by rooms[{seen[r.id]}]")
+        seen[r.id] = i
+        if not 0.0 <= r.x0 < r.x1 - 0.5 or r.x1 > length:
+            raise DoorbenchError(
+                f"{where}.x1: room {r.id} spans {r.x0:g}..{r.x1:g} m; expected at least 0.5 m "
+                f"within the corridor (0..{length:g} m)"
+            )
+        for j, other in enumerate(world.rooms[:i]):
+            if other.side == r.side and r.x0 < other.x1 and other.x0 < r.x1:
+                raise DoorbenchError(
+                    f"{where}.x0: room {r.id} overlaps rooms[{j}] ({other.id}) on the {r.side} wall"
+                )
+        held = [d for d in world.doors if _holds(r, d)]
+        if not held:
+            raise DoorbenchError(f"{where}: room {r.id} has no door to the corridor")
+        for d in world.doors:
+            half = d.width / 2 + d.case_width
+            cut = d.side == r.side and r.x0 < d.x + half and d.x - half < r.x1
+            if cut and d not in held:
+                raise DoorbenchError(
+                    f"{where}.x0: door {d.id} is cut by the room's side wall ({r.x0:g}..{r.x1:g} m)"
+                )
+            if d in held and d.recess >= r.wall:
+                raise DoorbenchError(
+                    f"{where}.wall: {r.wall:g} m is not thicker than door {d.id}'s recess "
+                    f"({d.recess:g} m)"
+                )
+            if d in held and d.height >= world.ceiling(r) - 0.05:
+                raise DoorbenchError(
+                    f"{where}.height: the ceiling ({world.ceiling(r):g} m) is not above door "
+                    f"{d.id}'s lintel ({d.height:g} m)"
+                )
+        if r.id in {d.id for d in world.doors if d not in held}:
+            raise DoorbenchError(f"{where}.id: {r.id!r} names a door of another room")
 
 
 def world_from_mapping(data: Any, where: str = "world") -> World:
@@ -344,6 +493,8 @@ def world_to_mapping(world: World) -> dict[str, Any]:
         return obj
 
     data = plain(world)
+    if not data["rooms"]:
+        del data["rooms"]  # a world of doors only reads as it always did
     for d in data["doors"]:
         if d["open_angle"] is None:
             del d["open_angle"]

@@ -34,12 +34,22 @@ class McapContainer:
     kind: str = field(init=False)
     _order: list[Block] = field(default_factory=list, repr=False)
     _types: dict[str, str] = field(default_factory=dict, repr=False)
+    _older: dict[str, str] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self._order = sorted(self.layout.blocks, key=lambda b: (b.start_ns, b.offset))
         chunks = sum(b.compression is not None for b in self.layout.blocks)
         self.kind = f"MCAP file ({chunks} chunks)"
         self._types = self.topic_types()
+        # topics of doorbench's own types written by an older definition: decoded by it
+        for c in self.layout.channels.values():
+            schema = self.layout.schemas.get(c.schema_id)
+            if schema is None or schema.encoding != "ros2msg":
+                continue
+            if schema.name.startswith(m.CUSTOM_PACKAGES) and schema.name in m.typestore().types:
+                text = schema.data.decode(errors="replace")
+                if text != m.schema_text(schema.name):
+                    self._older[c.topic] = text
 
     @classmethod
     def open(cls, path: Path, verify: bool = True) -> McapContainer:
@@ -85,7 +95,12 @@ class McapContainer:
         return sum(b.counts.get(c, 0) for b in self.layout.blocks for c in images)
 
     def decode(self, topic: str, payload: Any) -> Any:
-        return m.deserialize(payload, self._types[topic])
+        typename = self._types[topic]
+        if topic in self._older:
+            return m.recorded_typestore(self._older[topic], typename).deserialize_cdr(
+                payload, typename
+            )
+        return m.deserialize(payload, typename)
 
     def read(
         self, topics: Collection[str], window: Any = None, on_lost: Lost | None = None

@@ -24,3 +24,6 @@ string occluded_by              # id of the occluding distractor, '' if none
 float64 robot_x
 float64 robot_y
 float64 robot_theta
+# Where the robot is: 'inside' the door's room (the door seen from the room side), 'outside'
+# it (the corridor, another room), '' unknown. Recordings written before this field read as ''.
+string robot_side
