@@ -10,7 +10,7 @@ from doorbench.camera import OmniCamera
 from doorbench.records import Pose2D
 from doorbench.sim.labels import Labeller, expected_pattern
 from doorbench.sim.rangefinder import RangeFinderParams, scan
-from doorbench.sim.scene import compile_scene
+from doorbench.sim.scene import ROOM, compile_scene
 from doorbench.sim.world import Distractor, Door, default_world, random_world
 
 CAM = OmniCamera()
@@ -214,9 +214,9 @@ def test_furniture_stays_in_its_room_and_out_of_the_door_swing(seed: int) -> Non
     world = random_world(seed)
     world = dataclasses.replace(world, doors=tuple(d.with_state("open") for d in world.doors))
     scene = compile_scene(world)
-    for k, g in enumerate(scene.doors):
-        x0, x1, y0, y1 = scene.rooms[k, :4]
-        a, b = (int(v) for v in scene.rooms[k, 8:10])
+    for g in scene.doors:
+        x0, x1, y0, y1 = scene.rooms[g.room, :4]
+        a, b = (int(v) for v in scene.rooms[g.room, 8:10])
         pts = np.concatenate([scene.p0[a:b], scene.p1[a:b]])
         assert np.all((pts[:, 0] >= x0 - 1e-9) & (pts[:, 0] <= x1 + 1e-9))
         assert np.all((pts[:, 1] >= y0 - 1e-9) & (pts[:, 1] <= y1 + 1e-9))
@@ -226,8 +226,8 @@ def test_furniture_stays_in_its_room_and_out_of_the_door_swing(seed: int) -> Non
         if door.leaves == 1:
             hinges = [(g.lo, 1.0)] if door.hinge == "start" else [(g.hi, -1.0)]
         t = np.linspace(0.0, 1.0, 50)[:, None]
-        a += 3  # the room's back and side walls come first
-        samples = scene.p0[a:b][None] + t[..., None] * (scene.p1[a:b] - scene.p0[a:b])[None]
+        rows = np.arange(a, b)[scene.kind[a:b] != ROOM]  # furniture, not the room's walls
+        samples = scene.p0[rows][None] + t[..., None] * (scene.p1[rows] - scene.p0[rows])[None]
         rel = samples.reshape(-1, 2) - g.frame.origin
         s, w = rel @ g.frame.t, rel @ g.frame.out - door.recess
         for h, sign in hinges:

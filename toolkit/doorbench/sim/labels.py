@@ -54,7 +54,7 @@ from doorbench.records import (
     WallAreas,
 )
 from doorbench.sim.rangefinder import ray_distances
-from doorbench.sim.scene import DoorGeometry, Scene, wall_frame
+from doorbench.sim.scene import WOOD, DoorGeometry, Scene, wall_frame
 from doorbench.sim.world import World, luminance
 
 
@@ -121,12 +121,18 @@ class Labeller:
         e = scene.p1 - scene.p0
         cols = (scene.p0[:, 0], scene.p0[:, 1], e[:, 0], e[:, 1], scene.z0, scene.z1, scene.owner)
         # Seen from inside the (convex) corridor, nothing in a room can hide a point of the
-        # corridor, so those tests leave the rooms' faces out.
-        in_room = np.array([scene.owners[o].kind == "room" for o in scene.owner], bool)
-        self._faces = tuple(np.ascontiguousarray(c) for c in cols)
+        # corridor, so those tests leave the rooms' faces out; and a door's leaves, swung away
+        # from the corridor, never hide its own case. From a room they may: there the leaves
+        # have an owner of their own (the last), never skipped.
+        kinds = [o.kind for o in scene.owners]
+        in_room = np.array([kinds[o] == "room" for o in scene.owner], bool)
+        leaf = np.array([kinds[o] == "door" for o in scene.owner], bool) & (scene.kind == WOOD)
+        self._faces = tuple(np.ascontiguousarray(c) for c in cols[:-1]) + (
+            np.where(leaf, len(kinds), scene.owner).astype(scene.owner.dtype),
+        )
         self._corridor_faces = tuple(np.ascontiguousarray(c[~in_room]) for c in cols)
         self._e_min, self._e_max = camera.elevation_range()
-        self._kind = np.array([o.kind for o in scene.owners])
+        self._kind = np.array([*kinds, "leaf"])
         self._room_owner = [i for i, o in enumerate(scene.owners) if o.kind == "room"]
 
     # ---- geometry helpers ---------------------------------------------------------------
@@ -160,7 +166,7 @@ class Labeller:
         )
 
     def _skip(self, *owners: int) -> np.ndarray:
-        skip = np.zeros(len(self.scene.owners), np.bool_)
+        skip = np.zeros(len(self.scene.owners) + 1, np.bool_)  # + the leaves seen from a room
         skip[list(owners)] = True
         return skip
 

@@ -205,7 +205,10 @@ def simulate(
         if s.sequence == "two-pass":
             first_of_pass.setdefault(s.pass_index, s)
     bar: Any = tqdm(
-        total=len(shots), desc="simulate", unit="frame", file=None,
+        total=len(shots),
+        desc="simulate",
+        unit="frame",
+        file=None,
         disable=None if progress else True,  # None: off when stderr is no terminal
     )
     with RecordingWriter(out, camera, description, jpeg_quality=params.jpeg_quality) as writer:

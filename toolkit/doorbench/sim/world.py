@@ -443,8 +443,6 @@ def _validate_rooms(world: World) -> None:
                     f"{where}.x0: room {r.id} overlaps rooms[{j}] ({other.id}) on the {r.side} wall"
                 )
         held = [d for d in world.doors if _holds(r, d)]
-        if not held:
-            raise DoorbenchError(f"{where}: room {r.id} has no door to the corridor")
         for d in world.doors:
             half = d.width / 2 + d.case_width
             cut = d.side == r.side and r.x0 < d.x + half and d.x - half < r.x1
@@ -462,6 +460,8 @@ def _validate_rooms(world: World) -> None:
                     f"{where}.height: the ceiling ({world.ceiling(r):g} m) is not above door "
                     f"{d.id}'s lintel ({d.height:g} m)"
                 )
+        if not held:
+            raise DoorbenchError(f"{where}: room {r.id} has no door to the corridor")
         if r.id in {d.id for d in world.doors if d not in held}:
             raise DoorbenchError(f"{where}.id: {r.id!r} names a door of another room")
 
