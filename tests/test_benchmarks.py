@@ -50,11 +50,17 @@ def test_data_bench(recording: RecordingSpec) -> None:
 
 
 def test_sim_bench() -> None:
-    v = _figures(sim.run(None, frames=3))
-    assert set(v) == {"render 388x388, one core", "render + labels + scan, one core",
-                      "labels + scan share of the time"}  # fmt: skip
-    assert v["render 388x388, one core"] >= v["render + labels + scan, one core"] > 0
-    assert 0.0 < v["labels + scan share of the time"] < 1.0
+    v = _figures(sim.run(None, frames=4))
+    for where in ("corridor", "rooms"):
+        render, all_ = (
+            f"render 388x388, one core, {where}",
+            f"render + labels + scan, one core, {where}",
+        )
+        share = f"labels + scan share of the time, {where}"
+        assert {render, all_, share} <= set(v)
+        assert v[render] >= v[all_] > 0
+        assert 0.0 < v[share] < 1.0
+    assert len(v) == 6
 
 
 def test_detect_bench(recording: RecordingSpec) -> None:

@@ -78,6 +78,9 @@ def test_default_dataset_composition_from_its_labels() -> None:
     states: Counter[str] = Counter()
     classes: Counter[str] = Counter()
     sequences, passes, n = set(), set(), 0
+    world = default_world()
+    inside, from_inside = 0, Counter[str]()
+    room_of = {d.id: world.room_of(d.id) for d in world.doors}
     for shot, labels in default_labels():
         n += 1
         sequences.add(shot.sequence.split("-")[0])
@@ -86,8 +89,15 @@ def test_default_dataset_composition_from_its_labels() -> None:
         patterns.update(d.pattern for d in labels.doors)
         states.update(d.state for d in labels.doors)
         classes.update(d.cls for d in labels.distractors)
+        room = world.room_at(shot.pose.x, shot.pose.y)
+        inside += room is not None
+        for d in labels.doors:
+            assert d.robot_inside == (room is not None and room_of[d.id] == room)
+            from_inside.update([d.id] if d.robot_inside and d.detectable else [])
     assert n >= 1000
-    assert sequences == {"corridor", "approach", "two"}
+    assert sequences == {"corridor", "approach", "two", "inside", "cross"}
+    assert inside >= 0.2 * n  # Posada §4: views from the corridor and from inside offices
+    assert len(from_inside) >= 9 and sum(from_inside.values()) >= 200, from_inside
     assert passes == {0, 1}
     assert set(PATTERNS) <= set(patterns), patterns
     assert set(DOOR_STATES) <= set(states)

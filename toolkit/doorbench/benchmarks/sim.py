@@ -1,5 +1,6 @@
 """Simulator speed: frames rendered per second on one core at 388x388 (the paper's size),
-the renderer alone and with labels and the range scan, on the default world's corridor run."""
+the renderer alone and with labels and the range scan, on the default world's corridor run and
+on its paths inside rooms (views from inside offices and paths across them)."""
 
 from __future__ import annotations
 
@@ -9,10 +10,11 @@ import numpy as np
 
 from doorbench.benchmarks import BenchRow
 from doorbench.camera import OmniCamera
+from doorbench.records import Pose2D
 from doorbench.sim.labels import Labeller
 from doorbench.sim.rangefinder import RangeFinderParams, scan
 from doorbench.sim.render import Renderer
-from doorbench.sim.scenarios import ScenarioParams, corridor_runs
+from doorbench.sim.scenarios import ScenarioParams, corridor_runs, cross_runs, inside_runs
 from doorbench.sim.world import default_world
 
 
@@ -22,10 +24,43 @@ def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
     camera = OmniCamera()
     renderer = Renderer(world, camera)
     labeller = Labeller(world, renderer.scene, camera)
-    poses = corridor_runs(world, frames, np.random.default_rng(0), ScenarioParams())[0].poses
     rng = np.random.default_rng(0)
-    renderer.render(poses[0], rng)  # compile (numba cache) outside the timing
-    labeller.frame_labels(poses[0], "bench")
+    p = ScenarioParams()
+    corridor = corridor_runs(world, frames, rng, p)[0].poses
+    rooms = inside_runs(world, frames * 3 // 4, rng, p) + cross_runs(world, frames // 4, rng, p)
+    renderer.render(corridor[0], rng)  # compile (numba cache) outside the timing
+    labeller.frame_labels(corridor[0], "bench")
+    rows = []
+    for where, poses in (("corridor", corridor), ("rooms", [q for r in rooms for q in r.poses])):
+        t_render, t_rest = _time(renderer, labeller, poses, rng)
+        n = len(poses)
+        note = f"{n} frames, {where}"
+        rows += [
+            BenchRow("sim", f"render 388x388, one core, {where}", n / t_render, "frames/s", note),
+            BenchRow(
+                "sim",
+                f"render + labels + scan, one core, {where}",
+                n / (t_render + t_rest),
+                "frames/s",
+                note,
+            ),
+            BenchRow(
+                "sim",
+                f"labels + scan share of the time, {where}",
+                t_rest / (t_render + t_rest),
+                "ratio",
+            ),
+        ]
+    return rows
+
+
+def _time(
+    renderer: Renderer,
+    labeller: Labeller,
+    poses: list[Pose2D] | tuple[Pose2D, ...],
+    rng: np.random.Generator,
+) -> tuple[float, float]:
+    """Seconds rendering the poses, and seconds labelling and scanning them."""
     t0 = time.perf_counter()
     for pose in poses:
         renderer.render(pose, rng)
@@ -34,16 +69,4 @@ def run(spec: object = None, frames: int = 200, **_: object) -> list[BenchRow]:
     for i, pose in enumerate(poses):
         labeller.frame_labels(pose, "bench")
         scan(renderer.scene, pose, i, RangeFinderParams(), rng)
-    t_rest = time.perf_counter() - t0
-    n = len(poses)
-    return [
-        BenchRow("sim", "render 388x388, one core", n / t_render, "frames/s", f"{n} frames"),
-        BenchRow(
-            "sim",
-            "render + labels + scan, one core",
-            n / (t_render + t_rest),
-            "frames/s",
-            f"{n} frames",
-        ),
-        BenchRow("sim", "labels + scan share of the time", t_rest / (t_render + t_rest), "ratio"),
-    ]
+    return t_render, time.perf_counter() - t0

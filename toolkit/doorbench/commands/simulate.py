@@ -15,15 +15,19 @@ from doorbench.sim.simulate import SimParams, simulate
 from doorbench.sim.world import default_world, load_world, random_world
 
 DESCRIPTION = """\
-Render an office corridor with the omni camera, a range finder and drifting wheel odometry,
-and write a labelled MCAP recording. Labels come from the world's geometry: post bearings
-and image segments, the lintel, visible parts, the expected pattern a-j, door state,
-occlusion, the robot pose in the door frame, distractors; and per pass of a two-pass run
+Render an office floor (a corridor and the rooms off it) with the omni camera, a range
+finder and drifting wheel odometry, and write a labelled MCAP recording. Labels come from
+the world's geometry: post bearings and image segments, the lintel, visible parts, the
+expected pattern a-j, door state, occlusion, the robot pose in the door frame, whether the
+robot is inside the door's room, distractors; and per pass of a two-pass run
 the wall areas with door/wall truth.
 
 Scenarios: corridor (midline run), approach (Posada: drive, stop level with the door, turn
-90 deg), two-pass (Lee: all doors closed, then some opened). --default writes the embedded
-default dataset (default world, all three scenarios, ~1100 frames).
+90 deg), two-pass (Lee: all doors closed, then some opened), inside (views from inside
+offices: stand in the room, turn, drive towards the door), cross (from the corridor into a
+room through an open door, across it and back out). --default writes the embedded default
+dataset (default world: ~1100 frames of corridor, approach and two-pass, plus ~400 inside
+and cross frames; more than a fifth of all frames inside offices).
 
 examples:
   doorbench simulate --default --out data/default.mcap --workers 2
@@ -48,7 +52,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         nargs="+",
         choices=SCENARIOS,
         default=list(SCENARIOS),
-        help="scenarios to run (default: all three)",
+        help="scenarios to run (default: all)",
     )
     p.add_argument("--frames", type=positive_int, help="frames in all (default: ~0.1 m apart)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default 0)")

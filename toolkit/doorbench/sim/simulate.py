@@ -177,7 +177,7 @@ def simulate(
     default: bool = False,
 ) -> SimSummary:
     """Write a labelled recording to ``out``. ``default`` writes the embedded default dataset
-    (default world, all three scenarios, ~1100 frames; ``scenarios``/``frames`` ignored)."""
+    (default world, :func:`default_runs`, ~1500 frames; ``scenarios``/``frames`` ignored)."""
     from doorbench.data.writer import RecordingWriter
 
     world = default_world() if world is None else world

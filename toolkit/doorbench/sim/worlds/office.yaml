@@ -19,6 +19,12 @@
 #             (left|right; start|end for pictures/posters/windows), x (along the wall), y
 #             (people), width, depth, height, z0 (bottom of wall-mounted ones), colour, facing
 #   two_pass_open: door ids opened for the second pass of the two-pass scenario (Lee §4.3)
+#   rooms:    id, side (left|right), x0, x1 (along the corridor), depth (from the corridor's
+#             wall plane), height (ceiling; default the corridor's), wall (thickness of the wall
+#             to the corridor, more than its doors' recess), windows (0..3; default drawn),
+#             furnished (true|false); a room holds the doors in its stretch of wall, and a door
+#             no listed room holds gets a furnished office of its own (room_depth behind its
+#             leaf, up to halfway to its neighbours), as every door of this floor does
 name: office
 corridor: {length: 28.0, width: 2.0, height: 2.7}
 surfaces: {wall: "#dcd6ca", floor: "#8d8a83", ceiling: "#e8e8e4", room_wall: "#b8ad99",
