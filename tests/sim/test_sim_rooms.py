@@ -20,11 +20,18 @@ from doorbench.errors import DoorbenchError
 from doorbench.records import DoorLabel, FrameLabels, Pose2D
 from doorbench.sim.labels import Labeller
 from doorbench.sim.rangefinder import RangeFinderParams, scan
-from doorbench.sim.render import Renderer
+from doorbench.sim.render import Renderer, ceiling_hit
 from doorbench.sim.scenarios import scenario_runs
 from doorbench.sim.scene import compile_scene
 from doorbench.sim.simulate import simulate
-from doorbench.sim.world import Room, default_world, world_from_mapping, world_to_mapping
+from doorbench.sim.world import (
+    Door,
+    Room,
+    World,
+    default_world,
+    world_from_mapping,
+    world_to_mapping,
+)
 
 CAM = OmniCamera()
 SMALL = OmniCamera.fitted(128)
@@ -172,14 +179,27 @@ def test_rooms_in_yaml_round_trip_and_bad_rooms_name_the_field() -> None:
         world_from_mapping(tall)
 
 
-def test_room_scenarios_stay_clear_and_inside_views_are_inside() -> None:
+def _two_door_office() -> World:
+    """One 8 m office behind the right wall with two open doors, at x = 3 and x = 7."""
+    a = Door(id="A", side="right", x=3.0, state="open")
+    b = Door(id="B", side="right", x=7.0, state="open", hinge="end")
+    room = Room(id="O", side="right", x0=1.0, x1=9.0, depth=4.0)
+    return dataclasses.replace(corridor_world((a, b)), name="two-doors", rooms=(room,))
+
+
+@pytest.mark.parametrize("world", [default_world(), _two_door_office()], ids=["office", "two"])
+def test_room_scenarios_stay_clear_and_inside_views_are_inside(world: World) -> None:
     """Inside runs stay in their room, cross runs start and end in the corridor and enter a
-    room, and no pose is within 0.2 m of a face at the camera's height (furniture, walls,
-    leaves and jambs included)."""
-    world = default_world()
+    room (through one door and out through the other where a room has two), and no pose is
+    within 0.2 m of a face at the camera's height (furniture, walls, leaves, jambs)."""
     scene = compile_scene(world)
     runs = scenario_runs(world, ["inside", "cross"], 200, 3)
     assert {r.sequence.split("-")[0] for r in runs} == {"inside", "cross"}
+    if world.name == "two-doors":
+        (cross,) = [r for r in runs if r.sequence.startswith("cross")]
+        assert cross.sequence == "cross-A-B"
+        first, last = cross.poses[0], cross.poses[-1]
+        assert (first.x, first.y, last.x, last.y) == pytest.approx((3.0, 0.0, 7.0, 0.0))
     z = CAM.mount_height_m
     at = (scene.z0 <= z) & (scene.z1 >= z)
     a, e = scene.p0[at], scene.p1[at] - scene.p0[at]
@@ -242,3 +262,25 @@ def test_a_recording_written_before_the_inside_flag_reads_it_as_unknown(tmp_path
     assert frame.labels is not None
     (got,) = frame.labels.doors
     assert got.robot_inside is None and got.distance == 2.0 and got.post_bearing == (0.1, 0.5)
+
+
+def test_each_zone_has_its_own_ceiling() -> None:
+    """ROOM lowered to 2.4 m under the corridor's 2.7 m: a ray rising from inside the room
+    meets the room's ceiling; one from the corridor through the doorway, that would reach
+    2.7 m only past the room's back wall, meets the room's ceiling too; one from the room that
+    is over the corridor when it reaches 2.4 m meets the corridor's ceiling."""
+    world = dataclasses.replace(_world(), rooms=(dataclasses.replace(ROOM, height=2.4),))
+    r = Renderer(world, SMALL)
+    rooms, look, h = r.scene.rooms, r._look, SMALL.mount_height_m
+    k = r.scene.room_at(4.0, 3.0)
+    te = 0.3
+    hc, dc, qx, qy, corridor, room = ceiling_hit(4.0, 3.0, h, te, 0.0, 1.0, look, rooms, k, k + 1)
+    assert (hc, room, corridor) == (2.4, k, False)
+    assert (dc, qx, qy) == pytest.approx(((2.4 - h) / te, 4.0, 3.0 + (2.4 - h) / te))
+    te = (2.7 - h) / 6.0  # at 2.7 m 6 m away: y = 6 > the back wall's 5
+    hc, dc, _qx, qy, corridor, room = ceiling_hit(4.0, 0.0, h, te, 0.0, 1.0, look, rooms, -1, k + 1)
+    assert (hc, room, qy) == pytest.approx((2.4, k, (2.4 - h) / te))
+    te = (2.4 - h) / 2.5  # from y = 3 down to y = 0.5 (the corridor) before 2.4 m
+    hc, dc, _qx, qy, corridor, room = ceiling_hit(4.0, 3.0, h, te, 0.0, -1.0, look, rooms, k, 0)
+    assert (hc, room, corridor) == (2.7, -1, True)
+    assert qy == pytest.approx(3.0 - (2.7 - h) / te)

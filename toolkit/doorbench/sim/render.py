@@ -271,6 +271,37 @@ def _room_at(x, y, rooms):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def ceiling_hit(ox, oy, h, te, dx, dy, look, rooms, here, last_zone):  # type: ignore[no-untyped-def]
+    """Where a ray rising from the camera at (ox, oy, h), tan(elevation) ``te`` > 0, along
+    (dx, dy), meets a ceiling, each zone's at its own height (the corridor's ``look.height``,
+    room k's ``rooms[k, 10]``): first the camera's zone's (``here``, -1 the corridor), then,
+    if the ray is under another zone there, that zone's; a ray past the last wall it meets
+    (zone ``last_zone``, 0 the corridor) takes the ceiling of the zone that wall faces.
+    Returns (ceiling height, distance, x, y, in the corridor, room index or -1)."""
+    H = look.height
+    hc = H if here < 0 else rooms[here, 10]
+    dc = 0.0
+    qx = ox
+    qy = oy
+    inside = False
+    room = -1
+    for _ in range(3):
+        dc = (hc - h) / max(te, 1e-6)
+        qx = ox + dc * dx
+        qy = oy + dc * dy
+        inside = abs(qy) <= look.half_width and qx >= 0.0 and qx <= look.length
+        room = -1 if inside else _room_at(qx, qy, rooms)
+        if not inside and room < 0:  # past the last wall
+            room = last_zone - 1
+            inside = room < 0
+        hz = H if room < 0 else rooms[room, 10]
+        if hz == hc:
+            break
+        hc = hz
+    return hc, dc, qx, qy, inside, room
+
+
+@njit(cache=True)
 def _hash01(i, j):  # type: ignore[no-untyped-def]
     h = (i * 374761393 + j * 668265263) & 0xFFFFFFFF
     h = ((h ^ (h >> 13)) * 1274126177) & 0xFFFFFFFF

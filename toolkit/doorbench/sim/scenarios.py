@@ -30,7 +30,7 @@ from doorbench.errors import DoorbenchError
 from doorbench.label_rules import wrap
 from doorbench.records import Pose2D
 from doorbench.sim.odometry import OdometryParams, drift
-from doorbench.sim.scene import AISLE, AISLE_END
+from doorbench.sim.scene import AISLE, AISLE_END, lane_depth
 from doorbench.sim.world import Door, Room, World
 
 SCENARIOS = ("corridor", "approach", "two-pass", "inside", "cross")
@@ -162,10 +162,7 @@ def _aisle(door: Door, room: Room, p: ScenarioParams) -> tuple[float, float]:
 
 def _spread(items: Sequence[Door], used: int) -> list[Door]:
     """``used`` of the items, evenly spread over the list."""
-    if not items:
-        return []
-    picks = np.unique(np.linspace(0, len(items) - 1, max(1, min(len(items), used))).round())
-    return [items[int(i)] for i in picks]
+    return [items[i] for i in _picks(len(items), max(1, used))]
 
 
 def inside_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
@@ -199,40 +196,67 @@ def inside_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParam
 
 
 def cross_runs(world: World, n: int, rng: np.random.Generator, p: ScenarioParams) -> list[Run]:
-    """Per door open at least ``cross_angle`` (up to ~n frames in all): from the corridor's
-    midline level with the door, a quarter turn towards it, through it along its axis and
-    across the room to the aisle's end, a half turn, and back out to the midline."""
-    open_doors = [d for d in world.doors if d.state != "closed" and d.angle >= p.cross_angle]
-    chosen = _spread(open_doors, max(1, n // 30))
+    """Per room with a door open at least ``cross_angle`` (up to ~n frames in all): from the
+    corridor's midline level with the door, a quarter turn towards it, through it along its
+    axis into the room; with one such door, across the room to the aisle's end, a half turn
+    and back out the same way; with two or more, along the room's lane (kept clear, as the
+    aisles) to the last of them and out through it; then back to the corridor's heading."""
+    half = world.corridor.width / 2
+    targets = []
+    for room, doors in world.plan_rooms():
+        wide = [d for d in doors if d.state != "closed" and d.angle >= p.cross_angle]
+        if wide:
+            targets.append((room, doors, wide[0], wide[-1]))
+    chosen = [targets[int(i)] for i in _picks(len(targets), max(1, n // 30))]
     per = max(12, n // max(1, len(chosen)))
     runs = []
-    for door in chosen:
-        room = world.room_of(door.id)
-        half = world.corridor.width / 2
-        _, far = _aisle(door, room, p)
-        _, _, out = _room_point(world, door, door.x, 0.0)
-        into = wrap_angle(out + np.pi)
-        n_turn = max(2, round(per * 0.15))
-        n_leg = max(3, (per - 3 * n_turn) // 2)
+    for room, doors, a, b in chosen:
         start = 0.0 if rng.random() < 0.5 else wrap_angle(np.pi)
-        poses = [
-            Pose2D(door.x, 0.0, wrap_angle(start + wrap_angle(into - start) * k / n_turn))
-            for k in range(n_turn + 1)
-        ]
-        depth = np.linspace(-half, far, n_leg + 1)[1:]  # w from the corridor's midline
-        for w in depth:
-            x, y, _ = _room_point(world, door, door.x, float(w))
-            poses.append(Pose2D(x, y, into))
-        for k in range(1, n_turn + 1):
-            poses.append(Pose2D(x, y, float(wrap_angle(into + np.pi * k / n_turn))))
-        for w in depth[::-1][1:]:
-            x, y, _ = _room_point(world, door, door.x, float(w))
-            poses.append(Pose2D(x, y, out))
-        back = wrap_angle(start - out)
-        for k in range(1, n_turn + 1):
-            poses.append(Pose2D(door.x, 0.0, wrap_angle(out + back * k / n_turn)))
-        runs.append(Run(f"cross-{door.id}", 0, "world", tuple(poses)))
+        if a is b:
+            far = _aisle(a, room, p)[1]
+            way = [(a.x, -half), (a.x, far), (a.x, -half)]
+        else:
+            lane = lane_depth(room, doors)
+            way = [(a.x, -half), (a.x, lane), (b.x, lane), (b.x, -half)]
+        points = [_room_point(world, a, s_, w)[:2] for s_, w in way]
+        name = f"cross-{a.id}" if a is b else f"cross-{a.id}-{b.id}"
+        runs.append(Run(name, 0, "world", tuple(_drive(points, start, per))))
     return runs
+
+
+def _picks(count: int, used: int) -> list[int]:
+    """``used`` indices of ``count`` items, evenly spread."""
+    if count == 0:
+        return []
+    return [int(i) for i in np.unique(np.linspace(0, count - 1, min(count, used)).round())]
+
+
+def _drive(points: list[tuple[float, float]], heading: float, frames: int) -> list[Pose2D]:
+    """~``frames`` poses along the polyline ``points``, starting and ending with ``heading``:
+    turns on the spot where the path bends (a frame per 30 deg), legs driven in equal steps."""
+    turn_step = np.radians(30.0)
+    legs = [np.subtract(q, p_) for p_, q in zip(points, points[1:], strict=False)]
+    length = sum(float(np.hypot(*leg)) for leg in legs)
+    bends = [float(np.arctan2(leg[1], leg[0])) for leg in legs] + [heading]
+    n_turn = sum(
+        int(np.ceil(abs(wrap_angle(b1 - b0)) / turn_step))
+        for b0, b1 in zip([heading, *bends], bends, strict=False)
+    )
+    step = length / max(1, frames - n_turn)
+    poses = [Pose2D(*points[0], heading)]
+    x, y, h = points[0][0], points[0][1], heading
+    for k, want in enumerate(bends):
+        turn = wrap_angle(want - h)
+        m = int(np.ceil(abs(turn) / turn_step))
+        poses += [Pose2D(x, y, wrap_angle(h + turn * i / m)) for i in range(1, m + 1)]
+        h = want
+        if k < len(legs):
+            m = max(1, round(float(np.hypot(*legs[k])) / step))
+            for i in range(1, m + 1):
+                q = np.add(points[k], legs[k] * i / m)
+                poses.append(Pose2D(float(q[0]), float(q[1]), h))
+            x, y = points[k + 1]
+    return poses
 
 
 def wrap_angle(a: float) -> float:

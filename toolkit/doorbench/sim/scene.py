@@ -62,6 +62,7 @@ SKIN = "#c99a7a"
 ARCHITRAVE_OFFSET = 0.008  # m in front of the wall (a proud case)
 AISLE = 0.6  # m: half the width of the aisle kept clear from each door across its room
 AISLE_END = 0.9  # m: the aisle stops this far from the back wall (furniture may stand there)
+LANE_CLEAR = 0.45  # m: a room's lane (joining its doors' aisles) passes this far beyond the leaves
 
 
 @dataclass(frozen=True)
@@ -797,6 +798,9 @@ def _room(
             ((lo - 0.6 * leaf - 0.15, hi + 0.6 * leaf + 0.15, r, r + leaf + 0.35), 0.0, H)
         )
         room.taken.append(((door.x - AISLE, door.x + AISLE, T, back - AISLE_END), 0.0, H))
+    if len(doors) > 1:
+        lane = lane_depth(plan_room, doors)
+        room.taken.append(((doors[0].x, doors[-1].x, lane - AISLE, lane + AISLE), 0.0, H))
     # daylight through windows in the back wall (blinds part-lowered or up)
     daylight = 0.0
     drawn = int(rng.choice([0, 1, 1, 1, 2]))
@@ -851,6 +855,13 @@ def _room(
         pa, pb = f.point(door.x - door.width / 2, 0.0), f.point(door.x + door.width / 2, 0.0)
         b.apertures.append([pa[0], pa[1], pb[0], pb[1], f.out[0], f.out[1], len(b.rooms) - 1])
     b.zone = 0
+
+
+def lane_depth(room: Room, doors: tuple[Door, ...]) -> float:
+    """Depth (w) of the lane that joins the aisles of a room's doors, clear of every leaf's
+    reach (kept free of furniture, ``AISLE`` either side)."""
+    reach = max(d.recess + d.width / d.leaves for d in doors)
+    return min(reach + LANE_CLEAR, room.depth - AISLE_END - 0.2)
 
 
 def _furnish(room: _Room, rng: np.random.Generator, H: float) -> None:
