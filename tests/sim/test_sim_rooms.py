@@ -14,6 +14,7 @@ from sim_worlds import corridor_world, flush_door
 
 from doorbench.camera import OmniCamera
 from doorbench.data import messages as m
+from doorbench.data.inspect import label_stats
 from doorbench.data.reader import open_recording
 from doorbench.data.writer import RecordingWriter
 from doorbench.errors import DoorbenchError
@@ -225,6 +226,12 @@ def test_one_and_two_workers_write_identical_room_recordings(tmp_path: Path) -> 
     frames = list(open_recording(a).frames())
     views = [d for f in frames if f.labels for d in f.labels.doors]
     assert any(d.robot_inside for d in views) and any(d.robot_inside is False for d in views)
+    stats = label_stats(open_recording(a))  # what ``doorbench inspect`` counts
+    inside = sum(bool(d.robot_inside) for d in views)
+    assert (stats.sides["inside"], stats.sides["outside"]) == (inside, len(views) - inside)
+    rooms = compile_scene(default_world())
+    in_room = sum(rooms.room_at(f.ground_truth.x, f.ground_truth.y) >= 0 for f in frames)  # type: ignore[union-attr]
+    assert stats.frames_inside == in_room > 0
 
 
 def test_a_recording_written_before_the_inside_flag_reads_it_as_unknown(tmp_path: Path) -> None:

@@ -17,6 +17,7 @@ from doorbench.errors import DoorbenchError
 from doorbench.records import DOOR_STATES, PATTERNS
 
 GAPS_SHOWN = 3
+SIDE_NAMES = {True: "inside", False: "outside", None: "unknown"}
 
 
 @dataclass
@@ -48,6 +49,8 @@ class LabelStats:
     states: Counter[str] = field(default_factory=Counter)
     distractors: Counter[str] = field(default_factory=Counter)
     sequences: Counter[str] = field(default_factory=Counter)
+    sides: Counter[str] = field(default_factory=Counter)  # the robot inside the door's room?
+    frames_inside: int = 0  # frames with a door labelled from inside its room
     source: str = ""
 
 
@@ -99,6 +102,8 @@ def label_stats(recording: Recording) -> LabelStats:
             stats.door_ids.add(door.id)
             stats.patterns[door.pattern] += 1
             stats.states[door.state or "unknown"] += 1
+            stats.sides[SIDE_NAMES[door.robot_inside]] += 1
+        stats.frames_inside += any(door.robot_inside for door in labels.doors)
         for d in labels.distractors:
             stats.distractors[d.cls] += 1
     return stats
@@ -173,6 +178,8 @@ def format_inspection(r: Inspection) -> str:
             f"{len(s.door_ids)} doors",
             f"  patterns: {_counts(s.patterns, tuple(PATTERNS))}  (none = not detectable)",
             f"  states: {_counts(s.states, DOOR_STATES)}",
+            f"  robot: {_counts(s.sides, tuple(SIDE_NAMES.values()))} (door labels; inside the "
+            f"door's room in {s.frames_inside} frames)",
             f"  distractors: {_counts(s.distractors)}",
             f"  sequences: {_counts(s.sequences)}",
         ]
