@@ -519,6 +519,8 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
     aor = look.ao_range
     expo = look.exposure
     skirt = look.skirting
+    hmax = max(H, rooms[:, 10].max()) if rooms.shape[0] else H  # the highest ceiling
+    here = _room_at(ox, oy, rooms)  # the camera's zone (-1 the corridor)
     for i in range(pix.size):
         c = pcol[i]
         te = ptan[i]
@@ -528,7 +530,7 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
         found = -1
         for k in range(n):
             z = h + hd[c, k] * te
-            if z < 0.0 or z > H:
+            if z < 0.0 or z > hmax:
                 break
             j = hs[c, k]
             if z >= z0[j] and z <= z1[j]:
@@ -708,12 +710,11 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                             r += add
                             g += add
                             b += add
-        else:  # ceiling
-            dc = (H - h) / max(te, 1e-6)
-            qx = ox + dc * dx
-            qy = oy + dc * dy
-            inside = abs(qy) <= half and qx >= 0.0 and qx <= length
-            room = -1 if inside else _room_at(qx, qy, rooms)
+        else:  # ceiling, each zone's at its height
+            last = zone[hs[c, n - 1]] if n > 0 else 0
+            hc, dc, qx, qy, inside, room = ceiling_hit(
+                ox, oy, h, te, dx, dy, look, rooms, here, last
+            )
             zn = room + 1
             m = 1.0 + 0.05 * _tex(noise, qx * 80.0, qy * 80.0)
             if inside:
@@ -731,7 +732,7 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                         lt = max(1.6 * lamps[mm, 4] / expo, 0.5)
                         m = 1.0
                         break
-                    rr2 = ax * ax + ay * ay + (H - lamps[mm, 5]) ** 2
+                    rr2 = ax * ax + ay * ay + (hc - lamps[mm, 5]) ** 2
                     lt += 0.35 * lamps[mm, 4] / (1.0 + rr2 / (fall * fall))
             if not inside:
                 lt *= roomf
