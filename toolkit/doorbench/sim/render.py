@@ -280,6 +280,37 @@ def _room_at(x, y, rooms):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def ceiling_hit(ox, oy, h, te, dx, dy, look, rooms, here, last_zone):  # type: ignore[no-untyped-def]
+    """Where a ray rising from the camera at (ox, oy, h), tan(elevation) ``te`` > 0, along
+    (dx, dy), meets a ceiling, each zone's at its own height (the corridor's ``look.height``,
+    room k's ``rooms[k, 10]``): first the camera's zone's (``here``, -1 the corridor), then,
+    if the ray is under another zone there, that zone's; a ray past the last wall it meets
+    (zone ``last_zone``, 0 the corridor) takes the ceiling of the zone that wall faces.
+    Returns (ceiling height, distance, x, y, in the corridor, room index or -1)."""
+    H = look.height
+    hc = H if here < 0 else rooms[here, 10]
+    dc = 0.0
+    qx = ox
+    qy = oy
+    inside = False
+    room = -1
+    for _ in range(3):
+        dc = (hc - h) / max(te, 1e-6)
+        qx = ox + dc * dx
+        qy = oy + dc * dy
+        inside = abs(qy) <= look.half_width and qx >= 0.0 and qx <= look.length
+        room = -1 if inside else _room_at(qx, qy, rooms)
+        if not inside and room < 0:  # past the last wall
+            room = last_zone - 1
+            inside = room < 0
+        hz = H if room < 0 else rooms[room, 10]
+        if hz == hc:
+            break
+        hc = hz
+    return hc, dc, qx, qy, inside, room
+
+
+@njit(cache=True)
 def _hash01(i, j):  # type: ignore[no-untyped-def]
     h = (i * 374761393 + j * 668265263) & 0xFFFFFFFF
     h = ((h ^ (h >> 13)) * 1274126177) & 0xFFFFFFFF
@@ -501,6 +532,8 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
     boardw = look.board_width
     brick = look.brick > 0.5
     grain = look.grain
+    hmax = max(H, rooms[:, 10].max()) if rooms.shape[0] else H  # the highest ceiling
+    here = _room_at(ox, oy, rooms)  # the camera's zone (-1 the corridor)
     for i in range(pix.size):
         c = pcol[i]
         te = ptan[i]
@@ -510,7 +543,7 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
         found = -1
         for k in range(n):
             z = h + hd[c, k] * te
-            if z < 0.0 or z > H:
+            if z < 0.0 or z > hmax:
                 break
             j = hs[c, k]
             if z >= z0[j] and z <= z1[j]:
@@ -702,12 +735,11 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                             r += add
                             g += add
                             b += add
-        else:  # ceiling
-            dc = (H - h) / max(te, 1e-6)
-            qx = ox + dc * dx
-            qy = oy + dc * dy
-            inside = abs(qy) <= half and qx >= 0.0 and qx <= length
-            room = -1 if inside else _room_at(qx, qy, rooms)
+        else:  # ceiling, each zone's at its height
+            last = zone[hs[c, n - 1]] if n > 0 else 0
+            hc, dc, qx, qy, inside, room = ceiling_hit(
+                ox, oy, h, te, dx, dy, look, rooms, here, last
+            )
             zn = room + 1
             m = 1.0 + 0.05 * _tex(noise, qx * 80.0, qy * 80.0)
             if inside:
@@ -725,7 +757,7 @@ def shade(px, eye, hits, faces, lighting, look, noise, out):  # type: ignore[no-
                         lt = max(1.6 * lamps[mm, 4] / expo, 0.5)
                         m = 1.0
                         break
-                    rr2 = ax * ax + ay * ay + (H - lamps[mm, 5]) ** 2
+                    rr2 = ax * ax + ay * ay + (hc - lamps[mm, 5]) ** 2
                     lt += 0.35 * lamps[mm, 4] / (1.0 + rr2 / (fall * fall))
             if not inside:
                 lt *= roomf
@@ -843,20 +875,26 @@ class Renderer:
         return hd, hs, hu, hb, hn, ang
 
     def _seen(self, pose: Pose2D, ang: np.ndarray) -> np.ndarray:
-        """(rooms, columns): does the column look through the room's doorway? A robot not in
-        front of the doorway's wall plane sees the room in every column."""
+        """(rooms, columns): does the column look through one of the room's doorways? A camera
+        inside a room sees all of it and nothing of the rooms behind the same wall (a line
+        crosses that wall's plane once); a camera behind a wall's plane but in no room of it
+        (outside the plan) sees those rooms in every column."""
         ap = self.scene.apertures
-        seen = np.ones((len(ap), ang.size), np.bool_)
+        seen = np.zeros((len(self.scene.rooms), ang.size), np.bool_)
         o = np.array([pose.x, pose.y])
-        for r, (ax, ay, bx, by, nx, ny) in enumerate(ap):
+        here = _room_at(pose.x, pose.y, self.scene.rooms)
+        for ax, ay, bx, by, nx, ny, r in ap:
             if (o - (ax, ay)) @ (nx, ny) > -0.02:
+                seen[int(r)] = here < 0 or here == int(r)
                 continue
             a0 = np.arctan2(ay - o[1], ax - o[0])
             width = np.remainder(np.arctan2(by - o[1], bx - o[0]) - a0, 2 * np.pi)
             if width > np.pi:  # the doorway spans clockwise from a to b
                 a0, width = a0 + width, 2 * np.pi - width
             pad = 4 * np.pi / ang.size  # two columns either side
-            seen[r] = np.remainder(ang - a0 + pad, 2 * np.pi) <= width + 2 * pad
+            seen[int(r)] |= np.remainder(ang - a0 + pad, 2 * np.pi) <= width + 2 * pad
+        if here >= 0:
+            seen[here] = True
         return seen
 
     def radiance(self, pose: Pose2D) -> np.ndarray:
