@@ -90,9 +90,8 @@ def test_the_inside_flag_follows_the_doors_room() -> None:
     assert corridor["F"].distance == pytest.approx(1.0, abs=1e-9)  # the corridor's wall plane
     inside = _labels(world, INSIDE)
     assert inside["F"].robot_inside is True
-    if "G" in inside:  # G's room is another room: seen (if at all) from outside
-        assert inside["G"].robot_inside is False
-        assert not any(inside["G"].post_visible)  # behind the room's walls
+    assert inside["G"].robot_inside is False  # G's room is another room
+    assert not any(inside["G"].post_visible)  # behind this room's walls
     other = _labels(world, Pose2D(8.0, 2.5, -np.pi / 2))
     assert other["G"].robot_inside is True and other["F"].robot_inside is False
 
