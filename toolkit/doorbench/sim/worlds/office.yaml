@@ -7,8 +7,11 @@
 # except ids; a bad field fails with "<file>: doors[3].width: expected ..."):
 #   corridor: length, width, height            the corridor runs along +x from x = 0
 #   surfaces: wall floor ceiling room_wall room_floor (colours), floor_tile, ceiling_tile,
-#             wall_texture (noise amplitude), floor_gloss (lamp reflections)
+#             wall_texture (noise amplitude), floor_gloss (lamp reflections), floor_pattern
+#             (tiles|boards|boards-across|terrazzo), board_width, wall_pattern (plaster|brick),
+#             grain (real wood grain on leaves and furniture, 0..1)
 #   lighting: ambient, lamp_spacing, falloff, gradient (dimmer towards the end), room,
+#             daylight (sun through the corridor's windows, 0 none),
 #             lamps: [{x, y, length, width, intensity}]  (default: a row every lamp_spacing)
 #   doors:    id, side (left = +y | right), x (centre), width (clear opening), height (lintel),
 #             case_width, post_edges [double|single, double|single] (posts ordered by x),
