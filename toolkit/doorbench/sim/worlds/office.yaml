@@ -27,7 +27,8 @@
 #   rooms:    id, side (left|right), x0, x1 (along the corridor), depth (from the corridor's
 #             wall plane), height (ceiling; default the corridor's), wall (thickness of the wall
 #             to the corridor, more than its doors' recess), windows (0..3; default drawn),
-#             furnished (true|false); a room holds the doors in its stretch of wall, and a door
+#             furnished (true|false); a room holds the doors in its stretch of wall (case and
+#             glazing included), and a door
 #             no listed room holds gets a furnished office of its own (room_depth behind its
 #             leaf, up to halfway to its neighbours), as every door of this floor does
 name: office
