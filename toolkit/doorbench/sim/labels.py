@@ -19,6 +19,11 @@ The door frame (Posada Fig. 4, eq. 7): origin at the door centre (midpoint of th
 the wall plane), x_D along the doorway from post 1 to post 0, where post 0 -> post 1 runs
 counter-clockwise as seen by the robot, and y_D = x_D turned 90 deg counter-clockwise, which
 points away from the robot's side: a robot in the corridor has robot_y < 0.
+
+A robot inside the door's room (``robot_inside``) sees the door from the room side: the same
+opening's posts and lintel in the room's face of the wall (the case is on both faces, the
+leaf ``wall - recess`` behind that face, swung away from the robot or towards it), and the
+door's centre, distance and frame are taken in that face, so robot_y < 0 there too.
 """
 
 from __future__ import annotations
@@ -49,7 +54,7 @@ from doorbench.records import (
     WallAreas,
 )
 from doorbench.sim.rangefinder import ray_distances
-from doorbench.sim.scene import DoorGeometry, Scene, wall_frame
+from doorbench.sim.scene import WOOD, DoorGeometry, Scene, wall_frame
 from doorbench.sim.world import WALL_MOUNTED, World, luminance
 
 
@@ -124,12 +129,19 @@ class Labeller:
         e = scene.p1 - scene.p0
         cols = (scene.p0[:, 0], scene.p0[:, 1], e[:, 0], e[:, 1], scene.z0, scene.z1, scene.owner)
         # Seen from inside the (convex) corridor, nothing in a room can hide a point of the
-        # corridor, so those tests leave the rooms' faces out.
-        in_room = np.array([scene.owners[o].kind == "room" for o in scene.owner], bool)
-        self._faces = tuple(np.ascontiguousarray(c) for c in cols)
+        # corridor, so those tests leave the rooms' faces out; and a door's leaves, swung away
+        # from the corridor, never hide its own case. From a room they may: there the leaves
+        # have an owner of their own (the last), never skipped.
+        kinds = [o.kind for o in scene.owners]
+        in_room = np.array([kinds[o] == "room" for o in scene.owner], bool)
+        leaf = np.array([kinds[o] == "door" for o in scene.owner], bool) & (scene.kind == WOOD)
+        self._faces = tuple(np.ascontiguousarray(c) for c in cols[:-1]) + (
+            np.where(leaf, len(kinds), scene.owner).astype(scene.owner.dtype),
+        )
         self._corridor_faces = tuple(np.ascontiguousarray(c[~in_room]) for c in cols)
         self._e_min, self._e_max = camera.elevation_range()
-        self._kind = np.array([o.kind for o in scene.owners])
+        self._kind = np.array([*kinds, "leaf"])
+        self._room_owner = [i for i, o in enumerate(scene.owners) if o.kind == "room"]
         # per distractor: its faces' ends, and the points tested for being seen (the centre
         # first, then the ends; just in front of the wall for a flat one, at mid-height)
         wall_out = {
@@ -147,7 +159,7 @@ class Labeller:
             zmid = float(np.median((scene.z0[rows] + scene.z1[rows]) / 2))
             probe = np.ascontiguousarray(np.column_stack([probe, np.full(len(probe), zmid)]))
             self._distractor_probes.append((i, pts, probe))
-        self._no_skip = np.zeros(len(scene.owners), np.bool_)
+        self._no_skip = np.zeros(len(scene.owners) + 1, np.bool_)  # as _skip
         self._walls = {o.id: i for i, o in enumerate(scene.owners) if o.kind == "wall"}
         c, step = world.corridor, params.ceiling_step
         self._ceiling_edges = [
@@ -156,6 +168,13 @@ class Labeller:
                                  ("start", (-c.width / 2, c.width / 2)),
                                  ("end", (-c.width / 2, c.width / 2)))
         ]  # fmt: skip
+        # per room of the plan (the scene's order): the plane of its face of the wall to the
+        # corridor (y) and its ceiling, which hide what lies above it seen from inside
+        half = c.width / 2
+        self._room_faces = [
+            ((half + r.wall) if r.side == "left" else -(half + r.wall), world.ceiling(r))
+            for r, _ in world.plan_rooms()
+        ]
 
     # ---- geometry helpers ---------------------------------------------------------------
     def _robot(self, pose: Pose2D, p: np.ndarray) -> np.ndarray:
@@ -193,7 +212,7 @@ class Labeller:
         )
 
     def _skip(self, *owners: int) -> np.ndarray:
-        skip = np.zeros(len(self.scene.owners), np.bool_)
+        skip = np.zeros(len(self.scene.owners) + 1, np.bool_)  # + the leaves seen from a room
         skip[list(owners)] = True
         return skip
 
@@ -202,6 +221,11 @@ class Labeller:
 
     # ---- one door -------------------------------------------------------------------------
     def door_label(self, pose: Pose2D, g: DoorGeometry) -> DoorLabel | None:
+        """The door's label from ``pose``: seen from the corridor, or from the room side
+        (:meth:`DoorGeometry.from_room`) when the robot is inside the door's room."""
+        inside = self.scene.room_at(pose.x, pose.y) == g.room
+        if inside:
+            g = g.from_room()
         door, p = g.door, self.params
         cam = self.camera
         centre = g.centre
@@ -209,12 +233,14 @@ class Labeller:
         distance = float(np.hypot(*(centre - robot_xy)))
         if distance > p.max_distance:
             return None
-        skip = self._skip(g.owner, self.scene.owner_index("room", door.id))
+        # from the corridor nothing of the door's own room can hide its case; from inside,
+        # the room's furniture can
+        skip = self._skip(g.owner) if inside else self._skip(g.owner, self._room_owner[g.room])
         b_centre = float(self._bearing(pose, centre))
         into_corridor = -0.012 * g.frame.out  # test points just in front of the wall
         posts: list[_Part] = []
         for k in (0, 1):
-            inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, door.recess)]
+            inner_pts = [g.opening_edge(k, 0.0), g.opening_edge(k, g.recess)]
             inner_b = [float(self._bearing(pose, q)) for q in inner_pts]
             k_in = int(np.argmin([abs(wrap(b - b_centre)) for b in inner_b]))
             inner, b_inner = inner_pts[k_in], inner_b[k_in]
@@ -256,6 +282,8 @@ class Labeller:
         parts = [line_kind(q.double) for q in posts if q.visible]
         pattern = expected_pattern(parts, line_kind(lintel.double) if lintel.visible else None)
         edge_c = door.case_colour if "double" in door.post_edges else door.leaf_colour
+        surfaces = self.world.surfaces
+        wall_c = surfaces.room_wall if inside else surfaces.wall
         return DoorLabel(
             id=door.id,
             post_bearing=(posts[0].bearing, posts[1].bearing),
@@ -272,10 +300,11 @@ class Labeller:
             open_angle=float(np.radians(door.angle)),
             distance=distance,
             width=door.width,
-            contrast=abs(luminance(edge_c) - luminance(self.world.surfaces.wall)),
+            contrast=abs(luminance(edge_c) - luminance(wall_c)),
             occlusion=occlusion,
             occluded_by=occluder,
             robot_in_door=robot_in_door(pose, posts[0].world, posts[1].world),
+            robot_inside=inside,
         )
 
     def _lintel(self, pose: Pose2D, g: DoorGeometry, posts: list[_Part], skip: np.ndarray) -> _Part:
@@ -299,7 +328,7 @@ class Labeller:
         dbl = False
         if door.lintel_edges == "double":
             mid = g.frame.point((g.lo + g.hi) / 2, 0.0)
-            back = g.frame.point((g.lo + g.hi) / 2, door.recess)
+            back = g.frame.point((g.lo + g.hi) / 2, g.recess)
             r_out = cam.radius_of_elevation(
                 self._elev(float(np.hypot(*(mid - [pose.x, pose.y]))), h + door.case_width)
             )
@@ -400,13 +429,22 @@ class Labeller:
     def _ceiling_labels(self, pose: Pose2D) -> list[DistractorLabel]:
         """The stretches of the corridor's wall-ceiling edges whose image falls where the
         lintels of doors ``lintel_distances`` away fall (the lintel band, Posada §2.2), seen
-        and in the camera's view: one label per stretch and wall."""
+        and in the camera's view: one label per stretch and wall. From inside a room the edge
+        of the wall the robot is behind is never seen, and the others only where the line of
+        sight leaves the room below its ceiling."""
         p, cam, H = self.params, self.camera, self.world.corridor.height
         near, far = p.lintel_distances
-        rise = p.lintel_height - cam.mount_height_m
+        h = cam.mount_height_m
+        rise = p.lintel_height - h
         e_lo, e_hi = np.arctan2(rise, far), np.arctan2(rise, near)
+        c = self.world.corridor
+        behind = {"left": pose.y > c.width / 2, "right": pose.y < -c.width / 2,
+                  "start": pose.x < 0.0, "end": pose.x > c.length}  # fmt: skip
+        here = self.scene.room_at(pose.x, pose.y)
         out = []
         for wall, pts in self._ceiling_edges:
+            if behind[wall]:
+                continue
             d = np.hypot(pts[:, 0] - pose.x, pts[:, 1] - pose.y)
             e = np.arctan2(H - cam.mount_height_m, d)
             band = (e >= max(e_lo, self._e_min)) & (e <= min(e_hi, self._e_max))
@@ -416,6 +454,10 @@ class Labeller:
             probe = np.column_stack([pts[idx], np.full(idx.size, H - 0.01)])
             seen = np.zeros(band.size, bool)
             seen[idx] = self._hidden_by(pose, probe, self._skip(self._walls[wall])) < 0
+            if here >= 0:  # the height at which the line of sight crosses the room's face
+                y_face, ceiling = self._room_faces[here]
+                t = (pose.y - y_face) / (pose.y - probe[:, 1])
+                seen[idx] &= h + t * (H - 0.01 - h) <= ceiling
             # contiguous runs of seen samples: ahead and behind are two stretches
             at = np.flatnonzero(seen)
             runs = np.split(at, np.flatnonzero(np.diff(at) > 1) + 1)

@@ -40,7 +40,7 @@ from doorbench.sim.scenarios import (
 from doorbench.sim.world import World, default_world, world_to_mapping
 from doorbench.workers import leave_interrupts_to_parent
 
-LABEL_SCHEMA = "2"  # 2: the confuser classes of real buildings (issue #15)
+LABEL_SCHEMA = "3"  # 2: the confuser classes of real buildings; 3: robot_inside (issue #15)
 
 
 @dataclass(frozen=True)
@@ -178,7 +178,7 @@ def simulate(
     domain: str = "",
 ) -> SimSummary:
     """Write a labelled recording to ``out``. ``default`` writes the embedded default dataset
-    (default world, all three scenarios, ~1100 frames; ``scenarios``/``frames`` ignored);
+    (default world, :func:`default_runs`, ~1500 frames; ``scenarios``/``frames`` ignored);
     ``domain`` names the kind of building the world is (:mod:`doorbench.sim.domains`)."""
     from doorbench.data.writer import RecordingWriter
 
@@ -209,7 +209,10 @@ def simulate(
         if s.sequence == "two-pass":
             first_of_pass.setdefault(s.pass_index, s)
     bar: Any = tqdm(
-        total=len(shots), desc="simulate", unit="frame", file=None,
+        total=len(shots),
+        desc="simulate",
+        unit="frame",
+        file=None,
         disable=None if progress else True,  # None: off when stderr is no terminal
     )
     with RecordingWriter(out, camera, description, jpeg_quality=params.jpeg_quality) as writer:

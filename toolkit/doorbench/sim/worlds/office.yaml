@@ -7,8 +7,11 @@
 # except ids; a bad field fails with "<file>: doors[3].width: expected ..."):
 #   corridor: length, width, height            the corridor runs along +x from x = 0
 #   surfaces: wall floor ceiling room_wall room_floor (colours), floor_tile, ceiling_tile,
-#             wall_texture (noise amplitude), floor_gloss (lamp reflections)
+#             wall_texture (noise amplitude), floor_gloss (lamp reflections), floor_pattern
+#             (tiles|boards|boards-across|terrazzo), board_width, wall_pattern (plaster|brick),
+#             grain (real wood grain on leaves and furniture, 0..1)
 #   lighting: ambient, lamp_spacing, falloff, gradient (dimmer towards the end), room,
+#             daylight (sun through the corridor's windows, 0 none),
 #             lamps: [{x, y, length, width, intensity}]  (default: a row every lamp_spacing)
 #   doors:    id, side (left = +y | right), x (centre), width (clear opening), height (lintel),
 #             case_width, post_edges [double|single, double|single] (posts ordered by x),
@@ -21,6 +24,13 @@
 #             equipment, rugs: these stand at x, y), width, depth, height (a rug's <= 0.05),
 #             z0 (bottom of wall-mounted ones and handrails), colour, facing
 #   two_pass_open: door ids opened for the second pass of the two-pass scenario (Lee §4.3)
+#   rooms:    id, side (left|right), x0, x1 (along the corridor), depth (from the corridor's
+#             wall plane), height (ceiling; default the corridor's), wall (thickness of the wall
+#             to the corridor, more than its doors' recess), windows (0..3; default drawn),
+#             furnished (true|false); a room holds the doors in its stretch of wall (case and
+#             glazing included), and a door
+#             no listed room holds gets a furnished office of its own (room_depth behind its
+#             leaf, up to halfway to its neighbours), as every door of this floor does
 name: office
 corridor: {length: 28.0, width: 2.0, height: 2.7}
 surfaces: {wall: "#dcd6ca", floor: "#8d8a83", ceiling: "#e8e8e4", room_wall: "#b8ad99",
