@@ -290,3 +290,15 @@ def test_each_zone_has_its_own_ceiling() -> None:
     hc, dc, _qx, qy, corridor, room = ceiling_hit(4.0, 3.0, h, te, 0.0, -1.0, look, rooms, k, 0)
     assert (hc, room, corridor) == (2.7, -1, True)
     assert qy == pytest.approx(3.0 - (2.7 - h) / te)
+
+
+@pytest.mark.parametrize("frames", [1, 4, 5, 12])
+def test_a_few_frames_are_a_few_frames_whatever_the_scenarios(frames: int) -> None:
+    """``--frames N`` is N in all: fewer frames than scenarios must not fall back to each
+    scenario's own default length (4 frames over five scenarios once gave 2241)."""
+    from doorbench.sim.scenarios import SCENARIOS
+
+    runs = scenario_runs(default_world(), list(SCENARIOS), frames, 0)
+    n = sum(len(r.poses) for r in runs)
+    # each run has a shortest length (an approach 6 poses, a crossing 15): a few dozen at most
+    assert 1 <= n <= 40

@@ -316,6 +316,8 @@ def scenario_runs(
     rng = np.random.default_rng([seed, 0])
     span = world.corridor.length - 2 * params.margin
     runs: list[Run] = []
+    if frames and frames < len(scenarios):  # fewer frames than scenarios: one frame each
+        scenarios = scenarios[:frames]
     for name in scenarios:
         n = frames // len(scenarios) if frames else None
         if name == "corridor":
