@@ -27,6 +27,18 @@ from doorbench.evaluate.summary import Evaluation
 from doorbench.rates import Rate
 
 
+def counts_json(outcome: pd.Series, confidence: float) -> dict[str, Any]:
+    """tp, fp, fn and precision and recall with intervals, from the matches' outcomes."""
+    tp, fp, fn = (int((outcome == o).sum()) for o in ("tp", "fp", "fn"))
+    return {
+        "tp": tp,
+        "fp": fp,
+        "fn": fn,
+        "precision": Rate(tp, tp + fp, confidence).to_json(),
+        "recall": Rate(tp, tp + fn, confidence).to_json(),
+    }
+
+
 def f1_json(tp: int, fp: int, fn: int, confidence: float) -> dict[str, Any]:
     """F1 = 2 TP / (2 TP + FP + FN) with the interval of the module docstring; value and
     interval are None when there is no outcome at all."""
@@ -59,15 +71,11 @@ def domain_rows(ev: Evaluation, domains: Mapping[str, str]) -> list[dict[str, An
         }
         for e in detector_names():
             me = m[m.extractor == e]
-            tp, fp, fn = (int((me.outcome == o).sum()) for o in ("tp", "fp", "fn"))
+            counts = counts_json(me.outcome, c)
             rates = paper_rates(me, frames, c)
             row[e] = {
-                "tp": tp,
-                "fp": fp,
-                "fn": fn,
-                "precision": Rate(tp, tp + fp, c).to_json(),
-                "recall": Rate(tp, tp + fn, c).to_json(),
-                "f1": f1_json(tp, fp, fn, c),
+                **counts,
+                "f1": f1_json(counts["tp"], counts["fp"], counts["fn"], c),
                 "images_with_false_door": rates["images_with_false_door"].to_json(),
                 "images_with_missed_door": rates["images_with_missed_door"].to_json(),
                 "fp_causes": {str(k): int(v) for k, v in causes(me, "fp").items()},

@@ -21,7 +21,7 @@ import pandas as pd
 
 from doorbench.detect.registry import detector_names
 from doorbench.evaluate.dataset import DatasetResult
-from doorbench.evaluate.domains import domain_rows
+from doorbench.evaluate.domains import counts_json, domain_rows
 from doorbench.evaluate.multiframe import MultiframeResult, RunTracks
 from doorbench.evaluate.summary import Evaluation, summarise
 from doorbench.rates import Rate
@@ -129,14 +129,9 @@ def recording_row(name: str, ev: Evaluation) -> dict[str, Any]:
     conf = ev.matches[ev.matches.run == "configured"]
     for e in detector_names():
         outcome = conf.outcome[conf.extractor == e]
-        tp, fp, fn = (int((outcome == o).sum()) for o in ("tp", "fp", "fn"))
         curve = ev.curves.get(e, {}).get("all")
         row[e] = {
-            "tp": tp,
-            "fp": fp,
-            "fn": fn,
-            "precision": Rate(tp, tp + fp, c).to_json(),
-            "recall": Rate(tp, tp + fn, c).to_json(),
+            **counts_json(outcome, c),
             "average_precision": curve.to_json()["ap"] if curve is not None else None,
         }
     mf = ev.multiframe
